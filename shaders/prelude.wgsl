@@ -1,0 +1,266 @@
+// prelude.wgsl: the exact op set (twin of src/exact/mod.rs), Philox4x32-10 and the input
+// distributions (twins of src/sampling/philox.rs and dist.rs), shared by every kernel.
+//
+// Rules (a test enforces them): no fma, float division, sqrt, exp, log, sin, cos, pow,
+// inverseSqrt, dot, mix or f16; every product that feeds an addition goes through mul(), whose
+// XOR with the runtime zero P.zero is a contraction barrier no compiler can see through;
+// constants come from the generated table (exact hex floats) above this file.
+// Each kernel declares `struct Params` with a `zero: u32` field, bound as `P`.
+
+struct Dist {
+    kind: u32,
+    slot: u32,
+    pad0: u32,
+    pad1: u32,
+    p: array<vec4<f32>, 2>,
+}
+
+fn mul(a: f32, b: f32) -> f32 {
+    return bitcast<f32>(bitcast<u32>(a * b) ^ P.zero);
+}
+
+fn mad(a: f32, b: f32, c: f32) -> f32 {
+    return mul(a, b) + c;
+}
+
+fn rcp(b: f32) -> f32 {
+    let ab = abs(b);
+    var y = bitcast<f32>(0x7EF311C3u - bitcast<u32>(ab));
+    var e = mad(-ab, y, 1.0);
+    y = mad(y, e, y);
+    e = mad(-ab, y, 1.0);
+    y = mad(y, e, y);
+    e = mad(-ab, y, 1.0);
+    y = mad(y, e, y);
+    return select(y, -y, b < 0.0);
+}
+
+fn div(a: f32, b: f32) -> f32 {
+    let y = rcp(b);
+    let q = mul(a, y);
+    let r = mad(-b, q, a);
+    return mad(r, y, q);
+}
+
+fn f32_nan() -> f32 {
+    return bitcast<f32>(0x7FC00000u ^ P.zero);
+}
+
+fn f32_inf() -> f32 {
+    return bitcast<f32>(0x7F800000u ^ P.zero);
+}
+
+fn is_nan(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7FFFFFFFu) > 0x7F800000u;
+}
+
+fn sqrt_e(x: f32) -> f32 {
+    var y = bitcast<f32>(0x5F3759DFu - (bitcast<u32>(x) >> 1u));
+    let hx = 0.5 * x;
+    // Three Newton steps, unrolled (constant loops count against lavapipe's loop budget).
+    var t = mul(hx, y);
+    var e = mad(-t, y, 1.5);
+    y = mul(y, e);
+    t = mul(hx, y);
+    e = mad(-t, y, 1.5);
+    y = mul(y, e);
+    t = mul(hx, y);
+    e = mad(-t, y, 1.5);
+    y = mul(y, e);
+    let s = mul(x, y);
+    let h = 0.5 * y;
+    let r = mad(-s, s, x);
+    var root = mad(r, h, s);
+    root = select(root, 0.0, x == 0.0);
+    root = select(root, f32_inf(), x == f32_inf());
+    return select(root, f32_nan(), x < 0.0);
+}
+
+fn pow2i(k: f32) -> f32 {
+    return bitcast<f32>(u32(i32(k) + 127) << 23u);
+}
+
+fn exp_e(x: f32) -> f32 {
+    let xc = clamp(x, EXP_X_MIN, EXP_X_MAX);
+    let k = floor(mad(xc, LOG2_E, 0.5));
+    var r = mad(-k, LN2_HI, xc);
+    r = mad(-k, LN2_LO, r);
+    var p = EXP_P7;
+    p = mad(p, r, EXP_P6);
+    p = mad(p, r, EXP_P5);
+    p = mad(p, r, EXP_P4);
+    p = mad(p, r, EXP_P3);
+    p = mad(p, r, 0.5);
+    p = mad(p, r, 1.0);
+    p = mad(p, r, 1.0);
+    let k1 = floor(0.5 * k);
+    let k2 = k - k1;
+    var y = mul(mul(p, pow2i(k1)), pow2i(k2));
+    y = select(y, 0.0, x < EXP_X_MIN);
+    y = select(y, f32_inf(), x > EXP_X_MAX);
+    return select(y, f32_nan(), is_nan(x));
+}
+
+fn ln_e(x: f32) -> f32 {
+    let tiny = x < F32_MIN_POSITIVE;
+    let xs = select(x, mul(x, TWO_P24), tiny);
+    let bits = bitcast<u32>(xs);
+    var e = f32(i32(bits >> 23u) - 127);
+    let m_bits = (bits & 0x007FFFFFu) | 0x3F800000u;
+    let big = m_bits > SQRT2_BITS;
+    let m = bitcast<f32>(select(m_bits, m_bits - 0x00800000u, big));
+    e = e + select(0.0, 1.0, big);
+    e = e - select(0.0, 24.0, tiny);
+    let f = m - 1.0;
+    let s = div(f, f + 2.0);
+    let s2 = mul(s, s);
+    var p = LN_P11;
+    p = mad(p, s2, LN_P9);
+    p = mad(p, s2, LN_P7);
+    p = mad(p, s2, LN_P5);
+    p = mad(p, s2, LN_P3);
+    let t = mul(mul(p, s2), s);
+    let lnm = mad(2.0, t, 2.0 * s);
+    var y = mad(e, LN2_HI, mad(e, LN2_LO, lnm));
+    y = select(y, -f32_inf(), x == 0.0);
+    y = select(y, f32_inf(), x == f32_inf());
+    return select(y, f32_nan(), x < 0.0 || is_nan(x));
+}
+
+fn sincos_e(x: f32) -> vec2<f32> {
+    let k = floor(mad(x, TWO_OVER_PI, 0.5));
+    var r = mad(-k, PIO2_1, x);
+    r = mad(-k, PIO2_2, r);
+    r = mad(-k, PIO2_3, r);
+    let r2 = mul(r, r);
+    var sp = SIN_P9;
+    sp = mad(sp, r2, SIN_P7);
+    sp = mad(sp, r2, SIN_P5);
+    sp = mad(sp, r2, SIN_P3);
+    let s = mad(mul(sp, r2), r, r);
+    var cp = COS_P10;
+    cp = mad(cp, r2, COS_P8);
+    cp = mad(cp, r2, COS_P6);
+    cp = mad(cp, r2, COS_P4);
+    cp = mad(cp, r2, -0.5);
+    let c = mad(cp, r2, 1.0);
+    let q = i32(k) & 3;
+    let sn = select(select(select(-c, -s, q == 2), c, q == 1), s, q == 0);
+    let cs = select(select(select(s, -c, q == 2), -s, q == 1), c, q == 0);
+    return vec2<f32>(sn, cs);
+}
+
+fn atan2_e(y: f32, x: f32) -> f32 {
+    let ax = abs(x);
+    let ay = abs(y);
+    let swap = ay > ax;
+    let num = select(ay, ax, swap);
+    let den = select(ax, ay, swap);
+    let t = div(num, select(den, 1.0, den == 0.0));
+    let shift = t > TAN_PI_8;
+    let tr = select(t, div(t - 1.0, t + 1.0), shift);
+    let t2 = mul(tr, tr);
+    var p = ATAN_P9;
+    p = mad(p, t2, ATAN_P7);
+    p = mad(p, t2, ATAN_P5);
+    p = mad(p, t2, ATAN_P3);
+    var a = mad(mul(p, t2), tr, tr);
+    a = select(a, a + FRAC_PI_4, shift);
+    a = select(a, FRAC_PI_2 - a, swap);
+    a = select(a, PI - a, x < 0.0);
+    return select(a, -a, y < 0.0);
+}
+
+// ---- Philox4x32-10 with 16-bit limbs (WGSL has no u64) ----
+
+fn mulhilo(a: u32, b: u32) -> vec2<u32> {
+    let a0 = a & 0xFFFFu;
+    let a1 = a >> 16u;
+    let b0 = b & 0xFFFFu;
+    let b1 = b >> 16u;
+    let p00 = a0 * b0;
+    let p01 = a0 * b1;
+    let p10 = a1 * b0;
+    let p11 = a1 * b1;
+    let mid = (p00 >> 16u) + (p01 & 0xFFFFu) + (p10 & 0xFFFFu);
+    return vec2<u32>(p11 + (p01 >> 16u) + (p10 >> 16u) + (mid >> 16u), a * b);
+}
+
+fn philox_round(c: vec4<u32>, k: vec2<u32>) -> vec4<u32> {
+    let m0 = mulhilo(PHILOX_M0, c.x);
+    let m1 = mulhilo(PHILOX_M1, c.z);
+    return vec4<u32>(m1.x ^ c.y ^ k.x, m1.y, m0.x ^ c.w ^ k.y, m0.y);
+}
+
+fn philox4x32_10(ctr: vec4<u32>, key: vec2<u32>) -> vec4<u32> {
+    let w = vec2<u32>(PHILOX_W0, PHILOX_W1);
+    var c = philox_round(ctr, key);
+    var k = key + w;
+    c = philox_round(c, k);
+    k = k + w;
+    c = philox_round(c, k);
+    k = k + w;
+    c = philox_round(c, k);
+    k = k + w;
+    c = philox_round(c, k);
+    k = k + w;
+    c = philox_round(c, k);
+    k = k + w;
+    c = philox_round(c, k);
+    k = k + w;
+    c = philox_round(c, k);
+    k = k + w;
+    c = philox_round(c, k);
+    k = k + w;
+    return philox_round(c, k);
+}
+
+fn u01(w: u32) -> f32 {
+    return f32((w >> 8u) | 1u) * TWO_M24;
+}
+
+// ---- Distributions (twin of src/sampling/dist.rs) ----
+
+fn inv_norm_cdf(p: f32) -> f32 {
+    let q = p - 0.5;
+    let rc = PPND7_CONST1 - mul(q, q);
+    let num = mul(q, mad(mad(mad(PPND7_A3, rc, PPND7_A2), rc, PPND7_A1), rc, PPND7_A0));
+    let den = mad(mad(mad(PPND7_B2, rc, PPND7_B1), rc, PPND7_B0), rc, 1.0);
+    let central = div(num, den);
+    let pl = select(1.0 - p, p, q < 0.0);
+    let r = sqrt_e(-ln_e(pl));
+    let r1 = r - PPND7_SPLIT2;
+    let mid = div(mad(mad(mad(PPND7_C3, r1, PPND7_C2), r1, PPND7_C1), r1, PPND7_C0), mad(mad(PPND7_D1, r1, PPND7_D0), r1, 1.0));
+    let r2 = r - 5.0;
+    let far = div(mad(mad(mad(PPND7_E3, r2, PPND7_E2), r2, PPND7_E1), r2, PPND7_E0), mad(mad(PPND7_F1, r2, PPND7_F0), r2, 1.0));
+    let tail = select(far, mid, r <= 5.0);
+    return select(select(tail, -tail, q < 0.0), central, abs(q) <= PPND7_SPLIT1);
+}
+
+fn dist_sample(d: Dist, u: f32) -> f32 {
+    let p0 = d.p[0];
+    let p1 = d.p[1];
+    switch d.kind {
+        case 0u: { return p0.x; }
+        case 1u: { return mad(u, p0.y, p0.x); }
+        case 2u: { return mad(p0.y, inv_norm_cdf(u), p0.x); }
+        case 3u: { return exp_e(mad(p0.y, inv_norm_cdf(u), p0.x)); }
+        case 4u: {
+            let q = clamp(mad(u, p0.w, p0.z), P_MIN, P_MAX);
+            var z = inv_norm_cdf(q);
+            z = select(z, -z, p1.x != 0.0);
+            return clamp(mad(p0.y, z, p0.x), p1.y, p1.z);
+        }
+        case 5u: {
+            let left = u < p1.x;
+            let s = sqrt_e(mul(select(1.0 - u, u, left), select(p0.w, p0.z, left)));
+            return select(p0.y - s, p0.x + s, left);
+        }
+        default: { return f32_nan(); }
+    }
+}
+
+// Inputs of sample `index` (lo, hi words) into `x[0..n)`; slots as in src/kernels/common.rs.
+fn philox_words(key: vec2<u32>, index_lo: u32, index_hi: u32, block: u32, stream: u32) -> vec4<u32> {
+    return philox4x32_10(vec4<u32>(index_lo, index_hi, block, stream), key);
+}

@@ -1,0 +1,141 @@
+//! The constant table of the exact op set, the single source for Rust and WGSL.
+//!
+//! WGSL literals that are not exactly representable may round either way, and naga folds
+//! constant expressions in f64, so every non-trivial f32 constant is written once here and
+//! emitted into the shader prelude as an exact hex-float literal.
+
+/// Lower clamp of `exp`: below it the result would leave the normal range and is 0.
+pub const EXP_X_MIN: f32 = -87.3;
+/// Upper clamp of `exp`: above it the result is +inf.
+pub const EXP_X_MAX: f32 = 88.72;
+/// log2(e).
+pub const LOG2_E: f32 = std::f64::consts::LOG2_E as f32;
+/// High part of ln 2 with 9 trailing zero bits, so `k * LN2_HI` is exact for |k| < 512.
+pub const LN2_HI: f32 = f32::from_bits(0x3F31_7200);
+/// ln 2 - LN2_HI.
+pub const LN2_LO: f32 = (std::f64::consts::LN_2 - 0.693_145_751_953_125) as f32;
+/// Taylor coefficients 1/n! of exp for n = 3..7 (|r| <= ln2/2: truncation below 0.1 ulp).
+pub const EXP_P3: f32 = (1.0 / 6.0) as f32;
+pub const EXP_P4: f32 = (1.0 / 24.0) as f32;
+pub const EXP_P5: f32 = (1.0 / 120.0) as f32;
+pub const EXP_P6: f32 = (1.0 / 720.0) as f32;
+pub const EXP_P7: f32 = (1.0 / 5040.0) as f32;
+/// 2^24, to scale subnormal arguments of `ln` into the normal range.
+pub const TWO_P24: f32 = 16_777_216.0;
+/// Bits of the largest mantissa kept unfolded by `ln` (sqrt 2 rounded down).
+pub const SQRT2_BITS: u32 = 0x3FB5_04F3;
+/// Coefficients 1/n of the odd series of atanh used by `ln` (|s| <= 0.1716).
+pub const LN_P3: f32 = (1.0 / 3.0) as f32;
+pub const LN_P5: f32 = (1.0 / 5.0) as f32;
+pub const LN_P7: f32 = (1.0 / 7.0) as f32;
+pub const LN_P9: f32 = (1.0 / 9.0) as f32;
+pub const LN_P11: f32 = (1.0 / 11.0) as f32;
+/// 2/pi, for the quadrant of `sincos`.
+pub const TWO_OVER_PI: f32 = std::f64::consts::FRAC_2_PI as f32;
+/// pi/2 in three parts with trailing zero bits (Cody-Waite reduction).
+pub const PIO2_1: f32 = f32::from_bits(0x3FC9_0000);
+pub const PIO2_2: f32 = f32::from_bits(0x39FD_A000);
+pub const PIO2_3: f32 =
+    (std::f64::consts::FRAC_PI_2 - 1.5703125 - 4.837_512_969_970_703e-4) as f32;
+/// Taylor coefficients of sin (odd) and cos (even) on |r| <= pi/4.
+pub const SIN_P3: f32 = (-1.0 / 6.0) as f32;
+pub const SIN_P5: f32 = (1.0 / 120.0) as f32;
+pub const SIN_P7: f32 = (-1.0 / 5040.0) as f32;
+pub const SIN_P9: f32 = (1.0 / 362_880.0) as f32;
+pub const COS_P4: f32 = (1.0 / 24.0) as f32;
+pub const COS_P6: f32 = (-1.0 / 720.0) as f32;
+pub const COS_P8: f32 = (1.0 / 40_320.0) as f32;
+pub const COS_P10: f32 = (-1.0 / 3_628_800.0) as f32;
+/// tan(pi/8), the reduction threshold of `atan2`.
+pub const TAN_PI_8: f32 = 0.414_213_56;
+/// Minimax coefficients of atan on |t| <= tan(pi/8) (Cephes atanf).
+pub const ATAN_P3: f32 = -3.333_294_9e-1;
+pub const ATAN_P5: f32 = 1.997_771_1e-1;
+pub const ATAN_P7: f32 = -1.387_768_6e-1;
+pub const ATAN_P9: f32 = 8.053_744_5e-2;
+pub const FRAC_PI_4: f32 = std::f32::consts::FRAC_PI_4;
+pub const FRAC_PI_2: f32 = std::f32::consts::FRAC_PI_2;
+pub const PI: f32 = std::f32::consts::PI;
+/// 2 pi.
+pub const TAU: f32 = std::f32::consts::TAU;
+/// Smallest normal f32 (the subnormal threshold of `ln`).
+pub const F32_MIN_POSITIVE: f32 = f32::MIN_POSITIVE;
+/// 2^-24, the scale of the uniform map `u01`.
+pub const TWO_M24: f32 = 5.960_464_5e-8;
+
+/// Every f32 constant that a shader may use, by its WGSL name.
+pub const CONSTANTS: &[(&str, f32)] = &[
+    ("EXP_X_MIN", EXP_X_MIN),
+    ("EXP_X_MAX", EXP_X_MAX),
+    ("LOG2_E", LOG2_E),
+    ("LN2_HI", LN2_HI),
+    ("LN2_LO", LN2_LO),
+    ("EXP_P3", EXP_P3),
+    ("EXP_P4", EXP_P4),
+    ("EXP_P5", EXP_P5),
+    ("EXP_P6", EXP_P6),
+    ("EXP_P7", EXP_P7),
+    ("TWO_P24", TWO_P24),
+    ("LN_P3", LN_P3),
+    ("LN_P5", LN_P5),
+    ("LN_P7", LN_P7),
+    ("LN_P9", LN_P9),
+    ("LN_P11", LN_P11),
+    ("TWO_OVER_PI", TWO_OVER_PI),
+    ("PIO2_1", PIO2_1),
+    ("PIO2_2", PIO2_2),
+    ("PIO2_3", PIO2_3),
+    ("SIN_P3", SIN_P3),
+    ("SIN_P5", SIN_P5),
+    ("SIN_P7", SIN_P7),
+    ("SIN_P9", SIN_P9),
+    ("COS_P4", COS_P4),
+    ("COS_P6", COS_P6),
+    ("COS_P8", COS_P8),
+    ("COS_P10", COS_P10),
+    ("TAN_PI_8", TAN_PI_8),
+    ("ATAN_P3", ATAN_P3),
+    ("ATAN_P5", ATAN_P5),
+    ("ATAN_P7", ATAN_P7),
+    ("ATAN_P9", ATAN_P9),
+    ("FRAC_PI_4", FRAC_PI_4),
+    ("FRAC_PI_2", FRAC_PI_2),
+    ("PI", PI),
+    ("TAU", TAU),
+    ("TWO_M24", TWO_M24),
+    ("F32_MIN_POSITIVE", F32_MIN_POSITIVE),
+];
+
+/// The u32 constants of the shaders (Philox and bit tricks), by WGSL name.
+pub const U32_CONSTANTS: &[(&str, u32)] = &[
+    ("SQRT2_BITS", SQRT2_BITS),
+    ("PHILOX_M0", crate::sampling::philox::M0),
+    ("PHILOX_M1", crate::sampling::philox::M1),
+    ("PHILOX_W0", crate::sampling::philox::W0),
+    ("PHILOX_W1", crate::sampling::philox::W1),
+];
+
+/// Exact WGSL hex-float literal of a finite f32 (normal numbers and zero).
+pub fn hex_f32(x: f32) -> String {
+    let b = x.to_bits();
+    let sign = if b >> 31 == 1 { "-" } else { "" };
+    if x == 0.0 {
+        return format!("{sign}0.0f");
+    }
+    let e = ((b >> 23) & 0xff) as i32;
+    let m = b & 0x7f_ffff;
+    assert!(e != 0 && e != 255, "hex_f32: constant {x} is not a normal number");
+    format!("{sign}0x1.{:06x}p{}f", m << 1, e - 127)
+}
+
+/// WGSL `const` declarations of every table entry, prepended to each shader.
+pub fn wgsl_constants() -> String {
+    let mut s = String::from("// Generated from src/exact/consts.rs: exact bit patterns.\n");
+    for (name, v) in CONSTANTS {
+        s.push_str(&format!("const {name}: f32 = {};\n", hex_f32(*v)));
+    }
+    for (name, v) in U32_CONSTANTS {
+        s.push_str(&format!("const {name}: u32 = 0x{v:08x}u;\n"));
+    }
+    s
+}

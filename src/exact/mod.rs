@@ -1,0 +1,201 @@
+//! The deterministic f32 op set shared by the Rust kernels and their WGSL twins.
+//!
+//! Every kernel result must be bit-identical on the CPU and on any GPU that passes the
+//! self-test (ARCHITECTURE.md, determinism contract). Hardware division, square root and
+//! transcendentals differ between drivers, and GPU compilers fuse `a*b+c`, so kernels use only
+//! `+ - *`, comparisons, `floor`, `abs`, selects and bit casts, and build everything else here:
+//! division and square root by Newton refinement from bit-trick seeds, `exp`, `ln`, `sin`/`cos`
+//! and `atan2` by range reduction and fixed polynomials.
+//!
+//! The WGSL twin is `shaders/prelude.wgsl`. Its `mul` passes each product through a contraction
+//! barrier (an XOR with a runtime zero) so that no driver can fuse it into an FMA; Rust never
+//! fuses, so here `mul(a, b)` is plain `a * b`. Both sides evaluate each function with the same
+//! operations in the same order. The constants live once, in [`CONSTANTS`], and are emitted into
+//! the WGSL prelude as exact hex-float literals by [`wgsl_constants`].
+
+pub mod consts;
+
+pub use consts::{CONSTANTS, U32_CONSTANTS, hex_f32, wgsl_constants};
+use consts::*;
+
+/// Product whose result may feed an addition (the WGSL twin adds the contraction barrier).
+#[inline(always)]
+pub fn mul(a: f32, b: f32) -> f32 {
+    a * b
+}
+
+/// `a * b + c` with the product rounded first (never fused).
+#[inline(always)]
+pub fn mad(a: f32, b: f32, c: f32) -> f32 {
+    mul(a, b) + c
+}
+
+/// Branch-free select, the twin of WGSL `select(f, t, cond)`.
+#[inline(always)]
+pub fn select(cond: bool, t: f32, f: f32) -> f32 {
+    if cond { t } else { f }
+}
+
+/// Reciprocal: magic-constant seed, three Newton steps (about 1 ulp). `rcp(0)` is NaN:
+/// callers that can meet a zero divisor select their own defined result.
+#[inline(always)]
+pub fn rcp(b: f32) -> f32 {
+    let ab = b.abs();
+    let mut y = f32::from_bits(0x7EF3_11C3u32.wrapping_sub(ab.to_bits()));
+    let mut e = mad(-ab, y, 1.0);
+    y = mad(y, e, y);
+    e = mad(-ab, y, 1.0);
+    y = mad(y, e, y);
+    e = mad(-ab, y, 1.0);
+    y = mad(y, e, y);
+    select(b < 0.0, -y, y)
+}
+
+/// Division `a / b` (within 1.25 ulp of the correctly rounded quotient for normal operands).
+#[inline(always)]
+pub fn div(a: f32, b: f32) -> f32 {
+    let y = rcp(b);
+    let q = mul(a, y);
+    let r = mad(-b, q, a);
+    mad(r, y, q)
+}
+
+/// Square root for x >= 0 (0.75 ulp); `sqrt(0) = 0`, negative input gives NaN.
+#[inline(always)]
+pub fn sqrt(x: f32) -> f32 {
+    let mut y = f32::from_bits(0x5F37_59DFu32.wrapping_sub(x.to_bits() >> 1));
+    let hx = 0.5 * x;
+    for _ in 0..3 {
+        let t = mul(hx, y);
+        let e = mad(-t, y, 1.5);
+        y = mul(y, e);
+    }
+    let s = mul(x, y);
+    let h = 0.5 * y;
+    let r = mad(-s, s, x);
+    let root = mad(r, h, s);
+    let root = select(x == 0.0, 0.0, root);
+    let root = select(x == f32::INFINITY, f32::INFINITY, root);
+    select(x < 0.0, f32::NAN, root)
+}
+
+/// `2^k` for an integral `k` in [-126, 127], built from the exponent bits.
+#[inline(always)]
+fn pow2i(k: f32) -> f32 {
+    f32::from_bits(((k as i32 + 127) as u32) << 23)
+}
+
+/// Natural exponential: `x = k ln2 + r` (two-part ln2), degree-7 polynomial in r, scale by 2^k
+/// in two halves. Results below the normal range are flushed to 0 on purpose, so no driver's
+/// subnormal handling can make the twins differ.
+#[inline(always)]
+pub fn exp(x: f32) -> f32 {
+    let xc = x.clamp(EXP_X_MIN, EXP_X_MAX);
+    let k = mad(xc, LOG2_E, 0.5).floor();
+    let r = mad(-k, LN2_HI, xc);
+    let r = mad(-k, LN2_LO, r);
+    let mut p = EXP_P7;
+    p = mad(p, r, EXP_P6);
+    p = mad(p, r, EXP_P5);
+    p = mad(p, r, EXP_P4);
+    p = mad(p, r, EXP_P3);
+    p = mad(p, r, 0.5);
+    p = mad(p, r, 1.0);
+    p = mad(p, r, 1.0);
+    let k1 = (0.5 * k).floor();
+    let k2 = k - k1;
+    let y = mul(mul(p, pow2i(k1)), pow2i(k2));
+    let y = select(x < EXP_X_MIN, 0.0, y);
+    let y = select(x > EXP_X_MAX, f32::INFINITY, y);
+    select(x.is_nan(), f32::NAN, y)
+}
+
+/// Natural logarithm: `x = 2^e m`, m folded into [sqrt(1/2), sqrt(2)), `s = (m-1)/(m+1)`,
+/// odd series `2 atanh(s)` to s^11. ln(0) = -inf, ln(x<0) = NaN, ln(inf) = inf.
+#[inline(always)]
+pub fn ln(x: f32) -> f32 {
+    // Subnormals are scaled into the normal range first (exact).
+    let tiny = x < f32::MIN_POSITIVE;
+    let xs = select(tiny, mul(x, TWO_P24), x);
+    let bits = xs.to_bits();
+    let mut e = ((bits >> 23) as i32 - 127) as f32;
+    let m_bits = (bits & 0x007F_FFFF) | 0x3F80_0000;
+    let big = m_bits > SQRT2_BITS;
+    let m = f32::from_bits(select_u32(big, m_bits - 0x0080_0000, m_bits));
+    e += select(big, 1.0, 0.0);
+    e -= select(tiny, 24.0, 0.0);
+    let f = m - 1.0;
+    let s = div(f, f + 2.0);
+    let s2 = mul(s, s);
+    let mut p = LN_P11;
+    p = mad(p, s2, LN_P9);
+    p = mad(p, s2, LN_P7);
+    p = mad(p, s2, LN_P5);
+    p = mad(p, s2, LN_P3);
+    let t = mul(mul(p, s2), s);
+    let lnm = mad(2.0, t, 2.0 * s);
+    let y = mad(e, LN2_HI, mad(e, LN2_LO, lnm));
+    let y = select(x == 0.0, f32::NEG_INFINITY, y);
+    let y = select(x == f32::INFINITY, f32::INFINITY, y);
+    select(x < 0.0 || x.is_nan(), f32::NAN, y)
+}
+
+/// u32 select (twin of WGSL `select` on u32).
+#[inline(always)]
+pub fn select_u32(cond: bool, t: u32, f: u32) -> u32 {
+    if cond { t } else { f }
+}
+
+/// `(sin x, cos x)`: `x = k pi/2 + r` with a three-part pi/2, Taylor polynomials on
+/// |r| <= pi/4, quadrant from k. Accurate to ~1.5e-7 absolute for |x| up to ~1e4.
+#[inline(always)]
+pub fn sincos(x: f32) -> (f32, f32) {
+    let k = mad(x, TWO_OVER_PI, 0.5).floor();
+    let r = mad(-k, PIO2_1, x);
+    let r = mad(-k, PIO2_2, r);
+    let r = mad(-k, PIO2_3, r);
+    let r2 = mul(r, r);
+    let mut sp = SIN_P9;
+    sp = mad(sp, r2, SIN_P7);
+    sp = mad(sp, r2, SIN_P5);
+    sp = mad(sp, r2, SIN_P3);
+    let s = mad(mul(sp, r2), r, r);
+    let mut cp = COS_P10;
+    cp = mad(cp, r2, COS_P8);
+    cp = mad(cp, r2, COS_P6);
+    cp = mad(cp, r2, COS_P4);
+    cp = mad(cp, r2, -0.5);
+    let c = mad(cp, r2, 1.0);
+    let q = (k as i32) & 3;
+    let sin = select(q == 0, s, select(q == 1, c, select(q == 2, -s, -c)));
+    let cos = select(q == 0, c, select(q == 1, -s, select(q == 2, -c, s)));
+    (sin, cos)
+}
+
+/// Four-quadrant arctangent: fold to [0, 1] by |y|/|x| or |x|/|y|, shift by pi/4 above
+/// tan(pi/8), minimax odd polynomial (Cephes atanf coefficients), unfold. atan2(0, 0) = 0.
+#[inline(always)]
+pub fn atan2(y: f32, x: f32) -> f32 {
+    let ax = x.abs();
+    let ay = y.abs();
+    let swap = ay > ax;
+    let num = select(swap, ax, ay);
+    let den = select(swap, ay, ax);
+    let t = div(num, select(den == 0.0, 1.0, den));
+    // atan(t) = pi/4 + atan((t-1)/(t+1)) for t > tan(pi/8).
+    let shift = t > TAN_PI_8;
+    let tr = select(shift, div(t - 1.0, t + 1.0), t);
+    let t2 = mul(tr, tr);
+    let mut p = ATAN_P9;
+    p = mad(p, t2, ATAN_P7);
+    p = mad(p, t2, ATAN_P5);
+    p = mad(p, t2, ATAN_P3);
+    let a = mad(mul(p, t2), tr, tr);
+    let a = select(shift, a + FRAC_PI_4, a);
+    let a = select(swap, FRAC_PI_2 - a, a);
+    let a = select(x < 0.0, PI - a, a);
+    select(y < 0.0, -a, a)
+}
+
+#[cfg(test)]
+mod tests;

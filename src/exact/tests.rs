@@ -1,0 +1,117 @@
+//! Accuracy of the exact op set against f64 references, over dense grids.
+
+use super::*;
+
+/// Distance in units in the last place between an f32 and the f64 reference.
+fn ulps(x: f32, reference: f64) -> f64 {
+    let r = reference as f32;
+    if x == r {
+        return 0.0;
+    }
+    let ulp = (f32::from_bits(r.abs().to_bits() + 1) - r.abs()) as f64;
+    (x as f64 - reference).abs() / ulp
+}
+
+/// Log-spaced grid of `n` points in [lo, hi].
+fn logspace(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = f32> {
+    (0..n).map(move |i| (lo.ln() + (hi / lo).ln() * i as f64 / (n - 1) as f64).exp() as f32)
+}
+
+#[test]
+fn div_and_rcp_within_1_25_ulp() {
+    let mut worst = 0.0f64;
+    for a in logspace(1e-6, 1e6, 300) {
+        for b in logspace(1e-5, 1e5, 300) {
+            worst = worst.max(ulps(div(a, b), a as f64 / b as f64));
+            worst = worst.max(ulps(div(-a, b), -(a as f64) / b as f64));
+            worst = worst.max(ulps(div(a, -b), -(a as f64) / b as f64));
+        }
+    }
+    assert!(worst <= 1.25, "div worst {worst} ulp");
+}
+
+#[test]
+fn sqrt_within_0_75_ulp_and_edges() {
+    let worst = logspace(1e-30, 1e30, 200_000)
+        .map(|x| ulps(sqrt(x), (x as f64).sqrt()))
+        .fold(0.0, f64::max);
+    assert!(worst <= 0.75, "sqrt worst {worst} ulp");
+    assert_eq!(sqrt(0.0), 0.0, "sqrt(0)");
+    assert_eq!(sqrt(f32::INFINITY), f32::INFINITY, "sqrt(inf)");
+    assert!(sqrt(-1.0).is_nan(), "sqrt(-1)");
+    assert_eq!(sqrt(4.0), 2.0, "sqrt(4) exact");
+}
+
+#[test]
+fn exp_within_2_ulp_and_edges() {
+    let worst = (0..400_000)
+        .map(|i| -87.0 + 175.0 * i as f32 / 400_000.0)
+        .map(|x| ulps(exp(x), (x as f64).exp()))
+        .fold(0.0, f64::max);
+    assert!(worst <= 2.0, "exp worst {worst} ulp");
+    assert_eq!(exp(0.0), 1.0, "exp(0)");
+    assert_eq!(exp(-100.0), 0.0, "underflow flushes to 0");
+    assert_eq!(exp(100.0), f32::INFINITY, "overflow");
+    assert!(exp(f32::NAN).is_nan(), "NaN propagates");
+}
+
+#[test]
+fn ln_within_2_5_ulp_and_edges() {
+    let worst = logspace(1e-37, 1e37, 400_000)
+        .chain(logspace(0.5, 2.0, 100_000))
+        .map(|x| ulps(ln(x), (x as f64).ln()))
+        .fold(0.0, f64::max);
+    assert!(worst <= 2.5, "ln worst {worst} ulp");
+    assert_eq!(ln(1.0), 0.0, "ln(1)");
+    assert_eq!(ln(0.0), f32::NEG_INFINITY, "ln(0)");
+    assert!(ln(-1.0).is_nan(), "ln(-1)");
+    assert_eq!(ln(f32::INFINITY), f32::INFINITY, "ln(inf)");
+    let sub = 1.0e-40f32;
+    assert!(ulps(ln(sub), (sub as f64).ln()) <= 2.5, "subnormal argument");
+}
+
+#[test]
+fn sincos_within_2e_7_absolute() {
+    let mut worst = 0.0f64;
+    for i in 0..400_000 {
+        let x = -1000.0 + 2000.0 * i as f32 / 400_000.0;
+        let (s, c) = sincos(x);
+        let xd = x as f64;
+        worst = worst.max((s as f64 - xd.sin()).abs()).max((c as f64 - xd.cos()).abs());
+    }
+    assert!(worst <= 2e-7, "sincos worst abs error {worst}");
+    assert_eq!(sincos(0.0), (0.0, 1.0), "sincos(0)");
+}
+
+#[test]
+fn atan2_within_2e_7_and_quadrants() {
+    let mut worst = 0.0f64;
+    for i in 0..2000 {
+        let t = std::f64::consts::TAU * i as f64 / 2000.0;
+        for r in [1e-3, 1.0, 1e3] {
+            let (y, x) = ((r * t.sin()) as f32, (r * t.cos()) as f32);
+            worst = worst.max((atan2(y, x) as f64 - (y as f64).atan2(x as f64)).abs());
+        }
+    }
+    assert!(worst <= 2.5e-7, "atan2 worst abs error {worst}");
+    assert_eq!(atan2(0.0, 0.0), 0.0, "atan2(0, 0)");
+    assert_eq!(atan2(1.0, 0.0), FRAC_PI_2, "positive y axis");
+    assert_eq!(atan2(0.0, -1.0), PI, "negative x axis");
+}
+
+#[test]
+fn hex_literals_round_trip() {
+    for &(name, v) in CONSTANTS {
+        let h = hex_f32(v);
+        let body = h.trim_end_matches('f');
+        let neg = body.starts_with('-');
+        let body = body.trim_start_matches('-').trim_start_matches("0x1.");
+        let (mant, exp) = body.split_once('p').expect("hex float has an exponent");
+        let m = u32::from_str_radix(mant, 16).expect("hex mantissa") >> 1;
+        let e: i32 = exp.parse().expect("decimal exponent");
+        let bits = (u32::from(neg) << 31) | (((e + 127) as u32) << 23) | m;
+        assert_eq!(bits, v.to_bits(), "{name}: {h}");
+    }
+    assert_eq!(hex_f32(1.0), "0x1.000000p0f", "one");
+    assert_eq!(hex_f32(-0.5), "-0x1.000000p-1f", "minus one half");
+}

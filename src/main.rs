@@ -1,0 +1,42 @@
+//! The `dispersion` binary: parse the command line, call the library, print errors with their
+//! chain. Exit codes: 0 ok, 1 failure while running, 2 bad input, 130 interrupted.
+
+use clap::Parser;
+use dispersion::cli::{Cli, Command, EvalModel, RunArgs};
+use dispersion::commands;
+use dispersion::error::InputError;
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => commands::run::run_command(&RunArgs {
+            study: None,
+            out: "out".into(),
+            backend: None,
+            samples: None,
+            seed: None,
+            threads: None,
+        }),
+        Some(Command::Run(a)) => commands::run::run_command(&a),
+        Some(Command::Eval { model: EvalModel::Dualspin(a) }) => commands::eval::eval_dualspin(&a).map(|()| 0),
+        Some(Command::Chart(a)) => commands::chart::chart_command(&a).map(|()| 0),
+        Some(Command::Bench(a)) => commands::bench::bench_command(&a).map(|()| 0),
+        Some(Command::DefaultStudy) => {
+            print!("{}", dispersion::study::DEFAULT_STUDY);
+            Ok(0)
+        }
+    };
+    match result {
+        Ok(code) => std::process::exit(code),
+        Err(e) => {
+            if let Some(io) = e.downcast_ref::<std::io::Error>()
+                && io.kind() == std::io::ErrorKind::BrokenPipe
+            {
+                std::process::exit(0);
+            }
+            eprintln!("error: {e:#}");
+            let code = if e.downcast_ref::<InputError>().is_some() { 2 } else { 1 };
+            std::process::exit(code);
+        }
+    }
+}
