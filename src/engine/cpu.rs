@@ -1,0 +1,49 @@
+//! The CPU backend: rayon over fixed sub-blocks of the range. The twin kernels are pure
+//! functions of the sample index, so the split cannot change a record.
+
+use super::Kernel;
+use rayon::prelude::*;
+
+/// Samples per rayon task.
+pub const TASK_SAMPLES: usize = 4096;
+
+/// A rayon pool of a chosen size (or the global pool).
+pub struct CpuBackend {
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl CpuBackend {
+    /// `threads = None` uses rayon's global pool (all cores).
+    pub fn new(threads: Option<usize>) -> Self {
+        let pool = threads.map(|n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .expect("invariant: building a rayon pool of a positive size cannot fail")
+        });
+        Self { pool }
+    }
+
+    /// Threads in use.
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
+    }
+
+    /// Evaluate `count` samples from `start` into `out`.
+    pub fn eval(&self, kernel: &dyn Kernel, start: u64, count: u64, out: &mut [u32]) {
+        let w = kernel.record_words();
+        let out = &mut out[..count as usize * w];
+        let mut run = move || {
+            out.par_chunks_mut(TASK_SAMPLES * w).enumerate().for_each(|(t, chunk)| {
+                let first = start + (t * TASK_SAMPLES) as u64;
+                for (j, rec) in chunk.chunks_exact_mut(w).enumerate() {
+                    kernel.eval_cpu(first + j as u64, rec);
+                }
+            });
+        };
+        match &self.pool {
+            Some(p) => p.install(run),
+            None => run(),
+        }
+    }
+}

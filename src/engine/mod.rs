@@ -1,0 +1,155 @@
+//! Backends that evaluate a kernel over a range of sample indices.
+//!
+//! A kernel is a pure function of (study constants, sample index) → record of u32 words, so
+//! a range can be split anywhere and evaluated anywhere: the CPU backend splits it across
+//! rayon threads, the GPU backend across dispatches, and the records are the same bits.
+
+pub mod cpu;
+pub mod gpu;
+pub mod trajectory;
+
+use crate::error::GpuError;
+pub use gpu::{AdapterDescription, AdapterPolicy, GpuContext};
+
+/// A closed-form kernel: its WGSL source, its per-study constants and its CPU twin.
+pub trait Kernel: Sync {
+    /// Name of the shader (`shaders/<name>.wgsl`) and of its Rust twin (`src/kernels/<name>.rs`).
+    fn name(&self) -> &'static str;
+    /// The complete WGSL module: generated constants, prelude, kernel.
+    fn shader_source(&self) -> String;
+    /// Words per sample record.
+    fn record_words(&self) -> usize;
+    /// The 16-word uniform for a dispatch of `count` samples from `base`.
+    fn uniform(&self, base: u64, count: u32) -> [u32; 16];
+    /// The bytes of the read-only storage binding (input distributions).
+    fn storage(&self) -> &[u8];
+    /// Given input values (binding 3) for batch evaluation; empty for sampled studies.
+    fn given(&self) -> &[f32] {
+        &[]
+    }
+    /// The CPU twin: the record of sample `index`.
+    fn eval_cpu(&self, index: u64, out: &mut [u32]);
+}
+
+/// Which backend the user asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendChoice {
+    /// A real GPU if present and passing the self-test, otherwise the CPU.
+    Auto,
+    /// The CPU (rayon).
+    Cpu,
+    /// Any GPU adapter, the software driver included; an error if none.
+    Gpu,
+}
+
+impl std::str::FromStr for BackendChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Self::Auto),
+            "cpu" => Ok(Self::Cpu),
+            "gpu" => Ok(Self::Gpu),
+            _ => Err(format!("'{s}': unknown backend; choose from auto, cpu, gpu")),
+        }
+    }
+}
+
+/// A backend ready to evaluate kernels.
+pub enum Backend {
+    /// rayon over fixed sub-blocks.
+    Cpu(cpu::CpuBackend),
+    /// wgpu.
+    Gpu(Box<GpuContext>),
+}
+
+/// Samples of each kernel compared by the start-up self-test.
+pub const SELF_TEST_SAMPLES: u64 = 256;
+
+impl Backend {
+    /// Open the backend for `choice`. With `Auto`, a missing or failing GPU falls back to the CPU
+    /// and the reason is returned as a note for the user.
+    pub fn open(
+        choice: BackendChoice,
+        threads: Option<usize>,
+        kernels: &[&dyn Kernel],
+    ) -> Result<(Self, Option<String>), GpuError> {
+        let cpu = || cpu::CpuBackend::new(threads);
+        match choice {
+            BackendChoice::Cpu => Ok((Backend::Cpu(cpu()), None)),
+            BackendChoice::Gpu => {
+                let mut ctx = GpuContext::new(AdapterPolicy::Any)?;
+                self_test(&mut ctx, kernels)?;
+                Ok((Backend::Gpu(Box::new(ctx)), None))
+            }
+            BackendChoice::Auto => match GpuContext::new(AdapterPolicy::HardwareOnly) {
+                Err(e) => Ok((Backend::Cpu(cpu()), Some(format!("using the CPU: {e}")))),
+                Ok(mut ctx) => match self_test(&mut ctx, kernels) {
+                    Ok(()) => Ok((Backend::Gpu(Box::new(ctx)), None)),
+                    Err(e) => Ok((Backend::Cpu(cpu()), Some(format!("using the CPU: {e}")))),
+                },
+            },
+        }
+    }
+
+    /// Evaluate `count` samples from `start` into `out`.
+    pub fn eval(
+        &mut self,
+        kernel: &dyn Kernel,
+        start: u64,
+        count: u64,
+        out: &mut [u32],
+    ) -> Result<(), GpuError> {
+        match self {
+            Backend::Cpu(c) => {
+                c.eval(kernel, start, count, out);
+                Ok(())
+            }
+            Backend::Gpu(g) => g.eval(kernel, start, count, out),
+        }
+    }
+
+    /// "cpu" or "gpu".
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Backend::Cpu(_) => "cpu",
+            Backend::Gpu(_) => "gpu",
+        }
+    }
+
+    /// The adapter (GPU) or a description of the CPU pool.
+    pub fn description(&self) -> AdapterDescription {
+        match self {
+            Backend::Cpu(c) => AdapterDescription {
+                name: format!("rayon, {} threads", c.threads()),
+                device_type: "Cpu".into(),
+                backend: "cpu".into(),
+                driver: format!("dispersion {}", env!("CARGO_PKG_VERSION")),
+            },
+            Backend::Gpu(g) => g.description().clone(),
+        }
+    }
+}
+
+/// Compare a few records of each kernel with the CPU twin; any differing word fails the test.
+pub fn self_test(ctx: &mut GpuContext, kernels: &[&dyn Kernel]) -> Result<(), GpuError> {
+    for k in kernels {
+        let w = k.record_words();
+        let n = SELF_TEST_SAMPLES;
+        let mut gpu = vec![0u32; n as usize * w];
+        ctx.eval(*k, 0, n, &mut gpu)?;
+        let mut cpu = vec![0u32; n as usize * w];
+        cpu::CpuBackend::new(Some(1)).eval(*k, 0, n, &mut cpu);
+        if let Some(pos) = gpu.iter().zip(&cpu).position(|(a, b)| a != b) {
+            return Err(GpuError::SelfTest {
+                adapter: ctx.description().name.clone(),
+                kernel: k.name(),
+                sample: (pos / w) as u64,
+                word: pos % w,
+                gpu: gpu[pos],
+                cpu: cpu[pos],
+            });
+        }
+    }
+    Ok(())
+}

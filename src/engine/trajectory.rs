@@ -1,0 +1,308 @@
+//! The runner for trajectory kernels: kernels whose samples integrate an ODE for many steps, so
+//! that one GPU dispatch cannot finish them (lavapipe silently leaves loops after ~65k iterations
+//! per invocation, real GPUs have watchdogs).
+//!
+//! A trajectory kernel keeps the whole progress of a sample in its record and advances it by at
+//! most a budget of steps per call, each step a pure function of the record. The record after
+//! completion therefore does not depend on how the run was cut: [`run_cpu`] (rayon over samples,
+//! any budget) and [`run_gpu`] (repeated dispatches of at most [`MAX_STEPS_PER_DISPATCH`] steps)
+//! give the same bits.
+//!
+//! GPU bindings of every trajectory kernel: 0 uniform `Params { zero, count, budget, pad }`,
+//! 1 read-only inputs (`input_words` u32 per sample), 2 read-write records (`record_words` u32
+//! per sample, zero before the first dispatch), 3 one `atomic<u32>` that an invocation sets when
+//! its sample is not finished at the end of a dispatch.
+
+use super::gpu::{GpuContext, WORKGROUP};
+use crate::error::GpuError;
+use rayon::prelude::*;
+
+/// Most RK4 steps per invocation and dispatch (lavapipe's loop budget, with a wide margin).
+pub const MAX_STEPS_PER_DISPATCH: u32 = 100;
+/// Most samples per GPU chunk (each chunk has its own buffers and dispatch loop).
+pub const CHUNK_SAMPLES: usize = 1 << 16;
+
+/// A kernel that integrates one trajectory per sample, resumably (see the module docs).
+pub trait TrajectoryKernel: Sync {
+    /// Name of the shader (`shaders/<name>.wgsl`) and of its twin (`src/kernels/<name>.rs`).
+    fn name(&self) -> &'static str;
+    /// The complete WGSL module.
+    fn shader_source(&self) -> String;
+    /// u32 words of one sample's input.
+    fn input_words(&self) -> usize;
+    /// u32 words of one sample's record.
+    fn record_words(&self) -> usize;
+    /// An upper bound on the steps the sample with this input takes (dispatch planning only).
+    fn max_steps(&self, input: &[u32]) -> u64;
+    /// The CPU twin of one invocation: initialize the record if it is all zero, then take at
+    /// most `budget` steps.
+    fn advance_cpu(&self, input: &[u32], record: &mut [u32], budget: u32);
+    /// Whether the record is finished.
+    fn is_done(&self, record: &[u32]) -> bool;
+}
+
+fn check_sizes(kernel: &dyn TrajectoryKernel, inputs: &[u32], records: &[u32]) -> usize {
+    let (iw, rw) = (kernel.input_words(), kernel.record_words());
+    let n = inputs.len() / iw;
+    assert!(
+        inputs.len() == n * iw && records.len() == n * rw,
+        "trajectory runner: {} input words and {} record words do not hold whole samples",
+        inputs.len(),
+        records.len()
+    );
+    n
+}
+
+/// Runs every sample to completion on the CPU, rayon over samples (in the current pool: wrap
+/// the call in `ThreadPool::install` to choose the thread count). `budget` is the number of
+/// steps per `advance_cpu` call; it cannot change the results, and `u32::MAX` runs each sample
+/// in one call. `records` receives the finished records (its old contents are discarded).
+pub fn run_cpu(kernel: &dyn TrajectoryKernel, inputs: &[u32], records: &mut [u32], budget: u32) {
+    check_sizes(kernel, inputs, records);
+    let (iw, rw) = (kernel.input_words(), kernel.record_words());
+    let budget = budget.max(1);
+    records.fill(0);
+    records
+        .par_chunks_mut(rw)
+        .zip(inputs.par_chunks(iw))
+        .with_max_len(1)
+        .for_each(|(rec, inp)| {
+            // The bound stops a run on a corrupt input instead of looping for ever.
+            let calls = kernel.max_steps(inp) / u64::from(budget) + 2;
+            for _ in 0..calls {
+                kernel.advance_cpu(inp, rec, budget);
+                if kernel.is_done(rec) {
+                    break;
+                }
+            }
+        });
+}
+
+/// How a GPU run went.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct GpuRunStats {
+    /// Dispatches over all chunks.
+    pub dispatches: u64,
+    /// Queue submissions over all chunks.
+    pub submits: u64,
+}
+
+/// Options of [`run_gpu`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GpuRunOptions {
+    /// Steps per dispatch, 1 to [`MAX_STEPS_PER_DISPATCH`].
+    pub steps_per_dispatch: u32,
+    /// Dispatches recorded into one submission, after which the host checks whether any sample
+    /// is still running.
+    pub dispatches_per_submit: u32,
+}
+
+impl Default for GpuRunOptions {
+    fn default() -> Self {
+        Self { steps_per_dispatch: MAX_STEPS_PER_DISPATCH, dispatches_per_submit: 16 }
+    }
+}
+
+/// A compiled trajectory kernel on one device, reusable across runs.
+pub struct TrajectoryPipeline {
+    name: &'static str,
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+impl TrajectoryPipeline {
+    /// Compiles `kernel` on the context's device.
+    pub fn new(ctx: &GpuContext, kernel: &dyn TrajectoryKernel) -> Result<Self, GpuError> {
+        let device = ctx.device();
+        let name = kernel.name();
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(name),
+            source: wgpu::ShaderSource::Wgsl(kernel.shader_source().into()),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(name),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Shader { kernel: name, message: e.to_string() });
+        }
+        let layout = pipeline.get_bind_group_layout(0);
+        Ok(Self { name, pipeline, layout })
+    }
+
+    /// Runs every sample to completion; `records` receives the finished records (its old contents
+    /// are not read: the records start from zero on the device).
+    pub fn run(
+        &self,
+        ctx: &GpuContext,
+        kernel: &dyn TrajectoryKernel,
+        inputs: &[u32],
+        records: &mut [u32],
+        opts: GpuRunOptions,
+    ) -> Result<GpuRunStats, GpuError> {
+        let n = check_sizes(kernel, inputs, records);
+        let (iw, rw) = (kernel.input_words(), kernel.record_words());
+        let mut stats = GpuRunStats::default();
+        let mut start = 0;
+        while start < n {
+            let m = (n - start).min(CHUNK_SAMPLES);
+            let inp = &inputs[start * iw..(start + m) * iw];
+            let out = &mut records[start * rw..(start + m) * rw];
+            self.run_chunk(ctx, kernel, inp, out, m, opts, &mut stats)?;
+            start += m;
+        }
+        Ok(stats)
+    }
+
+    #[expect(clippy::too_many_arguments, reason = "one chunk of `run`, private")]
+    fn run_chunk(
+        &self,
+        ctx: &GpuContext,
+        kernel: &dyn TrajectoryKernel,
+        inputs: &[u32],
+        out: &mut [u32],
+        n: usize,
+        opts: GpuRunOptions,
+        stats: &mut GpuRunStats,
+    ) -> Result<(), GpuError> {
+        let (device, queue) = (ctx.device(), ctx.queue());
+        let iw = kernel.input_words();
+        let budget = opts.steps_per_dispatch.clamp(1, MAX_STEPS_PER_DISPATCH);
+        let per_submit = opts.dispatches_per_submit.max(1);
+        let max_steps = inputs.chunks_exact(iw).map(|i| kernel.max_steps(i)).max().unwrap_or(0);
+        // Every sample is done after this many dispatches; one more submission shows it.
+        let dispatch_bound = max_steps.div_ceil(u64::from(budget)) + 1;
+        let submit_bound = dispatch_bound.div_ceil(u64::from(per_submit)) + 1;
+
+        let storage = |label, bytes: u64, extra| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: bytes.max(16),
+                usage: wgpu::BufferUsages::STORAGE | extra,
+                mapped_at_creation: false,
+            })
+        };
+        let in_bytes = (inputs.len() * 4) as u64;
+        let rec_bytes = (out.len() * 4) as u64;
+        let input_buf = storage("trajectory.inputs", in_bytes, wgpu::BufferUsages::COPY_DST);
+        queue.write_buffer(&input_buf, 0, bytemuck::cast_slice(inputs));
+        // New buffers are zero-filled: every record starts uninitialized.
+        let rec_buf = storage("trajectory.records", rec_bytes, wgpu::BufferUsages::COPY_SRC);
+        let active_buf = storage(
+            "trajectory.active",
+            4,
+            wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+        );
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("trajectory.params"),
+            size: 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let words: [u32; 4] = [0, n as u32, budget, 0];
+        queue.write_buffer(&params, 0, bytemuck::cast_slice(&words));
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("trajectory.bind"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: input_buf.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: rec_buf.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 3, resource: active_buf.as_entire_binding() },
+            ],
+        });
+        let groups = (n as u32).div_ceil(WORKGROUP);
+        let gx = groups.clamp(1, 65_535);
+        let gy = groups.div_ceil(gx).max(1);
+
+        let mut submits = 0u64;
+        loop {
+            if submits >= submit_bound {
+                return Err(GpuError::Device(format!(
+                    "kernel '{}': samples still running after {} dispatches of {budget} steps \
+                     (bound {max_steps} steps)",
+                    self.name, stats.dispatches
+                )));
+            }
+            let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some(self.name),
+            });
+            enc.clear_buffer(&active_buf, 0, None);
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some(self.name),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind, &[]);
+                for _ in 0..per_submit {
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+            }
+            let flag = read_back(device, queue, enc, &active_buf, 4)?;
+            submits += 1;
+            stats.submits += 1;
+            stats.dispatches += u64::from(per_submit);
+            if flag[0] == 0 {
+                break;
+            }
+        }
+        let enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("trajectory.readback"),
+        });
+        let words = read_back(device, queue, enc, &rec_buf, rec_bytes)?;
+        out.copy_from_slice(&words[..out.len()]);
+        Ok(())
+    }
+}
+
+/// Submits `enc` with a copy of `bytes` of `src` appended and returns them as words.
+fn read_back(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    mut enc: wgpu::CommandEncoder,
+    src: &wgpu::Buffer,
+    bytes: u64,
+) -> Result<Vec<u32>, GpuError> {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("trajectory.staging"),
+        size: bytes,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    enc.copy_buffer_to_buffer(src, 0, &staging, 0, bytes);
+    let submission = queue.submit([enc.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| GpuError::Device(e.to_string()))?
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+    let words = {
+        let view = staging.get_mapped_range(0..bytes).map_err(|e| GpuError::Device(e.to_string()))?;
+        bytemuck::cast_slice::<u8, u32>(&view).to_vec()
+    };
+    staging.unmap();
+    Ok(words)
+}
+
+/// Compiles `kernel` and runs every sample to completion on the GPU (see [`TrajectoryPipeline`]
+/// to compile once for several runs).
+pub fn run_gpu(
+    ctx: &mut GpuContext,
+    kernel: &dyn TrajectoryKernel,
+    inputs: &[u32],
+    records: &mut [u32],
+    opts: GpuRunOptions,
+) -> Result<GpuRunStats, GpuError> {
+    TrajectoryPipeline::new(ctx, kernel)?.run(ctx, kernel, inputs, records, opts)
+}

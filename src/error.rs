@@ -1,0 +1,75 @@
+//! Error types of the library. Bad input (exit code 2) is kept apart from failures while
+//! running (exit code 1), and every message names the field, the value and what is allowed.
+
+use std::fmt;
+
+/// One problem with an input: `field: value: what is allowed`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputProblem {
+    /// Dotted path of the field (`inputs.A1.sd`, `samples`, `cases.csv line 3 column B1`).
+    pub field: String,
+    /// The offending value as written.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
+}
+
+impl fmt::Display for InputProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {}: {}", self.field, self.value, self.allowed)
+    }
+}
+
+impl InputProblem {
+    /// A problem with `field`.
+    pub fn new(field: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
+        Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    }
+}
+
+/// All problems found in one input, reported together.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub struct InputError {
+    /// What was being read (a file name or "command line").
+    pub source_name: String,
+    /// Every problem found.
+    pub problems: Vec<InputProblem>,
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let n = self.problems.len();
+        write!(f, "invalid {} ({} problem{}):", self.source_name, n, if n == 1 { "" } else { "s" })?;
+        for p in &self.problems {
+            write!(f, "\n  {p}")?;
+        }
+        Ok(())
+    }
+}
+
+impl InputError {
+    /// An error with one problem.
+    pub fn one(source_name: impl Into<String>, p: InputProblem) -> Self {
+        Self { source_name: source_name.into(), problems: vec![p] }
+    }
+}
+
+/// GPU availability and execution failures.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GpuError {
+    /// No adapter allowed by the policy.
+    #[error("no GPU adapter ({policy}); adapters seen: {seen}")]
+    NoAdapter { seen: String, policy: &'static str },
+    /// Device creation or a device operation failed.
+    #[error("GPU device error: {0}")]
+    Device(String),
+    /// A shader did not compile or validate.
+    #[error("shader '{kernel}' failed to build: {message}")]
+    Shader { kernel: &'static str, message: String },
+    /// The self-test found a record that differs from the CPU twin.
+    #[error(
+        "self-test failed on '{adapter}': kernel '{kernel}' sample {sample} word {word}: gpu {gpu:#010x} != cpu {cpu:#010x}"
+    )]
+    SelfTest { adapter: String, kernel: &'static str, sample: u64, word: usize, gpu: u32, cpu: u32 },
+}

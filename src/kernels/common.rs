@@ -1,0 +1,37 @@
+//! What every kernel shares: the study constants common to all kernels and the sampling of a
+//! sample's inputs from its Philox words. Twin of the `sample_inputs` part of
+//! `shaders/prelude.wgsl`.
+
+use crate::sampling::dist::{Descriptor, KIND_GIVEN, sample};
+use crate::sampling::philox::{draw, u01};
+
+/// Constants of every kernel: the Philox key of the study seed and the stream.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct KernelParams {
+    /// Philox key: the study seed's low and high words.
+    pub key: [u32; 2],
+    /// Philox stream (counter word 3); 0 for the inputs of a study.
+    pub stream: u32,
+}
+
+/// Draw the inputs of sample `index`: input `p` takes word `slot % 4` of Philox block
+/// `slot / 4`. One Philox call serves four consecutive slots. Inputs of kind `KIND_GIVEN`
+/// are read from `given` (row `index`) instead.
+#[inline(always)]
+pub fn sample_inputs(kp: &KernelParams, dists: &[Descriptor], given: &[f32], index: u64, x: &mut [f32]) {
+    let mut block = u32::MAX;
+    let mut words = [0u32; 4];
+    let n = dists.len();
+    for (xi, d) in x.iter_mut().zip(dists) {
+        if d.kind == KIND_GIVEN {
+            *xi = given[index as usize * n + d.slot as usize];
+            continue;
+        }
+        let b = d.slot / 4;
+        if b != block {
+            words = draw(kp.key, index, b, kp.stream);
+            block = b;
+        }
+        *xi = sample(d, u01(words[(d.slot % 4) as usize]));
+    }
+}

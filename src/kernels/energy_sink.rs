@@ -1,0 +1,345 @@
+//! Kernel `energy_sink`: sampling, the groups of Eqs. 1-4 (from physical inputs or given
+//! directly), the energy-sink quantities of Eqs. 5-8, 27, 29 and the limit states, for one
+//! sample. Twin of `shaders/energy_sink.wgsl`: the same functions in the same order.
+//!
+//! Degenerate cases have defined results, never a silent NaN: when the Eq. 5 denominator
+//! vanishes (lambda = 0, eta = 0, Lambda = 0 or alpha rho + beta1 = 0) the decay rate is zero and
+//! T is infinite, signed by Eq. 6 (+inf when Eq. 6 is exactly 0, "neutral"); P is infinite for
+//! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
+
+use crate::exact::{div, mad, mul, select};
+use crate::kernels::common::{KernelParams, sample_inputs};
+use crate::sampling::dist::Descriptor;
+
+/// Input form: the nondimensional groups (alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma).
+pub const FORM_GROUPS: u32 = 0;
+/// Input form: physical SI inputs with the platform inertias A1, A2 first.
+pub const FORM_PHYSICAL_A: u32 = 1;
+/// Input form: physical SI inputs with the system inertias I, J first.
+pub const FORM_PHYSICAL_IJ: u32 = 2;
+
+/// Number of input slots of each form.
+pub const N_GROUP_INPUTS: usize = 9;
+pub const N_PHYSICAL_INPUTS: usize = 13;
+/// Largest number of input slots.
+pub const MAX_INPUTS: usize = 13;
+
+/// Output words after the inputs: groups (8), results (9), flags (1).
+pub const N_OUTPUTS: usize = 18;
+
+/// Flag bits of the last word of a record.
+pub mod flags {
+    /// Eq. 6 holds strictly: T > 0.
+    pub const STABLE: u32 = 1 << 0;
+    /// Eq. 6 is exactly zero ("neutral": T infinite).
+    pub const NEUTRAL: u32 = 1 << 1;
+    /// Limit state 1 failed: Eq. 6 not satisfied (unstable or neutral).
+    pub const FAIL_UNSTABLE: u32 = 1 << 2;
+    /// Limit state 2 failed: not (0 < T < t_max) (only when a t_max is set).
+    pub const FAIL_T_MAX: u32 = 1 << 3;
+    /// First invalid-input bit; the rule index is added (see `INVALID_RULES`).
+    pub const INVALID_SHIFT: u32 = 8;
+    /// First unrealizable-groups bit (see `UNREALIZABLE_RULES`).
+    pub const UNREALIZABLE_SHIFT: u32 = 24;
+}
+
+/// The rules whose violation makes a sample meaningless (bit `INVALID_SHIFT + i`).
+pub const INVALID_RULES: [&str; 14] = [
+    "beta1 > 0",
+    "alpha > beta1",
+    "0 < beta2 < 1",
+    "sigma >= 0",
+    "eta >= 0",
+    "Omega > 0",
+    "0 <= r <= 1",
+    "masses mA, mB > 0",
+    "inertias A1, A2, B1, B2 > 0 (A1 = I - B1, A2 = J - B2 - M (a+b)^2)",
+    "distances a, b >= 0",
+    "platform axial inertia A1 <= 2 A2",
+    "rotor axial inertia B1 <= 2 B2",
+    "stiffness k >= 0 and damping c >= 0",
+    "gamma >= 0",
+];
+
+/// Groups no pair of real axisymmetric bodies can produce (bit `UNREALIZABLE_SHIFT + i`):
+/// computed anyway, flagged and counted.
+pub const UNREALIZABLE_RULES: [&str; 3] = [
+    "rotor: beta1 <= 2 (beta2 - gamma) (B1 <= 2 B2)",
+    "platform: alpha - beta1 <= 2 (1 - beta2 - gamma) (A1 <= 2 A2)",
+    "gamma < beta2 (1 - beta2)",
+];
+
+/// Column names of the outputs, in record order after the inputs.
+pub const OUTPUT_NAMES: [&str; 17] = [
+    "alpha", "beta1", "beta2", "rho", "sigma", "eta", "gamma", "r", "lambda", "Lambda", "T_tau",
+    "T", "T_abs_min", "P", "dissipation", "sigma_min", "k_min",
+];
+
+/// Study constants of this kernel beyond the common ones (f32 bits in the uniform).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergySinkConsts {
+    /// One of the `FORM_*` codes.
+    pub form: u32,
+    /// Required stabilizing time constant T0 for sigma_min, in the unit of T; 0 = none.
+    pub t0: f32,
+    /// Upper bound of T for limit state 2, in the unit of T; 0 = not set.
+    pub t_max: f32,
+    /// 1 when r outside [0, 1] is explicitly allowed.
+    pub allow_r: u32,
+}
+
+fn bit(cond: bool, shift: u32) -> u32 {
+    if cond { 1u32 << shift } else { 0 }
+}
+
+/// The groups of Eqs. 1-4 and 22 plus gamma and Omega, from the sampled inputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Groups {
+    pub alpha: f32,
+    pub beta1: f32,
+    pub beta2: f32,
+    pub rho: f32,
+    pub sigma: f32,
+    pub eta: f32,
+    pub gamma: f32,
+    pub r: f32,
+    pub omega: f32,
+    /// J in kg m^2 (1 for the nondimensional form), for k_min.
+    pub j: f32,
+}
+
+/// Physical SI inputs to groups (Eqs. 1, 2, 3, 22) with the invalid-input bits.
+#[inline(always)]
+pub fn physical_groups(x: &[f32], form: u32, allow_r: u32) -> (Groups, u32) {
+    let (x1, x2, b1, b2, ma, mb, a, b) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
+    let (k, c, s, omega, r) = (x[8], x[9], x[10], x[11], x[12]);
+    let m = div(mul(ma, mb), ma + mb);
+    let ab = a + b;
+    let mab2 = mul(mul(m, ab), ab);
+    let ij = form == FORM_PHYSICAL_IJ;
+    let a1 = select(ij, x1 - b1, x1);
+    let a2 = select(ij, x2 - b2 - mab2, x2);
+    let i_sys = a1 + b1;
+    let j = select(ij, x2, a2 + b2 + mab2);
+    let rj = div(1.0, j);
+    let g = Groups {
+        alpha: mul(i_sys, rj),
+        beta1: mul(b1, rj),
+        beta2: mul(mad(mul(m, b), ab, b2), rj),
+        rho: div(s, omega),
+        sigma: div(k, mul(mul(j, omega), omega)),
+        eta: div(c, mul(j, omega)),
+        gamma: mul(mul(mul(m, a), b), rj),
+        r,
+        omega,
+        j,
+    };
+    let sh = flags::INVALID_SHIFT;
+    let bad = bit(!(omega > 0.0), sh + 5)
+        | bit(allow_r == 0 && !(r >= 0.0 && r <= 1.0), sh + 6)
+        | bit(!(ma > 0.0 && mb > 0.0), sh + 7)
+        | bit(!(a1 > 0.0 && a2 > 0.0 && b1 > 0.0 && b2 > 0.0), sh + 8)
+        | bit(!(a >= 0.0 && b >= 0.0), sh + 9)
+        | bit(!(a1 <= 2.0 * a2), sh + 10)
+        | bit(!(b1 <= 2.0 * b2), sh + 11)
+        | bit(!(k >= 0.0 && c >= 0.0), sh + 12);
+    (g, bad)
+}
+
+/// Nondimensional inputs with the invalid-input bits (only rules that leave the model
+/// meaningless; unrealizable groups are flagged separately).
+#[inline(always)]
+pub fn given_groups(x: &[f32], allow_r: u32) -> (Groups, u32) {
+    let g = Groups {
+        alpha: x[0],
+        beta1: x[1],
+        beta2: x[2],
+        rho: x[3],
+        sigma: x[4],
+        eta: x[5],
+        r: x[6],
+        omega: x[7],
+        gamma: x[8],
+        j: 1.0,
+    };
+    let sh = flags::INVALID_SHIFT;
+    let bad = bit(!(g.beta1 > 0.0), sh)
+        | bit(!(g.alpha > g.beta1), sh + 1)
+        | bit(!(g.beta2 > 0.0 && g.beta2 < 1.0), sh + 2)
+        | bit(!(g.sigma >= 0.0), sh + 3)
+        | bit(!(g.eta >= 0.0), sh + 4)
+        | bit(!(g.omega > 0.0), sh + 5)
+        | bit(allow_r == 0 && !(g.r >= 0.0 && g.r <= 1.0), sh + 6)
+        | bit(!(g.gamma >= 0.0), sh + 13);
+    (g, bad)
+}
+
+/// Unrealizable-groups bits (flag only).
+#[inline(always)]
+pub fn unrealizable(g: &Groups) -> u32 {
+    let sh = flags::UNREALIZABLE_SHIFT;
+    let bg = g.beta2 - g.gamma;
+    bit(!(g.beta1 <= 2.0 * bg), sh)
+        | bit(!(g.alpha - g.beta1 <= 2.0 * (1.0 - g.beta2 - g.gamma)), sh + 1)
+        | bit(!(g.gamma < mul(g.beta2, 1.0 - g.beta2)), sh + 2)
+}
+
+/// Energy-sink results, in units of tau = Omega t unless named otherwise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SinkResult {
+    pub lambda: f32,
+    pub cap_lambda: f32,
+    pub t_tau: f32,
+    pub t_abs_min: f32,
+    pub p: f32,
+    pub dissipation: f32,
+    pub sigma_min: f32,
+    /// (alpha rho + beta1) lambda, the Eq. 6 product.
+    pub eq6: f32,
+}
+
+/// Eqs. 4, 2c, 5, 6, 8, 27, 29 and sigma_min for T0 (in tau units).
+#[inline(always)]
+pub fn energy_sink(g: &Groups, t0_tau: f32) -> SinkResult {
+    let lambda = mad(g.rho, g.alpha - 1.0, g.beta1) - g.r;
+    let cap_lambda = mad(g.rho, mad(g.alpha, g.beta2, -g.beta1), mul(g.beta1, g.beta2 - 1.0));
+    let h1 = mad(g.alpha, g.rho, g.beta1);
+    let eq6 = mul(h1, lambda);
+    let lam2 = mul(cap_lambda, cap_lambda);
+    let le = mul(lambda, g.eta);
+    let num = mad(g.sigma, g.sigma, mul(le, le));
+    let den = mul(mul(lam2, g.eta), eq6);
+    let inf_signed = select(eq6 < 0.0, f32::NEG_INFINITY, f32::INFINITY);
+    let t_tau = select(den == 0.0, inf_signed, div(num, den));
+    let tmin_den = mul(lam2, h1.abs());
+    let t_abs_min = select(tmin_den == 0.0, f32::INFINITY, div(2.0 * g.sigma, tmin_den));
+    let p = select(lambda == 0.0, f32::INFINITY, div(crate::exact::consts::TAU, lambda.abs()));
+    // Eq. 29 divided by J Omega^3 xi^2; zero excitation or damping dissipates nothing.
+    let diss_num = mul(mul(g.eta, mul(lambda, lambda)), lam2);
+    let dissipation = select(diss_num == 0.0, 0.0, div(diss_num, num));
+    let sigma_min = mul(0.5 * lam2, mul(t0_tau, h1).abs());
+    SinkResult { lambda, cap_lambda, t_tau, t_abs_min, p, dissipation, sigma_min, eq6 }
+}
+
+/// Evaluate sample `index` into `out` (`n_inputs + N_OUTPUTS` words, f32 bits and the flags).
+#[inline(always)]
+pub fn eval(
+    kp: &KernelParams,
+    ec: &EnergySinkConsts,
+    dists: &[Descriptor],
+    given: &[f32],
+    index: u64,
+    out: &mut [u32],
+) {
+    let mut x = [0.0f32; MAX_INPUTS];
+    let n = dists.len();
+    sample_inputs(kp, dists, given, index, &mut x[..n]);
+    let (g, bad) = if ec.form == FORM_GROUPS {
+        given_groups(&x, ec.allow_r)
+    } else {
+        physical_groups(&x, ec.form, ec.allow_r)
+    };
+    let rw = div(1.0, g.omega);
+    let sr = energy_sink(&g, mul(ec.t0, g.omega));
+    let t = mul(sr.t_tau, rw);
+    let k_min = mul(mul(mul(sr.sigma_min, g.j), g.omega), g.omega);
+    let stable = sr.eq6 > 0.0;
+    let mut fl = bad | unrealizable(&g) | bit(stable, 0) | bit(sr.eq6 == 0.0, 1) | bit(!stable, 2);
+    fl |= bit(ec.t_max > 0.0 && !(t > 0.0 && t < ec.t_max), 3);
+    let vals = [
+        g.alpha,
+        g.beta1,
+        g.beta2,
+        g.rho,
+        g.sigma,
+        g.eta,
+        g.gamma,
+        g.r,
+        sr.lambda,
+        sr.cap_lambda,
+        sr.t_tau,
+        t,
+        mul(sr.t_abs_min, rw),
+        mul(sr.p, rw),
+        sr.dissipation,
+        sr.sigma_min,
+        k_min,
+    ];
+    for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
+        *o = xi.to_bits();
+    }
+    for (o, v) in out[n..].iter_mut().zip(vals.iter()) {
+        *o = v.to_bits();
+    }
+    out[n + vals.len()] = fl;
+}
+
+/// The energy-sink kernel of one study: constants and input distributions.
+#[derive(Debug, Clone)]
+pub struct EnergySinkKernel {
+    pub kp: KernelParams,
+    pub ec: EnergySinkConsts,
+    pub dists: Vec<Descriptor>,
+    /// Given cases (row-major, `dists.len()` values a row) for batch evaluation.
+    pub given: Vec<f32>,
+    bytes: Vec<u8>,
+}
+
+impl EnergySinkKernel {
+    /// A kernel over `dists` (one per input slot of `ec.form`, in slot order).
+    pub fn new(kp: KernelParams, ec: EnergySinkConsts, dists: Vec<Descriptor>) -> Self {
+        let bytes = bytemuck::cast_slice(&dists).to_vec();
+        Self { kp, ec, dists, given: Vec::new(), bytes }
+    }
+
+    /// A batch kernel: every input of row `i` of `given` (`n_inputs` values a row) is used as is.
+    pub fn batch(ec: EnergySinkConsts, n_inputs: usize, given: Vec<f32>) -> Self {
+        let dists = (0..n_inputs as u32)
+            .map(|slot| Descriptor { kind: crate::sampling::dist::KIND_GIVEN, slot, pad: [0; 2], p: [0.0; 8] })
+            .collect();
+        let mut k = Self::new(KernelParams { key: [0; 2], stream: 0 }, ec, dists);
+        k.given = given;
+        k
+    }
+}
+
+impl crate::engine::Kernel for EnergySinkKernel {
+    fn name(&self) -> &'static str {
+        "energy_sink"
+    }
+    fn shader_source(&self) -> String {
+        crate::shaders::module(include_str!("../../shaders/energy_sink.wgsl"))
+    }
+    fn record_words(&self) -> usize {
+        self.dists.len() + N_OUTPUTS
+    }
+    fn uniform(&self, base: u64, count: u32) -> [u32; 16] {
+        [
+            self.kp.key[0],
+            self.kp.key[1],
+            0,
+            self.dists.len() as u32,
+            base as u32,
+            (base >> 32) as u32,
+            count,
+            self.ec.form,
+            self.ec.t0.to_bits(),
+            self.ec.t_max.to_bits(),
+            self.ec.allow_r,
+            self.record_words() as u32,
+            self.kp.stream,
+            0,
+            0,
+            0,
+        ]
+    }
+    fn storage(&self) -> &[u8] {
+        &self.bytes
+    }
+    fn given(&self) -> &[f32] {
+        &self.given
+    }
+    fn eval_cpu(&self, index: u64, out: &mut [u32]) {
+        eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
+    }
+}
