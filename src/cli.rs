@@ -1,0 +1,106 @@
+//! Command-line arguments (clap derive): raw values only; validation happens in the library.
+
+use crate::engine::BackendChoice;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Monte Carlo dispersion analyses of dual-spin coning stability, on GPU or CPU with identical
+/// results.
+#[derive(Debug, Parser)]
+#[command(name = "dispersion", version, about, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a study (the embedded default study when no file is given).
+    Run(RunArgs),
+    /// Evaluate a CSV of cases, one row each.
+    Eval {
+        #[command(subcommand)]
+        model: EvalModel,
+    },
+    /// Stability chart (Figs. 2-4): region types I-IV over (alpha, rho) for one beta1.
+    Chart(ChartArgs),
+    /// Throughput of the full pipeline on CPU (1 and all threads) and GPU.
+    Bench(BenchArgs),
+    /// Print the embedded default study (a starting point for your own).
+    DefaultStudy,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Study file (TOML); the embedded default study when omitted.
+    pub study: Option<PathBuf>,
+    /// Output folder for summary.json, samples.csv and study.resolved.toml.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Backend: auto (a real GPU if present, else CPU), cpu, gpu (any adapter).
+    #[arg(long)]
+    pub backend: Option<BackendChoice>,
+    /// Override the number of samples.
+    #[arg(long)]
+    pub samples: Option<u64>,
+    /// Override the seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// CPU threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum EvalModel {
+    /// Energy-sink quantities (Eqs. 4-8, 27) for each row of a CSV.
+    Dualspin(EvalArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// Input CSV: columns alpha,beta1,beta2,rho,sigma,eta,r[,omega,gamma] or physical
+    /// A1,A2 (or I,J),B1,B2,mA,mB,a,b,k,c,s,Omega,r.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Output CSV (standard output when omitted).
+    #[arg(long)]
+    pub output: Option<PathBuf>,
+    #[arg(long, default_value = "cpu")]
+    pub backend: BackendChoice,
+    /// Accept r outside [0, 1].
+    #[arg(long)]
+    pub allow_r_outside_unit: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ChartArgs {
+    /// beta1 = B1/J of the chart, in (0, 2).
+    #[arg(long)]
+    pub beta1: f64,
+    /// alpha range lo..hi (default: beta1..2).
+    #[arg(long)]
+    pub alpha_range: Option<String>,
+    /// rho range lo..hi (default: -4..4).
+    #[arg(long)]
+    pub rho_range: Option<String>,
+    /// Grid points along alpha and rho (NxM or N).
+    #[arg(long, default_value = "200")]
+    pub grid: String,
+    /// SVG chart file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// CSV grid file (alpha,rho,type).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// Samples per measurement.
+    #[arg(long, default_value_t = 4_000_000)]
+    pub samples: u64,
+    /// Also time the GPU backend on the software driver (slow; real GPUs always run).
+    #[arg(long)]
+    pub software_gpu: bool,
+}

@@ -1,0 +1,62 @@
+//! `dispersion chart`: stability chart of Eq. 6 (Figs. 2-4) as SVG and CSV.
+
+use crate::cli::ChartArgs;
+use crate::error::{InputError, InputProblem};
+use crate::model::dualspin::charts;
+
+/// Parse `lo..hi`.
+pub fn parse_range(field: &str, s: &str) -> Result<(f64, f64), InputProblem> {
+    let bad = || InputProblem::new(field, s, "must be a range lo..hi of two numbers, e.g. -4..4");
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?))
+}
+
+/// Parse `N` or `NxM`.
+pub fn parse_grid(s: &str) -> Result<(usize, usize), InputProblem> {
+    let bad = || InputProblem::new("--grid", s, "must be N or NxM with whole numbers, e.g. 200 or 300x400");
+    match s.split_once('x') {
+        Some((a, b)) => Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?)),
+        None => {
+            let n = s.trim().parse().map_err(|_| bad())?;
+            Ok((n, n))
+        }
+    }
+}
+
+/// Run the chart command.
+pub fn chart_command(a: &ChartArgs) -> anyhow::Result<()> {
+    let cl = |p: InputProblem| InputError::one("command line", p);
+    let alpha = match &a.alpha_range {
+        Some(s) => parse_range("--alpha-range", s).map_err(cl)?,
+        None => charts::default_alpha_range(a.beta1),
+    };
+    let rho = match &a.rho_range {
+        Some(s) => parse_range("--rho-range", s).map_err(cl)?,
+        None => charts::DEFAULT_RHO_RANGE,
+    };
+    let (na, nr) = parse_grid(&a.grid).map_err(cl)?;
+    let as_input = |e: charts::ChartError| cl(InputProblem::new("chart", "", &e.to_string()));
+    let grid = charts::grid(a.beta1, alpha, rho, na, nr).map_err(as_input)?;
+    if a.svg.is_none() && a.csv.is_none() {
+        return Err(cl(InputProblem::new("--svg/--csv", "(none)", "give at least one output file")).into());
+    }
+    if let Some(p) = &a.svg {
+        let svg = charts::chart_svg(a.beta1, alpha, rho, na, nr).map_err(as_input)?;
+        super::write_atomic(p, svg.as_bytes())?;
+    }
+    if let Some(p) = &a.csv {
+        super::write_atomic(p, charts::chart_csv(&grid).as_bytes())?;
+    }
+    let count = |t: charts::RegionType| grid.iter().filter(|g| g.2 == t).count();
+    println!(
+        "beta1 = {}: {} grid points; type I {}, II {}, III {}, IV {}, on a boundary {}",
+        a.beta1,
+        grid.len(),
+        count(charts::RegionType::I),
+        count(charts::RegionType::II),
+        count(charts::RegionType::III),
+        count(charts::RegionType::IV),
+        count(charts::RegionType::Boundary)
+    );
+    Ok(())
+}

@@ -1,0 +1,88 @@
+//! `dispersion run`: load a study, run it with a progress display, write the outputs.
+
+use crate::cli::RunArgs;
+use crate::run::{CsvSink, SampleSink, run};
+use crate::study::{DEFAULT_STUDY, Overrides, parse};
+use anyhow::Context;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Run a study; returns the process exit code (0, or 130 after an interrupt).
+pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
+    let (text, source) = match &args.study {
+        Some(p) => (super::read_input(p)?, p.display().to_string()),
+        None => (DEFAULT_STUDY.to_string(), "embedded default study".to_string()),
+    };
+    let ov = Overrides { samples: args.samples, seed: args.seed, backend: args.backend };
+    if args.threads == Some(0) {
+        return Err(crate::error::InputError::one(
+            "command line",
+            crate::error::InputProblem::new("--threads", 0, "must be at least 1"),
+        )
+        .into());
+    }
+    let study = parse(&text, &source, &ov)?;
+    let out = &args.out;
+    std::fs::create_dir_all(out).with_context(|| format!("creating output folder '{}'", out.display()))?;
+    super::write_atomic(&out.join("study.resolved.toml"), study.resolved_toml().as_bytes())?;
+
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // A second handler cannot be installed in one process (tests); running without is fine.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+
+    let csv_path = out.join("samples.csv");
+    let mut csv = if study.samples_csv {
+        let f = std::fs::File::create(&csv_path).with_context(|| format!("creating '{}'", csv_path.display()))?;
+        Some(CsvSink::new(BufWriter::with_capacity(1 << 20, f), &study)?)
+    } else {
+        None
+    };
+    let bar = progress_bar(study.samples);
+    let mut last_line = std::time::Instant::now();
+    let mut progress = |done: u64, total: u64| match &bar {
+        Some(b) => b.set_position(done),
+        None => {
+            if last_line.elapsed().as_secs_f64() > 2.0 || done == total {
+                eprintln!("progress: {done} / {total} samples");
+                last_line = std::time::Instant::now();
+            }
+        }
+    };
+    let outcome = run(
+        &study,
+        study.backend,
+        args.threads,
+        csv.as_mut().map(|c| c as &mut dyn SampleSink),
+        &stop,
+        &mut progress,
+    )?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(c) = csv {
+        c.finish().with_context(|| format!("writing '{}'", csv_path.display()))?;
+    }
+    if let Some(note) = &outcome.backend_note {
+        eprintln!("note: {note}");
+    }
+    super::write_atomic(&out.join("summary.json"), outcome.summary.to_json().as_bytes())?;
+    let mut stdout = std::io::stdout().lock();
+    write!(stdout, "{}", outcome.summary.human())?;
+    writeln!(stdout, "  outputs in {}", out.display())?;
+    Ok(if outcome.interrupted { 130 } else { 0 })
+}
+
+fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(total);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} samples ({per_sec}, eta {eta}) {msg}",
+    ) {
+        b.set_style(style);
+    }
+    Some(b)
+}

@@ -1,0 +1,290 @@
+//! A study run: evaluate the kernel block by block, accumulate the statistics in block order,
+//! stream samples.csv, and build the summary. An interrupt stops after the current block and
+//! keeps everything computed so far (the summary says how many samples it covers).
+
+use crate::engine::{Backend, BackendChoice, Kernel};
+use crate::error::GpuError;
+use crate::kernels::common::KernelParams;
+use crate::kernels::energy_sink::{
+    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, N_OUTPUTS, OUTPUT_NAMES, UNREALIZABLE_RULES, flags,
+};
+use crate::report::summary::{OutputStats, ProportionReport, Summary};
+use crate::sampling::philox::{RNG_CONTRACT, key_of_seed};
+use crate::stats::Moments;
+use crate::study::Study;
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Samples per statistics block; blocks are merged in index order.
+pub const BLOCK_SAMPLES: u64 = 1 << 16;
+
+/// The kernel of a study.
+pub fn kernel_of(study: &Study) -> EnergySinkKernel {
+    let dists = study.inputs.iter().enumerate().map(|(i, x)| x.dist.descriptor(i as u32)).collect();
+    EnergySinkKernel::new(
+        KernelParams { key: key_of_seed(study.seed), stream: 0 },
+        EnergySinkConsts {
+            form: study.form.code(),
+            t0: study.limit_state.t0.unwrap_or(0.0) as f32,
+            t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
+            allow_r: u32::from(study.limit_state.allow_r_outside_unit),
+        },
+        dists,
+    )
+}
+
+/// Columns of samples.csv after `index`.
+pub fn csv_header(study: &Study) -> Vec<String> {
+    let mut h: Vec<String> = study.inputs.iter().map(|i| i.name.to_string()).collect();
+    if study.form.is_physical() {
+        h.extend(OUTPUT_NAMES.iter().map(|s| s.to_string()));
+    } else {
+        // The groups are the inputs themselves; keep only the derived outputs.
+        h.extend(OUTPUT_NAMES[8..].iter().map(|s| s.to_string()));
+    }
+    h.extend(["stable", "neutral", "fail_unstable", "fail_t_max", "invalid", "unrealizable"].map(String::from));
+    h
+}
+
+/// Where a run sends its per-sample rows.
+pub trait SampleSink {
+    /// Rows of one block, in index order.
+    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()>;
+}
+
+/// The samples.csv writer: floats in Rust's shortest round-trip form, so identical bits give
+/// identical text.
+pub struct CsvSink<W: Write> {
+    out: W,
+    physical: bool,
+    n_inputs: usize,
+}
+
+impl<W: Write> CsvSink<W> {
+    /// Write the header and return the sink.
+    pub fn new(mut out: W, study: &Study) -> std::io::Result<Self> {
+        writeln!(out, "index,{}", csv_header(study).join(","))?;
+        Ok(Self { out, physical: study.form.is_physical(), n_inputs: study.inputs.len() })
+    }
+}
+
+impl<W: Write> CsvSink<W> {
+    /// Flush everything written.
+    pub fn finish(mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+impl<W: Write> SampleSink for CsvSink<W> {
+    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()> {
+        let mut line = String::with_capacity(words * 12);
+        for (j, rec) in records.chunks_exact(words).enumerate() {
+            line.clear();
+            line.push_str(&(start + j as u64).to_string());
+            let n = self.n_inputs;
+            let skip = if self.physical { 0 } else { 8 };
+            let floats = rec[..n].iter().chain(&rec[n + skip..n + N_OUTPUTS - 1]);
+            for w in floats {
+                line.push(',');
+                line.push_str(&f32::from_bits(*w).to_string());
+            }
+            let fl = rec[words - 1];
+            let bits = |b: u32| if fl & b != 0 { ",1" } else { ",0" };
+            line.push_str(bits(flags::STABLE));
+            line.push_str(bits(flags::NEUTRAL));
+            line.push_str(bits(flags::FAIL_UNSTABLE));
+            line.push_str(bits(flags::FAIL_T_MAX));
+            let inv = (fl >> flags::INVALID_SHIFT) & 0xFFFF;
+            let unr = fl >> flags::UNREALIZABLE_SHIFT;
+            line.push_str(&format!(",{inv},{unr}\n"));
+            self.out.write_all(line.as_bytes())?;
+        }
+        Ok(())
+    }
+}
+
+/// Per-run accumulators, merged block by block in index order.
+struct Accum {
+    n: u64,
+    valid: u64,
+    fail_unstable: u64,
+    fail_t_max: u64,
+    stable: u64,
+    neutral: u64,
+    invalid: Vec<u64>,
+    unrealizable: Vec<u64>,
+    unrealizable_any: u64,
+    moments: Vec<Moments>,
+    values: Vec<Vec<f64>>,
+}
+
+/// How a run went.
+pub struct RunOutcome {
+    pub summary: Summary,
+    /// The run stopped early (interrupt); the summary covers `summary.samples_done`.
+    pub interrupted: bool,
+    /// A note about the backend choice (fallback), if any.
+    pub backend_note: Option<String>,
+}
+
+/// Progress callback: (samples done, total).
+pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
+
+/// Run `study` on `choice`, streaming rows to `sink`; `stop` is polled between blocks.
+pub fn run(
+    study: &Study,
+    choice: BackendChoice,
+    threads: Option<usize>,
+    mut sink: Option<&mut dyn SampleSink>,
+    stop: &AtomicBool,
+    progress: Progress<'_>,
+) -> Result<RunOutcome, RunError> {
+    let kernel = kernel_of(study);
+    let (mut backend, note) = Backend::open(choice, threads, &[&kernel])?;
+    let words = kernel.record_words();
+    let stat_cols = stat_columns(study);
+    let mut acc = Accum {
+        n: 0,
+        valid: 0,
+        fail_unstable: 0,
+        fail_t_max: 0,
+        stable: 0,
+        neutral: 0,
+        invalid: vec![0; INVALID_RULES.len()],
+        unrealizable: vec![0; UNREALIZABLE_RULES.len()],
+        unrealizable_any: 0,
+        moments: vec![Moments::new(); stat_cols.len()],
+        values: vec![Vec::new(); stat_cols.len()],
+    };
+    let mut records = vec![0u32; BLOCK_SAMPLES as usize * words];
+    let mut start = 0u64;
+    let mut interrupted = false;
+    while start < study.samples {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        let count = (study.samples - start).min(BLOCK_SAMPLES);
+        let recs = &mut records[..count as usize * words];
+        backend.eval(&kernel, start, count, recs)?;
+        accumulate(&mut acc, start, recs, words, &stat_cols);
+        if let Some(s) = sink.as_deref_mut() {
+            s.block(start, recs, words).map_err(RunError::Write)?;
+        }
+        start += count;
+        progress(start, study.samples);
+    }
+    let summary = summarize(study, &backend, &acc, &stat_cols, interrupted);
+    Ok(RunOutcome { summary, interrupted, backend_note: note })
+}
+
+/// Record word and name of each output with statistics: the sampled inputs, then the groups
+/// (physical inputs only) and the energy-sink results.
+fn stat_columns(study: &Study) -> Vec<(usize, String)> {
+    let n = study.inputs.len();
+    let mut cols: Vec<(usize, String)> =
+        study.inputs.iter().enumerate().filter(|(_, x)| !x.dist.is_fixed()).map(|(i, x)| (i, x.name.to_string())).collect();
+    let first = if study.form.is_physical() { 0 } else { 8 };
+    for (j, name) in OUTPUT_NAMES.iter().enumerate().skip(first) {
+        if (*name == "sigma_min" || *name == "k_min") && study.limit_state.t0.is_none() {
+            continue;
+        }
+        if *name == "k_min" && !study.form.is_physical() {
+            continue;
+        }
+        cols.push((n + j, name.to_string()));
+    }
+    cols
+}
+
+fn accumulate(acc: &mut Accum, start: u64, recs: &[u32], words: usize, cols: &[(usize, String)]) {
+    let mut block_m = vec![Moments::new(); cols.len()];
+    for (j, rec) in recs.chunks_exact(words).enumerate() {
+        let fl = rec[words - 1];
+        acc.n += 1;
+        let inv = (fl >> flags::INVALID_SHIFT) & 0xFFFF;
+        for (r, c) in acc.invalid.iter_mut().enumerate() {
+            *c += u64::from((inv >> r) & 1);
+        }
+        let unr = fl >> flags::UNREALIZABLE_SHIFT;
+        for (r, c) in acc.unrealizable.iter_mut().enumerate() {
+            *c += u64::from((unr >> r) & 1);
+        }
+        acc.unrealizable_any += u64::from(unr != 0);
+        if inv != 0 {
+            continue;
+        }
+        acc.valid += 1;
+        acc.stable += u64::from(fl & flags::STABLE != 0);
+        acc.neutral += u64::from(fl & flags::NEUTRAL != 0);
+        acc.fail_unstable += u64::from(fl & flags::FAIL_UNSTABLE != 0);
+        acc.fail_t_max += u64::from(fl & flags::FAIL_T_MAX != 0);
+        for (k, (w, _)) in cols.iter().enumerate() {
+            let v = f64::from(f32::from_bits(rec[*w]));
+            block_m[k].push(start + j as u64, v);
+            acc.values[k].push(v);
+        }
+    }
+    for (m, b) in acc.moments.iter_mut().zip(&block_m) {
+        m.merge(b);
+    }
+}
+
+fn summarize(study: &Study, backend: &Backend, acc: &Accum, cols: &[(usize, String)], interrupted: bool) -> Summary {
+    let mut limit_states = vec![ProportionReport::new(
+        "unstable (Eq. 6 not satisfied)",
+        acc.fail_unstable,
+        acc.valid,
+    )];
+    if let Some(t) = study.limit_state.t_max {
+        let unit = if study.form.is_physical() { "s" } else { "1/Omega" };
+        limit_states.push(ProportionReport::new(
+            &format!("coning does not decay with T < {t} {unit}"),
+            acc.fail_t_max,
+            acc.valid,
+        ));
+    }
+    let outputs = cols
+        .iter()
+        .zip(&acc.moments)
+        .zip(&acc.values)
+        .map(|(((_, name), m), v)| OutputStats::new(name, m, &mut v.clone()))
+        .collect();
+    let rules = |names: &[&str], counts: &[u64]| {
+        names.iter().zip(counts).filter(|(_, c)| **c > 0).map(|(n, c)| (n.to_string(), *c)).collect()
+    };
+    Summary {
+        study: study.name.clone(),
+        study_hash: crate::report::summary::fnv1a_hex(study.resolved_toml().as_bytes()),
+        tool_version: env!("CARGO_PKG_VERSION").to_string(),
+        rng: RNG_CONTRACT.to_string(),
+        model: study.model.name().to_string(),
+        form: study.form,
+        seed: study.seed,
+        samples: study.samples,
+        samples_done: acc.n,
+        interrupted,
+        backend: backend.kind().to_string(),
+        adapter: backend.description(),
+        slots: study.inputs.iter().map(|i| i.name.to_string()).collect(),
+        valid: acc.valid,
+        invalid: acc.n - acc.valid,
+        invalid_rules: rules(&INVALID_RULES, &acc.invalid),
+        unrealizable: acc.unrealizable_any,
+        unrealizable_rules: rules(&UNREALIZABLE_RULES, &acc.unrealizable),
+        stable: acc.stable,
+        neutral: acc.neutral,
+        limit_states,
+        outputs,
+        t_unit: if study.form.is_physical() { "s" } else { "1/Omega" }.to_string(),
+    }
+}
+
+/// Failures while running (exit code 1).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("writing samples: {0}")]
+    Write(std::io::Error),
+}

@@ -1,0 +1,543 @@
+//! Study files (TOML) → a validated [`Study`]. Every problem is collected and reported at once,
+//! each as `field.path = value: what is allowed`; a `Study` that exists is valid.
+//!
+//! The file is walked by hand rather than through serde derive so that unknown keys, wrong
+//! types and out-of-range values in different fields all appear in one report, with the path
+//! the user wrote.
+
+use crate::engine::BackendChoice;
+use crate::error::{InputError, InputProblem};
+use crate::model::dualspin::inputs as ds;
+use crate::sampling::dist::Distribution;
+use std::collections::BTreeMap;
+
+/// The embedded default study (a realistic dual-spin design), run when no file is given.
+pub const DEFAULT_STUDY: &str = include_str!("../studies/dualspin_default.toml");
+
+/// Largest number of samples of one run (2^40).
+pub const MAX_SAMPLES: u64 = 1 << 40;
+
+/// Which model a study runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum ModelKind {
+    /// Energy-sink time constant (Eqs. 5-8) of the dual-spin spacecraft.
+    #[serde(rename = "dualspin")]
+    DualSpin,
+}
+
+impl ModelKind {
+    /// The name used in study files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::DualSpin => "dualspin",
+        }
+    }
+}
+
+/// One input of a study: its name, unit, and distribution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    /// Name as in the study file (and the CSV column).
+    pub name: &'static str,
+    /// Unit, for reports ("1" for nondimensional).
+    pub unit: &'static str,
+    /// Its distribution.
+    pub dist: Distribution,
+}
+
+/// The limit states of the dual-spin model.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LimitState {
+    /// Coning must decay with T < t_max (unit of T: seconds for physical inputs, 1/Omega for
+    /// groups); `None` = only the Eq. 6 criterion.
+    pub t_max: Option<f64>,
+    /// Required stabilizing time constant for sigma_min and k_min (unit of T).
+    pub t0: Option<f64>,
+    /// Accept r outside [0, 1].
+    pub allow_r_outside_unit: bool,
+}
+
+/// A validated study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    pub name: String,
+    pub model: ModelKind,
+    pub samples: u64,
+    pub seed: u64,
+    pub backend: BackendChoice,
+    /// Input form of the model (see `model::dualspin::inputs`).
+    pub form: ds::Form,
+    /// Inputs in slot order (slot = position).
+    pub inputs: Vec<Input>,
+    pub limit_state: LimitState,
+    /// Write samples.csv.
+    pub samples_csv: bool,
+}
+
+/// Overrides from the command line, applied before validation so messages name the flag.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    pub samples: Option<u64>,
+    pub seed: Option<u64>,
+    pub backend: Option<BackendChoice>,
+}
+
+struct Ctx {
+    problems: Vec<InputProblem>,
+}
+
+impl Ctx {
+    fn push(&mut self, field: impl Into<String>, value: impl std::fmt::Display, allowed: &str) {
+        self.problems.push(InputProblem::new(field, value, allowed));
+    }
+}
+
+fn type_name(v: &toml::Value) -> &'static str {
+    match v {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) => "an integer",
+        toml::Value::Float(_) => "a float",
+        toml::Value::Boolean(_) => "a boolean",
+        toml::Value::Datetime(_) => "a datetime",
+        toml::Value::Array(_) => "an array",
+        toml::Value::Table(_) => "a table",
+    }
+}
+
+fn number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Float(f) => Some(*f),
+        _ => None,
+    }
+}
+
+/// Parse and validate a study from TOML text. `source_name` names it in messages.
+pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, InputError> {
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        InputError::one(source_name, InputProblem::new("(syntax)", "", e.to_string().trim()))
+    })?;
+    let mut cx = Ctx { problems: Vec::new() };
+    let known = ["name", "model", "samples", "seed", "backend", "inputs", "limit_state", "outputs"];
+    for k in table.keys() {
+        if !known.contains(&k.as_str()) {
+            cx.push(k.as_str(), "(key)", &format!("unknown key; allowed: {}", known.join(", ")));
+        }
+    }
+    let name = match table.get("name") {
+        None => "unnamed study".to_string(),
+        Some(toml::Value::String(s)) => s.clone(),
+        Some(v) => {
+            cx.push("name", v, &format!("must be a string, not {}", type_name(v)));
+            String::new()
+        }
+    };
+    let model = match table.get("model") {
+        None => ModelKind::DualSpin,
+        Some(toml::Value::String(s)) if s == "dualspin" => ModelKind::DualSpin,
+        Some(v) => {
+            cx.push("model", v, "unknown model; choose from: dualspin");
+            ModelKind::DualSpin
+        }
+    };
+    let samples = match ov.samples {
+        Some(n) if n == 0 || n > MAX_SAMPLES => {
+            cx.push("--samples", n, &format!("must be in 1..={MAX_SAMPLES}"));
+            1
+        }
+        Some(n) => n,
+        None => int_field(&mut cx, &table, "samples", 1, MAX_SAMPLES as i64, Some(100_000)) as u64,
+    };
+    let seed = match ov.seed {
+        Some(s) => s,
+        None => int_field(&mut cx, &table, "seed", 0, i64::MAX, Some(1)) as u64,
+    };
+    let backend = match (ov.backend, table.get("backend")) {
+        (Some(b), _) => b,
+        (None, None) => BackendChoice::Auto,
+        (None, Some(toml::Value::String(s))) => s.parse().unwrap_or_else(|_| {
+            cx.push("backend", s, "must be one of auto, cpu, gpu");
+            BackendChoice::Auto
+        }),
+        (None, Some(v)) => {
+            cx.push("backend", v, "must be one of auto, cpu, gpu");
+            BackendChoice::Auto
+        }
+    };
+    let (form, inputs) = match table.get("inputs") {
+        Some(toml::Value::Table(t)) => parse_inputs(&mut cx, t),
+        Some(v) => {
+            cx.push("inputs", type_name(v), "must be a table of inputs");
+            (ds::Form::Groups, Vec::new())
+        }
+        None => {
+            cx.push("inputs", "(missing)", "a table [inputs] is required");
+            (ds::Form::Groups, Vec::new())
+        }
+    };
+    let limit_state = parse_limit_state(&mut cx, table.get("limit_state"));
+    let samples_csv = parse_outputs(&mut cx, table.get("outputs"));
+    if cx.problems.is_empty() && !inputs.is_empty() {
+        ds::check_nominal(form, &inputs, limit_state.allow_r_outside_unit, &mut cx.problems);
+    }
+    if cx.problems.is_empty() {
+        Ok(Study { name, model, samples, seed, backend, form, inputs, limit_state, samples_csv })
+    } else {
+        Err(InputError { source_name: source_name.to_string(), problems: cx.problems })
+    }
+}
+
+fn int_field(cx: &mut Ctx, t: &toml::Table, key: &str, lo: i64, hi: i64, default: Option<i64>) -> i64 {
+    match t.get(key) {
+        None => default.unwrap_or_else(|| {
+            cx.push(key, "(missing)", "required");
+            lo
+        }),
+        Some(toml::Value::Integer(i)) if (lo..=hi).contains(i) => *i,
+        Some(toml::Value::Integer(i)) => {
+            cx.push(key, i, &format!("must be an integer in {lo}..={hi}"));
+            lo
+        }
+        Some(v) => {
+            cx.push(key, v, &format!("must be an integer, not {}", type_name(v)));
+            lo
+        }
+    }
+}
+
+fn parse_inputs(cx: &mut Ctx, t: &toml::Table) -> (ds::Form, Vec<Input>) {
+    let form = ds::detect_form(t.keys().map(String::as_str));
+    let specs = ds::specs(form);
+    for k in t.keys() {
+        if !specs.iter().any(|s| s.name == k) {
+            let names: Vec<&str> = specs.iter().map(|s| s.name).collect();
+            cx.push(
+                format!("inputs.{k}"),
+                "(key)",
+                &format!("unknown input for the {} form; allowed: {}", form.name(), names.join(", ")),
+            );
+        }
+    }
+    let mut inputs = Vec::new();
+    for s in specs {
+        let field = format!("inputs.{}", s.name);
+        let dist = match (t.get(s.name), s.default) {
+            (None, Some(d)) => Distribution::Fixed(d),
+            (None, None) => {
+                cx.push(field, "(missing)", &format!("required ({})", s.unit));
+                continue;
+            }
+            (Some(v), _) => match parse_distribution(cx, &field, v) {
+                Some(d) => d,
+                None => continue,
+            },
+        };
+        if let Distribution::Fixed(x) = dist
+            && let Err(allowed) = (s.check)(x)
+        {
+            cx.push(field, x, allowed);
+        }
+        inputs.push(Input { name: s.name, unit: s.unit, dist });
+    }
+    (form, inputs)
+}
+
+fn finite(cx: &mut Ctx, field: &str, key: &str, t: &toml::Table) -> Option<f64> {
+    let f = format!("{field}.{key}");
+    match t.get(key) {
+        None => {
+            cx.push(f, "(missing)", "required");
+            None
+        }
+        Some(v) => match number(v) {
+            Some(x) if x.is_finite() => Some(x),
+            Some(x) => {
+                cx.push(f, x, "must be finite");
+                None
+            }
+            None => {
+                cx.push(f, v, &format!("must be a number, not {}", type_name(v)));
+                None
+            }
+        },
+    }
+}
+
+/// A bound that may be absent (infinite).
+fn bound(cx: &mut Ctx, field: &str, key: &str, t: &toml::Table, absent: f64) -> Option<f64> {
+    if t.contains_key(key) { finite(cx, field, key, t) } else { Some(absent) }
+}
+
+/// A number or a `{ dist = ..., ... }` table.
+pub fn parse_distribution_value(v: &toml::Value, field: &str) -> Result<Distribution, Vec<InputProblem>> {
+    let mut cx = Ctx { problems: Vec::new() };
+    match parse_distribution(&mut cx, field, v) {
+        Some(d) if cx.problems.is_empty() => Ok(d),
+        _ => Err(cx.problems),
+    }
+}
+
+fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Distribution> {
+    if let Some(x) = number(v) {
+        if x.is_finite() {
+            return Some(Distribution::Fixed(x));
+        }
+        cx.push(field, x, "must be finite");
+        return None;
+    }
+    let toml::Value::Table(t) = v else {
+        cx.push(field, v, &format!("must be a number or a distribution table, not {}", type_name(v)));
+        return None;
+    };
+    let kind = match t.get("dist") {
+        Some(toml::Value::String(s)) => s.as_str(),
+        Some(v) => {
+            cx.push(format!("{field}.dist"), v, "must be a string");
+            return None;
+        }
+        None => {
+            cx.push(format!("{field}.dist"), "(missing)", DIST_KINDS);
+            return None;
+        }
+    };
+    let allowed: &[&str] = match kind {
+        "fixed" => &["value"],
+        "uniform" => &["min", "max"],
+        "normal" => &["mean", "sd"],
+        "lognormal" => &["mu", "sigma", "mean", "sd"],
+        "truncated_normal" => &["mean", "sd", "min", "max"],
+        "triangular" => &["min", "mode", "max"],
+        other => {
+            cx.push(format!("{field}.dist"), other, DIST_KINDS);
+            return None;
+        }
+    };
+    for k in t.keys().filter(|k| *k != "dist") {
+        if !allowed.contains(&k.as_str()) {
+            cx.push(
+                format!("{field}.{k}"),
+                "(key)",
+                &format!("unknown key for dist = \"{kind}\"; allowed: {}", allowed.join(", ")),
+            );
+        }
+    }
+    let n0 = cx.problems.len();
+    let d = match kind {
+        "fixed" => Distribution::Fixed(finite(cx, field, "value", t)?),
+        "uniform" => {
+            let (min, max) = (finite(cx, field, "min", t)?, finite(cx, field, "max", t)?);
+            if !(min < max) {
+                cx.push(format!("{field}.max"), max, &format!("must be greater than min = {min}"));
+            }
+            Distribution::Uniform { min, max }
+        }
+        "normal" => {
+            let (mean, sd) = (finite(cx, field, "mean", t)?, finite(cx, field, "sd", t)?);
+            nonneg_sd(cx, field, "sd", sd);
+            Distribution::Normal { mean, sd }
+        }
+        "lognormal" => {
+            if t.contains_key("mu") || t.contains_key("sigma") {
+                let (mu, sigma) = (finite(cx, field, "mu", t)?, finite(cx, field, "sigma", t)?);
+                nonneg_sd(cx, field, "sigma", sigma);
+                Distribution::LogNormal { mu, sigma }
+            } else {
+                let (mean, sd) = (finite(cx, field, "mean", t)?, finite(cx, field, "sd", t)?);
+                if !(mean > 0.0) {
+                    cx.push(format!("{field}.mean"), mean, "must be > 0 for a lognormal");
+                }
+                nonneg_sd(cx, field, "sd", sd);
+                let s2 = (1.0 + (sd / mean).powi(2)).ln();
+                Distribution::LogNormal { mu: mean.ln() - 0.5 * s2, sigma: s2.sqrt() }
+            }
+        }
+        "truncated_normal" => {
+            let (mean, sd) = (finite(cx, field, "mean", t)?, finite(cx, field, "sd", t)?);
+            let min = bound(cx, field, "min", t, f64::NEG_INFINITY)?;
+            let max = bound(cx, field, "max", t, f64::INFINITY)?;
+            if !(sd > 0.0) {
+                cx.push(format!("{field}.sd"), sd, "must be > 0 for a truncated normal");
+            } else if !(min < max) {
+                cx.push(format!("{field}.min"), min, &format!("must be less than max = {max}"));
+            } else {
+                let (a, b) = ((min - mean) / sd, (max - mean) / sd);
+                let mass = crate::sampling::dist::normal_cdf(b) - crate::sampling::dist::normal_cdf(a);
+                if a.min(-b) > 30.0 || !(mass > 0.0) {
+                    cx.push(
+                        format!("{field}.min"),
+                        min,
+                        "the interval [min, max] holds no probability of Normal(mean, sd) (more than 30 sd away)",
+                    );
+                }
+            }
+            Distribution::TruncatedNormal { mean, sd, min, max }
+        }
+        _ => {
+            let min = finite(cx, field, "min", t)?;
+            let mode = finite(cx, field, "mode", t)?;
+            let max = finite(cx, field, "max", t)?;
+            if !(min <= mode && mode <= max && min < max) {
+                cx.push(
+                    format!("{field}.mode"),
+                    mode,
+                    &format!("must satisfy min <= mode <= max with min < max (min = {min}, max = {max})"),
+                );
+            }
+            Distribution::Triangular { min, mode, max }
+        }
+    };
+    (cx.problems.len() == n0).then_some(d)
+}
+
+const DIST_KINDS: &str =
+    "dist must be one of fixed, uniform, normal, lognormal, truncated_normal, triangular";
+
+fn nonneg_sd(cx: &mut Ctx, field: &str, key: &str, sd: f64) {
+    if sd < 0.0 {
+        cx.push(format!("{field}.{key}"), sd, "must be >= 0");
+    }
+}
+
+fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>) -> LimitState {
+    let mut ls = LimitState { t_max: None, t0: None, allow_r_outside_unit: false };
+    let Some(v) = v else { return ls };
+    let toml::Value::Table(t) = v else {
+        cx.push("limit_state", type_name(v), "must be a table");
+        return ls;
+    };
+    for (k, v) in t {
+        let field = format!("limit_state.{k}");
+        match k.as_str() {
+            "t_max" | "t0" => match number(v) {
+                Some(x) if x > 0.0 && x.is_finite() => {
+                    if k == "t_max" {
+                        ls.t_max = Some(x);
+                    } else {
+                        ls.t0 = Some(x);
+                    }
+                }
+                Some(x) => cx.push(field, x, "must be a finite number > 0 (unit of T)"),
+                None => cx.push(field, v, &format!("must be a number, not {}", type_name(v))),
+            },
+            "criterion" => {
+                if v.as_str() != Some("eq6") {
+                    cx.push(field, v, "must be \"eq6\" (the only criterion of this model)");
+                }
+            }
+            "allow_r_outside_unit" => match v {
+                toml::Value::Boolean(b) => ls.allow_r_outside_unit = *b,
+                _ => cx.push(field, v, "must be true or false"),
+            },
+            _ => cx.push(field, "(key)", "unknown key; allowed: criterion, t_max, t0, allow_r_outside_unit"),
+        }
+    }
+    ls
+}
+
+fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> bool {
+    let Some(v) = v else { return true };
+    let toml::Value::Table(t) = v else {
+        cx.push("outputs", type_name(v), "must be a table");
+        return true;
+    };
+    let mut csv = true;
+    for (k, v) in t {
+        match (k.as_str(), v) {
+            ("samples_csv", toml::Value::Boolean(b)) => csv = *b,
+            ("samples_csv", v) => cx.push("outputs.samples_csv", v, "must be true or false"),
+            _ => cx.push(format!("outputs.{k}"), "(key)", "unknown key; allowed: samples_csv"),
+        }
+    }
+    csv
+}
+
+impl Study {
+    /// The study with every default filled in, as TOML (written next to the outputs).
+    pub fn resolved_toml(&self) -> String {
+        let mut root = toml::Table::new();
+        root.insert("name".into(), self.name.clone().into());
+        root.insert("model".into(), self.model.name().into());
+        root.insert("samples".into(), (self.samples as i64).into());
+        root.insert("seed".into(), (self.seed as i64).into());
+        let backend = match self.backend {
+            BackendChoice::Auto => "auto",
+            BackendChoice::Cpu => "cpu",
+            BackendChoice::Gpu => "gpu",
+        };
+        root.insert("backend".into(), backend.into());
+        let mut inputs = toml::Table::new();
+        for i in &self.inputs {
+            inputs.insert(i.name.into(), dist_value(&i.dist));
+        }
+        root.insert("inputs".into(), inputs.into());
+        let mut ls = toml::Table::new();
+        ls.insert("criterion".into(), "eq6".into());
+        if let Some(t) = self.limit_state.t_max {
+            ls.insert("t_max".into(), t.into());
+        }
+        if let Some(t) = self.limit_state.t0 {
+            ls.insert("t0".into(), t.into());
+        }
+        ls.insert("allow_r_outside_unit".into(), self.limit_state.allow_r_outside_unit.into());
+        root.insert("limit_state".into(), ls.into());
+        let mut out = toml::Table::new();
+        out.insert("samples_csv".into(), self.samples_csv.into());
+        root.insert("outputs".into(), out.into());
+        let body = toml::to_string(&root).unwrap_or_default();
+        format!(
+            "# Resolved study: every default filled in. Input slots (Philox words) follow the\n# order of [inputs] below.\n{body}"
+        )
+    }
+
+    /// Slot → input name, recorded in the outputs.
+    pub fn slot_map(&self) -> BTreeMap<u32, &'static str> {
+        self.inputs.iter().enumerate().map(|(i, x)| (i as u32, x.name)).collect()
+    }
+}
+
+fn dist_value(d: &Distribution) -> toml::Value {
+    let mut t = toml::Table::new();
+    let mut put = |k: &str, v: f64| {
+        t.insert(k.into(), v.into());
+    };
+    let kind = match *d {
+        Distribution::Fixed(v) => return v.into(),
+        Distribution::Uniform { min, max } => {
+            put("min", min);
+            put("max", max);
+            "uniform"
+        }
+        Distribution::Normal { mean, sd } => {
+            put("mean", mean);
+            put("sd", sd);
+            "normal"
+        }
+        Distribution::LogNormal { mu, sigma } => {
+            put("mu", mu);
+            put("sigma", sigma);
+            "lognormal"
+        }
+        Distribution::TruncatedNormal { mean, sd, min, max } => {
+            put("mean", mean);
+            put("sd", sd);
+            if min.is_finite() {
+                put("min", min);
+            }
+            if max.is_finite() {
+                put("max", max);
+            }
+            "truncated_normal"
+        }
+        Distribution::Triangular { min, mode, max } => {
+            put("min", min);
+            put("mode", mode);
+            put("max", max);
+            "triangular"
+        }
+    };
+    t.insert("dist".into(), kind.into());
+    t.into()
+}
+
+#[cfg(test)]
+mod tests;
