@@ -115,7 +115,7 @@ struct Accum {
     unrealizable: Vec<u64>,
     unrealizable_any: u64,
     moments: Vec<Moments>,
-    values: Vec<Vec<f64>>,
+    values: Vec<Vec<f32>>,
 }
 
 /// How a run went.
@@ -178,39 +178,41 @@ pub fn run(
     Ok(RunOutcome { summary, interrupted, backend_note: note })
 }
 
-/// Record word and name of each output with statistics: the sampled inputs, then the groups
-/// (physical inputs only) and the energy-sink results.
+/// Record word and name of each output with statistics (`outputs.statistics`).
 fn stat_columns(study: &Study) -> Vec<(usize, String)> {
+    let names = crate::study::column_names(study.form, &study.inputs);
     let n = study.inputs.len();
-    let mut cols: Vec<(usize, String)> =
-        study.inputs.iter().enumerate().filter(|(_, x)| !x.dist.is_fixed()).map(|(i, x)| (i, x.name.to_string())).collect();
-    let first = if study.form.is_physical() { 0 } else { 8 };
-    for (j, name) in OUTPUT_NAMES.iter().enumerate().skip(first) {
-        if (*name == "sigma_min" || *name == "k_min") && study.limit_state.t0.is_none() {
-            continue;
-        }
-        if *name == "k_min" && !study.form.is_physical() {
-            continue;
-        }
-        cols.push((n + j, name.to_string()));
-    }
-    cols
+    let skip = if study.form.is_physical() { 0 } else { 8 };
+    study
+        .statistics
+        .iter()
+        .filter_map(|s| names.iter().position(|c| c == s).map(|p| (if p < n { p } else { p + skip }, s.clone())))
+        .collect()
 }
 
+/// Values kept per output for the quantiles: all of them up to this many, then the quantiles
+/// are those of the first `QUANTILE_CAP` valid samples (an unbiased subsample: samples are
+/// independent), which the summary says.
+pub const QUANTILE_CAP: usize = 1 << 20;
+
 fn accumulate(acc: &mut Accum, start: u64, recs: &[u32], words: usize, cols: &[(usize, String)]) {
-    let mut block_m = vec![Moments::new(); cols.len()];
+    let mut valid_rows = Vec::with_capacity(recs.len() / words);
     for (j, rec) in recs.chunks_exact(words).enumerate() {
         let fl = rec[words - 1];
         acc.n += 1;
         let inv = (fl >> flags::INVALID_SHIFT) & 0xFFFF;
-        for (r, c) in acc.invalid.iter_mut().enumerate() {
-            *c += u64::from((inv >> r) & 1);
-        }
         let unr = fl >> flags::UNREALIZABLE_SHIFT;
-        for (r, c) in acc.unrealizable.iter_mut().enumerate() {
-            *c += u64::from((unr >> r) & 1);
+        if inv != 0 {
+            for (r, c) in acc.invalid.iter_mut().enumerate() {
+                *c += u64::from((inv >> r) & 1);
+            }
         }
-        acc.unrealizable_any += u64::from(unr != 0);
+        if unr != 0 {
+            for (r, c) in acc.unrealizable.iter_mut().enumerate() {
+                *c += u64::from((unr >> r) & 1);
+            }
+            acc.unrealizable_any += 1;
+        }
         if inv != 0 {
             continue;
         }
@@ -219,15 +221,17 @@ fn accumulate(acc: &mut Accum, start: u64, recs: &[u32], words: usize, cols: &[(
         acc.neutral += u64::from(fl & flags::NEUTRAL != 0);
         acc.fail_unstable += u64::from(fl & flags::FAIL_UNSTABLE != 0);
         acc.fail_t_max += u64::from(fl & flags::FAIL_T_MAX != 0);
-        for (k, (w, _)) in cols.iter().enumerate() {
-            let v = f64::from(f32::from_bits(rec[*w]));
-            block_m[k].push(start + j as u64, v);
-            acc.values[k].push(v);
-        }
+        valid_rows.push(j);
     }
-    for (m, b) in acc.moments.iter_mut().zip(&block_m) {
-        m.merge(b);
-    }
+    // Columns are independent: one task each; within a column the order is the sample order.
+    use rayon::prelude::*;
+    acc.moments.par_iter_mut().zip(acc.values.par_iter_mut()).zip(cols.par_iter()).for_each(|((m, vals), (w, _))| {
+        let x: Vec<f64> = valid_rows.iter().map(|&j| f64::from(f32::from_bits(recs[j * words + w]))).collect();
+        let idx: Vec<u64> = valid_rows.iter().map(|&j| start + j as u64).collect();
+        m.merge(&Moments::from_block(&idx, &x));
+        let room = QUANTILE_CAP.saturating_sub(vals.len()).min(x.len());
+        vals.extend(x[..room].iter().map(|v| *v as f32));
+    });
 }
 
 fn summarize(study: &Study, backend: &Backend, acc: &Accum, cols: &[(usize, String)], interrupted: bool) -> Summary {
@@ -248,7 +252,10 @@ fn summarize(study: &Study, backend: &Backend, acc: &Accum, cols: &[(usize, Stri
         .iter()
         .zip(&acc.moments)
         .zip(&acc.values)
-        .map(|(((_, name), m), v)| OutputStats::new(name, m, &mut v.clone()))
+        .map(|(((_, name), m), v)| {
+            let mut all: Vec<f64> = v.iter().map(|x| f64::from(*x)).collect();
+            OutputStats::new(name, m, &mut all)
+        })
         .collect();
     let rules = |names: &[&str], counts: &[u64]| {
         names.iter().zip(counts).filter(|(_, c)| **c > 0).map(|(n, c)| (n.to_string(), *c)).collect()

@@ -72,7 +72,13 @@ pub struct Study {
     pub limit_state: LimitState,
     /// Write samples.csv.
     pub samples_csv: bool,
+    /// Outputs (or inputs) that get statistics in summary.json, in this order.
+    pub statistics: Vec<String>,
 }
+
+/// Outputs with statistics when `outputs.statistics` is not given.
+pub const DEFAULT_STATISTICS: [&str; 8] =
+    ["lambda", "Lambda", "T", "T_abs_min", "P", "dissipation", "sigma_min", "k_min"];
 
 /// Overrides from the command line, applied before validation so messages name the flag.
 #[derive(Debug, Clone, Default)]
@@ -176,12 +182,13 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         }
     };
     let limit_state = parse_limit_state(&mut cx, table.get("limit_state"));
-    let samples_csv = parse_outputs(&mut cx, table.get("outputs"));
+    let (samples_csv, statistics) = parse_outputs(&mut cx, table.get("outputs"));
+    let statistics = resolve_statistics(&mut cx, form, &inputs, &limit_state, statistics);
     if cx.problems.is_empty() && !inputs.is_empty() {
         ds::check_nominal(form, &inputs, limit_state.allow_r_outside_unit, &mut cx.problems);
     }
     if cx.problems.is_empty() {
-        Ok(Study { name, model, samples, seed, backend, form, inputs, limit_state, samples_csv })
+        Ok(Study { name, model, samples, seed, backend, form, inputs, limit_state, samples_csv, statistics })
     } else {
         Err(InputError { source_name: source_name.to_string(), problems: cx.problems })
     }
@@ -434,21 +441,64 @@ fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>) -> LimitState {
     ls
 }
 
-fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> bool {
-    let Some(v) = v else { return true };
+fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> (bool, Option<Vec<String>>) {
+    let Some(v) = v else { return (true, None) };
     let toml::Value::Table(t) = v else {
         cx.push("outputs", type_name(v), "must be a table");
-        return true;
+        return (true, None);
     };
     let mut csv = true;
+    let mut stats = None;
     for (k, v) in t {
         match (k.as_str(), v) {
             ("samples_csv", toml::Value::Boolean(b)) => csv = *b,
             ("samples_csv", v) => cx.push("outputs.samples_csv", v, "must be true or false"),
-            _ => cx.push(format!("outputs.{k}"), "(key)", "unknown key; allowed: samples_csv"),
+            ("statistics", toml::Value::Array(a)) => {
+                let names: Vec<String> = a.iter().filter_map(|x| x.as_str().map(String::from)).collect();
+                if names.len() != a.len() {
+                    cx.push("outputs.statistics", v, "must be an array of output names (strings)");
+                }
+                stats = Some(names);
+            }
+            ("statistics", v) => cx.push("outputs.statistics", v, "must be an array of output names"),
+            _ => cx.push(format!("outputs.{k}"), "(key)", "unknown key; allowed: samples_csv, statistics"),
         }
     }
-    csv
+    (csv, stats)
+}
+
+/// The columns a form's records have, by name (inputs first).
+pub fn column_names(form: ds::Form, inputs: &[Input]) -> Vec<&'static str> {
+    let mut v: Vec<&'static str> = inputs.iter().map(|i| i.name).collect();
+    let first = if form.is_physical() { 0 } else { 8 };
+    v.extend(crate::kernels::energy_sink::OUTPUT_NAMES[first..].iter().copied());
+    v
+}
+
+fn resolve_statistics(
+    cx: &mut Ctx,
+    form: ds::Form,
+    inputs: &[Input],
+    ls: &LimitState,
+    asked: Option<Vec<String>>,
+) -> Vec<String> {
+    let names = column_names(form, inputs);
+    match asked {
+        None => DEFAULT_STATISTICS
+            .iter()
+            .filter(|n| !((**n == "sigma_min" || **n == "k_min") && ls.t0.is_none()))
+            .filter(|n| !(**n == "k_min" && !form.is_physical()))
+            .map(|n| n.to_string())
+            .collect(),
+        Some(list) => {
+            for n in &list {
+                if !names.contains(&n.as_str()) {
+                    cx.push("outputs.statistics", n, &format!("unknown output; choose from {}", names.join(", ")));
+                }
+            }
+            list
+        }
+    }
 }
 
 impl Study {
@@ -482,6 +532,8 @@ impl Study {
         root.insert("limit_state".into(), ls.into());
         let mut out = toml::Table::new();
         out.insert("samples_csv".into(), self.samples_csv.into());
+        let stats: Vec<toml::Value> = self.statistics.iter().map(|s| s.clone().into()).collect();
+        out.insert("statistics".into(), stats.into());
         root.insert("outputs".into(), out.into());
         let body = toml::to_string(&root).unwrap_or_default();
         format!(

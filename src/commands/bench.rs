@@ -10,6 +10,8 @@ use std::time::Instant;
 
 /// One row of the table.
 pub struct BenchRow {
+    /// "kernel" (sampling + model into records) or "pipeline" (+ statistics).
+    pub stage: &'static str,
     pub backend: String,
     pub threads: String,
     pub device: String,
@@ -38,6 +40,25 @@ fn time_run(samples: u64, choice: BackendChoice, threads: Option<usize>) -> anyh
     Ok((t.elapsed().as_secs_f64(), out.summary.adapter.name))
 }
 
+/// Kernel only: sampling + Eq. 5 into records, block by block as a run does.
+fn time_kernel(samples: u64, choice: BackendChoice, threads: Option<usize>) -> anyhow::Result<f64> {
+    let ov = Overrides { samples: Some(samples), seed: None, backend: Some(choice) };
+    let study = parse(DEFAULT_STUDY, "embedded default study", &ov)?;
+    let kernel = crate::run::kernel_of(&study);
+    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &[&kernel])?;
+    let words = crate::engine::Kernel::record_words(&kernel);
+    let block = crate::run::BLOCK_SAMPLES;
+    let mut out = vec![0u32; block as usize * words];
+    let t = Instant::now();
+    let mut start = 0;
+    while start < samples {
+        let n = (samples - start).min(block);
+        backend.eval(&kernel, start, n, &mut out[..n as usize * words])?;
+        start += n;
+    }
+    Ok(t.elapsed().as_secs_f64())
+}
+
 fn cpu_model() -> String {
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()
@@ -50,14 +71,18 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     let all = rayon::current_num_threads();
     for threads in [1, all] {
+        let k = time_kernel(a.samples, BackendChoice::Cpu, Some(threads))?;
         let (s, _) = time_run(a.samples, BackendChoice::Cpu, Some(threads))?;
-        rows.push(BenchRow {
-            backend: "cpu".into(),
-            threads: threads.to_string(),
-            device: cpu_model(),
-            samples: a.samples,
-            seconds: s,
-        });
+        for (stage, seconds) in [("kernel", k), ("pipeline", s)] {
+            rows.push(BenchRow {
+                stage,
+                backend: "cpu".into(),
+                threads: threads.to_string(),
+                device: cpu_model(),
+                samples: a.samples,
+                seconds,
+            });
+        }
         if all == 1 {
             break;
         }
@@ -67,8 +92,18 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         Ok(ctx) => {
             let name = ctx.description().name.clone();
             drop(ctx);
+            let k = time_kernel(a.samples, BackendChoice::Gpu, None)?;
             let (s, _) = time_run(a.samples, BackendChoice::Gpu, None)?;
-            rows.push(BenchRow { backend: "gpu".into(), threads: "-".into(), device: name, samples: a.samples, seconds: s });
+            for (stage, seconds) in [("kernel", k), ("pipeline", s)] {
+                rows.push(BenchRow {
+                    stage,
+                    backend: "gpu".into(),
+                    threads: "-".into(),
+                    device: name.clone(),
+                    samples: a.samples,
+                    seconds,
+                });
+            }
         }
         Err(e) => eprintln!("no GPU row: {e}"),
     }
@@ -79,12 +114,13 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
 /// The Markdown table, with each rate as a ratio to the first row (same run).
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| backend | threads | device | samples | seconds | samples/s | ratio |\n|---|---|---|---|---|---|---|\n",
+        "| stage | backend | threads | device | samples | seconds | samples/s | ratio to row 1 |\n|---|---|---|---|---|---|---|---|\n",
     );
     let base = rows.first().map_or(1.0, BenchRow::rate);
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {:.3} | {:.3e} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {:.3} | {:.3e} | {:.2} |\n",
+            r.stage,
             r.backend,
             r.threads,
             r.device,

@@ -35,10 +35,7 @@ impl CpuBackend {
         let out = &mut out[..count as usize * w];
         let mut run = move || {
             out.par_chunks_mut(TASK_SAMPLES * w).enumerate().for_each(|(t, chunk)| {
-                let first = start + (t * TASK_SAMPLES) as u64;
-                for (j, rec) in chunk.chunks_exact_mut(w).enumerate() {
-                    kernel.eval_cpu(first + j as u64, rec);
-                }
+                kernel.eval_cpu_block(start + (t * TASK_SAMPLES) as u64, chunk);
             });
         };
         match &self.pool {
@@ -46,4 +43,52 @@ impl CpuBackend {
             None => run(),
         }
     }
+}
+
+/// A CPU fast path that can be compiled for several vector widths.
+pub trait LaneBlock {
+    /// Records of consecutive samples from `first`; must be `#[inline(always)]` so that it is
+    /// compiled inside the target-feature functions below.
+    fn lane_block(&self, first: u64, out: &mut [u32]);
+}
+
+/// Run `k.lane_block` compiled for the widest vector unit this CPU has. The operations are the
+/// same IEEE-754 operations at any width (Rust never fuses or reassociates), so every path
+/// gives the same bits.
+pub fn with_simd<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+        {
+            #[allow(unsafe_code, reason = "calling a target_feature function after detecting the feature")]
+            // SAFETY: the CPU supports AVX-512F/VL/DQ, checked just above.
+            unsafe {
+                simd_avx512(k, first, out)
+            };
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            #[allow(unsafe_code, reason = "calling a target_feature function after detecting the feature")]
+            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+            unsafe {
+                simd_avx2(k, first, out)
+            };
+            return;
+        }
+    }
+    k.lane_block(first, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma,sse4.1")]
+fn simd_avx512<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
+    k.lane_block(first, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,sse4.1")]
+fn simd_avx2<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
+    k.lane_block(first, out);
 }

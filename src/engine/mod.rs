@@ -29,6 +29,13 @@ pub trait Kernel: Sync {
     }
     /// The CPU twin: the record of sample `index`.
     fn eval_cpu(&self, index: u64, out: &mut [u32]);
+    /// Records of consecutive samples from `first` (`out.len() / record_words()` of them). A
+    /// kernel may override it with a vectorized arrangement of the same operations.
+    fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
+        for (j, rec) in out.chunks_exact_mut(self.record_words()).enumerate() {
+            self.eval_cpu(first + j as u64, rec);
+        }
+    }
 }
 
 /// Which backend the user asked for.

@@ -99,7 +99,10 @@ pub struct GpuRunOptions {
 
 impl Default for GpuRunOptions {
     fn default() -> Self {
-        Self { steps_per_dispatch: MAX_STEPS_PER_DISPATCH, dispatches_per_submit: 16 }
+        Self {
+            steps_per_dispatch: MAX_STEPS_PER_DISPATCH,
+            dispatches_per_submit: 16,
+        }
     }
 }
 
@@ -129,10 +132,17 @@ impl TrajectoryPipeline {
             cache: None,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Shader { kernel: name, message: e.to_string() });
+            return Err(GpuError::Shader {
+                kernel: name,
+                message: e.to_string(),
+            });
         }
         let layout = pipeline.get_bind_group_layout(0);
-        Ok(Self { name, pipeline, layout })
+        Ok(Self {
+            name,
+            pipeline,
+            layout,
+        })
     }
 
     /// Runs every sample to completion; `records` receives the finished records (its old contents
@@ -174,7 +184,11 @@ impl TrajectoryPipeline {
         let iw = kernel.input_words();
         let budget = opts.steps_per_dispatch.clamp(1, MAX_STEPS_PER_DISPATCH);
         let per_submit = opts.dispatches_per_submit.max(1);
-        let max_steps = inputs.chunks_exact(iw).map(|i| kernel.max_steps(i)).max().unwrap_or(0);
+        let max_steps = inputs
+            .chunks_exact(iw)
+            .map(|i| kernel.max_steps(i))
+            .max()
+            .unwrap_or(0);
         // Every sample is done after this many dispatches; one more submission shows it.
         let dispatch_bound = max_steps.div_ceil(u64::from(budget)) + 1;
         let submit_bound = dispatch_bound.div_ceil(u64::from(per_submit)) + 1;
@@ -192,7 +206,11 @@ impl TrajectoryPipeline {
         let input_buf = storage("trajectory.inputs", in_bytes, wgpu::BufferUsages::COPY_DST);
         queue.write_buffer(&input_buf, 0, bytemuck::cast_slice(inputs));
         // New buffers are zero-filled: every record starts uninitialized.
-        let rec_buf = storage("trajectory.records", rec_bytes, wgpu::BufferUsages::COPY_SRC);
+        let rec_buf = storage(
+            "trajectory.records",
+            rec_bytes,
+            wgpu::BufferUsages::COPY_SRC,
+        );
         let active_buf = storage(
             "trajectory.active",
             4,
@@ -210,10 +228,22 @@ impl TrajectoryPipeline {
             label: Some("trajectory.bind"),
             layout: &self.layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: input_buf.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: rec_buf.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: active_buf.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: input_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: rec_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: active_buf.as_entire_binding(),
+                },
             ],
         });
         let groups = (n as u32).div_ceil(WORKGROUP);
@@ -282,13 +312,18 @@ fn read_back(
         let _ = tx.send(r);
     });
     device
-        .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: None,
+        })
         .map_err(|e| GpuError::Device(e.to_string()))?;
     rx.recv()
         .map_err(|e| GpuError::Device(e.to_string()))?
         .map_err(|e| GpuError::Device(e.to_string()))?;
     let words = {
-        let view = staging.get_mapped_range(0..bytes).map_err(|e| GpuError::Device(e.to_string()))?;
+        let view = staging
+            .get_mapped_range(0..bytes)
+            .map_err(|e| GpuError::Device(e.to_string()))?;
         bytemuck::cast_slice::<u8, u32>(&view).to_vec()
     };
     staging.unmap();

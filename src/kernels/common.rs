@@ -35,3 +35,43 @@ pub fn sample_inputs(kp: &KernelParams, dists: &[Descriptor], given: &[f32], ind
         *xi = sample(d, u01(words[(d.slot % 4) as usize]));
     }
 }
+
+/// Samples evaluated together by the CPU lane kernels (one AVX-512 register of f32).
+pub const LANES: usize = 16;
+
+/// [`sample_inputs`] for `LANES` consecutive samples from `first`, input-major: `x[p][l]` is
+/// input `p` of sample `first + l`. The same scalar transforms in the same order, arranged so
+/// the compiler can vectorize across samples.
+#[inline(always)]
+pub fn sample_inputs_lanes(
+    kp: &KernelParams,
+    dists: &[Descriptor],
+    given: &[f32],
+    first: u64,
+    x: &mut [[f32; LANES]],
+) {
+    let n = dists.len();
+    let mut words = [[0u32; 4]; LANES];
+    let mut block = u32::MAX;
+    for (xp, d) in x.iter_mut().zip(dists) {
+        if d.kind == KIND_GIVEN {
+            for (l, v) in xp.iter_mut().enumerate() {
+                *v = given[(first as usize + l) * n + d.slot as usize];
+            }
+            continue;
+        }
+        let b = d.slot / 4;
+        if b != block {
+            for (l, w) in words.iter_mut().enumerate() {
+                *w = draw(kp.key, first + l as u64, b, kp.stream);
+            }
+            block = b;
+        }
+        let wi = (d.slot % 4) as usize;
+        let mut u = [0.0f32; LANES];
+        for (ul, w) in u.iter_mut().zip(&words) {
+            *ul = u01(w[wi]);
+        }
+        crate::sampling::dist::sample_lanes(d, &u, xp);
+    }
+}

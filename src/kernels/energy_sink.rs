@@ -8,7 +8,7 @@
 //! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
 
 use crate::exact::{div, mad, mul, select};
-use crate::kernels::common::{KernelParams, sample_inputs};
+use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::sampling::dist::Descriptor;
 
 /// Input form: the nondimensional groups (alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma).
@@ -234,11 +234,83 @@ pub fn eval(
     let mut x = [0.0f32; MAX_INPUTS];
     let n = dists.len();
     sample_inputs(kp, dists, given, index, &mut x[..n]);
-    let (g, bad) = if ec.form == FORM_GROUPS {
-        given_groups(&x, ec.allow_r)
+    let r = finish(ec, &x);
+    for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
+        *o = xi.to_bits();
+    }
+    out[n..n + N_OUTPUTS].copy_from_slice(&r);
+}
+
+/// Evaluate `out.len() / words` samples from `first` (CPU fast path): inputs drawn
+/// `LANES` samples at a time, then the same per-sample model as [`eval`], written so that the
+/// compiler vectorizes it across the lanes.
+#[inline(always)]
+pub fn eval_block(
+    kp: &KernelParams,
+    ec: &EnergySinkConsts,
+    dists: &[Descriptor],
+    given: &[f32],
+    first: u64,
+    out: &mut [u32],
+) {
+    let n = dists.len();
+    let words = n + N_OUTPUTS;
+    let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
+    let mut res = [[0u32; N_OUTPUTS]; LANES];
+    for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
+        let base = first + (c * LANES) as u64;
+        if chunk.len() < words * LANES {
+            for (j, rec) in chunk.chunks_exact_mut(words).enumerate() {
+                eval(kp, ec, dists, given, base + j as u64, rec);
+            }
+            continue;
+        }
+        sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+        // The form is hoisted out of the lane loop so each loop body is branch-free.
+        if ec.form == FORM_GROUPS {
+            finish_lanes::<false>(ec, &xs, &mut res);
+        } else {
+            finish_lanes::<true>(ec, &xs, &mut res);
+        }
+        for (l, rec) in chunk.chunks_exact_mut(words).enumerate() {
+            for (o, col) in rec.iter_mut().zip(&xs[..n]) {
+                *o = col[l].to_bits();
+            }
+            rec[n..].copy_from_slice(&res[l]);
+        }
+    }
+}
+
+#[inline(always)]
+fn finish_lanes<const PHYSICAL: bool>(
+    ec: &EnergySinkConsts,
+    xs: &[[f32; LANES]; MAX_INPUTS],
+    res: &mut [[u32; N_OUTPUTS]; LANES],
+) {
+    for (l, r) in res.iter_mut().enumerate() {
+        let mut x = [0.0f32; MAX_INPUTS];
+        for (xp, col) in x.iter_mut().zip(xs) {
+            *xp = col[l];
+        }
+        let gb = if PHYSICAL { physical_groups(&x, ec.form, ec.allow_r) } else { given_groups(&x, ec.allow_r) };
+        *r = finish_groups(ec, gb);
+    }
+}
+
+/// The model and limit states of one sample from its inputs: the output words of its record.
+#[inline(always)]
+fn finish(ec: &EnergySinkConsts, x: &[f32; MAX_INPUTS]) -> [u32; N_OUTPUTS] {
+    let gb = if ec.form == FORM_GROUPS {
+        given_groups(x, ec.allow_r)
     } else {
-        physical_groups(&x, ec.form, ec.allow_r)
+        physical_groups(x, ec.form, ec.allow_r)
     };
+    finish_groups(ec, gb)
+}
+
+/// Eqs. 5-8, 27, 29 and the flags from the groups and the invalid-input bits.
+#[inline(always)]
+fn finish_groups(ec: &EnergySinkConsts, (g, bad): (Groups, u32)) -> [u32; N_OUTPUTS] {
     let rw = div(1.0, g.omega);
     let sr = energy_sink(&g, mul(ec.t0, g.omega));
     let t = mul(sr.t_tau, rw);
@@ -265,13 +337,12 @@ pub fn eval(
         sr.sigma_min,
         k_min,
     ];
-    for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
-        *o = xi.to_bits();
-    }
-    for (o, v) in out[n..].iter_mut().zip(vals.iter()) {
+    let mut r = [0u32; N_OUTPUTS];
+    for (o, v) in r.iter_mut().zip(vals.iter()) {
         *o = v.to_bits();
     }
-    out[n + vals.len()] = fl;
+    r[N_OUTPUTS - 1] = fl;
+    r
 }
 
 /// The energy-sink kernel of one study: constants and input distributions.
@@ -341,5 +412,15 @@ impl crate::engine::Kernel for EnergySinkKernel {
     }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
+    }
+    fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
+        crate::engine::cpu::with_simd(self, first, out);
+    }
+}
+
+impl crate::engine::cpu::LaneBlock for EnergySinkKernel {
+    #[inline(always)]
+    fn lane_block(&self, first: u64, out: &mut [u32]) {
+        eval_block(&self.kp, &self.ec, &self.dists, &self.given, first, out);
     }
 }

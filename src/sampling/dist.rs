@@ -136,6 +136,29 @@ pub fn sample(d: &Descriptor, u: f32) -> f32 {
     }
 }
 
+/// [`sample`] of `N` uniforms with one descriptor: the kind is matched once, outside the loop
+/// over samples, so each arm is a straight-line loop the compiler vectorizes.
+#[inline(always)]
+pub fn sample_lanes<const N: usize>(d: &Descriptor, u: &[f32; N], x: &mut [f32; N]) {
+    let p = &d.p;
+    macro_rules! each {
+        ($f:expr) => {
+            for (xi, ui) in x.iter_mut().zip(u) {
+                *xi = $f(*ui);
+            }
+        };
+    }
+    match d.kind {
+        KIND_FIXED => each!(|_| p[0]),
+        KIND_UNIFORM => each!(|ui| mad(ui, p[1], p[0])),
+        KIND_NORMAL => each!(|ui| mad(p[1], inv_norm_cdf(ui), p[0])),
+        KIND_LOGNORMAL => each!(|ui| crate::exact::exp(mad(p[1], inv_norm_cdf(ui), p[0]))),
+        KIND_TRUNCNORMAL => each!(|ui| truncated_normal(p, ui)),
+        KIND_TRIANGULAR => each!(|ui| triangular(p, ui)),
+        _ => each!(|_| f32::NAN),
+    }
+}
+
 /// p = [mean, sd, cdf_lo, cdf_width, reflect (0/1), min, max]; `reflect` samples the mirrored
 /// interval so that upper-tail truncation keeps full f32 resolution.
 #[inline(always)]
