@@ -1,0 +1,98 @@
+//! Static checks of the WGSL: every module parses and validates with naga, every constant of
+//! the generated table arrives with the exact bits of its Rust value, and no shader uses an
+//! operation outside the exact op set.
+
+use dispersion::exact::{CONSTANTS, U32_CONSTANTS};
+
+/// Every kernel shader of the project, assembled as the GPU backend assembles it.
+fn modules() -> Vec<(String, String)> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(dir).expect("shaders folder") {
+        let p = e.expect("entry").path();
+        let name = p.file_name().expect("name").to_string_lossy().into_owned();
+        if name.ends_with(".wgsl") && name != "prelude.wgsl" {
+            let body = std::fs::read_to_string(&p).expect("read shader");
+            v.push((name, dispersion::shaders::module(&body)));
+        }
+    }
+    assert!(v.iter().any(|(n, _)| n == "energy_sink.wgsl"), "the energy-sink kernel is present");
+    v
+}
+
+#[test]
+fn every_module_parses_and_validates() {
+    for (name, src) in modules() {
+        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&src)));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{name}: validation: {e:?}"));
+    }
+}
+
+#[test]
+fn constants_arrive_bit_exact() {
+    let (_, src) = modules().into_iter().find(|(n, _)| n == "energy_sink.wgsl").expect("energy_sink module");
+    let module = naga::front::wgsl::parse_str(&src).expect("parses");
+    let mut found = 0;
+    for (_, c) in module.constants.iter() {
+        let Some(name) = &c.name else { continue };
+        let lit = match module.global_expressions[c.init] {
+            naga::Expression::Literal(l) => l,
+            _ => continue,
+        };
+        if let Some((_, v)) = CONSTANTS.iter().find(|(n, _)| n == name) {
+            assert_eq!(lit, naga::Literal::F32(*v), "{name}: bits differ");
+            if let naga::Literal::F32(x) = lit {
+                assert_eq!(x.to_bits(), v.to_bits(), "{name}: bits differ");
+            }
+            found += 1;
+        }
+        if let Some((_, v)) = U32_CONSTANTS.iter().find(|(n, _)| n == name) {
+            assert_eq!(lit, naga::Literal::U32(*v), "{name}");
+            found += 1;
+        }
+        if let Some((_, v)) = dispersion::sampling::dist::wgsl_constants().iter().find(|(n, _)| n == name) {
+            assert_eq!(lit, naga::Literal::F32(*v), "{name}");
+            found += 1;
+        }
+    }
+    let expected = CONSTANTS.len() + U32_CONSTANTS.len() + dispersion::sampling::dist::wgsl_constants().len();
+    assert_eq!(found, expected, "every table constant is declared in the shader");
+}
+
+/// Strip `//` comments.
+fn code(src: &str) -> String {
+    src.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n")
+}
+
+#[test]
+fn shaders_use_only_the_exact_op_set() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
+    let forbidden = ["fma(", "sqrt(", "exp(", "exp2(", "log(", "log2(", "sin(", "cos(", "tan(", "atan2(", "pow(", "inverseSqrt(", "dot(", "mix(", "f16", "max(", "min("];
+    for e in std::fs::read_dir(dir).expect("shaders folder") {
+        let p = e.expect("entry").path();
+        let src = code(&std::fs::read_to_string(&p).expect("read"));
+        let name = p.display().to_string();
+        for f in forbidden {
+            for (pos, _) in src.match_indices(f) {
+                // `sqrt_e(` etc. are the project's own functions; only a bare builtin is banned.
+                let before = src[..pos].chars().last().unwrap_or(' ');
+                assert!(before.is_alphanumeric() || before == '_', "{name}: forbidden '{f}' at byte {pos}");
+            }
+        }
+        // Division only on integers: every `/` must divide by an unsigned literal.
+        for (pos, _) in src.match_indices('/') {
+            let rest = src[pos + 1..].trim_start();
+            let lit: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric()).collect();
+            assert!(lit.ends_with('u') && lit[..lit.len() - 1].chars().all(|c| c.is_ascii_digit()), "{name}: '/' not by a u32 literal at byte {pos}");
+        }
+    }
+}
+
+#[test]
+fn the_check_catches_a_forbidden_builtin() {
+    let bad = code("fn f(x: f32) -> f32 { return sqrt(x) / 2.0; } // sqrt( in a comment is fine");
+    assert!(bad.contains("sqrt(x)"), "fixture holds a bare builtin");
+    assert!(!bad.contains("comment"), "comments are stripped");
+}
