@@ -49,6 +49,9 @@ pub struct RunArgs {
     /// CPU threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Write samples.csv (true/false), overriding `outputs.samples_csv`.
+    #[arg(long)]
+    pub samples_csv: Option<bool>,
 }
 
 #[derive(Debug, Subcommand)]

@@ -16,6 +16,7 @@ fn main() {
             samples: None,
             seed: None,
             threads: None,
+            samples_csv: None,
         }),
         Some(Command::Run(a)) => commands::run::run_command(&a),
         Some(Command::Eval { model: EvalModel::Dualspin(a) }) => commands::eval::eval_dualspin(&a).map(|()| 0),

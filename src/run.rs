@@ -6,7 +6,7 @@ use crate::engine::{Backend, BackendChoice, Kernel};
 use crate::error::GpuError;
 use crate::kernels::common::KernelParams;
 use crate::kernels::energy_sink::{
-    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, N_OUTPUTS, OUTPUT_NAMES, UNREALIZABLE_RULES, flags,
+    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, OUTPUT_NAMES, UNREALIZABLE_RULES, flags,
 };
 use crate::report::summary::{OutputStats, ProportionReport, Summary};
 use crate::sampling::philox::{RNG_CONTRACT, key_of_seed};
@@ -33,18 +33,22 @@ pub fn kernel_of(study: &Study) -> EnergySinkKernel {
     )
 }
 
-/// Columns of samples.csv after `index`.
-pub fn csv_header(study: &Study) -> Vec<String> {
-    let mut h: Vec<String> = study.inputs.iter().map(|i| i.name.to_string()).collect();
-    if study.form.is_physical() {
-        h.extend(OUTPUT_NAMES.iter().map(|s| s.to_string()));
-    } else {
-        // The groups are the inputs themselves; keep only the derived outputs.
-        h.extend(OUTPUT_NAMES[8..].iter().map(|s| s.to_string()));
+/// Float columns of samples.csv after `index`: (record word, name). The derived groups appear
+/// only for physical inputs (for groups they are the inputs), and without a second `r`.
+pub fn csv_columns(study: &Study) -> Vec<(usize, &'static str)> {
+    let n = study.inputs.len();
+    let mut v: Vec<(usize, &'static str)> = study.inputs.iter().enumerate().map(|(i, x)| (i, x.name)).collect();
+    let first = if study.form.is_physical() { 0 } else { 8 };
+    for (j, name) in OUTPUT_NAMES.iter().enumerate().skip(first) {
+        if !(study.form.is_physical() && *name == "r") {
+            v.push((n + j, name));
+        }
     }
-    h.extend(["stable", "neutral", "fail_unstable", "fail_t_max", "invalid", "unrealizable"].map(String::from));
-    h
+    v
 }
+
+/// Flag columns of samples.csv, after the floats.
+pub const FLAG_COLUMNS: [&str; 6] = ["stable", "neutral", "fail_unstable", "fail_t_max", "invalid", "unrealizable"];
 
 /// Where a run sends its per-sample rows.
 pub trait SampleSink {
@@ -56,15 +60,16 @@ pub trait SampleSink {
 /// identical text.
 pub struct CsvSink<W: Write> {
     out: W,
-    physical: bool,
-    n_inputs: usize,
+    words: Vec<usize>,
 }
 
 impl<W: Write> CsvSink<W> {
     /// Write the header and return the sink.
     pub fn new(mut out: W, study: &Study) -> std::io::Result<Self> {
-        writeln!(out, "index,{}", csv_header(study).join(","))?;
-        Ok(Self { out, physical: study.form.is_physical(), n_inputs: study.inputs.len() })
+        let cols = csv_columns(study);
+        let names: Vec<&str> = cols.iter().map(|c| c.1).chain(FLAG_COLUMNS).collect();
+        writeln!(out, "index,{}", names.join(","))?;
+        Ok(Self { out, words: cols.iter().map(|c| c.0).collect() })
     }
 }
 
@@ -81,12 +86,9 @@ impl<W: Write> SampleSink for CsvSink<W> {
         for (j, rec) in records.chunks_exact(words).enumerate() {
             line.clear();
             line.push_str(&(start + j as u64).to_string());
-            let n = self.n_inputs;
-            let skip = if self.physical { 0 } else { 8 };
-            let floats = rec[..n].iter().chain(&rec[n + skip..n + N_OUTPUTS - 1]);
-            for w in floats {
+            for &w in &self.words {
                 line.push(',');
-                line.push_str(&f32::from_bits(*w).to_string());
+                line.push_str(&f32::from_bits(rec[w]).to_string());
             }
             let fl = rec[words - 1];
             let bits = |b: u32| if fl & b != 0 { ",1" } else { ",0" };

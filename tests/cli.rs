@@ -86,7 +86,7 @@ fn gpu_and_cpu_samples_are_byte_identical() {
     for backend in ["cpu", "gpu"] {
         let out = dir.path().join(backend);
         let o = bin()
-            .args(["run", "--samples", "100000", "--backend", backend, "--out", out.to_str().expect("utf8")])
+            .args(["run", "--samples", "100000", "--samples-csv", "true", "--backend", backend, "--out", out.to_str().expect("utf8")])
             .output()
             .expect("run");
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
@@ -154,7 +154,7 @@ fn bad_inputs_exit_2_and_name_the_field() {
     assert_bad(&["run", &s, "--backend", "cpu"], "J - B2 - M (a+b)^2) = -89.21875: must be > 0");
     let s = write(dir.path(), "n.toml", &phys.replace("J = 300.0", "J = 650.0").replace("B2 = 340.0", "B2 = -1.0"));
     assert_bad(&["run", &s, "--backend", "cpu"], "inputs.B2 = -1: must be > 0");
-    assert_bad(&["run", "/nonexistent/study.toml"], "/nonexistent/study.toml = (file)");
+    assert_bad(&["run", "/nonexistent/study.toml"], "(file) = /nonexistent/study.toml: cannot be read");
     assert_bad(&["run", "--samples", "0", "--backend", "cpu"], "--samples = 0");
     assert_bad(&["chart", "--beta1", "2.5", "--svg", "/tmp/never.svg"], "beta1");
     assert_bad(&["chart", "--beta1", "1", "--rho-range", "a..b", "--csv", "/tmp/never.csv"], "--rho-range = a..b");

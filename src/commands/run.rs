@@ -22,7 +22,10 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         )
         .into());
     }
-    let study = parse(&text, &source, &ov)?;
+    let mut study = parse(&text, &source, &ov)?;
+    if let Some(csv) = args.samples_csv {
+        study.samples_csv = csv;
+    }
     let out = &args.out;
     std::fs::create_dir_all(out).with_context(|| format!("creating output folder '{}'", out.display()))?;
     super::write_atomic(&out.join("study.resolved.toml"), study.resolved_toml().as_bytes())?;

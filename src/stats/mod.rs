@@ -1,0 +1,25 @@
+//! Statistics of a run: moments, quantiles and failure proportions.
+//!
+//! All reductions are done on the host in `f64`. Per-block partial results
+//! ([`Moments`]) are merged in block-index order, and quantiles are taken
+//! on the full, sorted sample column, so reported statistics never depend
+//! on the thread count, the scheduling, or the backend (CPU or GPU) that
+//! produced the samples.
+//!
+//! * [`moments`]: mergeable count / mean / standard deviation / extremes,
+//!   with NaN and infinities counted apart;
+//! * [`quantile`]: exact type-7 sample quantiles;
+//! * [`proportion`]: Wilson and Clopper-Pearson intervals and the exact
+//!   one-sided upper bound on a failure probability, with the special
+//!   functions they need.
+
+pub mod moments;
+pub mod proportion;
+pub mod quantile;
+
+pub use moments::Moments;
+pub use proportion::{
+    Interval, ProportionSummary, SUMMARY_CONFIDENCE, clopper_pearson, summarize,
+    upper_bound_one_sided, wilson,
+};
+pub use quantile::{REPORT_QUANTILES, quantiles};

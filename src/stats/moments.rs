@@ -1,0 +1,379 @@
+//! Mergeable running moments of one output of a run.
+//!
+//! Each worker fills a [`Moments`] for its block of samples and the host
+//! merges blocks in block-index order, so the result depends only on how
+//! the samples were split into blocks, never on which thread or backend
+//! produced them or when it finished.
+//!
+//! Non-finite values are never folded into the moments: a single NaN or
+//! infinity would otherwise poison the mean and standard deviation of the
+//! whole run. NaN and infinities are counted separately ([`Moments::nan_count`],
+//! [`Moments::inf_count`]) and excluded from the mean, standard deviation,
+//! minimum and maximum, which therefore describe the finite samples only.
+
+/// Running count, mean, sum of squared deviations, and extremes (with the
+/// sample index where each occurred) of the finite values of one output.
+///
+/// Accumulation is Welford's update; merging is Chan et al.'s pairwise
+/// formula. Both are plain `f64` arithmetic with a fixed operation order,
+/// so the same pushes and merges in the same order give the same bits.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Moments {
+    n: u64,
+    mean: f64,
+    m2: f64,
+    min: Option<(f64, u64)>,
+    max: Option<(f64, u64)>,
+    nan_count: u64,
+    inf_count: u64,
+}
+
+impl Moments {
+    /// An empty accumulator.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds the value `x` of sample `index`.
+    ///
+    /// NaN and `±inf` only bump [`nan_count`](Self::nan_count) or
+    /// [`inf_count`](Self::inf_count). Samples may be pushed in any index
+    /// order; the index only identifies where the extremes occurred.
+    pub fn push(&mut self, index: u64, x: f64) {
+        if x.is_nan() {
+            self.nan_count += 1;
+            return;
+        }
+        if x.is_infinite() {
+            self.inf_count += 1;
+            return;
+        }
+        self.n += 1;
+        let delta = x - self.mean;
+        self.mean += delta / self.n as f64;
+        self.m2 += delta * (x - self.mean);
+        self.min = Some(extreme(self.min, (x, index), |a, b| a < b));
+        self.max = Some(extreme(self.max, (x, index), |a, b| a > b));
+    }
+
+    /// The moments of one block in a single call: `values[i]` is the value of sample
+    /// `indices[i]` (ascending). Two passes (sum, then squared deviations) instead of Welford's
+    /// per-value division, so the loops vectorize; the result is deterministic for the block.
+    /// Entries beyond the shorter of the two slices are ignored.
+    pub fn from_block(indices: &[u64], values: &[f64]) -> Self {
+        let values = &values[..values.len().min(indices.len())];
+        let mut m = Self::new();
+        let mut sum = 0.0;
+        for (&i, &x) in indices.iter().zip(values) {
+            if x.is_nan() {
+                m.nan_count += 1;
+            } else if x.is_infinite() {
+                m.inf_count += 1;
+            } else {
+                m.n += 1;
+                sum += x;
+                m.min = Some(extreme(m.min, (x, i), |a, b| a < b));
+                m.max = Some(extreme(m.max, (x, i), |a, b| a > b));
+            }
+        }
+        if m.n == 0 {
+            return m;
+        }
+        m.mean = sum / m.n as f64;
+        m.m2 = values
+            .iter()
+            .filter(|x| x.is_finite())
+            .map(|x| (x - m.mean) * (x - m.mean))
+            .sum();
+        m
+    }
+
+    /// Folds `other` into `self`, as if its samples had been pushed here.
+    ///
+    /// Merging into an empty accumulator copies `other` exactly, so a chain
+    /// of merges starting from [`Moments::new`] gives the same bits as
+    /// starting from the first block.
+    pub fn merge(&mut self, other: &Moments) {
+        self.nan_count += other.nan_count;
+        self.inf_count += other.inf_count;
+        if other.n == 0 {
+            return;
+        }
+        if self.n == 0 {
+            self.n = other.n;
+            self.mean = other.mean;
+            self.m2 = other.m2;
+            self.min = other.min;
+            self.max = other.max;
+            return;
+        }
+        let (na, nb) = (self.n as f64, other.n as f64);
+        let n = self.n + other.n;
+        let nf = n as f64;
+        let delta = other.mean - self.mean;
+        self.mean += delta * (nb / nf);
+        self.m2 += other.m2 + delta * delta * (na * (nb / nf));
+        self.n = n;
+        if let Some(m) = other.min {
+            self.min = Some(extreme(self.min, m, |a, b| a < b));
+        }
+        if let Some(m) = other.max {
+            self.max = Some(extreme(self.max, m, |a, b| a > b));
+        }
+    }
+
+    /// Number of finite values pushed.
+    pub fn n(&self) -> u64 {
+        self.n
+    }
+
+    /// Number of NaN values pushed (excluded from every other statistic).
+    pub fn nan_count(&self) -> u64 {
+        self.nan_count
+    }
+
+    /// Number of `±inf` values pushed (excluded from every other statistic).
+    pub fn inf_count(&self) -> u64 {
+        self.inf_count
+    }
+
+    /// Mean of the finite values; NaN when there are none.
+    pub fn mean(&self) -> f64 {
+        if self.n == 0 { f64::NAN } else { self.mean }
+    }
+
+    /// Sample standard deviation (divisor `n - 1`) of the finite values;
+    /// NaN when fewer than two.
+    pub fn sd(&self) -> f64 {
+        if self.n < 2 {
+            f64::NAN
+        } else {
+            (self.m2 / (self.n - 1) as f64).sqrt()
+        }
+    }
+
+    /// Smallest finite value and its sample index (smallest index on ties);
+    /// `None` when there is no finite value.
+    pub fn min(&self) -> Option<(f64, u64)> {
+        self.min
+    }
+
+    /// Largest finite value and its sample index (smallest index on ties);
+    /// `None` when there is no finite value.
+    pub fn max(&self) -> Option<(f64, u64)> {
+        self.max
+    }
+}
+
+/// The winner of `current` and `candidate` under the strict order
+/// `better`; on equal values, the smaller sample index wins, so the result
+/// does not depend on push or merge order.
+fn extreme(
+    current: Option<(f64, u64)>,
+    candidate: (f64, u64),
+    better: fn(f64, f64) -> bool,
+) -> (f64, u64) {
+    match current {
+        None => candidate,
+        Some(cur) => {
+            if better(candidate.0, cur.0) || (candidate.0 == cur.0 && candidate.1 < cur.1) {
+                candidate
+            } else {
+                cur
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two-pass mean and sample sd, the reference for the running versions.
+    fn two_pass(xs: &[f64]) -> (f64, f64) {
+        let n = xs.len() as f64;
+        let mean = xs.iter().sum::<f64>() / n;
+        let ss = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>();
+        (mean, (ss / (n - 1.0)).sqrt())
+    }
+
+    fn assert_rel(got: f64, want: f64, tol: f64, what: &str) {
+        assert!(
+            (got - want).abs() <= tol * want.abs(),
+            "{what}: got {got:e}, want {want:e}"
+        );
+    }
+
+    /// Deterministic, irregular test data with a large offset (stresses
+    /// cancellation in naive sum-of-squares formulas).
+    fn data(len: u64) -> Vec<f64> {
+        (0..len)
+            .map(|i| 1e6 + ((i * 7919) % 1013) as f64 * 0.37 - (i % 17) as f64 * 1.1)
+            .collect()
+    }
+
+    fn accumulate(xs: &[f64], first_index: u64) -> Moments {
+        let mut m = Moments::new();
+        for (i, &x) in (first_index..).zip(xs) {
+            m.push(i, x);
+        }
+        m
+    }
+
+    #[test]
+    fn known_data() {
+        let m = accumulate(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0], 0);
+        assert_eq!(m.n(), 8, "n");
+        assert_eq!(m.mean(), 5.0, "mean");
+        assert_rel(m.sd(), (32.0_f64 / 7.0).sqrt(), 1e-15, "sd");
+        assert_eq!(m.min(), Some((2.0, 0)), "min");
+        assert_eq!(m.max(), Some((9.0, 7)), "max");
+    }
+
+    #[test]
+    fn matches_two_pass() {
+        let xs = data(10_000);
+        let (mean, sd) = two_pass(&xs);
+        let m = accumulate(&xs, 0);
+        assert_rel(m.mean(), mean, 1e-14, "mean");
+        assert_rel(m.sd(), sd, 1e-12, "sd");
+    }
+
+    #[test]
+    fn merged_blocks_match_single_pass() {
+        let xs = data(10_007);
+        let single = accumulate(&xs, 0);
+        for block in [1_usize, 3, 64, 1000, 4096] {
+            let mut merged = Moments::new();
+            for (b, chunk) in xs.chunks(block).enumerate() {
+                merged.merge(&accumulate(chunk, (b * block) as u64));
+            }
+            assert_eq!(merged.n(), single.n(), "n, block {block}");
+            assert_rel(merged.mean(), single.mean(), 1e-12, "mean");
+            assert_rel(merged.sd(), single.sd(), 1e-12, "sd");
+            assert_eq!(merged.min(), single.min(), "min, block {block}");
+            assert_eq!(merged.max(), single.max(), "max, block {block}");
+        }
+    }
+
+    #[test]
+    fn merge_is_deterministic() {
+        let xs = data(5000);
+        let blocks: Vec<Moments> = xs
+            .chunks(333)
+            .enumerate()
+            .map(|(b, c)| accumulate(c, (b * 333) as u64))
+            .collect();
+        let run = || {
+            let mut m = Moments::new();
+            for b in &blocks {
+                m.merge(b);
+            }
+            m
+        };
+        let (a, b) = (run(), run());
+        assert_eq!(a.mean().to_bits(), b.mean().to_bits(), "mean bits");
+        assert_eq!(a.sd().to_bits(), b.sd().to_bits(), "sd bits");
+        // Merging into an empty accumulator is an exact copy.
+        let mut copy = Moments::new();
+        copy.merge(&blocks[0]);
+        assert_eq!(copy, blocks[0], "copy");
+        // Merging an empty accumulator changes nothing.
+        let mut same = blocks[1].clone();
+        same.merge(&Moments::new());
+        assert_eq!(same, blocks[1], "identity");
+    }
+
+    #[test]
+    fn from_block_matches_push() {
+        let xs = data(3001);
+        let idx: Vec<u64> = (100..).take(xs.len()).collect();
+        let block = Moments::from_block(&idx, &xs);
+        let pushed = accumulate(&xs, 100);
+        assert_eq!(block.n(), pushed.n(), "n");
+        assert_rel(block.mean(), pushed.mean(), 1e-14, "mean");
+        assert_rel(block.sd(), pushed.sd(), 1e-12, "sd");
+        assert_eq!(block.min(), pushed.min(), "min");
+        assert_eq!(block.max(), pushed.max(), "max");
+        // Non-finite values, ties, and a longer value slice (ignored tail).
+        let m = Moments::from_block(
+            &[4, 5, 6, 7, 8],
+            &[2.0, f64::NAN, 2.0, f64::INFINITY, 6.0, 99.0],
+        );
+        assert_eq!((m.n(), m.nan_count(), m.inf_count()), (3, 1, 1), "counts");
+        assert_eq!(m.mean(), 10.0 / 3.0, "mean");
+        assert_eq!(m.min(), Some((2.0, 4)), "min tie");
+        assert_eq!(m.max(), Some((6.0, 8)), "max");
+        let empty = Moments::from_block(&[1, 2], &[f64::NAN, f64::NAN]);
+        assert!(empty.mean().is_nan() && empty.min().is_none(), "all NaN");
+        assert_eq!(empty.nan_count(), 2, "all NaN count");
+    }
+
+    #[test]
+    fn non_finite_values_are_counted_and_excluded() {
+        let mut m = Moments::new();
+        let xs = [
+            1.0,
+            f64::NAN,
+            3.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            -f64::NAN,
+            5.0,
+        ];
+        for (i, &x) in (0..).zip(&xs) {
+            m.push(i, x);
+        }
+        assert_eq!(m.n(), 3, "n");
+        assert_eq!(m.nan_count(), 2, "nan_count");
+        assert_eq!(m.inf_count(), 2, "inf_count");
+        assert_eq!(m.mean(), 3.0, "mean");
+        assert_eq!(m.sd(), 2.0, "sd");
+        assert_eq!(m.min(), Some((1.0, 0)), "min");
+        assert_eq!(m.max(), Some((5.0, 6)), "max");
+        let mut other = Moments::new();
+        other.push(10, f64::NAN);
+        other.push(11, f64::INFINITY);
+        m.merge(&other);
+        assert_eq!(
+            (m.n(), m.nan_count(), m.inf_count()),
+            (3, 3, 3),
+            "merged counts"
+        );
+    }
+
+    #[test]
+    fn empty_and_single() {
+        let mut m = Moments::new();
+        assert!(m.mean().is_nan() && m.sd().is_nan(), "empty");
+        assert_eq!((m.min(), m.max()), (None, None), "empty extremes");
+        m.push(42, f64::NAN);
+        assert!(m.mean().is_nan(), "only NaN");
+        m.push(7, -2.5);
+        assert_eq!(m.mean(), -2.5, "single mean");
+        assert!(m.sd().is_nan(), "single sd");
+        assert_eq!(m.min(), Some((-2.5, 7)), "single min");
+        assert_eq!(m.max(), Some((-2.5, 7)), "single max");
+    }
+
+    #[test]
+    fn extremes_report_smallest_index_on_ties() {
+        let mut m = Moments::new();
+        for (i, x) in [(5, 1.0), (3, 1.0), (9, 4.0), (2, 4.0), (8, 1.0)] {
+            m.push(i, x);
+        }
+        assert_eq!(m.min(), Some((1.0, 3)), "min tie");
+        assert_eq!(m.max(), Some((4.0, 2)), "max tie");
+        // Same through a merge, in either order.
+        let mut a = Moments::new();
+        a.push(20, 4.0);
+        let mut b = Moments::new();
+        b.push(10, 4.0);
+        let mut ab = a.clone();
+        ab.merge(&b);
+        let mut ba = b.clone();
+        ba.merge(&a);
+        assert_eq!(ab.max(), Some((4.0, 10)), "merge tie ab");
+        assert_eq!(ba.max(), Some((4.0, 10)), "merge tie ba");
+    }
+}
