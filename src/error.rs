@@ -22,8 +22,16 @@ impl fmt::Display for InputProblem {
 
 impl InputProblem {
     /// A problem with `field`.
-    pub fn new(field: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) -> Self {
-        Self { field: field.into(), value: value.to_string(), allowed: allowed.into() }
+    pub fn new(
+        field: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self {
+            field: field.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
 }
 
@@ -39,7 +47,13 @@ pub struct InputError {
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let n = self.problems.len();
-        write!(f, "invalid {} ({} problem{}):", self.source_name, n, if n == 1 { "" } else { "s" })?;
+        write!(
+            f,
+            "invalid {} ({} problem{}):",
+            self.source_name,
+            n,
+            if n == 1 { "" } else { "s" }
+        )?;
         for p in &self.problems {
             write!(f, "\n  {p}")?;
         }
@@ -50,7 +64,10 @@ impl fmt::Display for InputError {
 impl InputError {
     /// An error with one problem.
     pub fn one(source_name: impl Into<String>, p: InputProblem) -> Self {
-        Self { source_name: source_name.into(), problems: vec![p] }
+        Self {
+            source_name: source_name.into(),
+            problems: vec![p],
+        }
     }
 }
 
@@ -66,10 +83,20 @@ pub enum GpuError {
     Device(String),
     /// A shader did not compile or validate.
     #[error("shader '{kernel}' failed to build: {message}")]
-    Shader { kernel: &'static str, message: String },
+    Shader {
+        kernel: &'static str,
+        message: String,
+    },
     /// The self-test found a record that differs from the CPU twin.
     #[error(
         "self-test failed on '{adapter}': kernel '{kernel}' sample {sample} word {word}: gpu {gpu:#010x} != cpu {cpu:#010x}"
     )]
-    SelfTest { adapter: String, kernel: &'static str, sample: u64, word: usize, gpu: u32, cpu: u32 },
+    SelfTest {
+        adapter: String,
+        kernel: &'static str,
+        sample: u64,
+        word: usize,
+        gpu: u32,
+        cpu: u32,
+    },
 }

@@ -13,5 +13,5 @@ pub mod report;
 pub mod run;
 pub mod sampling;
 pub mod shaders;
-pub mod study;
 pub mod stats;
+pub mod study;

@@ -19,7 +19,9 @@ fn main() {
             samples_csv: None,
         }),
         Some(Command::Run(a)) => commands::run::run_command(&a),
-        Some(Command::Eval { model: EvalModel::Dualspin(a) }) => commands::eval::eval_dualspin(&a).map(|()| 0),
+        Some(Command::Eval {
+            model: EvalModel::Dualspin(a),
+        }) => commands::eval::eval_dualspin(&a).map(|()| 0),
         Some(Command::Chart(a)) => commands::chart::chart_command(&a).map(|()| 0),
         Some(Command::Bench(a)) => commands::bench::bench_command(&a).map(|()| 0),
         Some(Command::DefaultStudy) => {
@@ -36,7 +38,11 @@ fn main() {
                 std::process::exit(0);
             }
             eprintln!("error: {e:#}");
-            let code = if e.downcast_ref::<InputError>().is_some() { 2 } else { 1 };
+            let code = if e.downcast_ref::<InputError>().is_some() {
+                2
+            } else {
+                1
+            };
             std::process::exit(code);
         }
     }

@@ -7,9 +7,26 @@ pub const PRELUDE: &str = include_str!("../shaders/prelude.wgsl");
 pub fn module(kernel: &str) -> String {
     let mut s = crate::exact::wgsl_constants();
     for (name, v) in crate::sampling::dist::wgsl_constants() {
-        s.push_str(&format!("const {name}: f32 = {};\n", crate::exact::hex_f32(v)));
+        s.push_str(&format!(
+            "const {name}: f32 = {};\n",
+            crate::exact::hex_f32(v)
+        ));
     }
     s.push_str(PRELUDE);
     s.push_str(kernel);
     s
+}
+
+/// Every kernel module of the project, assembled exactly as its kernel assembles it (for the
+/// static checks; each `shaders/<name>.wgsl` must appear here).
+pub fn all_modules() -> Vec<(&'static str, String)> {
+    let mut pen = crate::kernels::penetration::wgsl_constants();
+    pen.push_str(include_str!("../shaders/penetration.wgsl"));
+    vec![
+        (
+            "energy_sink",
+            module(include_str!("../shaders/energy_sink.wgsl")),
+        ),
+        ("penetration", module(&pen)),
+    ]
 }

@@ -9,7 +9,6 @@ use crate::engine::BackendChoice;
 use crate::error::{InputError, InputProblem};
 use crate::model::dualspin::inputs as ds;
 use crate::sampling::dist::Distribution;
-use std::collections::BTreeMap;
 
 /// The embedded default study (a realistic dual-spin design), run when no file is given.
 pub const DEFAULT_STUDY: &str = include_str!("../studies/dualspin_default.toml");
@@ -23,6 +22,9 @@ pub enum ModelKind {
     /// Energy-sink time constant (Eqs. 5-8) of the dual-spin spacecraft.
     #[serde(rename = "dualspin")]
     DualSpin,
+    /// Terminal depth of a rigid sphere in a compressible strain-hardening target.
+    #[serde(rename = "penetration")]
+    Penetration,
 }
 
 impl ModelKind {
@@ -30,8 +32,16 @@ impl ModelKind {
     pub fn name(self) -> &'static str {
         match self {
             ModelKind::DualSpin => "dualspin",
+            ModelKind::Penetration => "penetration",
         }
     }
+}
+
+/// Model options and limit states of a penetration study.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PenetrationSetup {
+    pub options: crate::model::penetration::Options,
+    pub limits: crate::kernels::penetration::LimitState,
 }
 
 /// One input of a study: its name, unit, and distribution.
@@ -65,11 +75,14 @@ pub struct Study {
     pub samples: u64,
     pub seed: u64,
     pub backend: BackendChoice,
-    /// Input form of the model (see `model::dualspin::inputs`).
+    /// Input form of the dual-spin model (see `model::dualspin::inputs`).
     pub form: ds::Form,
     /// Inputs in slot order (slot = position).
     pub inputs: Vec<Input>,
+    /// Limit states of the dual-spin model.
     pub limit_state: LimitState,
+    /// Options and limit states of the penetration model (`model = "penetration"` only).
+    pub penetration: Option<PenetrationSetup>,
     /// Write samples.csv.
     pub samples_csv: bool,
     /// Outputs (or inputs) that get statistics in summary.json, in this order.
@@ -77,8 +90,16 @@ pub struct Study {
 }
 
 /// Outputs with statistics when `outputs.statistics` is not given.
-pub const DEFAULT_STATISTICS: [&str; 8] =
-    ["lambda", "Lambda", "T", "T_abs_min", "P", "dissipation", "sigma_min", "k_min"];
+pub const DEFAULT_STATISTICS: [&str; 8] = [
+    "lambda",
+    "Lambda",
+    "T",
+    "T_abs_min",
+    "P",
+    "dissipation",
+    "sigma_min",
+    "k_min",
+];
 
 /// Overrides from the command line, applied before validation so messages name the flag.
 #[derive(Debug, Clone, Default)]
@@ -121,28 +142,56 @@ fn number(v: &toml::Value) -> Option<f64> {
 /// Parse and validate a study from TOML text. `source_name` names it in messages.
 pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, InputError> {
     let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        InputError::one(source_name, InputProblem::new("(syntax)", "", e.to_string().trim()))
+        InputError::one(
+            source_name,
+            InputProblem::new("(syntax)", "", e.to_string().trim()),
+        )
     })?;
-    let mut cx = Ctx { problems: Vec::new() };
-    let known = ["name", "model", "samples", "seed", "backend", "inputs", "limit_state", "outputs"];
+    let mut cx = Ctx {
+        problems: Vec::new(),
+    };
+    let known = [
+        "name",
+        "model",
+        "samples",
+        "seed",
+        "backend",
+        "inputs",
+        "limit_state",
+        "outputs",
+        "options",
+    ];
     for k in table.keys() {
         if !known.contains(&k.as_str()) {
-            cx.push(k.as_str(), "(key)", &format!("unknown key; allowed: {}", known.join(", ")));
+            cx.push(
+                k.as_str(),
+                "(key)",
+                &format!("unknown key; allowed: {}", known.join(", ")),
+            );
         }
     }
     let name = match table.get("name") {
         None => "unnamed study".to_string(),
         Some(toml::Value::String(s)) => s.clone(),
         Some(v) => {
-            cx.push("name", v, &format!("must be a string, not {}", type_name(v)));
+            cx.push(
+                "name",
+                v,
+                &format!("must be a string, not {}", type_name(v)),
+            );
             String::new()
         }
     };
     let model = match table.get("model") {
         None => ModelKind::DualSpin,
         Some(toml::Value::String(s)) if s == "dualspin" => ModelKind::DualSpin,
+        Some(toml::Value::String(s)) if s == "penetration" => ModelKind::Penetration,
         Some(v) => {
-            cx.push("model", v, "unknown model; choose from: dualspin");
+            cx.push(
+                "model",
+                v,
+                "unknown model; choose from: dualspin, penetration",
+            );
             ModelKind::DualSpin
         }
     };
@@ -152,7 +201,14 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             1
         }
         Some(n) => n,
-        None => int_field(&mut cx, &table, "samples", 1, MAX_SAMPLES as i64, Some(100_000)) as u64,
+        None => int_field(
+            &mut cx,
+            &table,
+            "samples",
+            1,
+            MAX_SAMPLES as i64,
+            Some(100_000),
+        ) as u64,
     };
     let seed = match ov.seed {
         Some(s) => s,
@@ -171,6 +227,9 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         }
     };
     let (form, inputs) = match table.get("inputs") {
+        Some(toml::Value::Table(t)) if model == ModelKind::Penetration => {
+            (ds::Form::Groups, parse_penetration_inputs(&mut cx, t))
+        }
         Some(toml::Value::Table(t)) => parse_inputs(&mut cx, t),
         Some(v) => {
             cx.push("inputs", type_name(v), "must be a table of inputs");
@@ -181,20 +240,80 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             (ds::Form::Groups, Vec::new())
         }
     };
-    let limit_state = parse_limit_state(&mut cx, table.get("limit_state"));
+    let (limit_state, penetration) = if model == ModelKind::Penetration {
+        let setup = crate::model::penetration::setup::parse(
+            table.get("options"),
+            table.get("limit_state"),
+            &mut cx.problems,
+        );
+        (
+            LimitState {
+                t_max: None,
+                t0: None,
+                allow_r_outside_unit: false,
+            },
+            Some(setup),
+        )
+    } else {
+        if table.contains_key("options") {
+            cx.push(
+                "options",
+                "(table)",
+                "only penetration studies have [options]",
+            );
+        }
+        (parse_limit_state(&mut cx, table.get("limit_state")), None)
+    };
     let (samples_csv, statistics) = parse_outputs(&mut cx, table.get("outputs"));
-    let statistics = resolve_statistics(&mut cx, form, &inputs, &limit_state, statistics);
-    if cx.problems.is_empty() && !inputs.is_empty() {
-        ds::check_nominal(form, &inputs, limit_state.allow_r_outside_unit, &mut cx.problems);
+    let statistics = match penetration {
+        Some(_) => resolve_penetration_statistics(&mut cx, &inputs, statistics),
+        None => resolve_statistics(&mut cx, form, &inputs, &limit_state, statistics),
+    };
+    if cx.problems.is_empty() && !inputs.is_empty() && penetration.is_some() {
+        crate::model::penetration::setup::check_nominal(
+            &inputs,
+            penetration.as_ref(),
+            &mut cx.problems,
+        );
+    }
+    if cx.problems.is_empty() && !inputs.is_empty() && penetration.is_none() {
+        ds::check_nominal(
+            form,
+            &inputs,
+            limit_state.allow_r_outside_unit,
+            &mut cx.problems,
+        );
     }
     if cx.problems.is_empty() {
-        Ok(Study { name, model, samples, seed, backend, form, inputs, limit_state, samples_csv, statistics })
+        Ok(Study {
+            name,
+            model,
+            samples,
+            seed,
+            backend,
+            form,
+            inputs,
+            limit_state,
+            penetration,
+            samples_csv,
+            statistics,
+        })
     } else {
-        Err(InputError { source_name: source_name.to_string(), problems: cx.problems })
+        Err(InputError {
+            source_name: source_name.to_string(),
+            problems: cx.problems,
+        })
     }
 }
 
-fn int_field(cx: &mut Ctx, t: &toml::Table, key: &str, lo: i64, hi: i64, default: Option<i64>) -> i64 {
+fn int_field(
+    cx: &mut Ctx,
+    t: &toml::Table,
+    key: &str,
+    lo: i64,
+    hi: i64,
+    default: Option<i64>,
+) -> i64 {
     match t.get(key) {
         None => default.unwrap_or_else(|| {
             cx.push(key, "(missing)", "required");
@@ -221,7 +340,11 @@ fn parse_inputs(cx: &mut Ctx, t: &toml::Table) -> (ds::Form, Vec<Input>) {
             cx.push(
                 format!("inputs.{k}"),
                 "(key)",
-                &format!("unknown input for the {} form; allowed: {}", form.name(), names.join(", ")),
+                &format!(
+                    "unknown input for the {} form; allowed: {}",
+                    form.name(),
+                    names.join(", ")
+                ),
             );
         }
     }
@@ -244,9 +367,93 @@ fn parse_inputs(cx: &mut Ctx, t: &toml::Table) -> (ds::Form, Vec<Input>) {
         {
             cx.push(field, x, allowed);
         }
-        inputs.push(Input { name: s.name, unit: s.unit, dist });
+        inputs.push(Input {
+            name: s.name,
+            unit: s.unit,
+            dist,
+        });
     }
     (form, inputs)
+}
+
+fn parse_penetration_inputs(cx: &mut Ctx, t: &toml::Table) -> Vec<Input> {
+    use crate::model::penetration::inputs::{G_SLOT, SPECS};
+    for k in t.keys() {
+        if !SPECS.iter().any(|s| s.name == k) {
+            let names: Vec<&str> = SPECS.iter().map(|s| s.name).collect();
+            cx.push(
+                format!("inputs.{k}"),
+                "(key)",
+                &format!("unknown input; allowed: {}", names.join(", ")),
+            );
+        }
+    }
+    let mut inputs = Vec::new();
+    for (slot, s) in SPECS.iter().enumerate() {
+        let field = format!("inputs.{}", s.name);
+        let dist = match (t.get(s.name), s.default) {
+            (None, _) if slot == G_SLOT => break,
+            (None, Some(d)) => Distribution::Fixed(d),
+            (None, None) => {
+                cx.push(field, "(missing)", &format!("required ({})", s.unit));
+                continue;
+            }
+            (Some(v), _) => match parse_distribution(cx, &field, v) {
+                Some(d) => d,
+                None => continue,
+            },
+        };
+        if let Distribution::Fixed(x) = dist
+            && let Err(allowed) = (s.check)(x)
+        {
+            cx.push(field, x, allowed);
+        }
+        inputs.push(Input {
+            name: s.name,
+            unit: s.unit,
+            dist,
+        });
+    }
+    inputs
+}
+
+/// Outputs with statistics of a penetration study when `outputs.statistics` is not given.
+pub const DEFAULT_PENETRATION_STATISTICS: [&str; 7] =
+    ["q_t", "q_t_over_D", "v0", "p_s", "eps_l", "mu", "u_p"];
+
+fn resolve_penetration_statistics(
+    cx: &mut Ctx,
+    inputs: &[Input],
+    asked: Option<Vec<String>>,
+) -> Vec<String> {
+    let names = penetration_column_names(inputs);
+    match asked {
+        None => DEFAULT_PENETRATION_STATISTICS
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        Some(list) => {
+            for n in &list {
+                if !names.contains(&n.as_str()) {
+                    cx.push(
+                        "outputs.statistics",
+                        n,
+                        &format!("unknown output; choose from {}", names.join(", ")),
+                    );
+                }
+            }
+            list
+        }
+    }
+}
+
+/// The float columns of a penetration record, by name (inputs first).
+pub fn penetration_column_names(inputs: &[Input]) -> Vec<&'static str> {
+    inputs
+        .iter()
+        .map(|i| i.name)
+        .chain(crate::kernels::penetration::OUTPUT_NAMES)
+        .collect()
 }
 
 fn finite(cx: &mut Ctx, field: &str, key: &str, t: &toml::Table) -> Option<f64> {
@@ -272,12 +479,21 @@ fn finite(cx: &mut Ctx, field: &str, key: &str, t: &toml::Table) -> Option<f64> 
 
 /// A bound that may be absent (infinite).
 fn bound(cx: &mut Ctx, field: &str, key: &str, t: &toml::Table, absent: f64) -> Option<f64> {
-    if t.contains_key(key) { finite(cx, field, key, t) } else { Some(absent) }
+    if t.contains_key(key) {
+        finite(cx, field, key, t)
+    } else {
+        Some(absent)
+    }
 }
 
 /// A number or a `{ dist = ..., ... }` table.
-pub fn parse_distribution_value(v: &toml::Value, field: &str) -> Result<Distribution, Vec<InputProblem>> {
-    let mut cx = Ctx { problems: Vec::new() };
+pub fn parse_distribution_value(
+    v: &toml::Value,
+    field: &str,
+) -> Result<Distribution, Vec<InputProblem>> {
+    let mut cx = Ctx {
+        problems: Vec::new(),
+    };
     match parse_distribution(&mut cx, field, v) {
         Some(d) if cx.problems.is_empty() => Ok(d),
         _ => Err(cx.problems),
@@ -293,7 +509,14 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
         return None;
     }
     let toml::Value::Table(t) = v else {
-        cx.push(field, v, &format!("must be a number or a distribution table, not {}", type_name(v)));
+        cx.push(
+            field,
+            v,
+            &format!(
+                "must be a number or a distribution table, not {}",
+                type_name(v)
+            ),
+        );
         return None;
     };
     let kind = match t.get("dist") {
@@ -324,7 +547,10 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
             cx.push(
                 format!("{field}.{k}"),
                 "(key)",
-                &format!("unknown key for dist = \"{kind}\"; allowed: {}", allowed.join(", ")),
+                &format!(
+                    "unknown key for dist = \"{kind}\"; allowed: {}",
+                    allowed.join(", ")
+                ),
             );
         }
     }
@@ -334,7 +560,11 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
         "uniform" => {
             let (min, max) = (finite(cx, field, "min", t)?, finite(cx, field, "max", t)?);
             if !(min < max) {
-                cx.push(format!("{field}.max"), max, &format!("must be greater than min = {min}"));
+                cx.push(
+                    format!("{field}.max"),
+                    max,
+                    &format!("must be greater than min = {min}"),
+                );
             }
             Distribution::Uniform { min, max }
         }
@@ -355,7 +585,10 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
                 }
                 nonneg_sd(cx, field, "sd", sd);
                 let s2 = (1.0 + (sd / mean).powi(2)).ln();
-                Distribution::LogNormal { mu: mean.ln() - 0.5 * s2, sigma: s2.sqrt() }
+                Distribution::LogNormal {
+                    mu: mean.ln() - 0.5 * s2,
+                    sigma: s2.sqrt(),
+                }
             }
         }
         "truncated_normal" => {
@@ -363,12 +596,21 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
             let min = bound(cx, field, "min", t, f64::NEG_INFINITY)?;
             let max = bound(cx, field, "max", t, f64::INFINITY)?;
             if !(sd > 0.0) {
-                cx.push(format!("{field}.sd"), sd, "must be > 0 for a truncated normal");
+                cx.push(
+                    format!("{field}.sd"),
+                    sd,
+                    "must be > 0 for a truncated normal",
+                );
             } else if !(min < max) {
-                cx.push(format!("{field}.min"), min, &format!("must be less than max = {max}"));
+                cx.push(
+                    format!("{field}.min"),
+                    min,
+                    &format!("must be less than max = {max}"),
+                );
             } else {
                 let (a, b) = ((min - mean) / sd, (max - mean) / sd);
-                let mass = crate::sampling::dist::normal_cdf(b) - crate::sampling::dist::normal_cdf(a);
+                let mass =
+                    crate::sampling::dist::normal_cdf(b) - crate::sampling::dist::normal_cdf(a);
                 if a.min(-b) > 30.0 || !(mass > 0.0) {
                     cx.push(
                         format!("{field}.min"),
@@ -387,7 +629,9 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
                 cx.push(
                     format!("{field}.mode"),
                     mode,
-                    &format!("must satisfy min <= mode <= max with min < max (min = {min}, max = {max})"),
+                    &format!(
+                        "must satisfy min <= mode <= max with min < max (min = {min}, max = {max})"
+                    ),
                 );
             }
             Distribution::Triangular { min, mode, max }
@@ -406,7 +650,11 @@ fn nonneg_sd(cx: &mut Ctx, field: &str, key: &str, sd: f64) {
 }
 
 fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>) -> LimitState {
-    let mut ls = LimitState { t_max: None, t0: None, allow_r_outside_unit: false };
+    let mut ls = LimitState {
+        t_max: None,
+        t0: None,
+        allow_r_outside_unit: false,
+    };
     let Some(v) = v else { return ls };
     let toml::Value::Table(t) = v else {
         cx.push("limit_state", type_name(v), "must be a table");
@@ -428,14 +676,22 @@ fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>) -> LimitState {
             },
             "criterion" => {
                 if v.as_str() != Some("eq6") {
-                    cx.push(field, v, "must be \"eq6\" (the only criterion of this model)");
+                    cx.push(
+                        field,
+                        v,
+                        "must be \"eq6\" (the only criterion of this model)",
+                    );
                 }
             }
             "allow_r_outside_unit" => match v {
                 toml::Value::Boolean(b) => ls.allow_r_outside_unit = *b,
                 _ => cx.push(field, v, "must be true or false"),
             },
-            _ => cx.push(field, "(key)", "unknown key; allowed: criterion, t_max, t0, allow_r_outside_unit"),
+            _ => cx.push(
+                field,
+                "(key)",
+                "unknown key; allowed: criterion, t_max, t0, allow_r_outside_unit",
+            ),
         }
     }
     ls
@@ -454,14 +710,27 @@ fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> (bool, Option<Vec<Str
             ("samples_csv", toml::Value::Boolean(b)) => csv = *b,
             ("samples_csv", v) => cx.push("outputs.samples_csv", v, "must be true or false"),
             ("statistics", toml::Value::Array(a)) => {
-                let names: Vec<String> = a.iter().filter_map(|x| x.as_str().map(String::from)).collect();
+                let names: Vec<String> = a
+                    .iter()
+                    .filter_map(|x| x.as_str().map(String::from))
+                    .collect();
                 if names.len() != a.len() {
-                    cx.push("outputs.statistics", v, "must be an array of output names (strings)");
+                    cx.push(
+                        "outputs.statistics",
+                        v,
+                        "must be an array of output names (strings)",
+                    );
                 }
                 stats = Some(names);
             }
-            ("statistics", v) => cx.push("outputs.statistics", v, "must be an array of output names"),
-            _ => cx.push(format!("outputs.{k}"), "(key)", "unknown key; allowed: samples_csv, statistics"),
+            ("statistics", v) => {
+                cx.push("outputs.statistics", v, "must be an array of output names")
+            }
+            _ => cx.push(
+                format!("outputs.{k}"),
+                "(key)",
+                "unknown key; allowed: samples_csv, statistics",
+            ),
         }
     }
     (csv, stats)
@@ -471,7 +740,11 @@ fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> (bool, Option<Vec<Str
 pub fn column_names(form: ds::Form, inputs: &[Input]) -> Vec<&'static str> {
     let mut v: Vec<&'static str> = inputs.iter().map(|i| i.name).collect();
     let first = if form.is_physical() { 0 } else { 8 };
-    v.extend(crate::kernels::energy_sink::OUTPUT_NAMES[first..].iter().copied());
+    v.extend(
+        crate::kernels::energy_sink::OUTPUT_NAMES[first..]
+            .iter()
+            .copied(),
+    );
     v
 }
 
@@ -487,13 +760,17 @@ fn resolve_statistics(
         None => DEFAULT_STATISTICS
             .iter()
             .filter(|n| !((**n == "sigma_min" || **n == "k_min") && ls.t0.is_none()))
-            .filter(|n| !(**n == "k_min" && !form.is_physical()))
+            .filter(|n| **n != "k_min" || form.is_physical())
             .map(|n| n.to_string())
             .collect(),
         Some(list) => {
             for n in &list {
                 if !names.contains(&n.as_str()) {
-                    cx.push("outputs.statistics", n, &format!("unknown output; choose from {}", names.join(", ")));
+                    cx.push(
+                        "outputs.statistics",
+                        n,
+                        &format!("unknown output; choose from {}", names.join(", ")),
+                    );
                 }
             }
             list
@@ -520,16 +797,16 @@ impl Study {
             inputs.insert(i.name.into(), dist_value(&i.dist));
         }
         root.insert("inputs".into(), inputs.into());
-        let mut ls = toml::Table::new();
-        ls.insert("criterion".into(), "eq6".into());
-        if let Some(t) = self.limit_state.t_max {
-            ls.insert("t_max".into(), t.into());
+        if let Some(p) = &self.penetration {
+            let (ls, opts) = crate::model::penetration::setup::to_toml(p);
+            root.insert("limit_state".into(), ls.into());
+            root.insert("options".into(), opts.into());
+        } else {
+            root.insert(
+                "limit_state".into(),
+                self.dualspin_limit_state_toml().into(),
+            );
         }
-        if let Some(t) = self.limit_state.t0 {
-            ls.insert("t0".into(), t.into());
-        }
-        ls.insert("allow_r_outside_unit".into(), self.limit_state.allow_r_outside_unit.into());
-        root.insert("limit_state".into(), ls.into());
         let mut out = toml::Table::new();
         out.insert("samples_csv".into(), self.samples_csv.into());
         let stats: Vec<toml::Value> = self.statistics.iter().map(|s| s.clone().into()).collect();
@@ -541,9 +818,20 @@ impl Study {
         )
     }
 
-    /// Slot → input name, recorded in the outputs.
-    pub fn slot_map(&self) -> BTreeMap<u32, &'static str> {
-        self.inputs.iter().enumerate().map(|(i, x)| (i as u32, x.name)).collect()
+    fn dualspin_limit_state_toml(&self) -> toml::Table {
+        let mut ls = toml::Table::new();
+        ls.insert("criterion".into(), "eq6".into());
+        if let Some(t) = self.limit_state.t_max {
+            ls.insert("t_max".into(), t.into());
+        }
+        if let Some(t) = self.limit_state.t0 {
+            ls.insert("t0".into(), t.into());
+        }
+        ls.insert(
+            "allow_r_outside_unit".into(),
+            self.limit_state.allow_r_outside_unit.into(),
+        );
+        ls
     }
 }
 

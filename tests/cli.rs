@@ -47,30 +47,67 @@ fn run_writes_summary_samples_and_resolved_study() {
     let dir = tempfile::tempdir().expect("tempdir");
     let study = write(dir.path(), "s.toml", SMALL);
     let out = dir.path().join("out");
-    let o = run(&["run", &study, "--out", out.to_str().expect("utf8"), "--backend", "cpu"]);
+    let o = run(&[
+        "run",
+        &study,
+        "--out",
+        out.to_str().expect("utf8"),
+        "--backend",
+        "cpu",
+    ]);
     assert!(o.status.success(), "run failed: {}", stderr(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("P(unstable (Eq. 6 not satisfied))"), "human summary: {stdout}");
+    assert!(
+        stdout.contains("P(unstable (Eq. 6 not satisfied))"),
+        "human summary: {stdout}"
+    );
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
     assert_eq!(summary["rng"], "philox4x32-10/v1", "rng contract recorded");
     assert_eq!(summary["samples_done"], 3000, "all samples");
     let ls = &summary["limit_states"][0];
-    let (k, n) = (ls["failures"].as_u64().expect("k"), ls["n"].as_u64().expect("n"));
+    let (k, n) = (
+        ls["failures"].as_u64().expect("k"),
+        ls["n"].as_u64().expect("n"),
+    );
     assert!(k > 0 && k < n, "non-trivial failure count {k} of {n}");
     let csv = std::fs::read_to_string(out.join("samples.csv")).expect("samples.csv");
     assert_eq!(csv.lines().count(), 3001, "header + one row per sample");
-    assert!(csv.starts_with("index,alpha,beta1,beta2,rho,sigma,eta,r,omega,gamma,lambda"), "header");
-    let fails = csv.lines().skip(1).filter(|l| l.split(',').nth_back(3) == Some("1")).count() as u64;
-    assert_eq!(fails, k, "failure flags in samples.csv agree with the summary");
-    assert!(out.join("study.resolved.toml").exists(), "resolved study written");
+    assert!(
+        csv.starts_with("index,alpha,beta1,beta2,rho,sigma,eta,r,omega,gamma,lambda"),
+        "header"
+    );
+    let fails = csv
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth_back(3) == Some("1"))
+        .count() as u64;
+    assert_eq!(
+        fails, k,
+        "failure flags in samples.csv agree with the summary"
+    );
+    assert!(
+        out.join("study.resolved.toml").exists(),
+        "resolved study written"
+    );
 }
 
 #[test]
 fn default_study_runs_with_overrides() {
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("o");
-    let o = run(&["run", "--samples", "2000", "--seed", "3", "--backend", "cpu", "--out", out.to_str().expect("utf8")]);
+    let o = run(&[
+        "run",
+        "--samples",
+        "2000",
+        "--seed",
+        "3",
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
     assert!(o.status.success(), "default study: {}", stderr(&o));
     let s = std::fs::read_to_string(out.join("summary.json")).expect("summary");
     assert!(s.contains("\"seed\": 3"), "seed override recorded");
@@ -86,7 +123,17 @@ fn gpu_and_cpu_samples_are_byte_identical() {
     for backend in ["cpu", "gpu"] {
         let out = dir.path().join(backend);
         let o = bin()
-            .args(["run", "--samples", "100000", "--samples-csv", "true", "--backend", backend, "--out", out.to_str().expect("utf8")])
+            .args([
+                "run",
+                "--samples",
+                "100000",
+                "--samples-csv",
+                "true",
+                "--backend",
+                backend,
+                "--out",
+                out.to_str().expect("utf8"),
+            ])
             .output()
             .expect("run");
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
@@ -99,28 +146,75 @@ fn gpu_and_cpu_samples_are_byte_identical() {
 #[test]
 fn eval_dualspin_rows_and_bad_rows() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let input = write(dir.path(), "c.csv", "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,0\n1.2,1.1,0.8,0,1.5,1.36,0\n");
+    let input = write(
+        dir.path(),
+        "c.csv",
+        "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,0\n1.2,1.1,0.8,0,1.5,1.36,0\n",
+    );
     let out = dir.path().join("o.csv");
-    let o = run(&["eval", "dualspin", "--input", &input, "--output", out.to_str().expect("utf8")]);
+    let o = run(&[
+        "eval",
+        "dualspin",
+        "--input",
+        &input,
+        "--output",
+        out.to_str().expect("utf8"),
+    ]);
     assert!(o.status.success(), "eval: {}", stderr(&o));
     let text = std::fs::read_to_string(&out).expect("output");
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "alpha,beta1,beta2,rho,sigma,eta,r,lambda,Lambda,T,T_abs_min,P,stable,unrealizable", "header");
-    let t: f64 = lines[1].split(',').nth(9).expect("T").parse().expect("number");
-    assert!((t - 7.32421875).abs() < 1e-5, "Table 1 row 1 T = 7.3242: {t}");
+    assert_eq!(
+        lines[0],
+        "alpha,beta1,beta2,rho,sigma,eta,r,lambda,Lambda,T,T_abs_min,P,stable,unrealizable",
+        "header"
+    );
+    let t: f64 = lines[1]
+        .split(',')
+        .nth(9)
+        .expect("T")
+        .parse()
+        .expect("number");
+    assert!(
+        (t - 7.32421875).abs() < 1e-5,
+        "Table 1 row 1 T = 7.3242: {t}"
+    );
 
-    let bad = write(dir.path(), "b.csv", "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,0\n0.9,0.8,x,0,0.3,0.375,0\n");
+    let bad = write(
+        dir.path(),
+        "b.csv",
+        "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,0\n0.9,0.8,x,0,0.3,0.375,0\n",
+    );
     let out2 = dir.path().join("o2.csv");
-    let o = run(&["eval", "dualspin", "--input", &bad, "--output", out2.to_str().expect("utf8")]);
+    let o = run(&[
+        "eval",
+        "dualspin",
+        "--input",
+        &bad,
+        "--output",
+        out2.to_str().expect("utf8"),
+    ]);
     assert_eq!(o.status.code(), Some(2), "malformed row is bad input");
-    assert!(stderr(&o).contains("line 3 column beta2 = x"), "line and column named: {}", stderr(&o));
+    assert!(
+        stderr(&o).contains("line 3 column beta2 = x"),
+        "line and column named: {}",
+        stderr(&o)
+    );
     assert!(!out2.exists(), "nothing written half-way");
 }
 
 fn assert_bad(args: &[&str], needle: &str) {
     let o = run(args);
-    assert_eq!(o.status.code(), Some(2), "{args:?} must exit 2; stderr: {}", stderr(&o));
-    assert!(stderr(&o).contains(needle), "{args:?}: stderr lacks '{needle}': {}", stderr(&o));
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{args:?} must exit 2; stderr: {}",
+        stderr(&o)
+    );
+    assert!(
+        stderr(&o).contains(needle),
+        "{args:?}: stderr lacks '{needle}': {}",
+        stderr(&o)
+    );
     assert!(!stderr(&o).contains("panicked"), "no panic");
 }
 
@@ -132,41 +226,122 @@ fn bad_inputs_exit_2_and_name_the_field() {
         ("samples = \"x\"\n", "samples = \"x\": must be an integer"),
     ];
     for (i, (extra, needle)) in cases.iter().enumerate() {
-        let s = write(dir.path(), &format!("s{i}.toml"), &format!("{extra}{}", SMALL.replace("samples = 3000\n", "")));
-        assert_bad(&["run", &s, "--backend", "cpu", "--out", dir.path().join("x").to_str().expect("utf8")], needle);
+        let s = write(
+            dir.path(),
+            &format!("s{i}.toml"),
+            &format!("{extra}{}", SMALL.replace("samples = 3000\n", "")),
+        );
+        assert_bad(
+            &[
+                "run",
+                &s,
+                "--backend",
+                "cpu",
+                "--out",
+                dir.path().join("x").to_str().expect("utf8"),
+            ],
+            needle,
+        );
     }
     let edits = [
-        ("beta2 = 0.6", "beta2 = -0.6", "inputs.beta2 = -0.6: must be in (0, 1)"),
-        ("eta = 3.75", "eta = { dist = \"normal\", mean = 3.0, sd = -1.0 }", "inputs.eta.sd = -1: must be >= 0"),
+        (
+            "beta2 = 0.6",
+            "beta2 = -0.6",
+            "inputs.beta2 = -0.6: must be in (0, 1)",
+        ),
+        (
+            "eta = 3.75",
+            "eta = { dist = \"normal\", mean = 3.0, sd = -1.0 }",
+            "inputs.eta.sd = -1: must be >= 0",
+        ),
         (
             "eta = 3.75",
             "eta = { dist = \"truncated_normal\", mean = 3.0, sd = 1.0, min = 4.0, max = 2.0 }",
             "inputs.eta.min = 4: must be less than max = 2",
         ),
-        ("samples = 3000", "samples = 0", "samples = 0: must be an integer in 1..="),
+        (
+            "samples = 3000",
+            "samples = 0",
+            "samples = 0: must be an integer in 1..=",
+        ),
     ];
     for (i, (from, to, needle)) in edits.iter().enumerate() {
         let s = write(dir.path(), &format!("e{i}.toml"), &SMALL.replace(from, to));
-        assert_bad(&["run", &s, "--backend", "cpu", "--out", dir.path().join("x").to_str().expect("utf8")], needle);
+        assert_bad(
+            &[
+                "run",
+                &s,
+                "--backend",
+                "cpu",
+                "--out",
+                dir.path().join("x").to_str().expect("utf8"),
+            ],
+            needle,
+        );
     }
     let phys = "[inputs]\nI = 620.0\nJ = 300.0\nB1 = 560.0\nB2 = 340.0\nmA = 350.0\nmB = 450.0\na = 0.35\nb = 0.15\nk = 1e5\nc = 2e4\ns = 0\nOmega = 6.28\nr = 0.3\n";
     let s = write(dir.path(), "p.toml", phys);
-    assert_bad(&["run", &s, "--backend", "cpu"], "J - B2 - M (a+b)^2) = -89.21875: must be > 0");
-    let s = write(dir.path(), "n.toml", &phys.replace("J = 300.0", "J = 650.0").replace("B2 = 340.0", "B2 = -1.0"));
-    assert_bad(&["run", &s, "--backend", "cpu"], "inputs.B2 = -1: must be > 0");
-    assert_bad(&["run", "/nonexistent/study.toml"], "(file) = /nonexistent/study.toml: cannot be read");
-    assert_bad(&["run", "--samples", "0", "--backend", "cpu"], "--samples = 0");
-    assert_bad(&["chart", "--beta1", "2.5", "--svg", "/tmp/never.svg"], "beta1");
-    assert_bad(&["chart", "--beta1", "1", "--rho-range", "a..b", "--csv", "/tmp/never.csv"], "--rho-range = a..b");
+    assert_bad(
+        &["run", &s, "--backend", "cpu"],
+        "J - B2 - M (a+b)^2) = -89.21875: must be > 0",
+    );
+    let s = write(
+        dir.path(),
+        "n.toml",
+        &phys
+            .replace("J = 300.0", "J = 650.0")
+            .replace("B2 = 340.0", "B2 = -1.0"),
+    );
+    assert_bad(
+        &["run", &s, "--backend", "cpu"],
+        "inputs.B2 = -1: must be > 0",
+    );
+    assert_bad(
+        &["run", "/nonexistent/study.toml"],
+        "(file) = /nonexistent/study.toml: cannot be read",
+    );
+    assert_bad(
+        &["run", "--samples", "0", "--backend", "cpu"],
+        "--samples = 0",
+    );
+    assert_bad(
+        &["chart", "--beta1", "2.5", "--svg", "/tmp/never.svg"],
+        "beta1",
+    );
+    assert_bad(
+        &[
+            "chart",
+            "--beta1",
+            "1",
+            "--rho-range",
+            "a..b",
+            "--csv",
+            "/tmp/never.csv",
+        ],
+        "--rho-range = a..b",
+    );
 }
 
 #[test]
 fn chart_writes_svg_and_csv() {
     let dir = tempfile::tempdir().expect("tempdir");
     let (svg, csv) = (dir.path().join("c.svg"), dir.path().join("c.csv"));
-    let o = run(&["chart", "--beta1", "0.75", "--grid", "41", "--svg", svg.to_str().expect("utf8"), "--csv", csv.to_str().expect("utf8")]);
+    let o = run(&[
+        "chart",
+        "--beta1",
+        "0.75",
+        "--grid",
+        "41",
+        "--svg",
+        svg.to_str().expect("utf8"),
+        "--csv",
+        csv.to_str().expect("utf8"),
+    ]);
     assert!(o.status.success(), "chart: {}", stderr(&o));
     let text = std::fs::read_to_string(&csv).expect("csv");
     assert_eq!(text.lines().count(), 41 * 41 + 1, "grid size honoured");
-    assert!(std::fs::read_to_string(&svg).expect("svg").contains(">IV<"), "type IV labelled for beta1 = 0.75");
+    assert!(
+        std::fs::read_to_string(&svg).expect("svg").contains(">IV<"),
+        "type IV labelled for beta1 = 0.75"
+    );
 }

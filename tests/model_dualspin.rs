@@ -6,7 +6,9 @@ mod common;
 
 use dispersion::engine::{Kernel, cpu::CpuBackend};
 use dispersion::kernels::common::KernelParams;
-use dispersion::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, FORM_GROUPS, FORM_PHYSICAL_IJ, N_OUTPUTS, flags};
+use dispersion::kernels::energy_sink::{
+    EnergySinkConsts, EnergySinkKernel, FORM_GROUPS, FORM_PHYSICAL_IJ, N_OUTPUTS, flags,
+};
 use dispersion::model::dualspin::energy_sink::{self as es, SinkGroups};
 use dispersion::model::dualspin::inputs::{Form, derive};
 use dispersion::sampling::dist::Distribution as D;
@@ -18,7 +20,12 @@ const TABLE1: &str = include_str!("../../shared/data/table1_paper.csv");
 const F32_REL: f64 = 4e-6;
 
 fn groups_consts() -> EnergySinkConsts {
-    EnergySinkConsts { form: FORM_GROUPS, t0: 0.0, t_max: 0.0, allow_r: 0 }
+    EnergySinkConsts {
+        form: FORM_GROUPS,
+        t0: 0.0,
+        t_max: 0.0,
+        allow_r: 0,
+    }
 }
 
 /// Evaluate rows of (alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma) with the batch
@@ -31,8 +38,13 @@ fn eval_rows(rows: &[[f64; 9]]) -> Vec<Vec<u32>> {
     CpuBackend::new(None).eval(&k, 0, rows.len() as u64, &mut cpu);
     if let Some(mut gpu) = common::gpu() {
         let mut g = vec![0u32; rows.len() * w];
-        gpu.eval(&k, 0, rows.len() as u64, &mut g).expect("GPU batch evaluation");
-        assert!(common::first_difference(&cpu, &g, w).is_none(), "GPU differs: {:?}", common::first_difference(&cpu, &g, w));
+        gpu.eval(&k, 0, rows.len() as u64, &mut g)
+            .expect("GPU batch evaluation");
+        assert!(
+            common::first_difference(&cpu, &g, w).is_none(),
+            "GPU differs: {:?}",
+            common::first_difference(&cpu, &g, w)
+        );
     }
     cpu.chunks(w).map(<[u32]>::to_vec).collect()
 }
@@ -67,7 +79,15 @@ fn golden_analytic_blocks() {
     for ((c, rec), row) in cases.iter().zip(&recs).zip(&rows) {
         let a = &c["analytic"];
         let id = c["id"].as_str().expect("id");
-        let sg = SinkGroups { alpha: row[0], beta1: row[1], beta2: row[2], rho: row[3], sigma: row[4], eta: row[5], r: row[6] };
+        let sg = SinkGroups {
+            alpha: row[0],
+            beta1: row[1],
+            beta2: row[2],
+            rho: row[3],
+            sigma: row[4],
+            eta: row[5],
+            r: row[6],
+        };
         let want = [
             ("lambda", 8, a["lambda_"].as_f64(), es::lambda(&sg)),
             ("Lambda", 9, a["Lambda"].as_f64(), es::cap_lambda(&sg)),
@@ -77,11 +97,22 @@ fn golden_analytic_blocks() {
         ];
         for (name, j, golden, reference) in want {
             let golden = golden.expect("golden value");
-            assert!(close(reference, golden, 1e-12), "{id} {name}: f64 reference {reference} vs golden {golden}");
-            assert!(close(out(rec, j), golden, F32_REL), "{id} {name}: kernel {} vs golden {golden}", out(rec, j));
+            assert!(
+                close(reference, golden, 1e-12),
+                "{id} {name}: f64 reference {reference} vs golden {golden}"
+            );
+            assert!(
+                close(out(rec, j), golden, F32_REL),
+                "{id} {name}: kernel {} vs golden {golden}",
+                out(rec, j)
+            );
         }
         let stable = rec[9 + N_OUTPUTS - 1] & flags::STABLE != 0;
-        assert_eq!(stable, a["eq6_stable"].as_bool().expect("flag"), "{id}: Eq. 6 flag");
+        assert_eq!(
+            stable,
+            a["eq6_stable"].as_bool().expect("flag"),
+            "{id}: Eq. 6 flag"
+        );
     }
 }
 
@@ -94,21 +125,55 @@ fn table1_rows_and_optimal_damping() {
         let num = |i: usize| c[i].parse::<f64>().expect("number");
         // alpha of configuration 1 is missing from the seed text: 0.9 (see dualspin.md).
         let alpha = if c[1].is_empty() { 0.9 } else { num(1) };
-        rows.push([alpha, num(2), num(3), num(4), num(6), num(7), num(5), 1.0, 0.0]);
+        rows.push([
+            alpha,
+            num(2),
+            num(3),
+            num(4),
+            num(6),
+            num(7),
+            num(5),
+            1.0,
+            0.0,
+        ]);
         optimal.push(c[8] == "true");
     }
     let recs = eval_rows(&rows);
     for ((row, rec), opt) in rows.iter().zip(&recs).zip(optimal) {
-        let sg = SinkGroups { alpha: row[0], beta1: row[1], beta2: row[2], rho: row[3], sigma: row[4], eta: row[5], r: row[6] };
+        let sg = SinkGroups {
+            alpha: row[0],
+            beta1: row[1],
+            beta2: row[2],
+            rho: row[3],
+            sigma: row[4],
+            eta: row[5],
+            r: row[6],
+        };
         let t = es::time_constant(&sg);
-        assert!(close(out(rec, 10), t, F32_REL), "Eq. 5 for {row:?}: {} vs {t}", out(rec, 10));
-        assert!(close(out(rec, 13), es::period(&sg), F32_REL), "Eq. 27 for {row:?}");
+        assert!(
+            close(out(rec, 10), t, F32_REL),
+            "Eq. 5 for {row:?}: {} vs {t}",
+            out(rec, 10)
+        );
+        assert!(
+            close(out(rec, 13), es::period(&sg), F32_REL),
+            "Eq. 27 for {row:?}"
+        );
         // "Optimal" eta minimizes |T| (Eq. 8): the paper's eta is rounded to 3 digits.
         if opt {
-            assert!(close(es::t_abs_min(&sg), t, 2e-3), "optimal eta gives |T|min for {row:?}");
-            assert!(close(es::eta_optimal(&sg), row[5], 1e-2), "eta = sigma/|lambda| for {row:?}");
+            assert!(
+                close(es::t_abs_min(&sg), t, 2e-3),
+                "optimal eta gives |T|min for {row:?}"
+            );
+            assert!(
+                close(es::eta_optimal(&sg), row[5], 1e-2),
+                "eta = sigma/|lambda| for {row:?}"
+            );
         } else {
-            assert!(t > es::t_abs_min(&sg) * 1.01, "non-optimal eta gives |T| > |T|min for {row:?}");
+            assert!(
+                t > es::t_abs_min(&sg) * 1.01,
+                "non-optimal eta gives |T| > |T|min for {row:?}"
+            );
         }
     }
 }
@@ -118,15 +183,28 @@ fn dissipation_and_sigma_min_by_hand() {
     // G02 by hand: lambda = 0.8, Lambda = -0.32, sigma = 3, eta = 3.75.
     // Eq. 29: eta lambda^2 Lambda^2 / (sigma^2 + eta^2 lambda^2) = 0.24576 / 18 = 0.013653...
     let k = EnergySinkKernel::batch(
-        EnergySinkConsts { form: FORM_GROUPS, t0: 100.0, t_max: 0.0, allow_r: 0 },
+        EnergySinkConsts {
+            form: FORM_GROUPS,
+            t0: 100.0,
+            t_max: 0.0,
+            allow_r: 0,
+        },
         9,
         vec![0.9, 0.8, 0.6, 0.0, 3.0, 3.75, 0.0, 1.0, 0.0],
     );
     let mut rec = vec![0u32; k.record_words()];
     k.eval_cpu(0, &mut rec);
-    assert!(close(out(&rec, 14), 0.24576 / 18.0, F32_REL), "Eq. 29 coefficient {}", out(&rec, 14));
+    assert!(
+        close(out(&rec, 14), 0.24576 / 18.0, F32_REL),
+        "Eq. 29 coefficient {}",
+        out(&rec, 14)
+    );
     // sigma_min = 1/2 Lambda^2 |T0 (alpha rho + beta1)| = 0.5 * 0.1024 * 80 = 4.096.
-    assert!(close(out(&rec, 15), 4.096, F32_REL), "sigma_min {}", out(&rec, 15));
+    assert!(
+        close(out(&rec, 15), 4.096, F32_REL),
+        "sigma_min {}",
+        out(&rec, 15)
+    );
 }
 
 #[test]
@@ -144,12 +222,26 @@ fn degenerate_cases_are_defined() {
     let fl = |r: &Vec<u32>| r[9 + N_OUTPUTS - 1];
     assert_eq!(out(&recs[0], 10), f64::INFINITY, "lambda = 0: T = +inf");
     assert_eq!(out(&recs[0], 13), f64::INFINITY, "lambda = 0: P = inf");
-    assert!(fl(&recs[0]) & flags::NEUTRAL != 0 && fl(&recs[0]) & flags::FAIL_UNSTABLE != 0, "neutral counts as failing Eq. 6");
-    assert_eq!(out(&recs[1], 10), f64::INFINITY, "eta = 0, stable: T = +inf");
+    assert!(
+        fl(&recs[0]) & flags::NEUTRAL != 0 && fl(&recs[0]) & flags::FAIL_UNSTABLE != 0,
+        "neutral counts as failing Eq. 6"
+    );
+    assert_eq!(
+        out(&recs[1], 10),
+        f64::INFINITY,
+        "eta = 0, stable: T = +inf"
+    );
     assert_eq!(out(&recs[1], 14), 0.0, "eta = 0 dissipates nothing");
-    assert!(out(&recs[2], 10) < 0.0, "rotor bushing with beta1 < 1 is unstable");
+    assert!(
+        out(&recs[2], 10) < 0.0,
+        "rotor bushing with beta1 < 1 is unstable"
+    );
     assert_eq!(out(&recs[3], 9), 0.0, "Lambda = 0 exactly");
-    assert_eq!(out(&recs[3], 10), f64::INFINITY, "Lambda = 0: no excitation, T = +inf (stable side)");
+    assert_eq!(
+        out(&recs[3], 10),
+        f64::INFINITY,
+        "Lambda = 0: no excitation, T = +inf (stable side)"
+    );
     assert_eq!(out(&recs[3], 12), f64::INFINITY, "Lambda = 0: |T|min = inf");
     for r in &recs {
         for j in 8..N_OUTPUTS - 1 {
@@ -160,9 +252,16 @@ fn degenerate_cases_are_defined() {
 
 #[test]
 fn physical_inputs_match_an_f64_derivation() {
-    let x = [620.0, 650.0, 560.0, 340.0, 350.0, 450.0, 0.35, 0.15, 1.0e5, 2.0e4, 0.05, 6.28, 0.3];
+    let x = [
+        620.0, 650.0, 560.0, 340.0, 350.0, 450.0, 0.35, 0.15, 1.0e5, 2.0e4, 0.05, 6.3, 0.3,
+    ];
     let k = EnergySinkKernel::batch(
-        EnergySinkConsts { form: FORM_PHYSICAL_IJ, t0: 30.0, t_max: 0.0, allow_r: 0 },
+        EnergySinkConsts {
+            form: FORM_PHYSICAL_IJ,
+            t0: 30.0,
+            t_max: 0.0,
+            allow_r: 0,
+        },
         13,
         x.map(|v| v as f32).to_vec(),
     );
@@ -170,33 +269,66 @@ fn physical_inputs_match_an_f64_derivation() {
     k.eval_cpu(0, &mut rec);
     let d = derive(Form::PhysicalIJ, &x);
     let o = |j: usize| f64::from(f32::from_bits(rec[13 + j]));
-    for (name, j, want) in [("alpha", 0, d.alpha), ("beta1", 1, d.beta1), ("beta2", 2, d.beta2), ("rho", 3, d.rho), ("sigma", 4, d.sigma), ("eta", 5, d.eta), ("gamma", 6, d.gamma)] {
+    for (name, j, want) in [
+        ("alpha", 0, d.alpha),
+        ("beta1", 1, d.beta1),
+        ("beta2", 2, d.beta2),
+        ("rho", 3, d.rho),
+        ("sigma", 4, d.sigma),
+        ("eta", 5, d.eta),
+        ("gamma", 6, d.gamma),
+    ] {
         assert!(close(o(j), want, F32_REL), "{name}: {} vs {want}", o(j));
     }
-    let sg = SinkGroups { alpha: d.alpha, beta1: d.beta1, beta2: d.beta2, rho: d.rho, sigma: d.sigma, eta: d.eta, r: 0.3 };
-    let t_seconds = es::time_constant(&sg) / 6.28;
-    assert!(close(o(11), t_seconds, 2e-5), "T in seconds: {} vs {t_seconds}", o(11));
-    let k_min = es::sigma_min(&sg, 30.0 * 6.28) * d.j * 6.28 * 6.28;
+    let sg = SinkGroups {
+        alpha: d.alpha,
+        beta1: d.beta1,
+        beta2: d.beta2,
+        rho: d.rho,
+        sigma: d.sigma,
+        eta: d.eta,
+        r: 0.3,
+    };
+    let t_seconds = es::time_constant(&sg) / 6.3;
+    assert!(
+        close(o(11), t_seconds, 2e-5),
+        "T in seconds: {} vs {t_seconds}",
+        o(11)
+    );
+    let k_min = es::sigma_min(&sg, 30.0 * 6.3) * d.j * 6.3 * 6.3;
     assert!(close(o(16), k_min, 2e-5), "k_min: {} vs {k_min}", o(16));
 }
 
 fn study_kernel(seed: u64) -> EnergySinkKernel {
     // rho = 0 and r ~ U(0, 1): lambda = beta1 - r, unstable iff r > beta1 = 0.8, P = 0.2 exactly.
     let dists = [
-        D::Uniform { min: 0.85, max: 1.9 },
+        D::Uniform {
+            min: 0.85,
+            max: 1.9,
+        },
         D::Fixed(0.8),
         D::Uniform { min: 0.2, max: 0.9 },
         D::Fixed(0.0),
-        D::LogNormal { mu: 0.0, sigma: 1.0 },
+        D::LogNormal {
+            mu: 0.0,
+            sigma: 1.0,
+        },
         D::Uniform { min: 0.1, max: 5.0 },
         D::Uniform { min: 0.0, max: 1.0 },
         D::Fixed(1.0),
         D::Fixed(0.0),
     ];
     EnergySinkKernel::new(
-        KernelParams { key: dispersion::sampling::philox::key_of_seed(seed), stream: 0 },
+        KernelParams {
+            key: dispersion::sampling::philox::key_of_seed(seed),
+            stream: 0,
+        },
         groups_consts(),
-        dists.iter().enumerate().map(|(i, d)| d.descriptor(i as u32)).collect(),
+        dists
+            .iter()
+            .enumerate()
+            .map(|(i, d)| d.descriptor(i as u32))
+            .collect(),
     )
 }
 
@@ -207,11 +339,22 @@ fn known_failure_probability() {
     let w = k.record_words();
     let mut rec = vec![0u32; n as usize * w];
     CpuBackend::new(None).eval(&k, 0, n, &mut rec);
-    let fails = rec.chunks(w).filter(|r| r[w - 1] & flags::FAIL_UNSTABLE != 0).count() as u64;
+    let fails = rec
+        .chunks(w)
+        .filter(|r| r[w - 1] & flags::FAIL_UNSTABLE != 0)
+        .count() as u64;
     let s = dispersion::stats::summarize(fails, n);
     let sigma = (0.2f64 * 0.8 / n as f64).sqrt();
-    assert!((s.p_hat - 0.2).abs() < 4.0 * sigma, "p_hat {} vs exact 0.2", s.p_hat);
-    assert!(s.clopper_pearson95.lo < 0.2 && 0.2 < s.clopper_pearson95.hi, "CP interval {:?} holds 0.2", s.clopper_pearson95);
+    assert!(
+        (s.p_hat - 0.2).abs() < 4.0 * sigma,
+        "p_hat {} vs exact 0.2",
+        s.p_hat
+    );
+    assert!(
+        s.clopper_pearson95.lo < 0.2 && 0.2 < s.clopper_pearson95.hi,
+        "CP interval {:?} holds 0.2",
+        s.clopper_pearson95
+    );
 }
 
 #[test]
@@ -233,8 +376,14 @@ fn results_do_not_depend_on_threads_blocks_or_path() {
     for (i, r) in scalar.chunks_mut(w).enumerate() {
         k.eval_cpu(i as u64, r);
     }
-    assert!(one == scalar, "the vectorized CPU path differs from the scalar twin");
+    assert!(
+        one == scalar,
+        "the vectorized CPU path differs from the scalar twin"
+    );
     let mut other = vec![0u32; 100 * w];
     CpuBackend::new(Some(1)).eval(&study_kernel(6), 0, 100, &mut other);
-    assert!(other[..] != one[..100 * w], "another seed gives other draws");
+    assert!(
+        other[..] != one[..100 * w],
+        "another seed gives other draws"
+    );
 }

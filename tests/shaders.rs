@@ -4,35 +4,45 @@
 
 use dispersion::exact::{CONSTANTS, U32_CONSTANTS};
 
-/// Every kernel shader of the project, assembled as the GPU backend assembles it.
+/// Every kernel module, assembled as the GPU backend assembles it; each shader file is there.
 fn modules() -> Vec<(String, String)> {
+    let v: Vec<(String, String)> = dispersion::shaders::all_modules()
+        .into_iter()
+        .map(|(n, s)| (format!("{n}.wgsl"), s))
+        .collect();
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
-    let mut v = Vec::new();
     for e in std::fs::read_dir(dir).expect("shaders folder") {
-        let p = e.expect("entry").path();
-        let name = p.file_name().expect("name").to_string_lossy().into_owned();
+        let name = e.expect("entry").file_name().to_string_lossy().into_owned();
         if name.ends_with(".wgsl") && name != "prelude.wgsl" {
-            let body = std::fs::read_to_string(&p).expect("read shader");
-            v.push((name, dispersion::shaders::module(&body)));
+            assert!(
+                v.iter().any(|(n, _)| *n == name),
+                "{name} is missing from shaders::all_modules"
+            );
         }
     }
-    assert!(v.iter().any(|(n, _)| n == "energy_sink.wgsl"), "the energy-sink kernel is present");
     v
 }
 
 #[test]
 fn every_module_parses_and_validates() {
     for (name, src) in modules() {
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("{name}: validation: {e:?}"));
+        let module = naga::front::wgsl::parse_str(&src)
+            .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&src)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name}: validation: {e:?}"));
     }
 }
 
 #[test]
 fn constants_arrive_bit_exact() {
-    let (_, src) = modules().into_iter().find(|(n, _)| n == "energy_sink.wgsl").expect("energy_sink module");
+    let (_, src) = modules()
+        .into_iter()
+        .find(|(n, _)| n == "energy_sink.wgsl")
+        .expect("energy_sink module");
     let module = naga::front::wgsl::parse_str(&src).expect("parses");
     let mut found = 0;
     for (_, c) in module.constants.iter() {
@@ -52,24 +62,52 @@ fn constants_arrive_bit_exact() {
             assert_eq!(lit, naga::Literal::U32(*v), "{name}");
             found += 1;
         }
-        if let Some((_, v)) = dispersion::sampling::dist::wgsl_constants().iter().find(|(n, _)| n == name) {
+        if let Some((_, v)) = dispersion::sampling::dist::wgsl_constants()
+            .iter()
+            .find(|(n, _)| n == name)
+        {
             assert_eq!(lit, naga::Literal::F32(*v), "{name}");
             found += 1;
         }
     }
-    let expected = CONSTANTS.len() + U32_CONSTANTS.len() + dispersion::sampling::dist::wgsl_constants().len();
-    assert_eq!(found, expected, "every table constant is declared in the shader");
+    let expected =
+        CONSTANTS.len() + U32_CONSTANTS.len() + dispersion::sampling::dist::wgsl_constants().len();
+    assert_eq!(
+        found, expected,
+        "every table constant is declared in the shader"
+    );
 }
 
 /// Strip `//` comments.
 fn code(src: &str) -> String {
-    src.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n")
+    src.lines()
+        .map(|l| l.split("//").next().unwrap_or(""))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[test]
 fn shaders_use_only_the_exact_op_set() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
-    let forbidden = ["fma(", "sqrt(", "exp(", "exp2(", "log(", "log2(", "sin(", "cos(", "tan(", "atan2(", "pow(", "inverseSqrt(", "dot(", "mix(", "f16", "max(", "min("];
+    let forbidden = [
+        "fma(",
+        "sqrt(",
+        "exp(",
+        "exp2(",
+        "log(",
+        "log2(",
+        "sin(",
+        "cos(",
+        "tan(",
+        "atan2(",
+        "pow(",
+        "inverseSqrt(",
+        "dot(",
+        "mix(",
+        "f16",
+        "max(",
+        "min(",
+    ];
     for e in std::fs::read_dir(dir).expect("shaders folder") {
         let p = e.expect("entry").path();
         let src = code(&std::fs::read_to_string(&p).expect("read"));
@@ -78,14 +116,23 @@ fn shaders_use_only_the_exact_op_set() {
             for (pos, _) in src.match_indices(f) {
                 // `sqrt_e(` etc. are the project's own functions; only a bare builtin is banned.
                 let before = src[..pos].chars().last().unwrap_or(' ');
-                assert!(before.is_alphanumeric() || before == '_', "{name}: forbidden '{f}' at byte {pos}");
+                assert!(
+                    before.is_alphanumeric() || before == '_',
+                    "{name}: forbidden '{f}' at byte {pos}"
+                );
             }
         }
         // Division only on integers: every `/` must divide by an unsigned literal.
         for (pos, _) in src.match_indices('/') {
             let rest = src[pos + 1..].trim_start();
-            let lit: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric()).collect();
-            assert!(lit.ends_with('u') && lit[..lit.len() - 1].chars().all(|c| c.is_ascii_digit()), "{name}: '/' not by a u32 literal at byte {pos}");
+            let lit: String = rest
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric())
+                .collect();
+            assert!(
+                lit.ends_with('u') && lit[..lit.len() - 1].chars().all(|c| c.is_ascii_digit()),
+                "{name}: '/' not by a u32 literal at byte {pos}"
+            );
         }
     }
 }

@@ -26,34 +26,48 @@ impl BenchRow {
     }
 }
 
-fn time_run(samples: u64, choice: BackendChoice, threads: Option<usize>) -> anyhow::Result<(f64, String)> {
-    let ov = Overrides { samples: Some(samples), seed: None, backend: Some(choice) };
+fn time_run(
+    samples: u64,
+    choice: BackendChoice,
+    threads: Option<usize>,
+) -> anyhow::Result<(f64, String)> {
+    let ov = Overrides {
+        samples: Some(samples),
+        seed: None,
+        backend: Some(choice),
+    };
     let mut study = parse(DEFAULT_STUDY, "embedded default study", &ov)?;
     study.samples_csv = false;
     let stop = AtomicBool::new(false);
     // Warm-up (pipeline build, page faults) outside the timed run.
     let mut warm = study.clone();
     warm.samples = warm.samples.min(1 << 16);
-    run(&warm, choice, threads, None, &stop, &mut |_, _| {})?;
+    let spec = crate::run::spec_of(&study)?;
+    run(&warm, &spec, choice, threads, None, &stop, &mut |_, _| {})?;
     let t = Instant::now();
-    let out = run(&study, choice, threads, None, &stop, &mut |_, _| {})?;
+    let out = run(&study, &spec, choice, threads, None, &stop, &mut |_, _| {})?;
     Ok((t.elapsed().as_secs_f64(), out.summary.adapter.name))
 }
 
 /// Kernel only: sampling + Eq. 5 into records, block by block as a run does.
 fn time_kernel(samples: u64, choice: BackendChoice, threads: Option<usize>) -> anyhow::Result<f64> {
-    let ov = Overrides { samples: Some(samples), seed: None, backend: Some(choice) };
+    let ov = Overrides {
+        samples: Some(samples),
+        seed: None,
+        backend: Some(choice),
+    };
     let study = parse(DEFAULT_STUDY, "embedded default study", &ov)?;
-    let kernel = crate::run::kernel_of(&study);
-    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &[&kernel])?;
-    let words = crate::engine::Kernel::record_words(&kernel);
+    let spec = crate::run::spec_of(&study)?;
+    let kernel = spec.kernel.as_ref();
+    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &[kernel])?;
+    let words = kernel.record_words();
     let block = crate::run::BLOCK_SAMPLES;
     let mut out = vec![0u32; block as usize * words];
     let t = Instant::now();
     let mut start = 0;
     while start < samples {
         let n = (samples - start).min(block);
-        backend.eval(&kernel, start, n, &mut out[..n as usize * words])?;
+        backend.eval(kernel, start, n, &mut out[..n as usize * words])?;
         start += n;
     }
     Ok(t.elapsed().as_secs_f64())
@@ -62,7 +76,11 @@ fn time_kernel(samples: u64, choice: BackendChoice, threads: Option<usize>) -> a
 fn cpu_model() -> String {
     std::fs::read_to_string("/proc/cpuinfo")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string()))
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
 }
 
@@ -87,7 +105,11 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
             break;
         }
     }
-    let policy = if a.software_gpu { AdapterPolicy::Any } else { AdapterPolicy::HardwareOnly };
+    let policy = if a.software_gpu {
+        AdapterPolicy::Any
+    } else {
+        AdapterPolicy::HardwareOnly
+    };
     match GpuContext::new(policy) {
         Ok(ctx) => {
             let name = ctx.description().name.clone();

@@ -6,16 +6,34 @@ use crate::model::dualspin::charts;
 
 /// Parse `lo..hi`.
 pub fn parse_range(field: &str, s: &str) -> Result<(f64, f64), InputProblem> {
-    let bad = || InputProblem::new(field, s, "must be a range lo..hi of two numbers, e.g. -4..4");
+    let bad = || {
+        InputProblem::new(
+            field,
+            s,
+            "must be a range lo..hi of two numbers, e.g. -4..4",
+        )
+    };
     let (a, b) = s.split_once("..").ok_or_else(bad)?;
-    Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?))
+    Ok((
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 /// Parse `N` or `NxM`.
 pub fn parse_grid(s: &str) -> Result<(usize, usize), InputProblem> {
-    let bad = || InputProblem::new("--grid", s, "must be N or NxM with whole numbers, e.g. 200 or 300x400");
+    let bad = || {
+        InputProblem::new(
+            "--grid",
+            s,
+            "must be N or NxM with whole numbers, e.g. 200 or 300x400",
+        )
+    };
     match s.split_once('x') {
-        Some((a, b)) => Ok((a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?)),
+        Some((a, b)) => Ok((
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        )),
         None => {
             let n = s.trim().parse().map_err(|_| bad())?;
             Ok((n, n))
@@ -35,10 +53,15 @@ pub fn chart_command(a: &ChartArgs) -> anyhow::Result<()> {
         None => charts::DEFAULT_RHO_RANGE,
     };
     let (na, nr) = parse_grid(&a.grid).map_err(cl)?;
-    let as_input = |e: charts::ChartError| cl(InputProblem::new("chart", "", &e.to_string()));
+    let as_input = |e: charts::ChartError| cl(InputProblem::new("chart", "", e.to_string()));
     let grid = charts::grid(a.beta1, alpha, rho, na, nr).map_err(as_input)?;
     if a.svg.is_none() && a.csv.is_none() {
-        return Err(cl(InputProblem::new("--svg/--csv", "(none)", "give at least one output file")).into());
+        return Err(cl(InputProblem::new(
+            "--svg/--csv",
+            "(none)",
+            "give at least one output file",
+        ))
+        .into());
     }
     if let Some(p) = &a.svg {
         let svg = charts::chart_svg(a.beta1, alpha, rho, na, nr).map_err(as_input)?;

@@ -23,10 +23,18 @@ pub struct Cases {
 /// Parse and validate the case file text. Every bad cell is reported with line and column.
 pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, InputError> {
     let err = |p: InputProblem| InputError::one(source, p);
-    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(text.as_bytes());
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
     let header: Vec<String> = rdr
         .headers()
-        .map_err(|e| err(InputProblem::new("header", "(line 1)", &format!("unreadable CSV: {e}"))))?
+        .map_err(|e| {
+            err(InputProblem::new(
+                "header",
+                "(line 1)",
+                format!("unreadable CSV: {e}"),
+            ))
+        })?
         .iter()
         .map(String::from)
         .collect();
@@ -39,22 +47,32 @@ pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, Inp
             problems.push(InputProblem::new(
                 format!("{source} line 1 column '{h}'"),
                 h,
-                &format!("unknown column for the {} form; allowed: {}", form.name(), names.join(", ")),
+                format!(
+                    "unknown column for the {} form; allowed: {}",
+                    form.name(),
+                    names.join(", ")
+                ),
             ));
         }
     }
-    let col_of: Vec<Option<usize>> = specs.iter().map(|s| header.iter().position(|h| h == s.name)).collect();
+    let col_of: Vec<Option<usize>> = specs
+        .iter()
+        .map(|s| header.iter().position(|h| h == s.name))
+        .collect();
     for (s, c) in specs.iter().zip(&col_of) {
         if c.is_none() && s.default.is_none() {
             problems.push(InputProblem::new(
                 format!("{source} line 1"),
                 "(header)",
-                &format!("missing column '{}' ({})", s.name, s.unit),
+                format!("missing column '{}' ({})", s.name, s.unit),
             ));
         }
     }
     if !problems.is_empty() {
-        return Err(InputError { source_name: source.into(), problems });
+        return Err(InputError {
+            source_name: source.into(),
+            problems,
+        });
     }
     let mut raw = Vec::new();
     let mut values = Vec::new();
@@ -63,7 +81,11 @@ pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, Inp
         let rec = match rec {
             Ok(r) => r,
             Err(e) => {
-                problems.push(InputProblem::new(format!("{source} line {line}"), "(row)", &format!("malformed CSV row: {e}")));
+                problems.push(InputProblem::new(
+                    format!("{source} line {line}"),
+                    "(row)",
+                    format!("malformed CSV row: {e}"),
+                ));
                 continue;
             }
         };
@@ -71,7 +93,7 @@ pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, Inp
             problems.push(InputProblem::new(
                 format!("{source} line {line}"),
                 format!("{} fields", rec.len()),
-                &format!("expected {} fields as in the header", header.len()),
+                format!("expected {} fields as in the header", header.len()),
             ));
             continue;
         }
@@ -93,27 +115,51 @@ pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, Inp
                 },
             };
             if let Err(allowed) = (s.check)(x) {
-                problems.push(InputProblem::new(format!("{source} line {line} column {}", s.name), x, allowed));
+                problems.push(InputProblem::new(
+                    format!("{source} line {line} column {}", s.name),
+                    x,
+                    allowed,
+                ));
             }
-            inputs.push(Input { name: s.name, unit: s.unit, dist: Distribution::Fixed(x) });
+            inputs.push(Input {
+                name: s.name,
+                unit: s.unit,
+                dist: Distribution::Fixed(x),
+            });
         }
         if problems.len() == n_before {
             let mut row_problems = Vec::new();
             ds::check_nominal(form, &inputs, allow_r, &mut row_problems);
             for p in row_problems {
-                problems.push(InputProblem::new(format!("{source} line {line}: {}", p.field), p.value, &p.allowed));
+                problems.push(InputProblem::new(
+                    format!("{source} line {line}: {}", p.field),
+                    p.value,
+                    &p.allowed,
+                ));
             }
         }
         values.extend(inputs.iter().map(|i| i.dist.mean() as f32));
         raw.push(rec.iter().map(String::from).collect());
     }
     if raw.is_empty() && problems.is_empty() {
-        problems.push(InputProblem::new(source, "(no rows)", "at least one case is required"));
+        problems.push(InputProblem::new(
+            source,
+            "(no rows)",
+            "at least one case is required",
+        ));
     }
     if problems.is_empty() {
-        Ok(Cases { form, header, raw, values })
+        Ok(Cases {
+            form,
+            header,
+            raw,
+            values,
+        })
     } else {
-        Err(InputError { source_name: source.into(), problems })
+        Err(InputError {
+            source_name: source.into(),
+            problems,
+        })
     }
 }
 
@@ -143,9 +189,18 @@ pub fn render(cases: &Cases, records: &[u32], words: usize) -> String {
 /// `eval dualspin`.
 pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
     let text = super::read_input(&args.input)?;
-    let cases = parse_cases(&text, &args.input.display().to_string(), args.allow_r_outside_unit)?;
+    let cases = parse_cases(
+        &text,
+        &args.input.display().to_string(),
+        args.allow_r_outside_unit,
+    )?;
     let n = ds::specs(cases.form).len();
-    let ec = EnergySinkConsts { form: cases.form.code(), t0: 0.0, t_max: 0.0, allow_r: u32::from(args.allow_r_outside_unit) };
+    let ec = EnergySinkConsts {
+        form: cases.form.code(),
+        t0: 0.0,
+        t_max: 0.0,
+        allow_r: u32::from(args.allow_r_outside_unit),
+    };
     let kernel = EnergySinkKernel::batch(ec, n, cases.values.clone());
     let (mut backend, note) = Backend::open(args.backend, None, &[&kernel])?;
     if let Some(note) = note {

@@ -14,7 +14,7 @@ pub fn read_input(path: &Path) -> Result<String, InputError> {
     std::fs::read_to_string(path).map_err(|e| {
         InputError::one(
             path.display().to_string(),
-            InputProblem::new("(file)", path.display(), &format!("cannot be read: {e}")),
+            InputProblem::new("(file)", path.display(), format!("cannot be read: {e}")),
         )
     })
 }
@@ -24,7 +24,8 @@ pub fn read_input(path: &Path) -> Result<String, InputError> {
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     use anyhow::Context;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating folder '{}'", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating folder '{}'", dir.display()))?;
     }
     let tmp = path.with_extension("partial");
     std::fs::write(&tmp, bytes).with_context(|| format!("writing '{}'", tmp.display()))?;

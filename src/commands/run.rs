@@ -1,7 +1,7 @@
 //! `dispersion run`: load a study, run it with a progress display, write the outputs.
 
 use crate::cli::RunArgs;
-use crate::run::{CsvSink, SampleSink, run};
+use crate::run::{CsvSink, SampleSink, run, spec_of};
 use crate::study::{DEFAULT_STUDY, Overrides, parse};
 use anyhow::Context;
 use std::io::{BufWriter, IsTerminal, Write};
@@ -12,9 +12,16 @@ use std::sync::atomic::{AtomicBool, Ordering};
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     let (text, source) = match &args.study {
         Some(p) => (super::read_input(p)?, p.display().to_string()),
-        None => (DEFAULT_STUDY.to_string(), "embedded default study".to_string()),
+        None => (
+            DEFAULT_STUDY.to_string(),
+            "embedded default study".to_string(),
+        ),
     };
-    let ov = Overrides { samples: args.samples, seed: args.seed, backend: args.backend };
+    let ov = Overrides {
+        samples: args.samples,
+        seed: args.seed,
+        backend: args.backend,
+    };
     if args.threads == Some(0) {
         return Err(crate::error::InputError::one(
             "command line",
@@ -27,18 +34,24 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         study.samples_csv = csv;
     }
     let out = &args.out;
-    std::fs::create_dir_all(out).with_context(|| format!("creating output folder '{}'", out.display()))?;
-    super::write_atomic(&out.join("study.resolved.toml"), study.resolved_toml().as_bytes())?;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("creating output folder '{}'", out.display()))?;
+    super::write_atomic(
+        &out.join("study.resolved.toml"),
+        study.resolved_toml().as_bytes(),
+    )?;
 
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     // A second handler cannot be installed in one process (tests); running without is fine.
     let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
 
+    let spec = spec_of(&study)?;
     let csv_path = out.join("samples.csv");
     let mut csv = if study.samples_csv {
-        let f = std::fs::File::create(&csv_path).with_context(|| format!("creating '{}'", csv_path.display()))?;
-        Some(CsvSink::new(BufWriter::with_capacity(1 << 20, f), &study)?)
+        let f = std::fs::File::create(&csv_path)
+            .with_context(|| format!("creating '{}'", csv_path.display()))?;
+        Some(CsvSink::new(BufWriter::with_capacity(1 << 20, f), &spec)?)
     } else {
         None
     };
@@ -55,6 +68,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     };
     let outcome = run(
         &study,
+        &spec,
         study.backend,
         args.threads,
         csv.as_mut().map(|c| c as &mut dyn SampleSink),
@@ -65,12 +79,16 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         b.finish_and_clear();
     }
     if let Some(c) = csv {
-        c.finish().with_context(|| format!("writing '{}'", csv_path.display()))?;
+        c.finish()
+            .with_context(|| format!("writing '{}'", csv_path.display()))?;
     }
     if let Some(note) = &outcome.backend_note {
         eprintln!("note: {note}");
     }
-    super::write_atomic(&out.join("summary.json"), outcome.summary.to_json().as_bytes())?;
+    super::write_atomic(
+        &out.join("summary.json"),
+        outcome.summary.to_json().as_bytes(),
+    )?;
     let mut stdout = std::io::stdout().lock();
     write!(stdout, "{}", outcome.summary.human())?;
     writeln!(stdout, "  outputs in {}", out.display())?;

@@ -26,7 +26,9 @@ impl CpuBackend {
 
     /// Threads in use.
     pub fn threads(&self) -> usize {
-        self.pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
+        self.pool
+            .as_ref()
+            .map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
     }
 
     /// Evaluate `count` samples from `start` into `out`.
@@ -34,9 +36,11 @@ impl CpuBackend {
         let w = kernel.record_words();
         let out = &mut out[..count as usize * w];
         let mut run = move || {
-            out.par_chunks_mut(TASK_SAMPLES * w).enumerate().for_each(|(t, chunk)| {
-                kernel.eval_cpu_block(start + (t * TASK_SAMPLES) as u64, chunk);
-            });
+            out.par_chunks_mut(TASK_SAMPLES * w)
+                .enumerate()
+                .for_each(|(t, chunk)| {
+                    kernel.eval_cpu_block(start + (t * TASK_SAMPLES) as u64, chunk);
+                });
         };
         match &self.pool {
             Some(p) => p.install(run),
@@ -62,15 +66,22 @@ pub fn with_simd<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
             && std::arch::is_x86_feature_detected!("avx512vl")
             && std::arch::is_x86_feature_detected!("avx512dq")
         {
-            #[allow(unsafe_code, reason = "calling a target_feature function after detecting the feature")]
+            #[allow(
+                unsafe_code,
+                reason = "calling a target_feature function after detecting the feature"
+            )]
             // SAFETY: the CPU supports AVX-512F/VL/DQ, checked just above.
             unsafe {
                 simd_avx512(k, first, out)
             };
             return;
         }
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            #[allow(unsafe_code, reason = "calling a target_feature function after detecting the feature")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            #[allow(
+                unsafe_code,
+                reason = "calling a target_feature function after detecting the feature"
+            )]
             // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             unsafe {
                 simd_avx2(k, first, out)

@@ -73,11 +73,18 @@ impl GpuContext {
         // Prefer Vulkan among equals: it is the backend the twins were proven on.
         adapters.sort_by_key(|a| {
             let i = a.get_info();
-            (rank(i.device_type), u8::from(i.backend != wgpu::Backend::Vulkan))
+            (
+                rank(i.device_type),
+                u8::from(i.backend != wgpu::Backend::Vulkan),
+            )
         });
         let Some(adapter) = adapters.into_iter().next() else {
             return Err(GpuError::NoAdapter {
-                seen: if seen.is_empty() { "none".into() } else { seen.join("; ") },
+                seen: if seen.is_empty() {
+                    "none".into()
+                } else {
+                    seen.join("; ")
+                },
                 policy: match policy {
                     AdapterPolicy::HardwareOnly => "hardware GPUs only",
                     AdapterPolicy::Any => "any adapter",
@@ -101,9 +108,16 @@ impl GpuContext {
             name: info.name.clone(),
             device_type: format!("{:?}", info.device_type),
             backend: format!("{:?}", info.backend),
-            driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
         };
-        Ok(Self { device, queue, description, pipelines: HashMap::new() })
+        Ok(Self {
+            device,
+            queue,
+            description,
+            pipelines: HashMap::new(),
+        })
     }
 
     /// The device, for runners outside this module (trajectory kernels).
@@ -130,10 +144,12 @@ impl GpuContext {
         let name = kernel.name();
         if !self.pipelines.contains_key(name) {
             let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(name),
-                source: wgpu::ShaderSource::Wgsl(kernel.shader_source().into()),
-            });
+            let module = self
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(name),
+                    source: wgpu::ShaderSource::Wgsl(kernel.shader_source().into()),
+                });
             let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
                 binding,
                 visibility: wgpu::ShaderStages::COMPUTE,
@@ -151,25 +167,39 @@ impl GpuContext {
                 min_binding_size: None,
             };
             // One layout for every closed-form kernel: params, distributions, records, given.
-            let layout = self.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("closed-form kernel"),
-                entries: &[entry(0, uniform), entry(1, storage(true)), entry(2, storage(false)), entry(3, storage(true))],
-            });
-            let pl = self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(name),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let pipeline = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(name),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
-            });
+            let layout = self
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("closed-form kernel"),
+                    entries: &[
+                        entry(0, uniform),
+                        entry(1, storage(true)),
+                        entry(2, storage(false)),
+                        entry(3, storage(true)),
+                    ],
+                });
+            let pl = self
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(name),
+                    bind_group_layouts: &[Some(&layout)],
+                    immediate_size: 0,
+                });
+            let pipeline = self
+                .device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: Some(&pl),
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
             if let Some(e) = pollster::block_on(scope.pop()) {
-                return Err(GpuError::Shader { kernel: name, message: e.to_string() });
+                return Err(GpuError::Shader {
+                    kernel: name,
+                    message: e.to_string(),
+                });
             }
             self.pipelines.insert(name, Pipeline { pipeline, layout });
         }
@@ -232,10 +262,22 @@ impl GpuContext {
             label: Some("bind"),
             layout: &p.layout,
             entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: uniform.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: dists.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 2, resource: records.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 3, resource: given.as_entire_binding() },
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: dists.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: records.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: given.as_entire_binding(),
+                },
             ],
         });
         let mut done = 0u64;
@@ -266,7 +308,10 @@ impl GpuContext {
                 let _ = tx.send(r);
             });
             device
-                .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
+                .poll(wgpu::PollType::Wait {
+                    submission_index: Some(submission),
+                    timeout: None,
+                })
                 .map_err(|e| GpuError::Device(e.to_string()))?;
             rx.recv()
                 .map_err(|e| GpuError::Device(e.to_string()))?

@@ -57,7 +57,9 @@ impl std::str::FromStr for BackendChoice {
             "auto" => Ok(Self::Auto),
             "cpu" => Ok(Self::Cpu),
             "gpu" => Ok(Self::Gpu),
-            _ => Err(format!("'{s}': unknown backend; choose from auto, cpu, gpu")),
+            _ => Err(format!(
+                "'{s}': unknown backend; choose from auto, cpu, gpu"
+            )),
         }
     }
 }

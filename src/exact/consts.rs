@@ -35,8 +35,7 @@ pub const TWO_OVER_PI: f32 = std::f64::consts::FRAC_2_PI as f32;
 /// pi/2 in three parts with trailing zero bits (Cody-Waite reduction).
 pub const PIO2_1: f32 = f32::from_bits(0x3FC9_0000);
 pub const PIO2_2: f32 = f32::from_bits(0x39FD_A000);
-pub const PIO2_3: f32 =
-    (std::f64::consts::FRAC_PI_2 - 1.5703125 - 4.837_512_969_970_703e-4) as f32;
+pub const PIO2_3: f32 = (std::f64::consts::FRAC_PI_2 - 1.5703125 - 4.837_512_969_970_703e-4) as f32;
 /// Taylor coefficients of sin (odd) and cos (even) on |r| <= pi/4.
 pub const SIN_P3: f32 = (-1.0 / 6.0) as f32;
 pub const SIN_P5: f32 = (1.0 / 120.0) as f32;
@@ -49,7 +48,7 @@ pub const COS_P10: f32 = (-1.0 / 3_628_800.0) as f32;
 /// tan(pi/8), the reduction threshold of `atan2`.
 pub const TAN_PI_8: f32 = 0.414_213_56;
 /// Minimax coefficients of atan on |t| <= tan(pi/8) (Cephes atanf).
-pub const ATAN_P3: f32 = -3.333_294_9e-1;
+pub const ATAN_P3: f32 = -3.333_295e-1;
 pub const ATAN_P5: f32 = 1.997_771_1e-1;
 pub const ATAN_P7: f32 = -1.387_768_6e-1;
 pub const ATAN_P9: f32 = 8.053_744_5e-2;
@@ -124,7 +123,10 @@ pub fn hex_f32(x: f32) -> String {
     }
     let e = ((b >> 23) & 0xff) as i32;
     let m = b & 0x7f_ffff;
-    assert!(e != 0 && e != 255, "hex_f32: constant {x} is not a normal number");
+    assert!(
+        e != 0 && e != 255,
+        "hex_f32: constant {x} is not a normal number"
+    );
     format!("{sign}0x1.{:06x}p{}f", m << 1, e - 127)
 }
 

@@ -15,8 +15,8 @@
 
 pub mod consts;
 
-pub use consts::{CONSTANTS, U32_CONSTANTS, hex_f32, wgsl_constants};
 use consts::*;
+pub use consts::{CONSTANTS, U32_CONSTANTS, hex_f32, wgsl_constants};
 
 /// Product whose result may feed an addition (the WGSL twin adds the contraction barrier).
 #[inline(always)]

@@ -67,7 +67,10 @@ fn ln_within_2_5_ulp_and_edges() {
     assert!(ln(-1.0).is_nan(), "ln(-1)");
     assert_eq!(ln(f32::INFINITY), f32::INFINITY, "ln(inf)");
     let sub = 1.0e-40f32;
-    assert!(ulps(ln(sub), (sub as f64).ln()) <= 2.5, "subnormal argument");
+    assert!(
+        ulps(ln(sub), (sub as f64).ln()) <= 2.5,
+        "subnormal argument"
+    );
 }
 
 #[test]
@@ -77,7 +80,9 @@ fn sincos_within_2e_7_absolute() {
         let x = -1000.0 + 2000.0 * i as f32 / 400_000.0;
         let (s, c) = sincos(x);
         let xd = x as f64;
-        worst = worst.max((s as f64 - xd.sin()).abs()).max((c as f64 - xd.cos()).abs());
+        worst = worst
+            .max((s as f64 - xd.sin()).abs())
+            .max((c as f64 - xd.cos()).abs());
     }
     assert!(worst <= 2e-7, "sincos worst abs error {worst}");
     assert_eq!(sincos(0.0), (0.0, 1.0), "sincos(0)");

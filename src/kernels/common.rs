@@ -18,7 +18,13 @@ pub struct KernelParams {
 /// `slot / 4`. One Philox call serves four consecutive slots. Inputs of kind `KIND_GIVEN`
 /// are read from `given` (row `index`) instead.
 #[inline(always)]
-pub fn sample_inputs(kp: &KernelParams, dists: &[Descriptor], given: &[f32], index: u64, x: &mut [f32]) {
+pub fn sample_inputs(
+    kp: &KernelParams,
+    dists: &[Descriptor],
+    given: &[f32],
+    index: u64,
+    x: &mut [f32],
+) {
     let mut block = u32::MAX;
     let mut words = [0u32; 4];
     let n = dists.len();

@@ -71,8 +71,23 @@ pub const UNREALIZABLE_RULES: [&str; 3] = [
 
 /// Column names of the outputs, in record order after the inputs.
 pub const OUTPUT_NAMES: [&str; 17] = [
-    "alpha", "beta1", "beta2", "rho", "sigma", "eta", "gamma", "r", "lambda", "Lambda", "T_tau",
-    "T", "T_abs_min", "P", "dissipation", "sigma_min", "k_min",
+    "alpha",
+    "beta1",
+    "beta2",
+    "rho",
+    "sigma",
+    "eta",
+    "gamma",
+    "r",
+    "lambda",
+    "Lambda",
+    "T_tau",
+    "T",
+    "T_abs_min",
+    "P",
+    "dissipation",
+    "sigma_min",
+    "k_min",
 ];
 
 /// Study constants of this kernel beyond the common ones (f32 bits in the uniform).
@@ -180,7 +195,10 @@ pub fn unrealizable(g: &Groups) -> u32 {
     let sh = flags::UNREALIZABLE_SHIFT;
     let bg = g.beta2 - g.gamma;
     bit(!(g.beta1 <= 2.0 * bg), sh)
-        | bit(!(g.alpha - g.beta1 <= 2.0 * (1.0 - g.beta2 - g.gamma)), sh + 1)
+        | bit(
+            !(g.alpha - g.beta1 <= 2.0 * (1.0 - g.beta2 - g.gamma)),
+            sh + 1,
+        )
         | bit(!(g.gamma < mul(g.beta2, 1.0 - g.beta2)), sh + 2)
 }
 
@@ -202,7 +220,11 @@ pub struct SinkResult {
 #[inline(always)]
 pub fn energy_sink(g: &Groups, t0_tau: f32) -> SinkResult {
     let lambda = mad(g.rho, g.alpha - 1.0, g.beta1) - g.r;
-    let cap_lambda = mad(g.rho, mad(g.alpha, g.beta2, -g.beta1), mul(g.beta1, g.beta2 - 1.0));
+    let cap_lambda = mad(
+        g.rho,
+        mad(g.alpha, g.beta2, -g.beta1),
+        mul(g.beta1, g.beta2 - 1.0),
+    );
     let h1 = mad(g.alpha, g.rho, g.beta1);
     let eq6 = mul(h1, lambda);
     let lam2 = mul(cap_lambda, cap_lambda);
@@ -213,12 +235,25 @@ pub fn energy_sink(g: &Groups, t0_tau: f32) -> SinkResult {
     let t_tau = select(den == 0.0, inf_signed, div(num, den));
     let tmin_den = mul(lam2, h1.abs());
     let t_abs_min = select(tmin_den == 0.0, f32::INFINITY, div(2.0 * g.sigma, tmin_den));
-    let p = select(lambda == 0.0, f32::INFINITY, div(crate::exact::consts::TAU, lambda.abs()));
+    let p = select(
+        lambda == 0.0,
+        f32::INFINITY,
+        div(crate::exact::consts::TAU, lambda.abs()),
+    );
     // Eq. 29 divided by J Omega^3 xi^2; zero excitation or damping dissipates nothing.
     let diss_num = mul(mul(g.eta, mul(lambda, lambda)), lam2);
     let dissipation = select(diss_num == 0.0, 0.0, div(diss_num, num));
     let sigma_min = mul(0.5 * lam2, mul(t0_tau, h1).abs());
-    SinkResult { lambda, cap_lambda, t_tau, t_abs_min, p, dissipation, sigma_min, eq6 }
+    SinkResult {
+        lambda,
+        cap_lambda,
+        t_tau,
+        t_abs_min,
+        p,
+        dissipation,
+        sigma_min,
+        eq6,
+    }
 }
 
 /// Evaluate sample `index` into `out` (`n_inputs + N_OUTPUTS` words, f32 bits and the flags).
@@ -292,7 +327,11 @@ fn finish_lanes<const PHYSICAL: bool>(
         for (xp, col) in x.iter_mut().zip(xs) {
             *xp = col[l];
         }
-        let gb = if PHYSICAL { physical_groups(&x, ec.form, ec.allow_r) } else { given_groups(&x, ec.allow_r) };
+        let gb = if PHYSICAL {
+            physical_groups(&x, ec.form, ec.allow_r)
+        } else {
+            given_groups(&x, ec.allow_r)
+        };
         *r = finish_groups(ec, gb);
     }
 }
@@ -360,15 +399,33 @@ impl EnergySinkKernel {
     /// A kernel over `dists` (one per input slot of `ec.form`, in slot order).
     pub fn new(kp: KernelParams, ec: EnergySinkConsts, dists: Vec<Descriptor>) -> Self {
         let bytes = bytemuck::cast_slice(&dists).to_vec();
-        Self { kp, ec, dists, given: Vec::new(), bytes }
+        Self {
+            kp,
+            ec,
+            dists,
+            given: Vec::new(),
+            bytes,
+        }
     }
 
     /// A batch kernel: every input of row `i` of `given` (`n_inputs` values a row) is used as is.
     pub fn batch(ec: EnergySinkConsts, n_inputs: usize, given: Vec<f32>) -> Self {
         let dists = (0..n_inputs as u32)
-            .map(|slot| Descriptor { kind: crate::sampling::dist::KIND_GIVEN, slot, pad: [0; 2], p: [0.0; 8] })
+            .map(|slot| Descriptor {
+                kind: crate::sampling::dist::KIND_GIVEN,
+                slot,
+                pad: [0; 2],
+                p: [0.0; 8],
+            })
             .collect();
-        let mut k = Self::new(KernelParams { key: [0; 2], stream: 0 }, ec, dists);
+        let mut k = Self::new(
+            KernelParams {
+                key: [0; 2],
+                stream: 0,
+            },
+            ec,
+            dists,
+        );
         k.given = given;
         k
     }

@@ -80,7 +80,8 @@ pub struct Summary {
     pub tool_version: String,
     pub rng: String,
     pub model: String,
-    pub form: Form,
+    /// Input form (dual-spin studies).
+    pub form: Option<Form>,
     pub seed: u64,
     pub samples: u64,
     /// Samples evaluated (less than `samples` after an interrupt).
@@ -97,12 +98,17 @@ pub struct Summary {
     /// Samples whose groups no real pair of axisymmetric bodies can produce (computed, flagged).
     pub unrealizable: u64,
     pub unrealizable_rules: Vec<(String, u64)>,
-    pub stable: u64,
-    pub neutral: u64,
+    /// Counted properties of the valid samples (stable, neutral; shallow_stop).
+    pub counts: Vec<(String, u64)>,
     pub limit_states: Vec<ProportionReport>,
+    /// Valid samples the quantiles are computed from (the first ones, up to a cap).
+    pub quantile_samples: u64,
     pub outputs: Vec<OutputStats>,
-    /// Unit of T, P and |T|min.
+    /// Unit of T, P and |T|min (dual-spin).
     pub t_unit: String,
+    /// Outputs shown in the human summary.
+    #[serde(skip)]
+    pub headline: Vec<String>,
 }
 
 /// FNV-1a 64-bit hash as hex (stable across platforms and versions).
@@ -120,7 +126,11 @@ fn sig(x: f64) -> String {
         return format!("{x}");
     }
     let a = x.abs();
-    if (1e-3..1e5).contains(&a) { format!("{x:.4}") } else { format!("{x:.4e}") }
+    if (1e-3..1e5).contains(&a) {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.4e}")
+    }
 }
 
 impl Summary {
@@ -135,7 +145,10 @@ impl Summary {
             "{}\n  model {} ({}), {} of {} samples, seed {}, backend {} ({})\n",
             self.study,
             self.model,
-            serde_json::to_value(self.form).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default(),
+            self.form
+                .and_then(|f| serde_json::to_value(f).ok())
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_else(|| "-".into()),
             self.samples_done,
             self.samples,
             self.seed,
@@ -153,7 +166,10 @@ impl Summary {
             s.push('\n');
         }
         if self.unrealizable > 0 {
-            s.push_str(&format!("  {} samples with unrealizable groups (kept, flagged):", self.unrealizable));
+            s.push_str(&format!(
+                "  {} samples with unrealizable groups (kept, flagged):",
+                self.unrealizable
+            ));
             for (r, c) in &self.unrealizable_rules {
                 s.push_str(&format!(" [{r}: {c}]"));
             }
@@ -173,9 +189,18 @@ impl Summary {
                 sig(l.upper95)
             ));
         }
-        for o in self.outputs.iter().filter(|o| ["T", "T_abs_min", "P", "lambda"].contains(&o.name.as_str())) {
+        for o in self
+            .outputs
+            .iter()
+            .filter(|o| self.headline.contains(&o.name))
+        {
             let med = o.quantiles.get(2).map_or(f64::NAN, |q| q.1);
-            let unit = if o.name == "lambda" { String::new() } else { format!(" {}", self.t_unit) };
+            let unit = match o.name.as_str() {
+                "T" | "T_abs_min" | "P" => format!(" {}", self.t_unit),
+                "q_t" => " m".to_string(),
+                "v0" => " m/s".to_string(),
+                _ => String::new(),
+            };
             s.push_str(&format!(
                 "  {:<10} median {}{unit}, 95% range [{}, {}]\n",
                 o.name,

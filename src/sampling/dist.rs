@@ -21,7 +21,12 @@ pub enum Distribution {
     /// exp(Normal(mu, sigma)): mu and sigma of ln X.
     LogNormal { mu: f64, sigma: f64 },
     /// Normal(mean, sd) restricted to [min, max] (either side may be infinite).
-    TruncatedNormal { mean: f64, sd: f64, min: f64, max: f64 },
+    TruncatedNormal {
+        mean: f64,
+        sd: f64,
+        min: f64,
+        max: f64,
+    },
     /// Triangular on [min, max] with the given mode.
     Triangular { min: f64, mode: f64, max: f64 },
 }
@@ -51,7 +56,10 @@ pub struct Descriptor {
     /// Precomputed f32 constants.
     pub p: [f32; 8],
 }
-const _: () = assert!(std::mem::size_of::<Descriptor>() == 48, "Descriptor must match WGSL");
+const _: () = assert!(
+    std::mem::size_of::<Descriptor>() == 48,
+    "Descriptor must match WGSL"
+);
 
 /// Wichura's AS 241 PPND7 (single-precision) rational approximations of the inverse normal
 /// CDF, about 1e-7 relative: central region |p - 1/2| <= 0.425 in r = 0.180625 - q^2 ...
@@ -114,11 +122,21 @@ pub fn inv_norm_cdf(p: f32) -> f32 {
     let pl = select(q < 0.0, p, 1.0 - p);
     let r = sqrt(-ln(pl));
     let r1 = r - PPND7_SPLIT2;
-    let mid = div(mad(mad(mad(c3, r1, c2), r1, c1), r1, c0), mad(mad(d2, r1, d1), r1, 1.0));
+    let mid = div(
+        mad(mad(mad(c3, r1, c2), r1, c1), r1, c0),
+        mad(mad(d2, r1, d1), r1, 1.0),
+    );
     let r2 = r - 5.0;
-    let far = div(mad(mad(mad(e3, r2, e2), r2, e1), r2, e0), mad(mad(f2, r2, f1), r2, 1.0));
+    let far = div(
+        mad(mad(mad(e3, r2, e2), r2, e1), r2, e0),
+        mad(mad(f2, r2, f1), r2, 1.0),
+    );
     let tail = select(r <= 5.0, mid, far);
-    select(q.abs() <= PPND7_SPLIT1, central, select(q < 0.0, -tail, tail))
+    select(
+        q.abs() <= PPND7_SPLIT1,
+        central,
+        select(q < 0.0, -tail, tail),
+    )
 }
 
 /// Transform uniform `u` in (0, 1) by descriptor `d`. Identical op sequence in WGSL.
@@ -288,7 +306,12 @@ impl Distribution {
                 KIND_TRIANGULAR
             }
         };
-        Descriptor { kind, slot, pad: [0; 2], p: p.map(|x| x as f32) }
+        Descriptor {
+            kind,
+            slot,
+            pad: [0; 2],
+            p: p.map(|x| x as f32),
+        }
     }
 }
 

@@ -73,7 +73,13 @@ pub struct PhiloxStream {
 impl PhiloxStream {
     /// A stream of `seed`; distinct `stream` numbers give independent sequences.
     pub fn new(seed: u64, stream: u32) -> Self {
-        Self { key: key_of_seed(seed), stream, next_block: 0, buf: [0; 4], used: 4 }
+        Self {
+            key: key_of_seed(seed),
+            stream,
+            next_block: 0,
+            buf: [0; 4],
+            used: 4,
+        }
     }
 }
 
@@ -143,7 +149,11 @@ mod tests {
         assert_eq!(u01(0), 2f32.powi(-24), "smallest value");
         assert_eq!(u01(u32::MAX), 1.0 - 2f32.powi(-24), "largest value");
         assert!(u01(u32::MAX) < 1.0, "never 1");
-        assert_eq!(u01(0x8000_0000), 0.5 + 2f32.powi(-24), "midpoint is odd-shifted");
+        assert_eq!(
+            u01(0x8000_0000),
+            0.5 + 2f32.powi(-24),
+            "midpoint is odd-shifted"
+        );
     }
 
     #[test]
@@ -152,10 +162,18 @@ mod tests {
         let first: Vec<u32> = (0..6).map(|_| s.next_u32()).collect();
         let b0 = draw(key_of_seed(7), 0, 0, 3);
         let b1 = draw(key_of_seed(7), 1, 0, 3);
-        assert_eq!(first, [b0[0], b0[1], b0[2], b0[3], b1[0], b1[1]], "words in block order");
+        assert_eq!(
+            first,
+            [b0[0], b0[1], b0[2], b0[3], b1[0], b1[1]],
+            "words in block order"
+        );
         let mut bytes = [0u8; 6];
         PhiloxStream::new(7, 3).fill_bytes(&mut bytes);
-        assert_eq!(bytes[..4], b0[0].to_le_bytes(), "fill_bytes uses the same words");
+        assert_eq!(
+            bytes[..4],
+            b0[0].to_le_bytes(),
+            "fill_bytes uses the same words"
+        );
         let x: f64 = rand::RngExt::random(&mut PhiloxStream::new(1, 0));
         assert!((0.0..1.0).contains(&x), "usable by rand's distributions");
     }

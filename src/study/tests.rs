@@ -21,12 +21,20 @@ r = { dist = "uniform", min = 0.0, max = 1.0 }
 "#;
 
 fn problems(s: &str) -> Vec<String> {
-    parse_str(s).expect_err("must be rejected").problems.iter().map(|p| p.to_string()).collect()
+    parse_str(s)
+        .expect_err("must be rejected")
+        .problems
+        .iter()
+        .map(|p| p.to_string())
+        .collect()
 }
 
 fn assert_problem(s: &str, needle: &str) {
     let ps = problems(s);
-    assert!(ps.iter().any(|p| p.contains(needle)), "expected a problem containing '{needle}', got {ps:?}");
+    assert!(
+        ps.iter().any(|p| p.contains(needle)),
+        "expected a problem containing '{needle}', got {ps:?}"
+    );
 }
 
 #[test]
@@ -43,26 +51,55 @@ fn default_study_is_valid_and_physical() {
 fn groups_study_fills_defaults_and_resolves() {
     let s = parse_str(GROUPS).expect("valid");
     assert_eq!(s.form, ds::Form::Groups, "groups form");
-    assert_eq!(s.inputs[7].dist, Distribution::Fixed(1.0), "omega defaults to 1");
-    assert_eq!(s.inputs[8].dist, Distribution::Fixed(0.0), "gamma defaults to 0");
+    assert_eq!(
+        s.inputs[7].dist,
+        Distribution::Fixed(1.0),
+        "omega defaults to 1"
+    );
+    assert_eq!(
+        s.inputs[8].dist,
+        Distribution::Fixed(0.0),
+        "gamma defaults to 0"
+    );
     let again = parse_str(&s.resolved_toml()).expect("resolved study parses");
     assert_eq!(again, s, "resolved study round-trips");
 }
 
 #[test]
 fn overrides_replace_file_values() {
-    let ov = Overrides { samples: Some(7), seed: Some(9), backend: Some(BackendChoice::Cpu) };
+    let ov = Overrides {
+        samples: Some(7),
+        seed: Some(9),
+        backend: Some(BackendChoice::Cpu),
+    };
     let s = parse(GROUPS, "t", &ov).expect("valid");
-    assert_eq!((s.samples, s.seed, s.backend), (7, 9, BackendChoice::Cpu), "overrides applied");
-    let ov = Overrides { samples: Some(0), ..Overrides::default() };
+    assert_eq!(
+        (s.samples, s.seed, s.backend),
+        (7, 9, BackendChoice::Cpu),
+        "overrides applied"
+    );
+    let ov = Overrides {
+        samples: Some(0),
+        ..Overrides::default()
+    };
     let e = parse(GROUPS, "t", &ov).expect_err("zero samples");
-    assert_eq!(e.problems[0].to_string(), "--samples = 0: must be in 1..=1099511627776", "message");
+    assert_eq!(
+        e.problems[0].to_string(),
+        "--samples = 0: must be in 1..=1099511627776",
+        "message"
+    );
 }
 
 #[test]
 fn unknown_keys_are_named() {
-    assert_problem(&format!("bogus = 1\n{GROUPS}"), "bogus = (key): unknown key");
-    assert_problem(&GROUPS.replace("rho = 0.0", "rho = 0.0\nzeta = 2"), "inputs.zeta = (key): unknown input");
+    assert_problem(
+        &format!("bogus = 1\n{GROUPS}"),
+        "bogus = (key): unknown key",
+    );
+    assert_problem(
+        &GROUPS.replace("rho = 0.0", "rho = 0.0\nzeta = 2"),
+        "inputs.zeta = (key): unknown input",
+    );
     assert_problem(
         &GROUPS.replace("max = 1.0 }", "max = 1.0, sd = 2 }"),
         "inputs.r.sd = (key): unknown key for dist = \"uniform\"",
@@ -71,34 +108,81 @@ fn unknown_keys_are_named() {
 
 #[test]
 fn wrong_types_are_named() {
-    assert_problem(&GROUPS.replace("samples = 1000", "samples = \"many\""), "samples = \"many\": must be an integer, not a string");
-    assert_problem(&GROUPS.replace("sigma = 3.0", "sigma = true"), "inputs.sigma = true: must be a number or a distribution table");
-    assert_problem(&GROUPS.replace("samples = 1000", "samples = 0"), "samples = 0: must be an integer in 1..=");
+    assert_problem(
+        &GROUPS.replace("samples = 1000", "samples = \"many\""),
+        "samples = \"many\": must be an integer, not a string",
+    );
+    assert_problem(
+        &GROUPS.replace("sigma = 3.0", "sigma = true"),
+        "inputs.sigma = true: must be a number or a distribution table",
+    );
+    assert_problem(
+        &GROUPS.replace("samples = 1000", "samples = 0"),
+        "samples = 0: must be an integer in 1..=",
+    );
 }
 
 #[test]
 fn distribution_parameters_are_checked() {
-    assert_problem(&GROUPS.replace("sigma = 3.0", "sigma = { dist = \"normal\", mean = 3.0, sd = -1.0 }"), "inputs.sigma.sd = -1: must be >= 0");
     assert_problem(
-        &GROUPS.replace("sigma = 3.0", "sigma = { dist = \"truncated_normal\", mean = 3.0, sd = 1.0, min = 5.0, max = 4.0 }"),
+        &GROUPS.replace(
+            "sigma = 3.0",
+            "sigma = { dist = \"normal\", mean = 3.0, sd = -1.0 }",
+        ),
+        "inputs.sigma.sd = -1: must be >= 0",
+    );
+    assert_problem(
+        &GROUPS.replace(
+            "sigma = 3.0",
+            "sigma = { dist = \"truncated_normal\", mean = 3.0, sd = 1.0, min = 5.0, max = 4.0 }",
+        ),
         "inputs.sigma.min = 5: must be less than max = 4",
     );
-    assert_problem(&GROUPS.replace("sigma = 3.0", "sigma = { dist = \"uniform\", min = 2, max = 1 }"), "inputs.sigma.max = 1: must be greater than min = 2");
-    assert_problem(&GROUPS.replace("sigma = 3.0", "sigma = { dist = \"weibull\" }"), "inputs.sigma.dist = weibull: dist must be one of");
     assert_problem(
-        &GROUPS.replace("sigma = 3.0", "sigma = { dist = \"triangular\", min = 0, mode = 5, max = 1 }"),
+        &GROUPS.replace(
+            "sigma = 3.0",
+            "sigma = { dist = \"uniform\", min = 2, max = 1 }",
+        ),
+        "inputs.sigma.max = 1: must be greater than min = 2",
+    );
+    assert_problem(
+        &GROUPS.replace("sigma = 3.0", "sigma = { dist = \"weibull\" }"),
+        "inputs.sigma.dist = weibull: dist must be one of",
+    );
+    assert_problem(
+        &GROUPS.replace(
+            "sigma = 3.0",
+            "sigma = { dist = \"triangular\", min = 0, mode = 5, max = 1 }",
+        ),
         "inputs.sigma.mode = 5: must satisfy min <= mode <= max",
     );
 }
 
 #[test]
 fn group_rules_reject_only_meaningless_values() {
-    assert_problem(&GROUPS.replace("beta1 = 0.8", "beta1 = -0.1"), "inputs.beta1 = -0.1: must be > 0");
-    assert_problem(&GROUPS.replace("beta2 = 0.6", "beta2 = 1.2"), "inputs.beta2 = 1.2: must be in (0, 1)");
-    assert_problem(&GROUPS.replace("alpha = 0.9", "alpha = 0.7"), "inputs.alpha (value) = 0.7: must exceed beta1 = 0.8");
+    assert_problem(
+        &GROUPS.replace("beta1 = 0.8", "beta1 = -0.1"),
+        "inputs.beta1 = -0.1: must be > 0",
+    );
+    assert_problem(
+        &GROUPS.replace("beta2 = 0.6", "beta2 = 1.2"),
+        "inputs.beta2 = 1.2: must be in (0, 1)",
+    );
+    assert_problem(
+        &GROUPS.replace("alpha = 0.9", "alpha = 0.7"),
+        "inputs.alpha (value) = 0.7: must exceed beta1 = 0.8",
+    );
     // beta1 > 2 beta2 is unrealizable but accepted (the charts span such points).
-    let s = parse_str(&GROUPS.replace("beta1 = 0.8", "beta1 = 1.3").replace("alpha = 0.9", "alpha = 1.5").replace("beta2 = 0.6", "beta2 = 0.5"));
-    assert!(s.is_ok(), "unrealizable groups are computed and flagged, not rejected");
+    let s = parse_str(
+        &GROUPS
+            .replace("beta1 = 0.8", "beta1 = 1.3")
+            .replace("alpha = 0.9", "alpha = 1.5")
+            .replace("beta2 = 0.6", "beta2 = 0.5"),
+    );
+    assert!(
+        s.is_ok(),
+        "unrealizable groups are computed and flagged, not rejected"
+    );
 }
 
 const PHYSICAL: &str = r#"
@@ -120,20 +204,52 @@ r = 0.3
 
 #[test]
 fn physical_rules_name_the_failed_rule() {
-    assert!(parse_str(PHYSICAL).is_ok(), "nominal physical design is valid");
-    assert_problem(&PHYSICAL.replace("B2 = 340.0", "B2 = -340.0"), "inputs.B2 = -340: must be > 0");
-    assert_problem(&PHYSICAL.replace("J = 650.0", "J = 300.0"), "A2 = J - B2 - M (a+b)^2) = -89.21875: must be > 0");
-    assert_problem(&PHYSICAL.replace("B1 = 560.0", "B1 = 700.0").replace("I = 620.0", "I = 760.0"), "B1 <= 2 B2 = 680");
-    assert_problem(&PHYSICAL.replace("Omega = 6.28", "Omega = 0"), "inputs.Omega = 0: must be > 0");
-    assert_problem(&PHYSICAL.replace("r = 0.3", "r = 1.5"), "inputs.r (value) = 1.5: must be in [0, 1]");
-    assert_problem(&PHYSICAL.replace("a = 0.35", "a = -0.1"), "inputs.a = -0.1: must be >= 0");
-    let allowed = format!("{PHYSICAL}\n[limit_state]\nallow_r_outside_unit = true\n").replace("r = 0.3", "r = 1.5");
-    assert!(parse_str(&allowed).is_ok(), "r outside [0, 1] when explicitly allowed");
+    assert!(
+        parse_str(PHYSICAL).is_ok(),
+        "nominal physical design is valid"
+    );
+    assert_problem(
+        &PHYSICAL.replace("B2 = 340.0", "B2 = -340.0"),
+        "inputs.B2 = -340: must be > 0",
+    );
+    assert_problem(
+        &PHYSICAL.replace("J = 650.0", "J = 300.0"),
+        "A2 = J - B2 - M (a+b)^2) = -89.21875: must be > 0",
+    );
+    assert_problem(
+        &PHYSICAL
+            .replace("B1 = 560.0", "B1 = 700.0")
+            .replace("I = 620.0", "I = 760.0"),
+        "B1 <= 2 B2 = 680",
+    );
+    assert_problem(
+        &PHYSICAL.replace("Omega = 6.28", "Omega = 0"),
+        "inputs.Omega = 0: must be > 0",
+    );
+    assert_problem(
+        &PHYSICAL.replace("r = 0.3", "r = 1.5"),
+        "inputs.r (value) = 1.5: must be in [0, 1]",
+    );
+    assert_problem(
+        &PHYSICAL.replace("a = 0.35", "a = -0.1"),
+        "inputs.a = -0.1: must be >= 0",
+    );
+    let allowed = format!("{PHYSICAL}\n[limit_state]\nallow_r_outside_unit = true\n")
+        .replace("r = 0.3", "r = 1.5");
+    assert!(
+        parse_str(&allowed).is_ok(),
+        "r outside [0, 1] when explicitly allowed"
+    );
 }
 
 #[test]
 fn all_problems_reported_at_once() {
-    let ps = problems(&GROUPS.replace("beta1 = 0.8", "beta1 = -1").replace("samples = 1000", "samples = -3").replace("seed = 5", "seed = 1.5"));
+    let ps = problems(
+        &GROUPS
+            .replace("beta1 = 0.8", "beta1 = -1")
+            .replace("samples = 1000", "samples = -3")
+            .replace("seed = 5", "seed = 1.5"),
+    );
     assert_eq!(ps.len(), 3, "three problems in one report: {ps:?}");
 }
 

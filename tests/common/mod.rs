@@ -6,8 +6,14 @@ use dispersion::engine::{AdapterPolicy, GpuContext};
 /// The GPU context for twin tests, per `DISPERSION_GPU_TESTS` = require | auto | skip
 /// (default: require when `CI` is set, auto otherwise). `None` means "skip", said loudly.
 pub fn gpu() -> Option<GpuContext> {
-    let mode = std::env::var("DISPERSION_GPU_TESTS")
-        .unwrap_or_else(|_| if std::env::var_os("CI").is_some() { "require" } else { "auto" }.into());
+    let mode = std::env::var("DISPERSION_GPU_TESTS").unwrap_or_else(|_| {
+        if std::env::var_os("CI").is_some() {
+            "require"
+        } else {
+            "auto"
+        }
+        .into()
+    });
     if mode == "skip" {
         eprintln!("skipped: DISPERSION_GPU_TESTS=skip");
         return None;

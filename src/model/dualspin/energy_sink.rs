@@ -31,7 +31,11 @@ pub fn time_constant(g: &SinkGroups) -> f64 {
     let cl = cap_lambda(g);
     let den = cl * cl * g.eta * (g.alpha * g.rho + g.beta1) * l;
     if den == 0.0 {
-        return if eq6_product(g) < 0.0 { f64::NEG_INFINITY } else { f64::INFINITY };
+        return if eq6_product(g) < 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            f64::INFINITY
+        };
     }
     (g.sigma * g.sigma + l * l * g.eta * g.eta) / den
 }
@@ -45,13 +49,21 @@ pub fn eq6_product(g: &SinkGroups) -> f64 {
 pub fn t_abs_min(g: &SinkGroups) -> f64 {
     let cl = cap_lambda(g);
     let den = cl * cl * (g.alpha * g.rho + g.beta1).abs();
-    if den == 0.0 { f64::INFINITY } else { 2.0 * g.sigma / den }
+    if den == 0.0 {
+        f64::INFINITY
+    } else {
+        2.0 * g.sigma / den
+    }
 }
 
 /// Eq. 27: bending period P in units of 1/Omega.
 pub fn period(g: &SinkGroups) -> f64 {
     let l = lambda(g);
-    if l == 0.0 { f64::INFINITY } else { std::f64::consts::TAU / l.abs() }
+    if l == 0.0 {
+        f64::INFINITY
+    } else {
+        std::f64::consts::TAU / l.abs()
+    }
 }
 
 /// Eq. 29 divided by J Omega^3 xi^2.
@@ -59,7 +71,11 @@ pub fn dissipation_coefficient(g: &SinkGroups) -> f64 {
     let l = lambda(g);
     let cl = cap_lambda(g);
     let num = g.eta * l * l * cl * cl;
-    if num == 0.0 { 0.0 } else { num / (g.sigma * g.sigma + g.eta * g.eta * l * l) }
+    if num == 0.0 {
+        0.0
+    } else {
+        num / (g.sigma * g.sigma + g.eta * g.eta * l * l)
+    }
 }
 
 /// The sigma_min guideline: the stiffness below which a destabilizing |T| < T0 is possible.

@@ -62,17 +62,34 @@ fn positive(x: f64) -> Result<(), &'static str> {
     if x > 0.0 { Ok(()) } else { Err("must be > 0") }
 }
 fn nonneg(x: f64) -> Result<(), &'static str> {
-    if x >= 0.0 { Ok(()) } else { Err("must be >= 0") }
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err("must be >= 0")
+    }
 }
 fn any(_: f64) -> Result<(), &'static str> {
     Ok(())
 }
 fn beta2_rule(x: f64) -> Result<(), &'static str> {
-    if x > 0.0 && x < 1.0 { Ok(()) } else { Err("must be in (0, 1)") }
+    if x > 0.0 && x < 1.0 {
+        Ok(())
+    } else {
+        Err("must be in (0, 1)")
+    }
 }
 
-const fn spec(name: &'static str, unit: &'static str, check: fn(f64) -> Result<(), &'static str>) -> InputSpec {
-    InputSpec { name, unit, default: None, check }
+const fn spec(
+    name: &'static str,
+    unit: &'static str,
+    check: fn(f64) -> Result<(), &'static str>,
+) -> InputSpec {
+    InputSpec {
+        name,
+        unit,
+        default: None,
+        check,
+    }
 }
 
 const GROUPS: [InputSpec; 9] = [
@@ -83,8 +100,18 @@ const GROUPS: [InputSpec; 9] = [
     spec("sigma", "1", nonneg),
     spec("eta", "1", nonneg),
     spec("r", "1", any),
-    InputSpec { name: "omega", unit: "rad/s", default: Some(1.0), check: positive },
-    InputSpec { name: "gamma", unit: "1", default: Some(0.0), check: nonneg },
+    InputSpec {
+        name: "omega",
+        unit: "rad/s",
+        default: Some(1.0),
+        check: positive,
+    },
+    InputSpec {
+        name: "gamma",
+        unit: "1",
+        default: Some(0.0),
+        check: nonneg,
+    },
 ];
 
 const TAIL: [InputSpec; 11] = [
@@ -103,7 +130,10 @@ const TAIL: [InputSpec; 11] = [
 
 /// The inputs of a form, in slot order.
 pub fn specs(form: Form) -> Vec<&'static InputSpec> {
-    static A: [InputSpec; 2] = [spec("A1", "kg m^2", positive), spec("A2", "kg m^2", positive)];
+    static A: [InputSpec; 2] = [
+        spec("A1", "kg m^2", positive),
+        spec("A2", "kg m^2", positive),
+    ];
     static IJ: [InputSpec; 2] = [spec("I", "kg m^2", positive), spec("J", "kg m^2", positive)];
     match form {
         Form::Groups => GROUPS.iter().collect(),
@@ -118,7 +148,10 @@ pub fn detect_form<'a>(mut names: impl Iterator<Item = &'a str>) -> Form {
     let names: Vec<&str> = names.by_ref().collect();
     if names.iter().any(|n| *n == "I" || *n == "J") {
         Form::PhysicalIJ
-    } else if names.iter().any(|n| TAIL[..10].iter().any(|s| s.name == *n) || *n == "A1" || *n == "A2") {
+    } else if names
+        .iter()
+        .any(|n| TAIL[..10].iter().any(|s| s.name == *n) || *n == "A1" || *n == "A2")
+    {
         Form::PhysicalA
     } else {
         Form::Groups
@@ -143,7 +176,8 @@ pub struct PhysicalDerived {
 
 /// Derive the groups from the 13 physical values of `form` (slot order).
 pub fn derive(form: Form, x: &[f64]) -> PhysicalDerived {
-    let (b1, b2, ma, mb, a, b, k, c, s, om) = (x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11]);
+    let (b1, b2, ma, mb, a, b, k, c, s, om) =
+        (x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11]);
     let m = ma * mb / (ma + mb);
     let mab2 = m * (a + b) * (a + b);
     let (a1, a2, j) = if form == Form::PhysicalIJ {
@@ -168,7 +202,12 @@ pub fn derive(form: Form, x: &[f64]) -> PhysicalDerived {
 /// Check the nominal design (every input at its mean): the physical rules that involve several
 /// inputs (derived A1, A2 > 0; axial at most twice transverse; r in [0, 1]) and, for the groups,
 /// alpha > beta1 and gamma admissible.
-pub fn check_nominal(form: Form, inputs: &[Input], allow_r: bool, problems: &mut Vec<InputProblem>) {
+pub fn check_nominal(
+    form: Form,
+    inputs: &[Input],
+    allow_r: bool,
+    problems: &mut Vec<InputProblem>,
+) {
     let x: Vec<f64> = inputs.iter().map(|i| i.dist.mean()).collect();
     let dispersed = |i: usize| !inputs[i].dist.is_fixed();
     let what = |i: usize| if dispersed(i) { "mean of " } else { "" };
@@ -185,7 +224,7 @@ pub fn check_nominal(form: Form, inputs: &[Input], allow_r: bool, problems: &mut
             problems.push(InputProblem::new(
                 format!("inputs.alpha ({}value)", what(0)),
                 x[0],
-                &format!("must exceed beta1 = {}", x[1]),
+                format!("must exceed beta1 = {}", x[1]),
             ));
         }
         let gmax = x[2] * (1.0 - x[2]);
@@ -193,7 +232,7 @@ pub fn check_nominal(form: Form, inputs: &[Input], allow_r: bool, problems: &mut
             problems.push(InputProblem::new(
                 "inputs.gamma",
                 x[8],
-                &format!("must be below beta2 (1 - beta2) = {gmax} (positive bending inertia)"),
+                format!("must be below beta2 (1 - beta2) = {gmax} (positive bending inertia)"),
             ));
         }
         return;
@@ -202,10 +241,18 @@ pub fn check_nominal(form: Form, inputs: &[Input], allow_r: bool, problems: &mut
     if form == Form::PhysicalIJ {
         for (name, v, rule) in [
             ("A1 = I - B1", d.a1, "must be > 0: I is too small for B1"),
-            ("A2 = J - B2 - M (a+b)^2", d.a2, "must be > 0: J is inconsistent with B2, mA, mB, a, b"),
+            (
+                "A2 = J - B2 - M (a+b)^2",
+                d.a2,
+                "must be > 0: J is inconsistent with B2, mA, mB, a, b",
+            ),
         ] {
             if !(v > 0.0) {
-                problems.push(InputProblem::new(format!("inputs.I/J (derived {name})"), v, rule));
+                problems.push(InputProblem::new(
+                    format!("inputs.I/J (derived {name})"),
+                    v,
+                    rule,
+                ));
             }
         }
     }
@@ -213,14 +260,14 @@ pub fn check_nominal(form: Form, inputs: &[Input], allow_r: bool, problems: &mut
         problems.push(InputProblem::new(
             "inputs (platform A1)",
             d.a1,
-            &format!("an axisymmetric body's axial inertia is at most twice its transverse one: A1 <= 2 A2 = {}", 2.0 * d.a2),
+            format!("an axisymmetric body's axial inertia is at most twice its transverse one: A1 <= 2 A2 = {}", 2.0 * d.a2),
         ));
     }
     if !(x[2] <= 2.0 * x[3]) {
         problems.push(InputProblem::new(
             "inputs.B1",
             x[2],
-            &format!("an axisymmetric body's axial inertia is at most twice its transverse one: B1 <= 2 B2 = {}", 2.0 * x[3]),
+            format!("an axisymmetric body's axial inertia is at most twice its transverse one: B1 <= 2 B2 = {}", 2.0 * x[3]),
         ));
     }
 }

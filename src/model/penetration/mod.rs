@@ -14,8 +14,11 @@
 //! Units: SI throughout (m, kg/m^3, Pa, m/s). No I/O here; no panics on any input.
 
 pub mod cavity;
+pub mod curves;
 pub mod depth;
 pub mod hugoniot;
+pub mod inputs;
+pub mod setup;
 
 use cavity::{Cavity, Strength};
 use hugoniot::Hugoniot;

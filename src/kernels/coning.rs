@@ -1,0 +1,1158 @@
+//! Kernel `coning`: one coning trajectory of the dual-spin spacecraft with a flexible bushing,
+//! integrated in f32 with fixed-step RK4 and measured by the protocol of `design/dualspin.md` §6.
+//! Twin of `shaders/coning.wgsl`: the same functions in the same order, each evaluated with the
+//! same operations (`crate::exact`), so CPU and GPU records are bit-identical.
+//!
+//! # What runs where
+//!
+//! * **Host, f64, once per sample** ([`ConingCase::new`]): the sample grid, the RK4 step, the
+//!   horizon, the cubic's `T_lin`, `P_lin` (`model::dualspin::sim::grid`) and the quasi-static
+//!   initial state (`sim::initial_state`), each rounded once to f32 and written into the input
+//!   record. This precompute is the same code for both backends, so it cannot break twin identity.
+//! * **Kernel, f32** ([`advance`]): the exact model of §3 (5×5 mass matrix and forcing assembled
+//!   numerically at every evaluation, Gaussian elimination without pivoting), RK4 on the state
+//!   `(th2, th3, du1, u2, u3, u4, u5)` with `u1 = rho + du1` (§7) and a Kahan-compensated
+//!   update, and at every grid sample:
+//!   ln|w|, the unwrapped phase, the T*_37 crossing, stop on growth, the step cap and the
+//!   compensated partial sums of the two least-squares fits.
+//! * **Host, f64** ([`finish`]): slopes, T*_fit, P*, the T*_37 interpolation and the status, from
+//!   the record alone (again shared by both backends).
+//!
+//! # Resumable in any chunking
+//!
+//! All of a trajectory's progress lives in its record (layout [`rec`]). [`advance`] takes at most
+//! `budget` RK4 steps and returns; every step is a pure function of the record, so the result
+//! cannot depend on how the run is cut into calls (GPU dispatches of at most 100 steps because
+//! of lavapipe's loop limiter, or one call on the CPU). The system is autonomous, so no time
+//! variable is integrated: sample `k` is at `tau = k dtau`, with `k` an integer.
+//!
+//! # The fit window without a history
+//!
+//! The fits use the samples in `[0.4 tau_stop, tau_stop]`, and `tau_stop` is known only at the
+//! end. The kernel sums the window `k1 = ceil(2 k_stop / 5) ..= k_stop` in sample indices and
+//! keeps the values of sample `k1`; [`finish`] drops that sample when `sim.rs`'s rounded f64
+//! comparison starts the window one sample later (possible only when 5 divides `k_stop`), so the
+//! window is exactly the reference's. A run that is not stopped by growth ends at `k_last`, known
+//! in advance, so its window `k1_pre ..= k_last` is known from the start and is summed as the run
+//! goes (pass A). A run stopped by growth at `k_stop < k_last` has summed `k1_pre ..= k_stop`; it
+//! then restarts from the initial state (pass B), which reproduces the same samples bit for bit,
+//! and adds the missing head `ceil(2 k_stop / 5) .. k1_pre`. Pass B needs at most
+//! `k1_pre ≈ 0.4 k_last` samples, so no run costs more than 1.4 times its planned length, and runs
+//! that do not grow cost nothing extra. Memory is a fixed 45 words per trajectory.
+//!
+//! The sums are `Σ lw`, `Σ j lw`, `Σ phi`, `Σ j phi` with `j = k - centre` (an exact integer,
+//! `centre` the middle of the planned window), `lw = ln(|w|/xi0)` and `phi` the unwrapped phase,
+//! each kept as an unevaluated f32 pair (hi, lo) updated by TwoSum and Fast2Sum: about 48 bits, so
+//! the cancellation in `Σ j y - j̄ Σ y` on the host (f64) costs nothing that matters. The
+//! unwrapped phase is kept as an integer turn count plus the raw f32 angle, so it does not drift.
+
+use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};
+use crate::exact::{atan2, ln, mad, mul, rcp, select, sincos};
+use crate::model::dualspin::eom::Groups;
+use crate::model::dualspin::sim::{self, SimOptions, SimResult, Status};
+
+/// Word offsets of the read-only input record of one trajectory.
+pub mod input {
+    /// The groups (f32): alpha, beta1, beta2, gamma, rho, r, sigma, eta.
+    pub const GROUPS: usize = 0;
+    /// `h/2`, `h`, `h/6` (f32).
+    pub const H2: usize = 8;
+    pub const H: usize = 9;
+    pub const H6: usize = 10;
+    /// RK4 steps per sample (u32, >= 1).
+    pub const SUBSTEPS: usize = 11;
+    /// Last sample of the planned run: the horizon or the step cap, whichever comes first (u32).
+    pub const K_LAST: usize = 12;
+    /// First sample of the planned fit window, `ceil(2 k_last / 5)` (u32).
+    pub const K1_PRE: usize = 13;
+    /// Centre of the sums' abscissa `j = k - centre` (u32).
+    pub const CENTRE: usize = 14;
+    /// `ln xi0` (f32).
+    pub const Y0: usize = 15;
+    /// Initial state `(th2, th3, du1, u2, u3, u4, u5)` (7 f32).
+    pub const Y_INIT: usize = 16;
+    /// Words per input record (one pad word).
+    pub const WORDS: usize = 24;
+}
+
+/// Word offsets of the record (working state and result) of one trajectory.
+pub mod rec {
+    /// Flag bits, see [`super::flags`] (u32).
+    pub const FLAGS: usize = 0;
+    /// Sample index the integrator has reached in the current pass (u32).
+    pub const K: usize = 1;
+    /// RK4 steps taken since sample `K` (u32).
+    pub const SUB: usize = 2;
+    /// Integrator state (7 f32).
+    pub const Y: usize = 3;
+    /// Kahan compensation of the state (7 f32).
+    pub const C: usize = 10;
+    /// Raw phase `atan2(u3, u2)` of sample `K` (f32).
+    pub const PREV_RAW: usize = 17;
+    /// Unwrapping turns of sample `K` (i32).
+    pub const TURNS: usize = 18;
+    /// `ln(|w|/xi0)` of sample `K`, pass A (f32).
+    pub const LW_PREV: usize = 19;
+    /// Largest `th2² + th3²` over the samples of pass A (f32).
+    pub const MAXB2: usize = 20;
+    /// Last sample of the run, valid once stopped (u32).
+    pub const K_STOP: usize = 21;
+    /// First sample of the fit window: `k1_pre`, or `ceil(2 k_stop / 5)` after a growth stop (u32).
+    pub const K1: usize = 22;
+    /// Last sample pass B integrates to (u32).
+    pub const KB_END: usize = 23;
+    /// First sample `k >= 1` with `|lw| >= 1` (u32).
+    pub const K_CROSS: usize = 24;
+    /// `lw` at `K_CROSS - 1` and at `K_CROSS` (f32).
+    pub const LW_C0: usize = 25;
+    pub const LW_C1: usize = 26;
+    /// `lw` and `phi` of sample `K1` as summed, so that the host can drop that sample when its
+    /// f64 window rule (`sim.rs`) puts the boundary one sample later (f32).
+    pub const LW_FIRST: usize = 27;
+    pub const PHI_FIRST: usize = 28;
+    /// The window sums as (hi, lo) pairs: `Σ lw`, `Σ j lw`, `Σ phi`, `Σ j phi` (8 f32).
+    pub const SUMS: usize = 29;
+    /// State at `K_STOP` (7 f32).
+    pub const Y_STOP: usize = 37;
+    /// RK4 steps taken, both passes (u32).
+    pub const STEPS: usize = 44;
+    /// Words per record.
+    pub const WORDS: usize = 45;
+}
+
+const _: () = assert!(input::Y_INIT + 7 <= input::WORDS, "input layout overflows");
+const _: () = assert!(
+    rec::Y_STOP + 7 <= rec::STEPS && rec::STEPS < rec::WORDS,
+    "record layout overflows"
+);
+
+/// Bits of the `FLAGS` word.
+pub mod flags {
+    /// The record has been initialized from its input.
+    pub const INIT: u32 = 1 << 0;
+    /// Nothing left to do.
+    pub const DONE: u32 = 1 << 1;
+    /// Pass A has ended (`K_STOP` valid); pass B runs if `DONE` is not set.
+    pub const STOPPED: u32 = 1 << 2;
+    /// Stopped on growth: `|w| >= e² xi0`.
+    pub const GREW: u32 = 1 << 3;
+    /// The state became non-finite.
+    pub const DIVERGED: u32 = 1 << 4;
+    /// `K_CROSS`, `LW_C0`, `LW_C1` are valid.
+    pub const CROSSED: u32 = 1 << 5;
+    /// Pass B was needed.
+    pub const RESTARTED: u32 = 1 << 6;
+    /// `|w|` fell below 2^-100 at some sample: f32 underflow is near, treat the fit with care.
+    pub const TINY: u32 = 1 << 7;
+}
+
+/// The groups of one sample in f32, in the order of `model::dualspin::eom::Groups`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Groups32 {
+    pub alpha: f32,
+    pub beta1: f32,
+    pub beta2: f32,
+    pub gamma: f32,
+    pub rho: f32,
+    pub r: f32,
+    pub sigma: f32,
+    pub eta: f32,
+}
+
+impl Groups32 {
+    /// Round f64 groups to f32 (once, to nearest).
+    pub fn from_f64(g: &Groups) -> Self {
+        Self {
+            alpha: g.alpha as f32,
+            beta1: g.beta1 as f32,
+            beta2: g.beta2 as f32,
+            gamma: g.gamma as f32,
+            rho: g.rho as f32,
+            r: g.r as f32,
+            sigma: g.sigma as f32,
+            eta: g.eta as f32,
+        }
+    }
+
+    /// The same values in f64 (exact), for the host-side precompute.
+    pub fn to_f64(&self) -> Groups {
+        Groups {
+            alpha: f64::from(self.alpha),
+            beta1: f64::from(self.beta1),
+            beta2: f64::from(self.beta2),
+            gamma: f64::from(self.gamma),
+            rho: f64::from(self.rho),
+            r: f64::from(self.r),
+            sigma: f64::from(self.sigma),
+            eta: f64::from(self.eta),
+        }
+    }
+
+    fn to_array(self) -> [f32; 8] {
+        [
+            self.alpha, self.beta1, self.beta2, self.gamma, self.rho, self.r, self.sigma, self.eta,
+        ]
+    }
+
+    fn from_array(a: [f32; 8]) -> Self {
+        let [alpha, beta1, beta2, gamma, rho, r, sigma, eta] = a;
+        Self {
+            alpha,
+            beta1,
+            beta2,
+            gamma,
+            rho,
+            r,
+            sigma,
+            eta,
+        }
+    }
+}
+
+/// The input record of one trajectory (twin of WGSL `Input`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Input {
+    pub groups: Groups32,
+    /// `h/2`, `h`, `h/6`, the RK4 step and its fractions (tau).
+    pub h2: f32,
+    pub h: f32,
+    pub h6: f32,
+    pub substeps: u32,
+    pub k_last: u32,
+    pub k1_pre: u32,
+    pub centre: u32,
+    /// `ln xi0`.
+    pub y0: f32,
+    pub y_init: [f32; 7],
+}
+
+impl Input {
+    /// Read from words laid out as [`input`].
+    pub fn load(w: &[u32]) -> Self {
+        let f = |i: usize| f32::from_bits(w[i]);
+        Self {
+            groups: Groups32::from_array(std::array::from_fn(|i| f(input::GROUPS + i))),
+            h2: f(input::H2),
+            h: f(input::H),
+            h6: f(input::H6),
+            substeps: w[input::SUBSTEPS],
+            k_last: w[input::K_LAST],
+            k1_pre: w[input::K1_PRE],
+            centre: w[input::CENTRE],
+            y0: f(input::Y0),
+            y_init: std::array::from_fn(|i| f(input::Y_INIT + i)),
+        }
+    }
+
+    /// Write as [`input`] words.
+    pub fn to_words(&self) -> [u32; input::WORDS] {
+        let mut w = [0u32; input::WORDS];
+        for (i, v) in self.groups.to_array().iter().enumerate() {
+            w[input::GROUPS + i] = v.to_bits();
+        }
+        w[input::H2] = self.h2.to_bits();
+        w[input::H] = self.h.to_bits();
+        w[input::H6] = self.h6.to_bits();
+        w[input::SUBSTEPS] = self.substeps;
+        w[input::K_LAST] = self.k_last;
+        w[input::K1_PRE] = self.k1_pre;
+        w[input::CENTRE] = self.centre;
+        w[input::Y0] = self.y0.to_bits();
+        for (i, v) in self.y_init.iter().enumerate() {
+            w[input::Y_INIT + i] = v.to_bits();
+        }
+        w
+    }
+}
+
+/// Largest sample index a run may plan: `k - centre` must stay an exact f32 integer.
+pub const MAX_SAMPLES: u64 = (1 << 24) - 1;
+
+/// `ceil(2 k / 5)`: the first sample of the fit window of a run that ends at sample `k`.
+#[inline(always)]
+pub fn window_start(k: u32) -> u32 {
+    (2 * k).div_ceil(5)
+}
+
+/// One trajectory as the host sees it: the kernel input plus the f64 grid that the results are
+/// reported on. Built once per sample, identically for both backends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConingCase {
+    /// What the kernel reads.
+    pub input: Input,
+    /// Initial transverse rate (Omega units).
+    pub xi0: f64,
+    /// Sample spacing (tau).
+    pub dtau: f64,
+    /// RK4 step (tau).
+    pub h: f64,
+    /// RK4 steps per sample.
+    pub substeps: u64,
+    /// Index of the last sample before the horizon, ignoring the step cap.
+    pub last_sample: u64,
+    /// `T_lin`, `P_lin` of the cubic (tau).
+    pub t_lin: f64,
+    pub p_lin: f64,
+}
+
+impl ConingCase {
+    /// The precompute of one sample from its f32 groups: grid, step, horizon and cap
+    /// (`sim::grid`, `opts.step_cap`), the quasi-static initial state (`sim::initial_state`), all
+    /// in f64 from the exact f32 values, then rounded once to f32. Never panics: non-finite
+    /// groups give a degenerate plan (one step per sample, few samples) that the kernel flags.
+    pub fn new(groups: Groups32, opts: &SimOptions) -> Self {
+        let g = groups.to_f64();
+        let grid = sim::grid(&g);
+        let substeps = grid.substeps.clamp(1, u64::from(u32::MAX));
+        let reachable = opts.step_cap / substeps;
+        let k_last = grid.last_sample.min(reachable).min(MAX_SAMPLES) as u32;
+        let k1_pre = window_start(k_last);
+        let mut y = sim::initial_state(&g, opts.xi0);
+        y[2] = 0.0;
+        let input = Input {
+            groups,
+            h2: (0.5 * grid.h) as f32,
+            h: grid.h as f32,
+            h6: (grid.h / 6.0) as f32,
+            substeps: substeps as u32,
+            k_last,
+            k1_pre,
+            centre: (k1_pre + k_last) / 2,
+            y0: opts.xi0.ln() as f32,
+            y_init: y.map(|v| v as f32),
+        };
+        Self {
+            input,
+            xi0: opts.xi0,
+            dtau: grid.dtau,
+            h: grid.h,
+            substeps,
+            last_sample: grid.last_sample,
+            t_lin: grid.mode.t_lin,
+            p_lin: grid.mode.p_lin,
+        }
+    }
+
+    /// Whether the step cap (or [`MAX_SAMPLES`]) cut the run short of the horizon.
+    pub fn capped(&self) -> bool {
+        u64::from(self.input.k_last) < self.last_sample
+    }
+
+    /// Most RK4 steps the kernel can take on this case: pass A plus the longest pass B.
+    pub fn max_steps(&self) -> u64 {
+        Self::max_steps_of(&self.input)
+    }
+
+    /// [`Self::max_steps`] from the input alone.
+    pub fn max_steps_of(inp: &Input) -> u64 {
+        (u64::from(inp.k_last) + u64::from(inp.k1_pre)) * u64::from(inp.substeps.max(1))
+    }
+}
+
+// ---- Kernel: the same functions, in the same order, as shaders/coning.wgsl ----
+
+type V3 = [f32; 3];
+
+/// Opaque sum: the twin of WGSL `fence` (an XOR with the runtime zero), which keeps GPU
+/// compilers from simplifying the compensated sums algebraically. Rust never does, so here it is
+/// the identity.
+#[inline(always)]
+fn fence(x: f32) -> f32 {
+    x
+}
+
+/// f32 bits with every NaN made the one quiet NaN, so that NaN payloads, which drivers do not
+/// agree on, never reach a record.
+#[inline(always)]
+fn canon(x: f32) -> u32 {
+    let b = x.to_bits();
+    if (b & 0x7FFF_FFFF) > 0x7F80_0000 {
+        0x7FC0_0000
+    } else {
+        b
+    }
+}
+
+/// Finite, from the bits (GPU compilers may assume that no float is NaN or infinite).
+#[inline(always)]
+fn finite(x: f32) -> bool {
+    (x.to_bits() & 0x7F80_0000) != 0x7F80_0000
+}
+
+#[inline(always)]
+fn add3(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+#[inline(always)]
+fn scale3(s: f32, a: V3) -> V3 {
+    [mul(s, a[0]), mul(s, a[1]), mul(s, a[2])]
+}
+
+/// `s a + b`.
+#[inline(always)]
+fn mad3(s: f32, a: V3, b: V3) -> V3 {
+    [mad(s, a[0], b[0]), mad(s, a[1], b[1]), mad(s, a[2], b[2])]
+}
+
+/// `(a0 b0 + a1 b1) + a2 b2`.
+#[inline(always)]
+fn dot3(a: V3, b: V3) -> f32 {
+    mad(a[2], b[2], mad(a[1], b[1], mul(a[0], b[0])))
+}
+
+#[inline(always)]
+fn cross3(a: V3, b: V3) -> V3 {
+    [
+        mul(a[1], b[2]) - mul(a[2], b[1]),
+        mul(a[2], b[0]) - mul(a[0], b[2]),
+        mul(a[0], b[1]) - mul(a[1], b[0]),
+    ]
+}
+
+/// The realization of §2 used by the kernel: `a = b = 1/2`, `M = 4 gamma`, so that
+/// `A2 + M a² = 1 - beta2 - gamma`, `B2 + M b² = beta2 - gamma` and `M a b = gamma` for every
+/// gamma >= 0 without a branch (gamma = 0 gives M = 0). Every product here is exact.
+#[derive(Debug, Clone, Copy)]
+pub struct Model {
+    a1: f32,
+    a2: f32,
+    b2: f32,
+    db: f32,
+    m: f32,
+    a: f32,
+    b: f32,
+    r: f32,
+    rr: f32,
+    sigma: f32,
+    eta: f32,
+    rho: f32,
+}
+
+#[inline(always)]
+pub fn model(g: &Groups32) -> Model {
+    let g2 = 2.0 * g.gamma;
+    let b2 = g.beta2 - g2;
+    Model {
+        a1: g.alpha - g.beta1,
+        a2: (1.0 - g.beta2) - g2,
+        b2,
+        db: g.beta1 - b2,
+        m: 4.0 * g.gamma,
+        a: 0.5,
+        b: 0.5,
+        r: g.r,
+        rr: 1.0 - g.r,
+        sigma: g.sigma,
+        eta: g.eta,
+        rho: g.rho,
+    }
+}
+
+/// `IA v` (platform central inertia).
+#[inline(always)]
+fn inertia_a(md: &Model, v: V3) -> V3 {
+    [mul(md.a1, v[0]), mul(md.a2, v[1]), mul(md.a2, v[2])]
+}
+
+/// `IB v = B2 v + (B1 - B2)(v . d1) d1` (rotor central inertia).
+#[inline(always)]
+fn inertia_b(md: &Model, v: V3, d1: V3) -> V3 {
+    mad3(mul(md.db, dot3(v, d1)), d1, scale3(md.b2, v))
+}
+
+/// Gaussian elimination without pivoting (the mass matrix is symmetric positive definite), one
+/// reciprocal per pivot reused in the back substitution, as `eom::solve5`. The WGSL twin is the
+/// same loops unrolled.
+#[inline(always)]
+#[expect(
+    clippy::needless_range_loop,
+    reason = "index loops keep the elimination comparable with the unrolled WGSL twin"
+)]
+fn solve5(mut m: [[f32; 5]; 5], mut f: [f32; 5]) -> [f32; 5] {
+    let mut inv = [0.0f32; 5];
+    for k in 0..5 {
+        inv[k] = rcp(m[k][k]);
+        for i in k + 1..5 {
+            let l = mul(m[i][k], inv[k]);
+            for j in k + 1..5 {
+                m[i][j] -= mul(l, m[k][j]);
+            }
+            f[i] -= mul(l, f[k]);
+        }
+    }
+    let mut u = [0.0f32; 5];
+    for k in (0..5).rev() {
+        let mut s = f[k];
+        for j in k + 1..5 {
+            s -= mul(m[k][j], u[j]);
+        }
+        u[k] = mul(s, inv[k]);
+    }
+    u
+}
+
+/// The exact right-hand side of §3 at `x = (th2, th3, du1, u2, u3, u4, u5)`, `u1 = rho + du1`.
+/// The partial angular velocities are c1, c2, c3, 0, 0 (A) and c1, c2, c3, c2, d3 (B); their
+/// products with the inertia operators are written out (`e_i . v` is `v[i]`).
+#[inline(always)]
+pub fn rhs(md: &Model, x: &[f32; 7]) -> [f32; 7] {
+    let u1 = md.rho + x[2];
+    let (u2, u3, u4, u5) = (x[3], x[4], x[5], x[6]);
+    let (s2, c2) = sincos(x[0]);
+    let (s3, c3) = sincos(x[1]);
+    // Step 1: bushing axes and angular velocities.
+    let d1 = [mul(c2, c3), s3, -mul(s2, c3)];
+    let d3 = [s2, 0.0, c2];
+    let wa = [u1, u2, u3];
+    let wc = [u1 + md.r, u2, u3];
+    let wd = [mad(u5, s2, wc[0]), wc[1] + u4, mad(u5, c2, wc[2])];
+    let wb = mad3(md.rr, d1, wd);
+    // Step 3: partial velocities of the reduced mass, v_r = a (wA_r x c1) + b (wB_r x d1).
+    let bd1 = scale3(md.b, d1);
+    let v0 = [0.0, -bd1[2], bd1[1]];
+    let v3 = [bd1[2], 0.0, -bd1[0]];
+    let v1 = [v3[0], 0.0, v3[2] - md.a];
+    let v2 = [-bd1[1], md.a + bd1[0], 0.0];
+    let v4 = scale3(md.b, cross3(d3, d1));
+    // Step 4: the accelerations with every u' = 0.
+    let al_a = [0.0, -mul(md.r, u3), mul(md.r, u2)];
+    let al_d = mad3(u4, [-wc[2], 0.0, wc[0]], scale3(u5, cross3(wd, d3)));
+    let al_b = mad3(md.rr, cross3(wd, d1), al_d);
+    let acc_a = [-mad(u3, u3, mul(u2, u2)), mul(wc[0], u2), mul(wc[0], u3)];
+    let acc_b = add3(cross3(al_d, d1), cross3(wd, cross3(wd, d1)));
+    let acc = mad3(md.a, acc_a, scale3(md.b, acc_b));
+    // Step 5: inertia torques.
+    let t_a = add3(inertia_a(md, al_a), cross3(wa, inertia_a(md, wa)));
+    let t_b = add3(inertia_b(md, al_b, d1), cross3(wb, inertia_b(md, wb, d1)));
+    // Step 6: IB applied to the rotor partials c1, c2, c3 and d3 (c2 serves r = 2 and 4).
+    let g0 = [
+        mad(mul(md.db, d1[0]), d1[0], md.b2),
+        mul(mul(md.db, d1[0]), d1[1]),
+        mul(mul(md.db, d1[0]), d1[2]),
+    ];
+    let g1 = [
+        mul(mul(md.db, d1[1]), d1[0]),
+        mad(mul(md.db, d1[1]), d1[1], md.b2),
+        mul(mul(md.db, d1[1]), d1[2]),
+    ];
+    let g2 = [
+        mul(mul(md.db, d1[2]), d1[0]),
+        mul(mul(md.db, d1[2]), d1[1]),
+        mad(mul(md.db, d1[2]), d1[2], md.b2),
+    ];
+    let g4 = inertia_b(md, d3, d1);
+    let m = md.m;
+    let m00 = mad(m, dot3(v0, v0), md.a1 + g0[0]);
+    let m01 = mad(m, dot3(v0, v1), g1[0]);
+    let m02 = mad(m, dot3(v0, v2), g2[0]);
+    let m03 = mad(m, dot3(v0, v3), g1[0]);
+    let m04 = mad(m, dot3(v0, v4), g4[0]);
+    let m11 = mad(m, dot3(v1, v1), md.a2 + g1[1]);
+    let m12 = mad(m, dot3(v1, v2), g2[1]);
+    let m13 = mad(m, dot3(v1, v3), g1[1]);
+    let m14 = mad(m, dot3(v1, v4), g4[1]);
+    let m22 = mad(m, dot3(v2, v2), md.a2 + g2[2]);
+    let m23 = mad(m, dot3(v2, v3), g1[2]);
+    let m24 = mad(m, dot3(v2, v4), g4[2]);
+    let m33 = mad(m, dot3(v3, v3), g1[1]);
+    let m34 = mad(m, dot3(v3, v4), g4[1]);
+    let m44 = mad(m, dot3(v4, v4), dot3(d3, g4));
+    let f = [
+        -mad(m, dot3(v0, acc), t_a[0] + t_b[0]),
+        -mad(m, dot3(v1, acc), t_a[1] + t_b[1]),
+        -mad(m, dot3(v2, acc), t_a[2] + t_b[2]),
+        -mad(md.sigma, x[0], mul(md.eta, u4)) - mad(m, dot3(v3, acc), t_b[1]),
+        -mad(md.sigma, x[1], mul(md.eta, u5)) - mad(m, dot3(v4, acc), dot3(d3, t_b)),
+    ];
+    // Step 7.
+    let mm = [
+        [m00, m01, m02, m03, m04],
+        [m01, m11, m12, m13, m14],
+        [m02, m12, m22, m23, m24],
+        [m03, m13, m23, m33, m34],
+        [m04, m14, m24, m34, m44],
+    ];
+    let du = solve5(mm, f);
+    [u4, u5, du[0], du[1], du[2], du[3], du[4]]
+}
+
+/// `y + a x` per component.
+#[inline(always)]
+fn axpy7(a: f32, x: &[f32; 7], y: &[f32; 7]) -> [f32; 7] {
+    std::array::from_fn(|i| mad(a, x[i], y[i]))
+}
+
+/// `y + d` with Kahan compensation `c` (the low-order part the previous updates lost).
+#[inline(always)]
+fn kahan(y: f32, d: f32, c: f32) -> (f32, f32) {
+    let e = fence(d + c);
+    let t = fence(y + e);
+    (t, fence(e - fence(t - y)))
+}
+
+/// One classical RK4 step, `y + h/6 (((k1 + 2 k2) + 2 k3) + k4)`, the update compensated (Kahan):
+/// an increment far below the ulp of its component (the slow drift of du1, the amplitude change
+/// of a nearly neutral coning mode) is then not lost step after step. Returns `(y, c)`.
+#[inline(always)]
+pub fn rk4_step(
+    md: &Model,
+    y: &[f32; 7],
+    c: &[f32; 7],
+    h2: f32,
+    h: f32,
+    h6: f32,
+) -> ([f32; 7], [f32; 7]) {
+    let k1 = rhs(md, y);
+    let k2 = rhs(md, &axpy7(h2, &k1, y));
+    let k3 = rhs(md, &axpy7(h2, &k2, y));
+    let k4 = rhs(md, &axpy7(h, &k3, y));
+    let mut yn = [0.0f32; 7];
+    let mut cn = [0.0f32; 7];
+    for i in 0..7 {
+        let d = mul(h6, mad(2.0, k3[i], mad(2.0, k2[i], k1[i])) + k4[i]);
+        (yn[i], cn[i]) = kahan(y[i], d, c[i]);
+    }
+    (yn, cn)
+}
+
+/// What one sample shows: `lw = ln(|w|/xi0)`, the raw phase `atan2(u3, u2)` and whether |w| is
+/// tiny. `w` is first scaled by the power of two that brings its larger component to [1, 2), so
+/// neither the squares nor the quotient in `atan2` leave the normal range while `w` is normal.
+#[inline(always)]
+fn observe(u2: f32, u3: f32, y0: f32) -> (f32, f32, bool) {
+    let a2 = u2.abs();
+    let a3 = u3.abs();
+    let big = select(a3 > a2, a3, a2);
+    let eb = (big.to_bits() >> 23).clamp(1, 253);
+    let scale = f32::from_bits((254 - eb) << 23);
+    let x2 = mul(u2, scale);
+    let x3 = mul(u3, scale);
+    let r2 = mad(x2, x2, mul(x3, x3));
+    let e = (eb as i32 - 127) as f32;
+    let t = mad(e, LN2_HI, -y0);
+    let t = mad(e, LN2_LO, t);
+    let lw = mad(0.5, ln(r2), t);
+    (lw, atan2(x3, x2), eb < 27)
+}
+
+/// The unwrapped phase of a sample from its raw angle; updates the turn count and `prev_raw`.
+/// An increment of at least pi in size counts as a wrap (`sim.rs`: `d - 2 pi round(d / 2 pi)`).
+#[inline(always)]
+fn unwrap(s: &mut Slot, raw: f32) -> f32 {
+    let d = raw - s.prev_raw;
+    s.turns = s.turns - i32::from(d >= PI) + i32::from(d <= -PI);
+    s.prev_raw = raw;
+    mad(TAU, s.turns as f32, raw)
+}
+
+/// `(hi, lo) + x` in double-f32: TwoSum, then Fast2Sum of the high part and the errors.
+#[inline(always)]
+fn dd_add(hl: [f32; 2], x: f32) -> [f32; 2] {
+    let s = fence(hl[0] + x);
+    let bb = fence(s - hl[0]);
+    let err = fence(hl[0] - fence(s - bb)) + fence(x - bb);
+    let t = fence(hl[1] + err);
+    let hi = fence(s + t);
+    [hi, t - fence(hi - s)]
+}
+
+/// Adds sample `k` to the four window sums (and keeps the values of the window's first sample).
+#[inline(always)]
+fn accumulate(s: &mut Slot, k: u32, centre: u32, lw: f32, phi: f32) {
+    if k == s.k1 {
+        s.lw_first = lw;
+        s.phi_first = phi;
+    }
+    let j = (k as i32 - centre as i32) as f32;
+    s.sums[0] = dd_add(s.sums[0], lw);
+    s.sums[1] = dd_add(s.sums[1], mul(j, lw));
+    s.sums[2] = dd_add(s.sums[2], phi);
+    s.sums[3] = dd_add(s.sums[3], mul(j, phi));
+}
+
+/// The working state and result of one trajectory (twin of WGSL `Slot`; layout [`rec`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slot {
+    pub flags: u32,
+    pub k: u32,
+    pub sub: u32,
+    pub y: [f32; 7],
+    pub c: [f32; 7],
+    pub prev_raw: f32,
+    pub turns: i32,
+    pub lw_prev: f32,
+    pub maxb2: f32,
+    pub k_stop: u32,
+    pub k1: u32,
+    pub kb_end: u32,
+    pub k_cross: u32,
+    pub lw_c0: f32,
+    pub lw_c1: f32,
+    pub lw_first: f32,
+    pub phi_first: f32,
+    pub sums: [[f32; 2]; 4],
+    pub y_stop: [f32; 7],
+    pub steps: u32,
+}
+
+impl Slot {
+    /// Read from words laid out as [`rec`] (all zero: not yet initialized).
+    pub fn load(w: &[u32]) -> Self {
+        let f = |i: usize| f32::from_bits(w[i]);
+        Self {
+            flags: w[rec::FLAGS],
+            k: w[rec::K],
+            sub: w[rec::SUB],
+            y: std::array::from_fn(|i| f(rec::Y + i)),
+            c: std::array::from_fn(|i| f(rec::C + i)),
+            prev_raw: f(rec::PREV_RAW),
+            turns: w[rec::TURNS] as i32,
+            lw_prev: f(rec::LW_PREV),
+            maxb2: f(rec::MAXB2),
+            k_stop: w[rec::K_STOP],
+            k1: w[rec::K1],
+            kb_end: w[rec::KB_END],
+            k_cross: w[rec::K_CROSS],
+            lw_c0: f(rec::LW_C0),
+            lw_c1: f(rec::LW_C1),
+            lw_first: f(rec::LW_FIRST),
+            phi_first: f(rec::PHI_FIRST),
+            sums: std::array::from_fn(|i| [f(rec::SUMS + 2 * i), f(rec::SUMS + 2 * i + 1)]),
+            y_stop: std::array::from_fn(|i| f(rec::Y_STOP + i)),
+            steps: w[rec::STEPS],
+        }
+    }
+
+    /// Write as [`rec`] words, every NaN canonical.
+    pub fn store(&self, w: &mut [u32]) {
+        w[rec::FLAGS] = self.flags;
+        w[rec::K] = self.k;
+        w[rec::SUB] = self.sub;
+        for i in 0..7 {
+            w[rec::Y + i] = canon(self.y[i]);
+            w[rec::C + i] = canon(self.c[i]);
+            w[rec::Y_STOP + i] = canon(self.y_stop[i]);
+        }
+        w[rec::PREV_RAW] = canon(self.prev_raw);
+        w[rec::TURNS] = self.turns as u32;
+        w[rec::LW_PREV] = canon(self.lw_prev);
+        w[rec::MAXB2] = canon(self.maxb2);
+        w[rec::K_STOP] = self.k_stop;
+        w[rec::K1] = self.k1;
+        w[rec::KB_END] = self.kb_end;
+        w[rec::K_CROSS] = self.k_cross;
+        w[rec::LW_C0] = canon(self.lw_c0);
+        w[rec::LW_C1] = canon(self.lw_c1);
+        w[rec::LW_FIRST] = canon(self.lw_first);
+        w[rec::PHI_FIRST] = canon(self.phi_first);
+        for i in 0..4 {
+            w[rec::SUMS + 2 * i] = canon(self.sums[i][0]);
+            w[rec::SUMS + 2 * i + 1] = canon(self.sums[i][1]);
+        }
+        w[rec::STEPS] = self.steps;
+    }
+}
+
+/// `th2² + th3²`.
+#[inline(always)]
+fn bend2(y: &[f32; 7]) -> f32 {
+    mad(y[1], y[1], mul(y[0], y[0]))
+}
+
+/// Starts a pass at sample 0 from the initial state; returns `lw` and the phase of sample 0.
+#[inline(always)]
+fn begin(inp: &Input, s: &mut Slot) -> (f32, f32) {
+    s.y = inp.y_init;
+    s.c = [0.0; 7];
+    s.k = 0;
+    s.sub = 0;
+    let (lw, raw, _) = observe(s.y[3], s.y[4], inp.y0);
+    s.prev_raw = raw;
+    s.turns = 0;
+    (lw, raw)
+}
+
+/// Pass A ends at sample `s.k`: stop, or restart for pass B when a growth stop left the head of
+/// the window unsummed.
+#[inline(always)]
+fn stop(inp: &Input, s: &mut Slot) {
+    s.k_stop = s.k;
+    s.y_stop = s.y;
+    s.flags |= flags::STOPPED;
+    let k1 = window_start(s.k);
+    if k1 < inp.k1_pre {
+        // Only after growth: samples k1 .. k1_pre are missing. k1 >= 1, so sample 0 never is.
+        s.k1 = k1;
+        s.kb_end = (inp.k1_pre - 1).min(s.k);
+        s.flags |= flags::RESTARTED;
+        begin(inp, s);
+    } else {
+        s.flags |= flags::DONE;
+    }
+}
+
+/// The first call on a record: sample 0 of pass A.
+#[inline(always)]
+fn init(inp: &Input, s: &mut Slot) {
+    s.flags = flags::INIT;
+    s.k1 = inp.k1_pre;
+    let (lw, raw) = begin(inp, s);
+    s.lw_prev = lw;
+    s.maxb2 = bend2(&s.y);
+    if inp.k1_pre == 0 {
+        accumulate(s, 0, inp.centre, lw, raw);
+    }
+    if inp.k_last == 0 {
+        stop(inp, s);
+    }
+}
+
+/// Sample `s.k >= 1` of pass A: divergence, measurement, crossing, sums, stop.
+#[inline(always)]
+fn sample_a(inp: &Input, s: &mut Slot) {
+    let y = s.y;
+    if !(finite(y[0])
+        && finite(y[1])
+        && finite(y[2])
+        && finite(y[3])
+        && finite(y[4])
+        && finite(y[5])
+        && finite(y[6]))
+    {
+        s.k_stop = s.k;
+        s.y_stop = y;
+        s.flags |= flags::DIVERGED | flags::STOPPED | flags::DONE;
+        return;
+    }
+    let (lw, raw, tiny) = observe(y[3], y[4], inp.y0);
+    let phi = unwrap(s, raw);
+    let b2 = bend2(&y);
+    s.maxb2 = select(b2 > s.maxb2, b2, s.maxb2);
+    if tiny {
+        s.flags |= flags::TINY;
+    }
+    if (s.flags & flags::CROSSED) == 0 && (lw <= -1.0 || lw >= 1.0) {
+        s.flags |= flags::CROSSED;
+        s.k_cross = s.k;
+        s.lw_c0 = s.lw_prev;
+        s.lw_c1 = lw;
+    }
+    s.lw_prev = lw;
+    if s.k >= inp.k1_pre {
+        accumulate(s, s.k, inp.centre, lw, phi);
+    }
+    let grew = lw >= 2.0;
+    if grew {
+        s.flags |= flags::GREW;
+    }
+    if grew || s.k >= inp.k_last {
+        stop(inp, s);
+    }
+}
+
+/// Sample `s.k >= 1` of pass B: the same samples again, summed only in the window head.
+#[inline(always)]
+fn sample_b(inp: &Input, s: &mut Slot) {
+    let (lw, raw, _) = observe(s.y[3], s.y[4], inp.y0);
+    let phi = unwrap(s, raw);
+    if s.k >= s.k1 {
+        accumulate(s, s.k, inp.centre, lw, phi);
+    }
+    if s.k >= s.kb_end {
+        s.flags |= flags::DONE;
+    }
+}
+
+/// Advance one trajectory by at most `budget` RK4 steps, initializing the record on the first
+/// call. Twin of the WGSL `main` for one invocation.
+#[inline(always)]
+pub fn advance(inp: &Input, s: &mut Slot, budget: u32) {
+    let md = model(&inp.groups);
+    if (s.flags & flags::INIT) == 0 {
+        init(inp, s);
+    }
+    let mut i = 0u32;
+    while i < budget && (s.flags & flags::DONE) == 0 {
+        (s.y, s.c) = rk4_step(&md, &s.y, &s.c, inp.h2, inp.h, inp.h6);
+        s.steps += 1;
+        s.sub += 1;
+        if s.sub >= inp.substeps {
+            s.sub = 0;
+            s.k += 1;
+            if (s.flags & flags::STOPPED) == 0 {
+                sample_a(inp, s);
+            } else {
+                sample_b(inp, s);
+            }
+        }
+        i += 1;
+    }
+}
+
+/// [`advance`] on words: `input` laid out as [`input`], `record` as [`rec`].
+pub fn advance_words(input_words: &[u32], record: &mut [u32], budget: u32) {
+    let inp = Input::load(input_words);
+    let mut s = Slot::load(record);
+    advance(&inp, &mut s, budget);
+    s.store(record);
+}
+
+// ---- Host: the reduction of a finished record (f64, shared by both backends) ----
+
+/// Results of one record, in `sim.rs` terms. A record that is not `DONE` (a runner fault) is
+/// reported as `Undetermined`.
+pub fn finish(case: &ConingCase, record: &[u32]) -> SimResult {
+    let s = Slot::load(record);
+    let done = (s.flags & flags::DONE) != 0;
+    let diverged = (s.flags & flags::DIVERGED) != 0;
+    let grew = (s.flags & flags::GREW) != 0;
+    let m = if done && !diverged {
+        measures(case, &s)
+    } else {
+        None
+    };
+    let status = match m {
+        _ if done && diverged => Status::Diverged,
+        None => Status::Undetermined,
+        Some(_) if !grew && case.capped() => Status::Capped,
+        Some(_) => Status::Ok,
+    };
+    let (t_37, t_fit, p_star) = m.unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+    let k_stop = u64::from(s.k_stop);
+    SimResult {
+        t_fit,
+        t_37,
+        p_star,
+        status,
+        steps: k_stop * case.substeps,
+        tau_stop: k_stop as f64 * case.dtau,
+        dtau: case.dtau,
+        h: case.h,
+        t_lin: case.t_lin,
+        p_lin: case.p_lin,
+        max_bending: f64::from(s.maxb2).sqrt(),
+    }
+}
+
+/// RK4 steps the kernel actually took on this record (both passes).
+pub fn work_steps(record: &[u32]) -> u64 {
+    u64::from(record[rec::STEPS])
+}
+
+/// `sim.rs`'s fit window starts at the first sample with `k dtau >= FIT_FROM tau_stop` (f64).
+const FIT_FROM: f64 = 0.4;
+
+/// `(T*_37, T*_fit, P*)`, or `None` when the window holds fewer than three samples or a fit is not
+/// finite (`sim::measure`).
+fn measures(case: &ConingCase, s: &Slot) -> Option<(f64, f64, f64)> {
+    let k_stop = f64::from(s.k_stop);
+    let mut sums: [f64; 4] =
+        std::array::from_fn(|i| f64::from(s.sums[i][0]) + f64::from(s.sums[i][1]));
+    // The kernel sums from k1 = ceil(2 k_stop / 5). sim.rs compares rounded f64 times, and when
+    // 5 divides k_stop its window can start one sample later: drop sample k1 then, subtracting
+    // the very f32 terms the kernel added.
+    let mut k1 = f64::from(s.k1);
+    if k1 * case.dtau < FIT_FROM * (k_stop * case.dtau) {
+        let j = (i64::from(s.k1) - i64::from(case.input.centre)) as f32;
+        sums[0] -= f64::from(s.lw_first);
+        sums[1] -= f64::from(j * s.lw_first);
+        sums[2] -= f64::from(s.phi_first);
+        sums[3] -= f64::from(j * s.phi_first);
+        k1 += 1.0;
+    }
+    let n = k_stop - k1 + 1.0;
+    if n < 3.0 {
+        return None;
+    }
+    let jbar = 0.5 * (k1 + k_stop) - f64::from(case.input.centre);
+    let sxx = n * (n * n - 1.0) / 12.0;
+    let sxy_lw = sums[1] - jbar * sums[0];
+    let sxy_phi = sums[3] - jbar * sums[2];
+    let t_fit = -case.dtau * sxx / sxy_lw;
+    let p_star = std::f64::consts::TAU * case.dtau * sxx / sxy_phi.abs();
+    if !(t_fit.is_finite() && p_star.is_finite()) {
+        return None;
+    }
+    let t_37 = if (s.flags & flags::CROSSED) != 0 {
+        let (lw0, lw1) = (f64::from(s.lw_c0), f64::from(s.lw_c1));
+        let (target, sign) = if lw1 <= -1.0 {
+            (-1.0, 1.0)
+        } else {
+            (1.0, -1.0)
+        };
+        let frac = (target - lw0) / (lw1 - lw0);
+        sign * (f64::from(s.k_cross - 1) + frac) * case.dtau
+    } else {
+        f64::NAN
+    };
+    Some((t_37, t_fit, p_star))
+}
+
+// ---- The kernel object for the trajectory runner ----
+
+/// WGSL `const` declarations of the record layouts and flags, prepended to `coning.wgsl`.
+pub fn wgsl_layout() -> String {
+    let mut s =
+        String::from("// Generated from src/kernels/coning.rs: record layouts and flags.\n");
+    let words = [
+        ("IN_GROUPS", input::GROUPS),
+        ("IN_H2", input::H2),
+        ("IN_H", input::H),
+        ("IN_H6", input::H6),
+        ("IN_SUBSTEPS", input::SUBSTEPS),
+        ("IN_K_LAST", input::K_LAST),
+        ("IN_K1_PRE", input::K1_PRE),
+        ("IN_CENTRE", input::CENTRE),
+        ("IN_Y0", input::Y0),
+        ("IN_Y_INIT", input::Y_INIT),
+        ("IN_WORDS", input::WORDS),
+        ("R_FLAGS", rec::FLAGS),
+        ("R_K", rec::K),
+        ("R_SUB", rec::SUB),
+        ("R_Y", rec::Y),
+        ("R_C", rec::C),
+        ("R_PREV_RAW", rec::PREV_RAW),
+        ("R_TURNS", rec::TURNS),
+        ("R_LW_PREV", rec::LW_PREV),
+        ("R_MAXB2", rec::MAXB2),
+        ("R_K_STOP", rec::K_STOP),
+        ("R_K1", rec::K1),
+        ("R_KB_END", rec::KB_END),
+        ("R_K_CROSS", rec::K_CROSS),
+        ("R_LW_C0", rec::LW_C0),
+        ("R_LW_C1", rec::LW_C1),
+        ("R_LW_FIRST", rec::LW_FIRST),
+        ("R_PHI_FIRST", rec::PHI_FIRST),
+        ("R_SUMS", rec::SUMS),
+        ("R_Y_STOP", rec::Y_STOP),
+        ("R_STEPS", rec::STEPS),
+        ("R_WORDS", rec::WORDS),
+    ];
+    for (name, v) in words {
+        s.push_str(&format!("const {name}: u32 = {v}u;\n"));
+    }
+    let bits = [
+        ("F_INIT", flags::INIT),
+        ("F_DONE", flags::DONE),
+        ("F_STOPPED", flags::STOPPED),
+        ("F_GREW", flags::GREW),
+        ("F_DIVERGED", flags::DIVERGED),
+        ("F_CROSSED", flags::CROSSED),
+        ("F_RESTARTED", flags::RESTARTED),
+        ("F_TINY", flags::TINY),
+    ];
+    for (name, v) in bits {
+        s.push_str(&format!("const {name}: u32 = {v}u;\n"));
+    }
+    s
+}
+
+/// The coning trajectory kernel: stateless, every per-sample value is in the input record.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ConingKernel;
+
+impl crate::engine::trajectory::TrajectoryKernel for ConingKernel {
+    fn name(&self) -> &'static str {
+        "coning"
+    }
+    fn shader_source(&self) -> String {
+        let mut s = wgsl_layout();
+        s.push_str(include_str!("../../shaders/coning.wgsl"));
+        crate::shaders::module(&s)
+    }
+    fn input_words(&self) -> usize {
+        input::WORDS
+    }
+    fn record_words(&self) -> usize {
+        rec::WORDS
+    }
+    fn max_steps(&self, input: &[u32]) -> u64 {
+        ConingCase::max_steps_of(&Input::load(input))
+    }
+    fn advance_cpu(&self, input: &[u32], record: &mut [u32], budget: u32) {
+        advance_words(input, record, budget);
+    }
+    fn is_done(&self, record: &[u32]) -> bool {
+        (record[rec::FLAGS] & flags::DONE) != 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn window_start_is_ceil_two_fifths() {
+        for k in 0..1000u32 {
+            let exact = (2.0 * f64::from(k) / 5.0).ceil() as u32;
+            assert_eq!(window_start(k), exact, "k = {k}");
+        }
+    }
+
+    #[test]
+    fn dd_add_keeps_what_f32_loses() {
+        let mut s = [0.0f32; 2];
+        let mut exact = 0.0f64;
+        for i in 0..100_000 {
+            let x = 1.0 + (i as f32) * 1e-7;
+            s = dd_add(s, x);
+            exact += f64::from(x);
+        }
+        let got = f64::from(s[0]) + f64::from(s[1]);
+        assert!(((got - exact) / exact).abs() < 1e-12, "{got} vs {exact}");
+    }
+
+    #[test]
+    fn observe_matches_f64_over_the_range() {
+        for &(u2, u3) in &[
+            (0.01f32, 0.0f32),
+            (-3e-20, 2e-21),
+            (1e-30, -1e-30),
+            (0.5, 0.25),
+            (-1e5, 3.0),
+        ] {
+            let (lw, raw, _) = observe(u2, u3, 0.0);
+            let w = f64::from(u2).hypot(f64::from(u3));
+            assert!(
+                (f64::from(lw) - w.ln()).abs() < 1e-5,
+                "ln|w| of ({u2}, {u3}): {lw}"
+            );
+            let a = f64::from(u3).atan2(f64::from(u2));
+            assert!(
+                (f64::from(raw) - a).abs() < 1e-6,
+                "phase of ({u2}, {u3}): {raw}"
+            );
+        }
+    }
+
+    #[test]
+    fn rhs_matches_the_f64_exact_model() {
+        use crate::model::dualspin::eom::{Dynamics, ExactModel};
+        let g = Groups {
+            alpha: 1.5,
+            beta1: 1.0,
+            beta2: 0.5,
+            gamma: 0.02,
+            rho: -0.3,
+            r: 0.5,
+            sigma: 2.0,
+            eta: 5.0,
+        };
+        let g32 = Groups32::from_f64(&g);
+        let x = [0.01, -0.007, 0.003, 0.05, -0.03, 0.008, -0.005];
+        let mut x64 = x;
+        x64[2] += g.rho;
+        let want = ExactModel::new(&g32.to_f64()).rhs(&x64);
+        let got = rhs(&model(&g32), &x.map(|v| v as f32));
+        for i in 0..7 {
+            let err = (f64::from(got[i]) - want[i]).abs();
+            assert!(
+                err < 1e-6 * (1.0 + want[i].abs()),
+                "component {i}: {} vs {}",
+                got[i],
+                want[i]
+            );
+        }
+    }
+}

@@ -1,0 +1,1012 @@
+//! Kernel `penetration`: the f32 twin of the rigid-sphere penetration model of
+//! `design/penetration.md` (f64 reference: [`crate::model::penetration`]) for one sample:
+//! sampling, locking state, cavity-expansion coefficients, shallow and deep phases, terminal
+//! depth and the limit states. Twin of `shaders/penetration.wgsl`: the same functions in the
+//! same order, built only from [`crate::exact`].
+//!
+//! Inputs, in slot order (SI units): `D` (m), `rho_p`, `rho` (kg/m^3), `Y`, `E`, `Et` (Pa),
+//! `C0` (m/s), `S` (-), `C0p` (m/s), `Sp` (-), `V` (m/s) and, optionally, `G` (Pa) as the twelfth
+//! slot; without it `G = E/3` (nu = 1/2, design §2). Record: the inputs, then [`OUTPUT_NAMES`],
+//! then one flag word ([`flags`]).
+//!
+//! What the exact op set lacks is built here as Rust/WGSL twins: `expm1`, `log1p`, `cbrt`,
+//! `Li2` with its complement `pi^2/6 - Li2` (reflection above 1/2, so nothing cancels near 1),
+//! and `j(zeta; mu)`. `j` is integrated by 16-point Gauss-Legendre instead of the design's
+//! closed form/series switch: in f32 the closed form loses `log10(1/(mu zeta))` digits to
+//! cancellation (1e-5 and worse for small `zeta`), while the quadrature of the positive
+//! integrand `s/(1 + mu s)` has no cancellation and a truncation error below 1e-12 for
+//! `mu <= 2` (the nearest pole of the integrand is at `z = 1 - sqrt(1 + 1/mu) < 0`). So no
+//! `atanh` is needed.
+//!
+//! Samples that break a validation rule of the f64 model (a non-positive density from a wide
+//! normal, `eps_l >= 1`, results that overflow f32) get NaN outputs and an invalid bit
+//! ([`INVALID_RULES`]), never a panic. Every NaN output is the canonical `0x7fc00000` (x86
+//! arithmetic would produce `0xffc00000`), so invalid records are bit-identical on every backend
+//! too. `u_p` is NaN for the locking modes that do not use the Hugoniot.
+//!
+//! Beyond the `mul` contraction barrier, one more guard is needed: `log1p` passes `1 + x`
+//! through [`keep`] (an XOR with the runtime zero in WGSL), because lavapipe's compiler otherwise
+//! simplifies `(1 + x) - 1` to `x` (measured: 262 of 10^5 records differed without it).
+//!
+//! Loop budget (Mesa lavapipe exits loops silently after 65 535 iterations per invocation):
+//! at most 4 + 8 + 64 (projected shallow stop) or 256 + 64 (cosine) loop iterations.
+
+use crate::exact::consts::{EXP_P3, EXP_P4, EXP_P5, EXP_P6, EXP_P7};
+use crate::exact::{div, exp, hex_f32, ln, mad, mul, select, sqrt};
+use crate::kernels::common::{KernelParams, sample_inputs};
+use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
+use crate::sampling::dist::Descriptor;
+use std::fmt;
+
+/// Input slots without the optional shear modulus.
+pub const N_BASE_INPUTS: usize = 11;
+/// Input slots with the optional shear modulus `G` (slot 11).
+pub const MAX_INPUTS: usize = 12;
+/// Input names in slot order; `G` is optional.
+pub const INPUT_NAMES: [&str; MAX_INPUTS] = [
+    "D", "rho_p", "rho", "Y", "E", "Et", "C0", "S", "C0p", "Sp", "V", "G",
+];
+/// Input units in slot order.
+pub const INPUT_UNITS: [&str; MAX_INPUTS] = [
+    "m", "kg/m^3", "kg/m^3", "Pa", "Pa", "Pa", "m/s", "-", "m/s", "-", "m/s", "Pa",
+];
+
+/// Output names, in record order after the inputs (the flag word follows them).
+pub const OUTPUT_NAMES: [&str; 11] = [
+    "u_p",
+    "eps_l",
+    "rho_l",
+    "B1",
+    "B2",
+    "p_s",
+    "mu",
+    "v0",
+    "q_t",
+    "q_t_over_D",
+    "shallow_stop",
+];
+/// Output units, in record order.
+pub const OUTPUT_UNITS: [&str; 11] = [
+    "m/s", "-", "kg/m^3", "-", "-", "Pa", "-", "m/s", "m", "-", "-",
+];
+/// Output words after the inputs: the 11 outputs and the flag word.
+pub const N_OUTPUTS: usize = 12;
+
+/// Flag bits of the last word of a record.
+pub mod flags {
+    /// Limit state: `q_t > h` (penetration deeper than the plate thickness; only with `h > 0`).
+    pub const DEPTH_EXCEEDS_H: u32 = 1 << 0;
+    /// Perforation proxy: `q_t > perforation_factor * h` (only with a factor > 0).
+    pub const PERFORATION: u32 = 1 << 1;
+    /// Spall proxy: `q_t > spall_factor * h` (only with a factor > 0).
+    pub const SPALL: u32 = 1 << 2;
+    /// Informational: the sphere stops within the shallow phase (`q_t < D/2`).
+    pub const SHALLOW_STOP: u32 = 1 << 3;
+    /// First invalid-input bit; rule `i` of [`super::INVALID_RULES`] is bit `INVALID_SHIFT + i`.
+    pub const INVALID_SHIFT: u32 = 8;
+    /// All invalid-input bits.
+    pub const INVALID_MASK: u32 = ((1 << super::INVALID_RULES.len()) - 1) << INVALID_SHIFT;
+}
+
+/// The rules whose violation makes a sample meaningless (bit `flags::INVALID_SHIFT + i`); the
+/// first twelve are the input slots (a finite value with the stated sign), as in the f64 model's
+/// validation, and every failing slot sets its bit. Rule 12 is checked only when the slots pass,
+/// rule 13 only when rules 0-12 pass, so no flag depends on arithmetic with NaN or inf.
+pub const INVALID_RULES: [&str; 14] = [
+    "D > 0",
+    "rho_p > 0",
+    "rho > 0",
+    "Y > 0",
+    "E > 0",
+    "Et >= 0",
+    "C0 > 0",
+    "S > 0",
+    "C0p > 0",
+    "Sp > 0",
+    "V > 0",
+    "G > 0",
+    "eps_l < 1 (the Hugoniot locking state; possible only with S < 1)",
+    "results finite in f32 (input magnitudes overflow; check units)",
+];
+/// Bit index (after `INVALID_SHIFT`) of the locking-strain rule.
+const RULE_EPS: u32 = 12;
+/// Bit index (after `INVALID_SHIFT`) of the finite-results rule.
+const RULE_FINITE: u32 = 13;
+
+/// Locking-mode codes of the uniform.
+pub const LOCK_IMPEDANCE: u32 = 0;
+pub const LOCK_RIGID: u32 = 1;
+pub const LOCK_SPHERE: u32 = 2;
+pub const LOCK_INCOMPRESSIBLE: u32 = 3;
+pub const LOCK_GIVEN: u32 = 4;
+/// Force-model codes of the uniform.
+pub const FORCE_PROJECTED: u32 = 0;
+pub const FORCE_COSINE: u32 = 1;
+
+/// RK4 steps over `zeta` in `[0, 1]` of the cosine shallow phase: a power of two, so that
+/// `h = 1/N` and every `zeta = h * step` are exact. f32 rounding, not truncation (~1e-11),
+/// dominates at this count.
+pub const COSINE_RK4_STEPS: u32 = 256;
+const _: () = assert!(
+    consts::PEN_COSINE_H * COSINE_RK4_STEPS as f32 == 1.0,
+    "PEN_COSINE_H must be 1/COSINE_RK4_STEPS"
+);
+/// Largest number of bisection halvings (the loop stops when the midpoint hits an end point,
+/// after ~25 halvings unless the root is tiny).
+pub const BISECTION_STEPS: u32 = 64;
+/// Newton steps of the `sphere` locking cubic (quadratic convergence from `min(V/C0, 1)`).
+pub const SPHERE_NEWTON_STEPS: u32 = 8;
+
+/// Kernel-specific f32 constants, emitted into the WGSL module as exact hex floats by
+/// [`wgsl_constants`] (the global table `exact::consts` is not touched).
+pub mod consts {
+    /// 1/8! and 1/9!, the top coefficients of `expm1` (1/3! .. 1/7! come from `exact::consts`).
+    pub const PEN_INV_FACT8: f32 = (1.0 / 40_320.0) as f32;
+    pub const PEN_INV_FACT9: f32 = (1.0 / 362_880.0) as f32;
+    /// pi^2/6 = Li2(1).
+    pub const PEN_PI2_6: f32 = (std::f64::consts::PI * std::f64::consts::PI / 6.0) as f32;
+    /// 1/3, 2/3, 4/3, 4/9 and 1/6.
+    pub const PEN_THIRD: f32 = (1.0 / 3.0) as f32;
+    pub const PEN_TWO_THIRDS: f32 = (2.0 / 3.0) as f32;
+    pub const PEN_FOUR_THIRDS: f32 = (4.0 / 3.0) as f32;
+    pub const PEN_FOUR_NINTHS: f32 = (4.0 / 9.0) as f32;
+    pub const PEN_SIXTH: f32 = (1.0 / 6.0) as f32;
+    /// 2^-90, 2^90 and 2^-30: `cbrt` scales arguments below 2^-90 by 2^90 and its result
+    /// by 2^-30 (exact).
+    pub const PEN_TWO_M90: f32 = f32::from_bits(0x1280_0000);
+    pub const PEN_TWO_P90: f32 = f32::from_bits(0x6C80_0000);
+    pub const PEN_TWO_M30: f32 = f32::from_bits(0x3080_0000);
+    /// Step `h = 1/COSINE_RK4_STEPS` of the cosine shallow phase (2^-8, exact).
+    pub const PEN_COSINE_H: f32 = f32::from_bits(0x3B80_0000);
+
+    /// Li2 power-series coefficients 1/n^2, n = 1..=20 (f32: the tail after 20 terms is below
+    /// 1e-8 of Li2(x) for x <= 1/2).
+    pub const PEN_LI2_C: [f32; 20] = {
+        let mut c = [0.0f32; 20];
+        let mut n = 0;
+        while n < 20 {
+            let k = (n + 1) as f64;
+            c[n] = (1.0 / (k * k)) as f32;
+            n += 1;
+        }
+        c
+    };
+
+    /// 16-point Gauss-Legendre rule on [0, 1], nodes in ascending order (computed in 50-digit
+    /// arithmetic, rounded once to f64 here and once to f32).
+    const GL_X64: [f64; 16] = [
+        0.005_299_532_504_175_033,
+        0.027_712_488_463_383_71,
+        0.067_184_398_806_084_12,
+        0.122_297_795_822_498_49,
+        0.191_061_877_798_678_11,
+        0.270_991_611_171_386_3,
+        0.359_198_224_610_370_54,
+        0.452_493_745_081_181_3,
+        0.547_506_254_918_818_8,
+        0.640_801_775_389_629_5,
+        0.729_008_388_828_613_7,
+        0.808_938_122_201_321_9,
+        0.877_702_204_177_501_6,
+        0.932_815_601_193_915_8,
+        0.972_287_511_536_616_3,
+        0.994_700_467_495_825,
+    ];
+    const GL_W64: [f64; 8] = [
+        0.013_576_229_705_877_048,
+        0.031_126_761_969_323_947,
+        0.047_579_255_841_246_39,
+        0.062_314_485_627_766_94,
+        0.074_797_994_408_288_37,
+        0.084_578_259_697_501_27,
+        0.091_301_707_522_461_79,
+        0.094_725_305_227_534_25,
+    ];
+    /// The Gauss-Legendre nodes on [0, 1] in f32.
+    pub const PEN_GL_X: [f32; 16] = {
+        let mut a = [0.0f32; 16];
+        let mut i = 0;
+        while i < 16 {
+            a[i] = GL_X64[i] as f32;
+            i += 1;
+        }
+        a
+    };
+    /// Weights of [`PEN_GL_X`] (symmetric: weight `k` belongs to nodes `k` and `15 - k`).
+    pub const PEN_GL_W: [f32; 8] = {
+        let mut a = [0.0f32; 8];
+        let mut i = 0;
+        while i < 8 {
+            a[i] = GL_W64[i] as f32;
+            i += 1;
+        }
+        a
+    };
+
+    /// Every constant by its WGSL name.
+    pub fn table() -> Vec<(String, f32)> {
+        let mut t: Vec<(String, f32)> = [
+            ("PEN_INV_FACT8", PEN_INV_FACT8),
+            ("PEN_INV_FACT9", PEN_INV_FACT9),
+            ("PEN_PI2_6", PEN_PI2_6),
+            ("PEN_THIRD", PEN_THIRD),
+            ("PEN_TWO_THIRDS", PEN_TWO_THIRDS),
+            ("PEN_FOUR_THIRDS", PEN_FOUR_THIRDS),
+            ("PEN_FOUR_NINTHS", PEN_FOUR_NINTHS),
+            ("PEN_SIXTH", PEN_SIXTH),
+            ("PEN_TWO_M90", PEN_TWO_M90),
+            ("PEN_TWO_P90", PEN_TWO_P90),
+            ("PEN_TWO_M30", PEN_TWO_M30),
+            ("PEN_COSINE_H", PEN_COSINE_H),
+        ]
+        .iter()
+        .map(|(n, v)| ((*n).to_owned(), *v))
+        .collect();
+        for (i, c) in PEN_LI2_C.iter().enumerate() {
+            t.push((format!("PEN_LI2_C{}", i + 1), *c));
+        }
+        for (i, x) in PEN_GL_X.iter().enumerate() {
+            t.push((format!("PEN_GL_X{}", i + 1), *x));
+        }
+        for (i, w) in PEN_GL_W.iter().enumerate() {
+            t.push((format!("PEN_GL_W{}", i + 1), *w));
+        }
+        t
+    }
+}
+use consts::*;
+
+/// WGSL `const` declarations of this kernel's constants (exact hex floats).
+pub fn wgsl_constants() -> String {
+    let mut s = String::from("// Generated from src/kernels/penetration.rs: exact bit patterns.\n");
+    for (name, v) in consts::table() {
+        s.push_str(&format!("const {name}: f32 = {};\n", hex_f32(v)));
+    }
+    s
+}
+
+// ---------------------------------------------------------------------------------------------
+// Functions the exact op set lacks.
+
+/// Finite (neither inf nor NaN), by the exponent bits: no float comparison a compiler could
+/// assume away.
+#[inline(always)]
+pub fn is_finite(x: f32) -> bool {
+    (x.to_bits() & 0x7F80_0000) != 0x7F80_0000
+}
+
+/// `x > 0` and finite.
+#[inline(always)]
+fn positive(x: f32) -> bool {
+    x > 0.0 && is_finite(x)
+}
+
+/// `x >= 0` and finite.
+#[inline(always)]
+fn non_negative(x: f32) -> bool {
+    x >= 0.0 && is_finite(x)
+}
+
+/// `1 << shift` if `cond`.
+#[inline(always)]
+fn bit(cond: bool, shift: u32) -> u32 {
+    if cond { 1u32 << shift } else { 0 }
+}
+
+/// `exp(x) - 1`: Taylor series to x^9/9! for |x| <= 1/2 (truncation below 1e-9 relative),
+/// `exp(x) - 1` beyond (where it cancels by at most 1.6x).
+#[inline(always)]
+pub fn expm1(x: f32) -> f32 {
+    let mut p = PEN_INV_FACT9;
+    p = mad(p, x, PEN_INV_FACT8);
+    p = mad(p, x, EXP_P7);
+    p = mad(p, x, EXP_P6);
+    p = mad(p, x, EXP_P5);
+    p = mad(p, x, EXP_P4);
+    p = mad(p, x, EXP_P3);
+    p = mad(p, x, 0.5);
+    let small = mad(mul(p, x), x, x);
+    let large = exp(x) - 1.0;
+    select(x.abs() <= 0.5, small, large)
+}
+
+/// An opaque copy (the WGSL twin XORs the bits with the runtime zero), so that no GPU compiler
+/// can simplify `(1 + x) - 1` to `x` or `(1 + x) == 1` to `x == 0`; Rust never does.
+#[inline(always)]
+pub fn keep(x: f32) -> f32 {
+    x
+}
+
+/// `ln(1 + x)` for `x > -1`: `u = 1 + x`, then `ln(u) * x/(u - 1)`, which corrects the rounding
+/// of `u` (Goldberg); `x` itself where `u` rounds to 1. `u` goes through [`keep`].
+#[inline(always)]
+pub fn log1p(x: f32) -> f32 {
+    let u = keep(1.0 + x);
+    let corrected = mul(ln(u), div(x, u - 1.0));
+    select(u == 1.0, x, corrected)
+}
+
+/// Cube root of `x >= 0`: `x^(-1/3)` from a bit-trick seed and four division-free Newton steps,
+/// then `c = x y^2` and one correction `c + (x - c^3) y^2/3`. Arguments below 2^-90 are scaled
+/// by 2^90 (exact) so the seed stays in range; `cbrt(0) = 0`.
+#[inline(always)]
+pub fn cbrt(x: f32) -> f32 {
+    let tiny = x < PEN_TWO_M90;
+    let xs = select(tiny, mul(x, PEN_TWO_P90), x);
+    let mut y = f32::from_bits(0x54A2_1D2Au32.wrapping_sub(xs.to_bits() / 3));
+    for _ in 0..4 {
+        let y3 = mul(mul(y, y), y);
+        y = mul(y, mul(mad(-xs, y3, 4.0), PEN_THIRD));
+    }
+    let y2 = mul(y, y);
+    let c = mul(xs, y2);
+    let r = mad(-mul(c, c), c, xs);
+    let c = mad(mul(r, y2), PEN_THIRD, c);
+    let c = select(tiny, mul(c, PEN_TWO_M30), c);
+    select(x == 0.0, 0.0, c)
+}
+
+/// `sum_{n=1}^{20} x^n/n^2` by Horner's rule from the smallest term up (x in [0, 1/2]).
+#[inline(always)]
+pub fn li2_series(x: f32) -> f32 {
+    let mut acc = PEN_LI2_C[19];
+    for n in (0..19).rev() {
+        acc = mad(acc, x, PEN_LI2_C[n]);
+    }
+    mul(acc, x)
+}
+
+/// `pi^2/6 - Li2(x) = ln(x) ln(1-x) + Li2(1-x)` for x in (1/2, 1): the reflection without its
+/// cancelling `pi^2/6`; `1 - x` is exact there (Sterbenz).
+#[inline(always)]
+pub fn li2_reflected(x: f32) -> f32 {
+    let y = 1.0 - x;
+    mad(ln(x), ln(y), li2_series(y))
+}
+
+/// Dilogarithm `Li2(x)` for x in [0, 1).
+#[inline(always)]
+pub fn li2(x: f32) -> f32 {
+    if x <= 0.5 {
+        li2_series(x)
+    } else {
+        PEN_PI2_6 - li2_reflected(x)
+    }
+}
+
+/// `pi^2/6 - Li2(x)` for x in [0, 1): the hardening integral of `p_s`, accurate near 1 too.
+#[inline(always)]
+pub fn li2_complement(x: f32) -> f32 {
+    if x <= 0.5 {
+        PEN_PI2_6 - li2_series(x)
+    } else {
+        li2_reflected(x)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model steps (design §0, in the order of §6).
+
+/// Planar impedance match of the projectile on the target (design §3):
+/// `u = 2c/(b + sqrt(b^2 + 4ac))`, `a = rho S - rho_p Sp`, `b = rho C0 + rho_p C0p + 2 rho_p Sp V`,
+/// `c = rho_p V (C0p + Sp V)`.
+#[inline(always)]
+pub fn impedance_match(rho: f32, c0: f32, s: f32, rho_p: f32, c0p: f32, sp: f32, v: f32) -> f32 {
+    let rps = mul(rho_p, sp);
+    let a = mad(rho, s, -rps);
+    let b = mad(rps + rps, v, mad(rho, c0, mul(rho_p, c0p)));
+    let c = mul(mul(rho_p, v), mad(sp, v, c0p));
+    let disc = mad(b, b, mul(4.0 * a, c));
+    // >= 0 in exact arithmetic; the select guards rounding and lets NaN through.
+    let disc = select(disc < 0.0, 0.0, disc);
+    div(2.0 * c, b + sqrt(disc))
+}
+
+/// Particle velocity behind the spherical locking shock of a wall at `V` (design §3, `sphere`):
+/// `lam` solves `S lam^3 + (C0/V) lam - 1 = 0`, which is increasing and convex for `lam > 0`, so
+/// Newton from `min(V/C0, 1)` converges; `u_p = lam^2 V`.
+#[inline(always)]
+pub fn sphere_particle_velocity(c0: f32, s: f32, v: f32) -> f32 {
+    let q = div(c0, v);
+    let start = div(v, c0);
+    let mut lam = select(start < 1.0, start, 1.0);
+    for _ in 0..SPHERE_NEWTON_STEPS {
+        let l2 = mul(lam, lam);
+        let g = mad(mul(s, l2), lam, mad(q, lam, -1.0));
+        let dg = mad(3.0 * s, l2, q);
+        lam -= div(g, dg);
+    }
+    mul(mul(lam, lam), v)
+}
+
+/// Locking state `(u_p, eps_l)` for a locking-mode code (design §3); `u_p` is NaN for the modes
+/// that do not use the Hugoniot.
+#[inline(always)]
+pub fn locking_state(pc: &PenetrationConsts, x: &Inputs32) -> (f32, f32) {
+    let mode = pc.locking;
+    let mut u_p = f32::NAN;
+    let mut eps = 0.0f32;
+    if mode == LOCK_IMPEDANCE || mode == LOCK_RIGID || mode == LOCK_SPHERE {
+        u_p = x.v;
+        if mode == LOCK_IMPEDANCE {
+            u_p = impedance_match(x.rho, x.c0, x.s, x.rho_p, x.c0p, x.sp, x.v);
+        }
+        if mode == LOCK_SPHERE {
+            u_p = sphere_particle_velocity(x.c0, x.s, x.v);
+        }
+        eps = div(u_p, mad(x.s, u_p, x.c0));
+    }
+    if mode == LOCK_GIVEN {
+        eps = pc.eps_given;
+    }
+    (u_p, eps)
+}
+
+/// Cavity-expansion coefficients (design §4.5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cavity32 {
+    /// `lam = eps^(1/3)` (-).
+    pub lam: f32,
+    /// `B1 = 1/(1 + lam + lam^2)` (-).
+    pub b1: f32,
+    /// `B2 = 1.5 B1 + lam/2` (-).
+    pub b2: f32,
+    /// `x_b = -expm1(-Y/(2G))` (-).
+    pub x_b: f32,
+    /// Static pressure (Pa).
+    pub p_s: f32,
+}
+
+/// `(2Y/3) ln(1/x) + (4Et/9)(pi^2/6 - Li2(x))`: the strength integral over a plastic shell.
+#[inline(always)]
+pub fn plastic_shell(x: f32, y: f32, et: f32) -> f32 {
+    mad(
+        mul(y, PEN_TWO_THIRDS),
+        -ln(x),
+        mul(mul(et, PEN_FOUR_NINTHS), li2_complement(x)),
+    )
+}
+
+/// `p_s` on both branches (design §4.5): plastic shell only when `eps >= x_b`, otherwise with a
+/// locked-elastic zone `(4G/3)[Li2(x_b) - Li2(eps)]`.
+#[inline(always)]
+pub fn static_pressure(eps: f32, x_b: f32, y: f32, g: f32, et: f32) -> f32 {
+    if eps >= x_b {
+        plastic_shell(eps, y, et)
+    } else {
+        mad(
+            mul(g, PEN_FOUR_THIRDS),
+            li2(x_b) - li2(eps),
+            plastic_shell(x_b, y, et),
+        )
+    }
+}
+
+/// `lam`, `B1`, `B2`, `x_b`, `p_s` for locking strain `eps` (design §0 steps 3-4).
+#[inline(always)]
+pub fn cavity(eps: f32, y: f32, g: f32, et: f32) -> Cavity32 {
+    let lam = cbrt(eps);
+    let b1 = div(1.0, mad(lam, lam, 1.0 + lam));
+    let b2 = mad(1.5, b1, 0.5 * lam);
+    let x_b = -expm1(-div(y, 2.0 * g));
+    let p_s = static_pressure(eps, x_b, y, g, et);
+    Cavity32 {
+        lam,
+        b1,
+        b2,
+        x_b,
+        p_s,
+    }
+}
+
+/// `j(zeta; mu) = int_0^zeta s/(1 + mu s) dz`, `s = z(2 - z)`, by 16-point Gauss-Legendre on
+/// `[0, zeta]`: a sum of positive terms, nothing cancels.
+#[inline(always)]
+pub fn j_integral(zeta: f32, mu: f32) -> f32 {
+    let mut acc = 0.0f32;
+    for k in 0..16 {
+        let z = mul(zeta, PEN_GL_X[k]);
+        let s = mul(z, 2.0 - z);
+        let w = PEN_GL_W[if k < 8 { k } else { 15 - k }];
+        acc = mad(w, div(s, mad(mu, s, 1.0)), acc);
+    }
+    mul(zeta, acc)
+}
+
+/// Root in [0, 1] of `j(zeta; mu) = goal` by bisection (j is increasing).
+#[inline(always)]
+pub fn bisect_j(goal: f32, mu: f32) -> f32 {
+    let mut lo = 0.0f32;
+    let mut hi = 1.0f32;
+    for _ in 0..BISECTION_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if j_integral(mid, mu) - goal < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// How the sphere ends up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Penetration32 {
+    /// Speed at `q = D/2` (m/s); 0 if it stops before.
+    pub v0: f32,
+    /// `q_t/D` (-).
+    pub q_over_d: f32,
+    /// Whether it stops within the shallow phase.
+    pub shallow: bool,
+}
+
+/// Projected force model, closed form (design §5.1): `L = log1p(K V^2/p_s)`,
+/// `E_R = (3K/(2 rho_p)) j(1; mu)`; deep if `L > E_R`, else the stop root of the j-equation.
+#[inline(always)]
+pub fn projected(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration32 {
+    let rate = mul(1.5, div(k, rho_p));
+    let l = log1p(div(mul(k, mul(v, v)), p_s));
+    let e_r = mul(rate, j_integral(1.0, mu));
+    if l > e_r {
+        let deep = l - e_r;
+        let v0 = sqrt(mul(div(p_s, k), expm1(deep)));
+        let q_over_d = mad(div(mul(rho_p, 1.0 + mu), 3.0 * k), deep, 0.5);
+        Penetration32 {
+            v0,
+            q_over_d,
+            shallow: false,
+        }
+    } else {
+        let zeta = bisect_j(div(l, rate), mu);
+        Penetration32 {
+            v0: 0.0,
+            q_over_d: 0.5 * zeta,
+            shallow: true,
+        }
+    }
+}
+
+/// `dw/dzeta` of the cosine shallow phase (design §5.3), `w = q_dot^2/V^2`, with the cap factors
+/// written cancellation-free in `z`: `1-c^2 = z(2-z)`, `1-c^3 = z(3 + z(z-3))`,
+/// `1-c^4 = (1-c^2)(1+c^2)`; `sr = (3/(2 rho_p)) p_s/V^2`, `dr = (3/(2 rho_p)) K/2`.
+#[inline(always)]
+pub fn cosine_slope(z: f32, w: f32, sr: f32, dr: f32, mu: f32) -> f32 {
+    let c = 1.0 - z;
+    let cap2 = mul(z, 2.0 - z);
+    let cap3 = mul(z, mad(z, z - 3.0, 3.0));
+    let cap4 = mul(cap2, mad(c, c, 1.0));
+    -div(mad(sr, cap2, mul(mul(dr, cap4), w)), mad(mu, cap3, 1.0))
+}
+
+/// One classical RK4 step of length `h` from `(z, w)`.
+#[inline(always)]
+pub fn cosine_rk4(z: f32, w: f32, h: f32, sr: f32, dr: f32, mu: f32) -> f32 {
+    let hh = 0.5 * h;
+    let k1 = cosine_slope(z, w, sr, dr, mu);
+    let k2 = cosine_slope(z + hh, mad(hh, k1, w), sr, dr, mu);
+    let k3 = cosine_slope(z + hh, mad(hh, k2, w), sr, dr, mu);
+    let k4 = cosine_slope(z + h, mad(h, k3, w), sr, dr, mu);
+    mad(mul(h, PEN_SIXTH), k1 + 2.0 * k2 + 2.0 * k3 + k4, w)
+}
+
+/// Fraction in [0, 1] of the step from `(z, w)` at which `w` reaches 0, by bisection on
+/// `-rk4(z, w, h frac)` (which increases through 0).
+#[inline(always)]
+pub fn bisect_step(z: f32, w: f32, h: f32, sr: f32, dr: f32, mu: f32) -> f32 {
+    let mut lo = 0.0f32;
+    let mut hi = 1.0f32;
+    for _ in 0..BISECTION_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if -cosine_rk4(z, w, mul(h, mid), sr, dr, mu) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Cosine force model (design §5.3): RK4 over the shallow phase in [`COSINE_RK4_STEPS`] steps
+/// (stop located inside its step by bisection), then the closed-form deep phase
+/// `q_t/D = 1/2 + (2 rho_p (1+mu_c)/(3K)) log1p(K v0^2/(2 p_s))`.
+#[inline(always)]
+pub fn cosine(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration32 {
+    let v2 = mul(v, v);
+    let sr = div(mul(1.5, p_s), mul(rho_p, v2));
+    let dr = mul(0.75, div(k, rho_p));
+    let h = PEN_COSINE_H;
+    let mut w = 1.0f32;
+    for step in 0..COSINE_RK4_STEPS {
+        let z = mul(h, step as f32);
+        let next = cosine_rk4(z, w, h, sr, dr, mu);
+        if next <= 0.0 {
+            let zeta = mad(h, bisect_step(z, w, h, sr, dr, mu), z);
+            return Penetration32 {
+                v0: 0.0,
+                q_over_d: 0.5 * zeta,
+                shallow: true,
+            };
+        }
+        w = next;
+    }
+    let v0_sq = mul(w, v2);
+    let coef = div(mul(2.0 * rho_p, 1.0 + mu), 3.0 * k);
+    let deep = mul(coef, log1p(div(mul(k, v0_sq), 2.0 * p_s)));
+    Penetration32 {
+        v0: sqrt(v0_sq),
+        q_over_d: 0.5 + deep,
+        shallow: false,
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// One sample.
+
+/// The sampled inputs by name (f32, SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs32 {
+    pub d: f32,
+    pub rho_p: f32,
+    pub rho: f32,
+    pub y: f32,
+    pub e: f32,
+    pub et: f32,
+    pub c0: f32,
+    pub s: f32,
+    pub c0p: f32,
+    pub sp: f32,
+    pub v: f32,
+    /// Shear modulus: slot 11 if given, else `E/3`.
+    pub g: f32,
+}
+
+/// The inputs of slot values `x` (11 or 12 of them), with the invalid-input bits of the slots.
+#[inline(always)]
+pub fn inputs(x: &[f32; MAX_INPUTS], n_inputs: usize) -> (Inputs32, u32) {
+    let has_g = n_inputs > N_BASE_INPUTS;
+    let g = if has_g { x[11] } else { div(x[4], 3.0) };
+    let inp = Inputs32 {
+        d: x[0],
+        rho_p: x[1],
+        rho: x[2],
+        y: x[3],
+        e: x[4],
+        et: x[5],
+        c0: x[6],
+        s: x[7],
+        c0p: x[8],
+        sp: x[9],
+        v: x[10],
+        g,
+    };
+    let sh = flags::INVALID_SHIFT;
+    let mut bad = 0u32;
+    for (i, xi) in x.iter().enumerate().take(N_BASE_INPUTS) {
+        let ok = if i == 5 {
+            non_negative(*xi)
+        } else {
+            positive(*xi)
+        };
+        bad |= bit(!ok, sh + i as u32);
+    }
+    bad |= bit(has_g && !positive(x[11]), sh + 11);
+    (inp, bad)
+}
+
+/// All outputs of one sample plus the flag word.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outputs32 {
+    /// In [`OUTPUT_NAMES`] order.
+    pub values: [f32; 11],
+    /// [`flags`] bits.
+    pub flags: u32,
+}
+
+/// The model for one sample of slot values `x` (design §0): validation, locking state,
+/// cavity, added mass, penetration and limit states.
+#[inline(always)]
+pub fn model(pc: &PenetrationConsts, x: &[f32; MAX_INPUTS], n_inputs: usize) -> Outputs32 {
+    let (inp, mut bad) = inputs(x, n_inputs);
+    let sh = flags::INVALID_SHIFT;
+    let (u_p, eps) = locking_state(pc, &inp);
+    // Rules 12 and 13 are checked only for valid inputs: on invalid inputs they would depend on
+    // arithmetic with NaN and inf, which GPU compilers may treat differently.
+    bad |= bit(bad == 0 && !(0.0..1.0).contains(&eps), sh + RULE_EPS);
+    let rho_l = div(inp.rho, 1.0 - eps);
+    let cav = cavity(eps, inp.y, inp.g, inp.et);
+    let ratio = div(inp.rho, inp.rho_p);
+    let am = pc.added_mass != 0;
+    let coef = select(pc.force == FORCE_COSINE, 0.5, 0.75);
+    let mu = select(am, mul(mul(coef, cav.b1), ratio), 0.0);
+    let k = mul(inp.rho, cav.b2);
+    let pen = if pc.force == FORCE_COSINE {
+        cosine(cav.p_s, k, inp.rho_p, mu, inp.v)
+    } else {
+        projected(cav.p_s, k, inp.rho_p, mu, inp.v)
+    };
+    let q_t = mul(pen.q_over_d, inp.d);
+    let hugoniot = pc.locking <= LOCK_SPHERE;
+    let finite = (!hugoniot || is_finite(u_p))
+        && is_finite(eps)
+        && is_finite(rho_l)
+        && is_finite(cav.b1)
+        && is_finite(cav.b2)
+        && is_finite(cav.p_s)
+        && is_finite(mu)
+        && is_finite(pen.v0)
+        && is_finite(q_t)
+        && is_finite(pen.q_over_d);
+    bad |= bit(bad == 0 && !finite, sh + RULE_FINITE);
+    let ok = bad == 0;
+    let nan = f32::NAN;
+    let u_p = select(ok && hugoniot, u_p, nan);
+    let values = [
+        u_p,
+        select(ok, eps, nan),
+        select(ok, rho_l, nan),
+        select(ok, cav.b1, nan),
+        select(ok, cav.b2, nan),
+        select(ok, cav.p_s, nan),
+        select(ok, mu, nan),
+        select(ok, pen.v0, nan),
+        select(ok, q_t, nan),
+        select(ok, pen.q_over_d, nan),
+        select(ok, select(pen.shallow, 1.0, 0.0), nan),
+    ];
+    let q = values[8];
+    let fl = bad
+        | bit(ok && pc.h > 0.0 && q > pc.h, 0)
+        | bit(ok && pc.h_perforation > 0.0 && q > pc.h_perforation, 1)
+        | bit(ok && pc.h_spall > 0.0 && q > pc.h_spall, 2)
+        | bit(ok && pen.shallow, 3);
+    Outputs32 { values, flags: fl }
+}
+
+/// Evaluate sample `index` into `out` (`n_inputs + N_OUTPUTS` words: inputs, outputs, flags).
+#[inline(always)]
+pub fn eval(
+    kp: &KernelParams,
+    pc: &PenetrationConsts,
+    dists: &[Descriptor],
+    index: u64,
+    out: &mut [u32],
+) {
+    let mut x = [0.0f32; MAX_INPUTS];
+    let n = dists.len().min(MAX_INPUTS);
+    sample_inputs(kp, &dists[..n], &[], index, &mut x[..n]);
+    let o = model(pc, &x, n);
+    for (w, xi) in out.iter_mut().zip(x[..n].iter()) {
+        *w = xi.to_bits();
+    }
+    for (w, v) in out[n..].iter_mut().zip(o.values.iter()) {
+        *w = v.to_bits();
+    }
+    out[n + o.values.len()] = o.flags;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Study constants and the kernel.
+
+/// Limit-state thresholds of a study (SI, m); 0 switches a limit state off.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LimitState {
+    /// Plate thickness `h` (m): flag bit 0 is `q_t > h`.
+    pub h: f64,
+    /// Perforation proxy factor `f` (-): flag bit 1 is `q_t > f h` (e.g. 1/1.8).
+    pub perforation_factor: f64,
+    /// Spall proxy factor `f` (-): flag bit 2 is `q_t > f h` (e.g. 1/3).
+    pub spall_factor: f64,
+}
+
+/// Study constants of this kernel beyond the common ones (f32 bits in the uniform).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PenetrationConsts {
+    /// One of the `LOCK_*` codes.
+    pub locking: u32,
+    /// Locking strain of `LOCK_GIVEN` (-), in [0, 1); 0 otherwise.
+    pub eps_given: f32,
+    /// One of the `FORCE_*` codes.
+    pub force: u32,
+    /// 1 keeps the added mass (the B1 term), 0 drops it.
+    pub added_mass: u32,
+    /// Threshold of flag bit 0 (m); 0 = off.
+    pub h: f32,
+    /// Threshold of flag bit 1, `perforation_factor * h` rounded once from f64 (m); 0 = off.
+    pub h_perforation: f32,
+    /// Threshold of flag bit 2, `spall_factor * h` rounded once from f64 (m); 0 = off.
+    pub h_spall: f32,
+}
+
+/// A kernel set-up the kernel cannot run with; each message names the field and the value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SetupError {
+    /// Not 11 (or 12, with `G`) input distributions.
+    InputCount {
+        /// Number of descriptors given.
+        got: usize,
+    },
+    /// `LockingMode::Given(eps_l)` outside [0, 1).
+    GivenLockingStrain {
+        /// The value.
+        value: f64,
+    },
+    /// A limit-state field that is not a finite number >= 0.
+    LimitState {
+        /// `limit_state.h`, `limit_state.perforation_factor` or `limit_state.spall_factor`.
+        field: &'static str,
+        /// The value.
+        value: f64,
+    },
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::InputCount { got } => write!(
+                f,
+                "inputs: {got} distributions: the penetration kernel takes 11 \
+                 (D, rho_p, rho, Y, E, Et, C0, S, C0p, Sp, V) or 12 (with G)"
+            ),
+            Self::GivenLockingStrain { value } => {
+                write!(
+                    f,
+                    "options.eps_l: {value}: must be a finite number in [0, 1)"
+                )
+            }
+            Self::LimitState { field, value } => {
+                write!(
+                    f,
+                    "{field}: {value}: must be a finite number >= 0 (0 = off)"
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for SetupError {}
+
+impl PenetrationConsts {
+    /// The kernel constants of the model options and limit state.
+    ///
+    /// # Errors
+    /// [`SetupError`] for a given locking strain outside [0, 1) or a limit-state field that is
+    /// negative or not finite.
+    pub fn new(options: &Options, limits: &LimitState) -> Result<Self, SetupError> {
+        let (locking, eps_given) = match options.locking {
+            LockingMode::Impedance => (LOCK_IMPEDANCE, 0.0),
+            LockingMode::Rigid => (LOCK_RIGID, 0.0),
+            LockingMode::Sphere => (LOCK_SPHERE, 0.0),
+            LockingMode::Incompressible => (LOCK_INCOMPRESSIBLE, 0.0),
+            LockingMode::Given(e) => {
+                // The f32 value must be < 1 too.
+                if !((0.0..1.0).contains(&e) && (e as f32) < 1.0) {
+                    return Err(SetupError::GivenLockingStrain { value: e });
+                }
+                (LOCK_GIVEN, e as f32)
+            }
+        };
+        for (field, value) in [
+            ("limit_state.h", limits.h),
+            ("limit_state.perforation_factor", limits.perforation_factor),
+            ("limit_state.spall_factor", limits.spall_factor),
+        ] {
+            if !(value.is_finite() && value >= 0.0 && (value as f32).is_finite()) {
+                return Err(SetupError::LimitState { field, value });
+            }
+        }
+        let (h_perf, h_spall) = (
+            limits.perforation_factor * limits.h,
+            limits.spall_factor * limits.h,
+        );
+        if !(h_perf as f32).is_finite() || !(h_spall as f32).is_finite() {
+            return Err(SetupError::LimitState {
+                field: "limit_state.h",
+                value: limits.h,
+            });
+        }
+        Ok(Self {
+            locking,
+            eps_given,
+            force: match options.force {
+                ForceModel::Projected => FORCE_PROJECTED,
+                ForceModel::Cosine => FORCE_COSINE,
+            },
+            added_mass: u32::from(options.added_mass == AddedMass::Included),
+            h: limits.h as f32,
+            h_perforation: h_perf as f32,
+            h_spall: h_spall as f32,
+        })
+    }
+}
+
+/// The penetration kernel of one study: constants and input distributions.
+#[derive(Debug, Clone)]
+pub struct PenetrationKernel {
+    /// Philox key and stream.
+    pub kp: KernelParams,
+    /// Model options and thresholds.
+    pub pc: PenetrationConsts,
+    /// One descriptor per input slot, in slot order (11, or 12 with `G`).
+    pub dists: Vec<Descriptor>,
+    bytes: Vec<u8>,
+}
+
+impl PenetrationKernel {
+    /// A kernel over `dists` (slot order `D, rho_p, rho, Y, E, Et, C0, S, C0p, Sp, V[, G]`).
+    ///
+    /// # Errors
+    /// [`SetupError`] for a wrong number of distributions, a given locking strain outside
+    /// [0, 1) or a bad limit-state field.
+    pub fn new(
+        kp: KernelParams,
+        dists: Vec<Descriptor>,
+        options: &Options,
+        limits: &LimitState,
+    ) -> Result<Self, SetupError> {
+        if dists.len() != N_BASE_INPUTS && dists.len() != MAX_INPUTS {
+            return Err(SetupError::InputCount { got: dists.len() });
+        }
+        let pc = PenetrationConsts::new(options, limits)?;
+        let bytes = bytemuck::cast_slice(&dists).to_vec();
+        Ok(Self {
+            kp,
+            pc,
+            dists,
+            bytes,
+        })
+    }
+
+    /// Names of the record's words: inputs, outputs, `flags`.
+    pub fn column_names(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = INPUT_NAMES[..self.dists.len()].to_vec();
+        v.extend_from_slice(&OUTPUT_NAMES);
+        v.push("flags");
+        v
+    }
+}
+
+impl crate::engine::Kernel for PenetrationKernel {
+    fn name(&self) -> &'static str {
+        "penetration"
+    }
+    fn shader_source(&self) -> String {
+        let mut kernel = wgsl_constants();
+        kernel.push_str(include_str!("../../shaders/penetration.wgsl"));
+        crate::shaders::module(&kernel)
+    }
+    fn record_words(&self) -> usize {
+        self.dists.len() + N_OUTPUTS
+    }
+    fn uniform(&self, base: u64, count: u32) -> [u32; 16] {
+        [
+            self.kp.key[0],
+            self.kp.key[1],
+            0,
+            self.dists.len() as u32,
+            base as u32,
+            (base >> 32) as u32,
+            count,
+            self.record_words() as u32,
+            self.kp.stream,
+            self.pc.locking,
+            self.pc.force,
+            self.pc.added_mass,
+            self.pc.eps_given.to_bits(),
+            self.pc.h.to_bits(),
+            self.pc.h_perforation.to_bits(),
+            self.pc.h_spall.to_bits(),
+        ]
+    }
+    fn storage(&self) -> &[u8] {
+        &self.bytes
+    }
+    fn eval_cpu(&self, index: u64, out: &mut [u32]) {
+        eval(&self.kp, &self.pc, &self.dists, index, out);
+    }
+}

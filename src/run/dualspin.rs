@@ -1,0 +1,106 @@
+//! The run spec of the dual-spin energy-sink model.
+
+use super::{FlagColumn, RunSpec};
+use crate::kernels::common::KernelParams;
+use crate::kernels::energy_sink::{
+    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, OUTPUT_NAMES, UNREALIZABLE_RULES, flags,
+};
+use crate::sampling::philox::key_of_seed;
+use crate::study::Study;
+
+/// The energy-sink kernel of a study.
+pub fn kernel(study: &Study) -> EnergySinkKernel {
+    let dists = study
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(i, x)| x.dist.descriptor(i as u32))
+        .collect();
+    EnergySinkKernel::new(
+        KernelParams {
+            key: key_of_seed(study.seed),
+            stream: 0,
+        },
+        EnergySinkConsts {
+            form: study.form.code(),
+            t0: study.limit_state.t0.unwrap_or(0.0) as f32,
+            t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
+            allow_r: u32::from(study.limit_state.allow_r_outside_unit),
+        },
+        dists,
+    )
+}
+
+/// Float columns: the inputs, the derived groups (physical inputs only, without a second `r`),
+/// then the energy-sink results.
+fn columns(study: &Study) -> Vec<(usize, &'static str)> {
+    let n = study.inputs.len();
+    let mut v: Vec<(usize, &'static str)> = study
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (i, x.name))
+        .collect();
+    let first = if study.form.is_physical() { 0 } else { 8 };
+    for (j, name) in OUTPUT_NAMES.iter().enumerate().skip(first) {
+        if !(study.form.is_physical() && *name == "r") {
+            v.push((n + j, name));
+        }
+    }
+    v
+}
+
+fn bit(name: &'static str, b: u32) -> FlagColumn {
+    FlagColumn {
+        name,
+        shift: b.trailing_zeros(),
+        mask: 1,
+    }
+}
+
+/// The spec of a dual-spin study.
+pub fn spec(study: &Study) -> RunSpec {
+    let unit = if study.form.is_physical() {
+        "s"
+    } else {
+        "1/Omega"
+    };
+    let mut limit_states = vec![(
+        "unstable (Eq. 6 not satisfied)".to_string(),
+        flags::FAIL_UNSTABLE,
+    )];
+    if let Some(t) = study.limit_state.t_max {
+        limit_states.push((
+            format!("coning does not decay with T < {t} {unit}"),
+            flags::FAIL_T_MAX,
+        ));
+    }
+    RunSpec {
+        kernel: Box::new(kernel(study)),
+        columns: columns(study),
+        flag_columns: vec![
+            bit("stable", flags::STABLE),
+            bit("neutral", flags::NEUTRAL),
+            bit("fail_unstable", flags::FAIL_UNSTABLE),
+            bit("fail_t_max", flags::FAIL_T_MAX),
+            FlagColumn {
+                name: "invalid",
+                shift: flags::INVALID_SHIFT,
+                mask: 0xFFFF,
+            },
+            FlagColumn {
+                name: "unrealizable",
+                shift: flags::UNREALIZABLE_SHIFT,
+                mask: 0xFF,
+            },
+        ],
+        limit_states,
+        counters: vec![("stable", flags::STABLE), ("neutral", flags::NEUTRAL)],
+        invalid_shift: flags::INVALID_SHIFT,
+        invalid_rules: INVALID_RULES.to_vec(),
+        flagged_shift: flags::UNREALIZABLE_SHIFT,
+        flagged_rules: UNREALIZABLE_RULES.to_vec(),
+        t_unit: unit,
+        headline: vec!["lambda", "T", "T_abs_min", "P"],
+    }
+}

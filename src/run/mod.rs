@@ -1,0 +1,347 @@
+//! A study run: evaluate the kernel block by block, accumulate the statistics in block order,
+//! stream samples.csv, and build the summary. An interrupt stops after the current block and
+//! keeps everything computed so far (the summary says how many samples it covers).
+//!
+//! The loop is model-independent: each model describes its records by a [`RunSpec`]
+//! (`dualspin.rs`, `penetration.rs`).
+
+mod dualspin;
+mod penetration;
+
+use crate::engine::{Backend, BackendChoice, Kernel};
+use crate::error::{GpuError, InputError};
+use crate::report::summary::{OutputStats, ProportionReport, Summary};
+use crate::sampling::philox::RNG_CONTRACT;
+use crate::stats::Moments;
+use crate::study::{ModelKind, Study};
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Samples per statistics block; blocks are merged in index order.
+pub const BLOCK_SAMPLES: u64 = 1 << 16;
+
+/// Values kept per output for the quantiles: all of them up to this many, then the quantiles
+/// are those of the first `QUANTILE_CAP` valid samples (an unbiased subsample: samples are
+/// independent), which the summary says (`quantile_samples`).
+pub const QUANTILE_CAP: usize = 1 << 20;
+
+/// A group of flag bits printed as one integer column: `(flags >> shift) & mask`.
+#[derive(Debug, Clone)]
+pub struct FlagColumn {
+    pub name: &'static str,
+    pub shift: u32,
+    pub mask: u32,
+}
+
+/// How a model's records read: columns, flags, limit states and rules.
+pub struct RunSpec {
+    /// The kernel of the study.
+    pub kernel: Box<dyn Kernel>,
+    /// Float columns of samples.csv: (record word, name).
+    pub columns: Vec<(usize, &'static str)>,
+    /// Flag columns of samples.csv, after the floats.
+    pub flag_columns: Vec<FlagColumn>,
+    /// Limit states: (description, flag bit), counted over the valid samples.
+    pub limit_states: Vec<(String, u32)>,
+    /// Other counted properties of valid samples: (name, flag bit).
+    pub counters: Vec<(&'static str, u32)>,
+    /// Invalid-input rules: bit `invalid_shift + i` is rule `i`; such samples are excluded.
+    pub invalid_shift: u32,
+    pub invalid_rules: Vec<&'static str>,
+    /// Flag-only rules (unrealizable groups): bit `flagged_shift + i` is rule `i`.
+    pub flagged_shift: u32,
+    pub flagged_rules: Vec<&'static str>,
+    /// Unit of the time-like outputs, for the human summary ("" if none).
+    pub t_unit: &'static str,
+    /// Outputs shown in the human summary.
+    pub headline: Vec<&'static str>,
+}
+
+/// The spec of a study's model.
+pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
+    match study.model {
+        ModelKind::DualSpin => Ok(dualspin::spec(study)),
+        ModelKind::Penetration => penetration::spec(study),
+    }
+}
+
+/// Where a run sends its per-sample rows.
+pub trait SampleSink {
+    /// Rows of one block, in index order.
+    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()>;
+}
+
+/// The samples.csv writer: floats in Rust's shortest round-trip form, so identical bits give
+/// identical text.
+pub struct CsvSink<W: Write> {
+    out: W,
+    words: Vec<usize>,
+    flags: Vec<FlagColumn>,
+}
+
+impl<W: Write> CsvSink<W> {
+    /// Write the header and return the sink.
+    pub fn new(mut out: W, spec: &RunSpec) -> std::io::Result<Self> {
+        let names: Vec<&str> = spec
+            .columns
+            .iter()
+            .map(|c| c.1)
+            .chain(spec.flag_columns.iter().map(|f| f.name))
+            .collect();
+        writeln!(out, "index,{}", names.join(","))?;
+        Ok(Self {
+            out,
+            words: spec.columns.iter().map(|c| c.0).collect(),
+            flags: spec.flag_columns.clone(),
+        })
+    }
+
+    /// Flush everything written.
+    pub fn finish(mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+impl<W: Write> SampleSink for CsvSink<W> {
+    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()> {
+        let mut line = String::with_capacity(words * 12);
+        for (j, rec) in records.chunks_exact(words).enumerate() {
+            line.clear();
+            line.push_str(&(start + j as u64).to_string());
+            for &w in &self.words {
+                line.push(',');
+                line.push_str(&f32::from_bits(rec[w]).to_string());
+            }
+            let fl = rec[words - 1];
+            for f in &self.flags {
+                line.push(',');
+                line.push_str(&((fl >> f.shift) & f.mask).to_string());
+            }
+            line.push('\n');
+            self.out.write_all(line.as_bytes())?;
+        }
+        Ok(())
+    }
+}
+
+/// Per-run accumulators, merged block by block in index order.
+struct Accum {
+    n: u64,
+    valid: u64,
+    limit: Vec<u64>,
+    counters: Vec<u64>,
+    invalid: Vec<u64>,
+    flagged: Vec<u64>,
+    flagged_any: u64,
+    moments: Vec<Moments>,
+    values: Vec<Vec<f32>>,
+}
+
+/// How a run went.
+pub struct RunOutcome {
+    pub summary: Summary,
+    /// The run stopped early (interrupt); the summary covers `summary.samples_done`.
+    pub interrupted: bool,
+    /// A note about the backend choice (fallback), if any.
+    pub backend_note: Option<String>,
+}
+
+/// Progress callback: (samples done, total).
+pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
+
+/// Run `study` on `choice`, streaming rows to `sink`; `stop` is polled between blocks.
+pub fn run(
+    study: &Study,
+    spec: &RunSpec,
+    choice: BackendChoice,
+    threads: Option<usize>,
+    mut sink: Option<&mut dyn SampleSink>,
+    stop: &AtomicBool,
+    progress: Progress<'_>,
+) -> Result<RunOutcome, RunError> {
+    let kernel = spec.kernel.as_ref();
+    let (mut backend, note) = Backend::open(choice, threads, &[kernel])?;
+    let words = kernel.record_words();
+    let stat_cols = stat_columns(study, spec);
+    let mut acc = Accum {
+        n: 0,
+        valid: 0,
+        limit: vec![0; spec.limit_states.len()],
+        counters: vec![0; spec.counters.len()],
+        invalid: vec![0; spec.invalid_rules.len()],
+        flagged: vec![0; spec.flagged_rules.len()],
+        flagged_any: 0,
+        moments: vec![Moments::new(); stat_cols.len()],
+        values: vec![Vec::new(); stat_cols.len()],
+    };
+    let mut records = vec![0u32; BLOCK_SAMPLES as usize * words];
+    let mut start = 0u64;
+    let mut interrupted = false;
+    while start < study.samples {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        let count = (study.samples - start).min(BLOCK_SAMPLES);
+        let recs = &mut records[..count as usize * words];
+        backend.eval(kernel, start, count, recs)?;
+        accumulate(&mut acc, spec, start, recs, words, &stat_cols);
+        if let Some(s) = sink.as_deref_mut() {
+            s.block(start, recs, words).map_err(RunError::Write)?;
+        }
+        start += count;
+        progress(start, study.samples);
+    }
+    let summary = summarize(study, spec, &backend, &acc, &stat_cols, interrupted);
+    Ok(RunOutcome {
+        summary,
+        interrupted,
+        backend_note: note,
+    })
+}
+
+/// Record word and name of each output with statistics (`outputs.statistics`).
+fn stat_columns(study: &Study, spec: &RunSpec) -> Vec<(usize, String)> {
+    study
+        .statistics
+        .iter()
+        .filter_map(|s| {
+            spec.columns
+                .iter()
+                .find(|c| c.1 == s)
+                .map(|c| (c.0, s.clone()))
+        })
+        .collect()
+}
+
+fn rule_mask(n: usize) -> u32 {
+    if n >= 32 { u32::MAX } else { (1u32 << n) - 1 }
+}
+
+fn accumulate(
+    acc: &mut Accum,
+    spec: &RunSpec,
+    start: u64,
+    recs: &[u32],
+    words: usize,
+    cols: &[(usize, String)],
+) {
+    let inv_mask = rule_mask(spec.invalid_rules.len());
+    let flag_mask = rule_mask(spec.flagged_rules.len());
+    let mut valid_rows = Vec::with_capacity(recs.len() / words);
+    for (j, rec) in recs.chunks_exact(words).enumerate() {
+        let fl = rec[words - 1];
+        acc.n += 1;
+        let inv = (fl >> spec.invalid_shift) & inv_mask;
+        let flagged = (fl >> spec.flagged_shift) & flag_mask;
+        if flagged != 0 && !spec.flagged_rules.is_empty() {
+            for (r, c) in acc.flagged.iter_mut().enumerate() {
+                *c += u64::from((flagged >> r) & 1);
+            }
+            acc.flagged_any += 1;
+        }
+        if inv != 0 {
+            for (r, c) in acc.invalid.iter_mut().enumerate() {
+                *c += u64::from((inv >> r) & 1);
+            }
+            continue;
+        }
+        acc.valid += 1;
+        for (c, (_, bit)) in acc.limit.iter_mut().zip(&spec.limit_states) {
+            *c += u64::from(fl & bit != 0);
+        }
+        for (c, (_, bit)) in acc.counters.iter_mut().zip(&spec.counters) {
+            *c += u64::from(fl & bit != 0);
+        }
+        valid_rows.push(j);
+    }
+    // Columns are independent: one task each; within a column the order is the sample order.
+    use rayon::prelude::*;
+    acc.moments
+        .par_iter_mut()
+        .zip(acc.values.par_iter_mut())
+        .zip(cols.par_iter())
+        .for_each(|((m, vals), (w, _))| {
+            let x: Vec<f64> = valid_rows
+                .iter()
+                .map(|&j| f64::from(f32::from_bits(recs[j * words + w])))
+                .collect();
+            let idx: Vec<u64> = valid_rows.iter().map(|&j| start + j as u64).collect();
+            m.merge(&Moments::from_block(&idx, &x));
+            let room = QUANTILE_CAP.saturating_sub(vals.len()).min(x.len());
+            vals.extend(x[..room].iter().map(|v| *v as f32));
+        });
+}
+
+fn summarize(
+    study: &Study,
+    spec: &RunSpec,
+    backend: &Backend,
+    acc: &Accum,
+    cols: &[(usize, String)],
+    interrupted: bool,
+) -> Summary {
+    let limit_states = spec
+        .limit_states
+        .iter()
+        .zip(&acc.limit)
+        .map(|((d, _), k)| ProportionReport::new(d, *k, acc.valid))
+        .collect();
+    let outputs = cols
+        .iter()
+        .zip(&acc.moments)
+        .zip(&acc.values)
+        .map(|(((_, name), m), v)| {
+            let mut all: Vec<f64> = v.iter().map(|x| f64::from(*x)).collect();
+            OutputStats::new(name, m, &mut all)
+        })
+        .collect();
+    let rules = |names: &[&str], counts: &[u64]| {
+        names
+            .iter()
+            .zip(counts)
+            .filter(|(_, c)| **c > 0)
+            .map(|(n, c)| (n.to_string(), *c))
+            .collect()
+    };
+    Summary {
+        study: study.name.clone(),
+        study_hash: crate::report::summary::fnv1a_hex(study.resolved_toml().as_bytes()),
+        tool_version: env!("CARGO_PKG_VERSION").to_string(),
+        rng: RNG_CONTRACT.to_string(),
+        model: study.model.name().to_string(),
+        form: (study.model == ModelKind::DualSpin).then_some(study.form),
+        seed: study.seed,
+        samples: study.samples,
+        samples_done: acc.n,
+        interrupted,
+        backend: backend.kind().to_string(),
+        adapter: backend.description(),
+        slots: study.inputs.iter().map(|i| i.name.to_string()).collect(),
+        valid: acc.valid,
+        invalid: acc.n - acc.valid,
+        invalid_rules: rules(&spec.invalid_rules, &acc.invalid),
+        unrealizable: acc.flagged_any,
+        unrealizable_rules: rules(&spec.flagged_rules, &acc.flagged),
+        counts: spec
+            .counters
+            .iter()
+            .zip(&acc.counters)
+            .map(|((n, _), c)| (n.to_string(), *c))
+            .collect(),
+        limit_states,
+        quantile_samples: acc.valid.min(QUANTILE_CAP as u64),
+        outputs,
+        t_unit: spec.t_unit.to_string(),
+        headline: spec.headline.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+/// Failures while running (exit code 1).
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("writing samples: {0}")]
+    Write(std::io::Error),
+}

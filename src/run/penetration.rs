@@ -1,0 +1,114 @@
+//! The run spec of the penetration model.
+
+use super::{FlagColumn, RunSpec};
+use crate::error::{InputError, InputProblem};
+use crate::kernels::common::KernelParams;
+use crate::kernels::penetration::{INVALID_RULES, OUTPUT_NAMES, PenetrationKernel, flags};
+use crate::sampling::philox::key_of_seed;
+use crate::study::Study;
+
+/// The penetration kernel of a study.
+pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
+    let setup = study.penetration.as_ref().ok_or_else(|| {
+        InputError::one(
+            "study",
+            InputProblem::new("model", "penetration", "needs [options] and [limit_state]"),
+        )
+    })?;
+    let dists = study
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(i, x)| x.dist.descriptor(i as u32))
+        .collect();
+    PenetrationKernel::new(
+        KernelParams {
+            key: key_of_seed(study.seed),
+            stream: 0,
+        },
+        dists,
+        &setup.options,
+        &setup.limits,
+    )
+    .map_err(|e| {
+        InputError::one(
+            "study",
+            InputProblem::new("penetration setup", "", e.to_string()),
+        )
+    })
+}
+
+fn bit(name: &'static str, b: u32) -> FlagColumn {
+    FlagColumn {
+        name,
+        shift: b.trailing_zeros(),
+        mask: 1,
+    }
+}
+
+/// The spec of a penetration study.
+pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
+    let n = study.inputs.len();
+    let limits = study
+        .penetration
+        .as_ref()
+        .map(|p| p.limits)
+        .unwrap_or_default();
+    let mut columns: Vec<(usize, &'static str)> = study
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(i, x)| (i, x.name))
+        .collect();
+    columns.extend(
+        OUTPUT_NAMES
+            .iter()
+            .enumerate()
+            .map(|(j, name)| (n + j, *name)),
+    );
+    let mut limit_states = Vec::new();
+    if limits.h > 0.0 {
+        limit_states.push((
+            format!(
+                "q_t > h = {} m (penetration deeper than the plate)",
+                limits.h
+            ),
+            flags::DEPTH_EXCEEDS_H,
+        ));
+    }
+    if limits.perforation_factor > 0.0 {
+        limit_states.push((
+            format!("q_t > {} h (perforation proxy)", limits.perforation_factor),
+            flags::PERFORATION,
+        ));
+    }
+    if limits.spall_factor > 0.0 {
+        limit_states.push((
+            format!("q_t > {} h (spall proxy)", limits.spall_factor),
+            flags::SPALL,
+        ));
+    }
+    Ok(RunSpec {
+        kernel: Box::new(kernel(study)?),
+        columns,
+        flag_columns: vec![
+            bit("fail_depth", flags::DEPTH_EXCEEDS_H),
+            bit("fail_perforation", flags::PERFORATION),
+            bit("fail_spall", flags::SPALL),
+            bit("shallow_stop_flag", flags::SHALLOW_STOP),
+            FlagColumn {
+                name: "invalid",
+                shift: flags::INVALID_SHIFT,
+                mask: 0xFFFF,
+            },
+        ],
+        limit_states,
+        counters: vec![("shallow_stop", flags::SHALLOW_STOP)],
+        invalid_shift: flags::INVALID_SHIFT,
+        invalid_rules: INVALID_RULES.to_vec(),
+        flagged_shift: 0,
+        flagged_rules: Vec::new(),
+        t_unit: "",
+        headline: vec!["q_t", "q_t_over_D", "v0"],
+    })
+}

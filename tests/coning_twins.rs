@@ -1,0 +1,744 @@
+//! The coning trajectory kernel: (1) the f32 CPU twin against the f64 reference simulation on the
+//! golden cases, (2) the bookkeeping of the kernel (window sums, restart, statuses) against
+//! `sim::measure` on the twin's own samples, (3) independence of the step chunking and (4) CPU vs
+//! GPU bit identity of whole records (on the software Vulkan driver in CI).
+
+mod common;
+
+use dispersion::engine::trajectory::{
+    GpuRunOptions, TrajectoryKernel, TrajectoryPipeline, run_cpu, run_gpu,
+};
+use dispersion::kernels::coning::{
+    self, ConingCase, ConingKernel, Groups32, Input, advance_words, finish, flags, rec,
+};
+use dispersion::model::dualspin::eom::Groups;
+use dispersion::model::dualspin::sim::{self, SimOptions, Status};
+
+/// One golden case of `shared/data/dualspin_golden.json`.
+struct Golden {
+    id: String,
+    groups: Groups,
+    /// (T37, Tfit, P) of the DOP853 reference, of the f64 RK4 check and of the f32 delta run.
+    reference: [f64; 3],
+    rk4_f64: [f64; 3],
+    f32_delta: [f64; 3],
+    rel_tol: [f64; 3],
+    nsteps: u64,
+}
+
+fn golden_path() -> std::path::PathBuf {
+    if let Some(p) = std::env::var_os("DISPERSION_GOLDEN") {
+        return p.into();
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let rel = "shared/data/dualspin_golden.json";
+    let inside = root.join(rel);
+    if inside.exists() {
+        inside
+    } else {
+        root.join("..").join(rel)
+    }
+}
+
+fn golden() -> Vec<Golden> {
+    let path = golden_path();
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("reading {} (set DISPERSION_GOLDEN): {e}", path.display()));
+    let v: serde_json::Value = serde_json::from_str(&text).expect("golden JSON parses");
+    let f = |x: &serde_json::Value, k: &str| x[k].as_f64().unwrap_or_else(|| panic!("field {k}"));
+    let triple = |x: &serde_json::Value| [f(x, "T37"), f(x, "Tfit"), f(x, "P")];
+    v["cases"]
+        .as_array()
+        .expect("cases")
+        .iter()
+        .map(|c| {
+            let i = &c["inputs"];
+            Golden {
+                id: c["id"].as_str().expect("id").to_string(),
+                groups: Groups {
+                    alpha: f(i, "alpha"),
+                    beta1: f(i, "beta1"),
+                    beta2: f(i, "beta2"),
+                    gamma: f(i, "gamma"),
+                    rho: f(i, "rho"),
+                    r: f(i, "r"),
+                    sigma: f(i, "sigma"),
+                    eta: f(i, "eta"),
+                },
+                reference: triple(&c["reference"]),
+                rk4_f64: triple(&c["rk4_check"]["f64"]),
+                f32_delta: triple(&c["rk4_check"]["f32_delta"]),
+                rel_tol: triple(&c["rel_tol"]),
+                nsteps: c["rk4_check"]["f64"]["nsteps"].as_u64().expect("nsteps"),
+            }
+        })
+        .collect()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+/// Inputs of many cases, concatenated.
+fn input_words(cases: &[ConingCase]) -> Vec<u32> {
+    cases.iter().flat_map(|c| c.input.to_words()).collect()
+}
+
+fn run_cases_cpu(cases: &[ConingCase], budget: u32) -> Vec<u32> {
+    let inputs = input_words(cases);
+    let mut records = vec![0u32; cases.len() * rec::WORDS];
+    run_cpu(&ConingKernel, &inputs, &mut records, budget);
+    records
+}
+
+/// A small deterministic generator (splitmix64) for the random cases.
+struct Mix(u64);
+
+impl Mix {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// Random admissible groups over the design space of `design/dualspin.md` §7 (shorter runs:
+/// sigma up to 3), rounded to f32.
+fn random_groups(rng: &mut Mix) -> Groups32 {
+    let beta2 = rng.range(0.2, 0.8);
+    let beta1 = rng.range(0.3, 1.4);
+    let alpha = rng.range(beta1 + 0.05, 2.0);
+    let gamma = if rng.next() < 0.3 {
+        0.0
+    } else {
+        rng.range(0.0, 0.5) * beta2 * (1.0 - beta2)
+    };
+    let rho = rng.range(-2.0, 2.0);
+    let r = [0.0, 0.5, 1.0, rng.next()][(rng.next() * 4.0) as usize % 4];
+    let sigma = 10f64.powf(rng.range(-1.0, 0.5));
+    let lam = (rho * (alpha - 1.0) + beta1 - r).abs().max(0.05);
+    let eta = (sigma / lam * 5f64.powf(rng.range(-1.0, 1.0))).min(100.0);
+    Groups32::from_f64(&Groups {
+        alpha,
+        beta1,
+        beta2,
+        gamma,
+        rho,
+        r,
+        sigma,
+        eta,
+    })
+}
+
+/// 200 random cases with a small step cap (so that lavapipe finishes in seconds), plus edge
+/// cases: a diverging start, a cap below one sample, a cap of a few samples and deep decays.
+fn random_cases() -> Vec<ConingCase> {
+    let mut rng = Mix(2026);
+    let opts = SimOptions {
+        xi0: 0.01,
+        step_cap: 12_000,
+    };
+    let mut cases: Vec<ConingCase> = (0..200)
+        .map(|_| ConingCase::new(random_groups(&mut rng), &opts))
+        .collect();
+    let g = Groups32::from_f64(&golden()[1].groups);
+    cases.push(ConingCase::new(
+        g,
+        &SimOptions {
+            xi0: 1e3,
+            step_cap: 12_000,
+        },
+    ));
+    cases.push(ConingCase::new(
+        g,
+        &SimOptions {
+            xi0: 0.01,
+            step_cap: 1,
+        },
+    ));
+    cases.push(ConingCase::new(
+        g,
+        &SimOptions {
+            xi0: 0.01,
+            step_cap: 7,
+        },
+    ));
+    // The deepest decays found among 2e5 wide random groups (about 33 e-folds over the horizon:
+    // |w| down to ~1e-16).
+    let deep = [
+        [
+            1.9709525, 1.4575623, 0.60160774, 0.08438306, 1.3043817, 0.27205023, 0.84916717,
+            1.3215497,
+        ],
+        [
+            1.3166369,
+            0.6004909,
+            0.74035895,
+            0.016925922,
+            -2.6002166,
+            0.9135166,
+            3.394586,
+            5.778089,
+        ],
+        [
+            1.5717051,
+            1.250475,
+            0.22765756,
+            0.109916456,
+            1.7487175,
+            0.13916922,
+            10.978712,
+            10.3339815,
+        ],
+    ];
+    for [alpha, beta1, beta2, gamma, rho, r, sigma, eta] in deep {
+        let g = Groups32 {
+            alpha,
+            beta1,
+            beta2,
+            gamma,
+            rho,
+            r,
+            sigma,
+            eta,
+        };
+        cases.push(ConingCase::new(g, &SimOptions::default()));
+    }
+    cases
+}
+
+fn golden_cases() -> Vec<(Golden, ConingCase)> {
+    golden()
+        .into_iter()
+        .map(|g| {
+            let c = ConingCase::new(Groups32::from_f64(&g.groups), &SimOptions::default());
+            (g, c)
+        })
+        .collect()
+}
+
+#[test]
+fn golden_f32_twin_matches_the_f64_reference() {
+    let cases = golden_cases();
+    let plans: Vec<ConingCase> = cases.iter().map(|(_, c)| *c).collect();
+    let t0 = std::time::Instant::now();
+    let records = run_cases_cpu(&plans, u32::MAX);
+    let secs = t0.elapsed().as_secs_f64();
+    let mut work = 0;
+    for ((g, c), r) in cases.iter().zip(records.chunks_exact(rec::WORDS)) {
+        let res = finish(c, r);
+        work += coning::work_steps(r);
+        assert_eq!(res.status, Status::Ok, "{}: {res:?}", g.id);
+        let got = [res.t_37, res.t_fit, res.p_star];
+        let names = ["T37", "Tfit", "P*"];
+        let mut line = format!("{:32} steps {:6} (f64 RK4 {:6})", g.id, res.steps, g.nsteps);
+        for i in 0..3 {
+            let e = rel(got[i], g.reference[i]);
+            line += &format!(
+                " | {} {:.9}: ref {:.1e} rk4 {:.1e} f32d {:.1e}",
+                names[i],
+                got[i],
+                e,
+                rel(got[i], g.rk4_f64[i]),
+                rel(got[i], g.f32_delta[i])
+            );
+            assert!(
+                e < g.rel_tol[i],
+                "{}: {} = {} vs reference {} (rel {e:.2e} > {})",
+                g.id,
+                names[i],
+                got[i],
+                g.reference[i],
+                g.rel_tol[i]
+            );
+            // The twin must be as good as the design's own f32 delta-state run: that run is within
+            // 1.1e-5 of f64 RK4 on every case (design/dualspin.md §7).
+            assert!(
+                rel(got[i], g.rk4_f64[i]) < 3e-5,
+                "{}: {} off the f64 RK4 check",
+                g.id,
+                names[i]
+            );
+        }
+        let grid_steps = res.steps as f64;
+        assert!(
+            rel(grid_steps, g.nsteps as f64) < 2e-3,
+            "{}: {} steps vs {}",
+            g.id,
+            res.steps,
+            g.nsteps
+        );
+        eprintln!("{line}");
+    }
+    eprintln!(
+        "golden: {work} RK4 steps in {secs:.2} s on {} threads: {:.0} steps/s",
+        rayon::current_num_threads(),
+        work as f64 / secs
+    );
+}
+
+/// The kernel's record, reduced by `finish`, against `sim::measure` on the samples of the same
+/// f32 trajectory recorded step by step: this checks the window sums, the restart after a growth
+/// stop (G07, G10, G11 grow), the unwrapping and the T*_37 bookkeeping, apart from the arithmetic.
+#[test]
+fn record_reduces_like_sim_measure_of_its_own_samples() {
+    let mut checked = 0;
+    let mut restarted = 0;
+    let mut worst = 0.0f64;
+    let mut rng = Mix(7);
+    let opts = SimOptions {
+        xi0: 0.01,
+        step_cap: 30_000,
+    };
+    let mut cases: Vec<ConingCase> = golden_cases().into_iter().map(|(_, c)| c).collect();
+    cases.extend((0..40).map(|_| ConingCase::new(random_groups(&mut rng), &opts)));
+    for c in &cases {
+        let inp = c.input;
+        let md = coning::model(&inp.groups);
+        let mut y = inp.y_init;
+        let mut comp = [0.0f32; 7];
+        let mut samples = vec![[f64::from(y[3]), f64::from(y[4])]];
+        let grow = (2.0f64).exp() * c.xi0;
+        for _ in 0..inp.k_last {
+            for _ in 0..inp.substeps {
+                (y, comp) = coning::rk4_step(&md, &y, &comp, inp.h2, inp.h, inp.h6);
+            }
+            let w = [f64::from(y[3]), f64::from(y[4])];
+            samples.push(w);
+            if !y.iter().all(|v| v.is_finite()) || w[0].hypot(w[1]) >= grow {
+                break;
+            }
+        }
+        let mut r = vec![0u32; rec::WORDS];
+        advance_words(&inp.to_words(), &mut r, u32::MAX);
+        assert!(r[rec::FLAGS] & flags::DONE != 0, "record finished");
+        if r[rec::FLAGS] & flags::RESTARTED != 0 {
+            restarted += 1;
+        }
+        let got = finish(c, &r);
+        assert_eq!(
+            got.steps,
+            (samples.len() as u64 - 1) * c.substeps,
+            "{inp:?}: stop sample"
+        );
+        let Some(want) = sim::measure(&samples, c.dtau, c.xi0) else {
+            assert!(
+                matches!(got.status, Status::Undetermined | Status::Diverged),
+                "{got:?}"
+            );
+            continue;
+        };
+        let tol = 2e-6;
+        assert!(
+            rel(got.t_fit, want.t_fit) < tol,
+            "{inp:?}: Tfit {} vs {}",
+            got.t_fit,
+            want.t_fit
+        );
+        assert!(
+            rel(got.p_star, want.p_star) < tol,
+            "{inp:?}: P* {} vs {}",
+            got.p_star,
+            want.p_star
+        );
+        worst = worst
+            .max(rel(got.t_fit, want.t_fit))
+            .max(rel(got.p_star, want.p_star));
+        assert!(
+            rel(got.t_37, want.t_37) < tol || (got.t_37.is_nan() && want.t_37.is_nan()),
+            "{inp:?}: T37 {} vs {}",
+            got.t_37,
+            want.t_37
+        );
+        checked += 1;
+    }
+    eprintln!(
+        "{checked} cases checked, {restarted} needed pass B; worst Tfit/P* deviation {worst:.1e}"
+    );
+    assert!(
+        checked > 30 && restarted >= 3,
+        "coverage: {checked} checked, {restarted} restarted"
+    );
+}
+
+#[test]
+fn statuses_match_sim() {
+    let gold = golden();
+    let (g08, g02) = (
+        Groups32::from_f64(&gold[7].groups),
+        Groups32::from_f64(&gold[1].groups),
+    );
+    let cases = [
+        (
+            g08,
+            SimOptions {
+                xi0: 0.01,
+                step_cap: 15_000,
+            },
+            Status::Capped,
+        ),
+        (
+            g08,
+            SimOptions {
+                xi0: 0.01,
+                step_cap: 1,
+            },
+            Status::Undetermined,
+        ),
+        (
+            g02,
+            SimOptions {
+                xi0: 1e3,
+                step_cap: 200_000,
+            },
+            Status::Diverged,
+        ),
+    ];
+    for (g32, opts, want) in cases {
+        let c = ConingCase::new(g32, &opts);
+        let r = run_cases_cpu(&[c], u32::MAX);
+        let got = finish(&c, &r);
+        let reference = sim::simulate(&g32.to_f64(), &opts);
+        assert_eq!(got.status, want, "{opts:?}: {got:?}");
+        assert_eq!(reference.status, want, "{opts:?}: reference {reference:?}");
+        match want {
+            Status::Capped => {
+                assert_eq!(got.steps, reference.steps, "{opts:?}: steps");
+                assert!(
+                    rel(got.t_fit, reference.t_fit) < 1e-4,
+                    "capped Tfit {got:?} vs {reference:?}"
+                );
+                assert!(
+                    rel(got.p_star, reference.p_star) < 1e-5,
+                    "capped P* {got:?} vs {reference:?}"
+                );
+            }
+            _ => {
+                assert!(
+                    got.t_fit.is_nan() && got.t_37.is_nan() && got.p_star.is_nan(),
+                    "NaN measures"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn records_do_not_depend_on_the_step_chunking() {
+    let mut cases = random_cases();
+    cases.truncate(40);
+    cases.extend(
+        golden_cases()
+            .into_iter()
+            .map(|(_, c)| c)
+            .filter(|c| c.max_steps() < 30_000),
+    );
+    let whole = run_cases_cpu(&cases, u32::MAX);
+    for budget in [1, 7, 100] {
+        let chunked = run_cases_cpu(&cases, budget);
+        if let Some(d) = common::first_difference(&chunked, &whole, rec::WORDS) {
+            panic!("budget {budget}: {d}");
+        }
+    }
+    // Threads do not matter either.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let one = pool.install(|| run_cases_cpu(&cases, 100));
+    assert!(one == whole, "one thread vs all");
+}
+
+fn gpu_parity(cases: &[ConingCase], what: &str) {
+    let Some(mut gpu) = common::gpu() else { return };
+    let inputs = input_words(cases);
+    let t0 = std::time::Instant::now();
+    let cpu = run_cases_cpu(cases, u32::MAX);
+    let cpu_s = t0.elapsed().as_secs_f64();
+    let mut g = vec![0u32; cpu.len()];
+    let t0 = std::time::Instant::now();
+    let stats = run_gpu(
+        &mut gpu,
+        &ConingKernel,
+        &inputs,
+        &mut g,
+        GpuRunOptions::default(),
+    )
+    .expect("GPU run");
+    let gpu_s = t0.elapsed().as_secs_f64();
+    let work: u64 = cpu.chunks_exact(rec::WORDS).map(coning::work_steps).sum();
+    let identical = g
+        .chunks_exact(rec::WORDS)
+        .zip(cpu.chunks_exact(rec::WORDS))
+        .filter(|(a, b)| a == b)
+        .count();
+    let mut by_status = std::collections::BTreeMap::new();
+    for (c, r) in cases.iter().zip(cpu.chunks_exact(rec::WORDS)) {
+        *by_status
+            .entry(format!("{:?}", finish(c, r).status))
+            .or_insert(0) += 1;
+    }
+    eprintln!(
+        "{what}: {identical}/{} records identical; {work} RK4 steps; CPU {cpu_s:.2} s \
+         ({:.0} steps/s), GPU {gpu_s:.2} s ({:.0} steps/s, {} dispatches); statuses {by_status:?}",
+        cases.len(),
+        work as f64 / cpu_s,
+        work as f64 / gpu_s,
+        stats.dispatches
+    );
+    if let Some(d) = common::first_difference(&g, &cpu, rec::WORDS) {
+        panic!("{what}: {d}");
+    }
+}
+
+#[test]
+fn random_trajectories_bit_identical_on_gpu() {
+    gpu_parity(&random_cases(), "random");
+}
+
+#[test]
+fn golden_trajectories_bit_identical_on_gpu() {
+    let cases: Vec<ConingCase> = golden_cases().into_iter().map(|(_, c)| c).collect();
+    gpu_parity(&cases, "golden");
+}
+
+/// Steps per second of the CPU twin on 1 and 2 threads and of the GPU (prints only).
+#[test]
+#[ignore = "timing only"]
+fn throughput() {
+    let mut rng = Mix(99);
+    let opts = SimOptions {
+        xi0: 0.01,
+        step_cap: 50_000,
+    };
+    let cases: Vec<ConingCase> = (0..256)
+        .map(|_| ConingCase::new(random_groups(&mut rng), &opts))
+        .collect();
+    let mut work = 0;
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
+        let t0 = std::time::Instant::now();
+        let r = pool.install(|| run_cases_cpu(&cases, u32::MAX));
+        let s = t0.elapsed().as_secs_f64();
+        work = r.chunks_exact(rec::WORDS).map(coning::work_steps).sum();
+        eprintln!(
+            "CPU twin, {threads} thread(s): {work} steps in {s:.2} s = {:.0} steps/s",
+            work as f64 / s
+        );
+    }
+    let Some(gpu) = common::gpu() else { return };
+    let inputs = input_words(&cases);
+    let mut g = vec![0u32; cases.len() * rec::WORDS];
+    let pipeline = TrajectoryPipeline::new(&gpu, &ConingKernel).expect("pipeline");
+    let t0 = std::time::Instant::now();
+    pipeline
+        .run(
+            &gpu,
+            &ConingKernel,
+            &inputs,
+            &mut g,
+            GpuRunOptions::default(),
+        )
+        .expect("GPU run");
+    let s = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "GPU ({}): {work} steps in {s:.2} s = {:.0} steps/s (pipeline built before timing)",
+        gpu.description().name,
+        work as f64 / s
+    );
+}
+
+#[test]
+fn kernel_metadata_is_consistent() {
+    let k = ConingKernel;
+    assert_eq!(k.input_words(), coning::input::WORDS, "input words");
+    assert_eq!(k.record_words(), rec::WORDS, "record words");
+    let c = ConingCase::new(
+        Groups32::from_f64(&golden()[0].groups),
+        &SimOptions::default(),
+    );
+    let w = c.input.to_words();
+    assert_eq!(Input::load(&w), c.input, "input round trip");
+    assert_eq!(k.max_steps(&w), c.max_steps(), "max steps");
+    let src = k.shader_source();
+    let kernel_part = include_str!("../shaders/coning.wgsl");
+    for bad in [
+        "fma(",
+        "sqrt(",
+        "exp(",
+        "log(",
+        "sin(",
+        "cos(",
+        "pow(",
+        "inverseSqrt(",
+        "dot(",
+        "mix(",
+        "f16",
+    ] {
+        let hit = kernel_part.match_indices(bad).any(|(i, _)| {
+            i == 0
+                || !kernel_part.as_bytes()[i - 1].is_ascii_alphanumeric()
+                    && kernel_part.as_bytes()[i - 1] != b'_'
+        });
+        assert!(!hit, "coning.wgsl uses the forbidden builtin {bad}");
+    }
+    assert!(
+        src.contains(&format!("const R_WORDS: u32 = {}u;", rec::WORDS)),
+        "layout constants are generated"
+    );
+}
+
+/// Wider than `random_groups`: sigma to 31.6, eta to 100, rho to ±4, alpha down to beta1, so that
+/// fast decays (|w| far below xi0, `flags::TINY`), near-neutral and unstable cases all occur.
+fn wide_groups(rng: &mut Mix) -> Groups32 {
+    let beta2 = rng.range(0.05, 0.95);
+    let beta1 = rng.range(0.05, 1.9);
+    let alpha = rng.range(beta1 + 0.001, 2.0);
+    let gamma = if rng.next() < 0.3 {
+        0.0
+    } else {
+        rng.range(0.0, 0.95) * beta2 * (1.0 - beta2)
+    };
+    let rho = rng.range(-4.0, 4.0);
+    let r = rng.next();
+    let sigma = 10f64.powf(rng.range(-1.0, 1.5));
+    let lam = (rho * (alpha - 1.0) + beta1 - r).abs().max(0.01);
+    let eta = (sigma / lam * 5f64.powf(rng.range(-1.0, 1.0))).min(100.0);
+    Groups32::from_f64(&Groups {
+        alpha,
+        beta1,
+        beta2,
+        gamma,
+        rho,
+        r,
+        sigma,
+        eta,
+    })
+}
+
+#[test]
+#[ignore = "slow on lavapipe: 2000 wide random trajectories"]
+fn wide_random_scan_bit_identical_on_gpu() {
+    let mut rng = Mix(31);
+    let opts = SimOptions {
+        xi0: 0.01,
+        step_cap: 20_000,
+    };
+    let cases: Vec<ConingCase> = (0..2000)
+        .map(|_| ConingCase::new(wide_groups(&mut rng), &opts))
+        .collect();
+    let cpu = run_cases_cpu(&cases, u32::MAX);
+    let mut counts = std::collections::BTreeMap::new();
+    for r in cpu.chunks_exact(rec::WORDS) {
+        for (bit, name) in [
+            (flags::GREW, "grew"),
+            (flags::RESTARTED, "restarted"),
+            (flags::TINY, "tiny"),
+            (flags::DIVERGED, "diverged"),
+            (flags::CROSSED, "crossed"),
+        ] {
+            if r[rec::FLAGS] & bit != 0 {
+                *counts.entry(name).or_insert(0) += 1;
+            }
+        }
+    }
+    eprintln!("wide scan flags: {counts:?}");
+    gpu_parity(&cases, "wide");
+}
+
+/// The f32 twin against the f64 reference over wide random cases: same status, and the measures
+/// close wherever the fit is well conditioned. Prints the distribution of the deviations.
+#[test]
+#[ignore = "slow: 400 f64 reference simulations"]
+fn wide_random_twin_agrees_with_f64_reference() {
+    use rayon::prelude::*;
+    let mut rng = Mix(32);
+    let opts = SimOptions {
+        xi0: 0.01,
+        step_cap: 20_000,
+    };
+    let cases: Vec<ConingCase> = (0..400)
+        .map(|_| ConingCase::new(wide_groups(&mut rng), &opts))
+        .collect();
+    let cpu = run_cases_cpu(&cases, u32::MAX);
+    let refs: Vec<_> = cases
+        .par_iter()
+        .map(|c| sim::simulate(&c.input.groups.to_f64(), &opts))
+        .collect();
+    let mut devs = [Vec::new(), Vec::new(), Vec::new()];
+    let mut status_diff = 0;
+    for ((c, r), want) in cases.iter().zip(cpu.chunks_exact(rec::WORDS)).zip(&refs) {
+        let got = finish(c, r);
+        if got.status != want.status || got.steps != want.steps {
+            status_diff += 1;
+            eprintln!(
+                "status/steps differ: {:?} {} vs {:?} {} for {:?}",
+                got.status, got.steps, want.status, want.steps, c.input.groups
+            );
+            continue;
+        }
+        for (i, (a, b)) in [
+            (got.t_37, want.t_37),
+            (got.t_fit, want.t_fit),
+            (got.p_star, want.p_star),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if a.is_finite() && b.is_finite() {
+                if rel(a, b) > 1e-3 {
+                    eprintln!(
+                        "dev {i}: {a} vs {b} ({:.1e}); k_stop {} k1 {} T_lin {} P_lin {} substeps {} {:?} flags {:#x} {:?}",
+                        rel(a, b),
+                        r[rec::K_STOP],
+                        r[rec::K1],
+                        c.t_lin,
+                        c.p_lin,
+                        c.substeps,
+                        want.status,
+                        r[rec::FLAGS],
+                        c.input.groups
+                    );
+                }
+                devs[i].push(rel(a, b));
+            } else {
+                assert!(a.is_nan() == b.is_nan(), "{:?}: {a} vs {b}", c.input.groups);
+            }
+        }
+    }
+    for (name, d) in ["T37", "Tfit", "P*"].iter().zip(devs.iter_mut()) {
+        d.sort_by(f64::total_cmp);
+        let q = |p: f64| d[((d.len() - 1) as f64 * p) as usize];
+        eprintln!(
+            "{name}: n {} median {:.1e} p90 {:.1e} p99 {:.1e} max {:.1e}",
+            d.len(),
+            q(0.5),
+            q(0.9),
+            q(0.99),
+            q(1.0)
+        );
+    }
+    eprintln!(
+        "{status_diff} of {} differ in status or stop sample",
+        cases.len()
+    );
+    // Measured: T37 max 1.9e-6, P* max 7.6e-5, Tfit p99 1.3e-4 (the largest deviations are nearly
+    // neutral runs, |T*| ~ 1e7, where the rate itself is off by ~1e-9 per tau).
+    let p99 = |d: &Vec<f64>| d[(d.len() - 1) * 99 / 100];
+    assert!(devs[0].last().is_some_and(|&m| m < 1e-4), "T37 deviation");
+    assert!(devs[2].last().is_some_and(|&m| m < 1e-3), "P* deviation");
+    assert!(p99(&devs[1]) < 1e-3, "Tfit deviation (p99)");
+    assert!(
+        status_diff <= cases.len() / 100,
+        "{status_diff} status differences"
+    );
+}
