@@ -24,6 +24,11 @@ pub enum Command {
     },
     /// Stability chart (Figs. 2-4): region types I-IV over (alpha, rho) for one beta1.
     Chart(ChartArgs),
+    /// Curves of a model: `curves penetration` (q_t/D against V, compressible vs incompressible).
+    Curves {
+        #[command(subcommand)]
+        model: CurvesModel,
+    },
     /// Throughput of the full pipeline on CPU (1 and all threads) and GPU.
     Bench(BenchArgs),
     /// Print the embedded default study (a starting point for your own).
@@ -58,6 +63,53 @@ pub struct RunArgs {
 pub enum EvalModel {
     /// Energy-sink quantities (Eqs. 4-8, 27) for each row of a CSV.
     Dualspin(EvalArgs),
+    /// Terminal penetration depth for each row of a CSV (f64 model).
+    Penetration(EvalPenetrationArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EvalPenetrationArgs {
+    /// Input CSV: columns D,rho_p,rho,Y,E,Et,C0,S,V with optional C0p,Sp,G (SI units).
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Output CSV (standard output when omitted).
+    #[arg(long)]
+    pub output: Option<PathBuf>,
+    /// Locking mode: impedance, rigid, sphere, incompressible, given.
+    #[arg(long, default_value = "impedance")]
+    pub locking: String,
+    /// Locking strain for --locking given, in [0, 1).
+    #[arg(long)]
+    pub eps_l: Option<f64>,
+    /// Force model: projected or cosine.
+    #[arg(long, default_value = "projected")]
+    pub force: String,
+    /// Drop the added-mass term.
+    #[arg(long)]
+    pub no_added_mass: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum CurvesModel {
+    /// q_t/D against V for steel spheres on Al 2024-T3 and 6061-T6: both theories, the option
+    /// variants and the empirical Cour-Palais and Charters-Summers fits.
+    Penetration(CurvesArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct CurvesArgs {
+    /// CSV of all curves (both alloys).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// SVG file prefix: writes PREFIX_2024-T3.svg and PREFIX_6061-T6.svg.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Speeds lo..hi in m/s (default 500..10000).
+    #[arg(long)]
+    pub speeds: Option<String>,
+    /// Number of speeds.
+    #[arg(long, default_value_t = 191)]
+    pub points: usize,
 }
 
 #[derive(Debug, clap::Args)]

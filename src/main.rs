@@ -2,7 +2,7 @@
 //! chain. Exit codes: 0 ok, 1 failure while running, 2 bad input, 130 interrupted.
 
 use clap::Parser;
-use dispersion::cli::{Cli, Command, EvalModel, RunArgs};
+use dispersion::cli::{Cli, Command, CurvesModel, EvalModel, RunArgs};
 use dispersion::commands;
 use dispersion::error::InputError;
 
@@ -22,6 +22,12 @@ fn main() {
         Some(Command::Eval {
             model: EvalModel::Dualspin(a),
         }) => commands::eval::eval_dualspin(&a).map(|()| 0),
+        Some(Command::Eval {
+            model: EvalModel::Penetration(a),
+        }) => commands::penetration::eval_command(&a).map(|()| 0),
+        Some(Command::Curves {
+            model: CurvesModel::Penetration(a),
+        }) => commands::penetration::curves_command(&a).map(|()| 0),
         Some(Command::Chart(a)) => commands::chart::chart_command(&a).map(|()| 0),
         Some(Command::Bench(a)) => commands::bench::bench_command(&a).map(|()| 0),
         Some(Command::DefaultStudy) => {

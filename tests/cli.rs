@@ -345,3 +345,91 @@ fn chart_writes_svg_and_csv() {
         "type IV labelled for beta1 = 0.75"
     );
 }
+
+#[test]
+fn penetration_study_eval_and_curves() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let study = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/penetration_steel_2024.toml"
+    );
+    let out = dir.path().join("pen");
+    let o = run(&[
+        "run",
+        study,
+        "--samples",
+        "20000",
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "penetration study: {}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
+            .expect("json");
+    assert_eq!(summary["model"], "penetration", "model recorded");
+    let perf = &summary["limit_states"][1];
+    let k = perf["failures"].as_u64().expect("k");
+    assert!(
+        k > 0 && k < 20_000,
+        "non-trivial perforation-proxy probability: {k}"
+    );
+    assert!(
+        summary["counts"].to_string().contains("shallow_stop"),
+        "shallow-stop fraction reported"
+    );
+
+    // G1-like row of the cases file: steel sphere on 2024-T3 at 6.5 km/s.
+    let input = write(
+        dir.path(),
+        "p.csv",
+        "D,rho_p,rho,Y,E,Et,C0,S,V\n3.175e-3,7850,2785,345e6,73.1e9,0.8e9,5328,1.338,6500\n",
+    );
+    let o = run(&["eval", "penetration", "--input", &input]);
+    assert!(o.status.success(), "eval penetration: {}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.lines()
+            .next()
+            .expect("header")
+            .ends_with("q_t,q_t_over_D,shallow_stop"),
+        "header"
+    );
+    let bad = write(
+        dir.path(),
+        "b.csv",
+        "D,rho_p,rho,Y,E,Et,C0,S,V\n3.175e-3,7850,2785,-345e6,73.1e9,0.8e9,5328,1.338,6500\n",
+    );
+    assert_bad(
+        &["eval", "penetration", "--input", &bad],
+        "line 2 column Y = -345000000: must be > 0",
+    );
+    assert_bad(
+        &[
+            "eval",
+            "penetration",
+            "--input",
+            &input,
+            "--locking",
+            "given",
+        ],
+        "--eps-l = (missing)",
+    );
+
+    let csv = dir.path().join("c.csv");
+    let o = run(&[
+        "curves",
+        "penetration",
+        "--csv",
+        csv.to_str().expect("utf8"),
+        "--points",
+        "11",
+    ]);
+    assert!(o.status.success(), "curves: {}", stderr(&o));
+    let lines = std::fs::read_to_string(&csv)
+        .expect("curves csv")
+        .lines()
+        .count();
+    assert_eq!(lines, 1 + 2 * 11, "header + 11 speeds for each alloy");
+}

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod chart;
 pub mod eval;
+pub mod penetration;
 pub mod run;
 
 use crate::error::{InputError, InputProblem};
