@@ -433,3 +433,51 @@ fn penetration_study_eval_and_curves() {
         .count();
     assert_eq!(lines, 1 + 2 * 11, "header + 11 speeds for each alloy");
 }
+
+#[test]
+fn an_interrupted_run_keeps_what_it_computed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("int");
+    let mut child = bin()
+        .args([
+            "run",
+            "--samples",
+            "1000000000",
+            "--samples-csv",
+            "true",
+            "--backend",
+            "cpu",
+        ])
+        .args(["--out", out.to_str().expect("utf8")])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("start a long run");
+    // Wait for the first blocks to land, then interrupt.
+    let csv = out.join("samples.csv");
+    let t0 = std::time::Instant::now();
+    while std::fs::metadata(&csv).map_or(0, |m| m.len()) < 1_000_000 && t0.elapsed().as_secs() < 60
+    {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success(), "SIGINT sent");
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(130), "interrupted runs exit 130");
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("summary.json")).expect("summary written"),
+    )
+    .expect("json");
+    assert_eq!(summary["interrupted"], true, "marked interrupted");
+    let done = summary["samples_done"].as_u64().expect("samples_done");
+    assert!(done > 0 && done % 65_536 == 0, "whole blocks done: {done}");
+    let rows = std::fs::read_to_string(&csv).expect("csv").lines().count() as u64;
+    assert_eq!(
+        rows,
+        done + 1,
+        "samples.csv holds exactly the samples the summary covers"
+    );
+}

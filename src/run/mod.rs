@@ -287,8 +287,9 @@ fn summarize(
         .zip(&acc.limit)
         .map(|((d, _), k)| ProportionReport::new(d, *k, acc.valid))
         .collect();
+    use rayon::prelude::*;
     let outputs = cols
-        .iter()
+        .par_iter()
         .zip(&acc.moments)
         .zip(&acc.values)
         .map(|(((_, name), m), v)| {

@@ -63,27 +63,35 @@ impl Moments {
     pub fn from_block(indices: &[u64], values: &[f64]) -> Self {
         let values = &values[..values.len().min(indices.len())];
         let mut m = Self::new();
-        let mut sum = 0.0;
-        for (&i, &x) in indices.iter().zip(values) {
-            if x.is_nan() {
-                m.nan_count += 1;
-            } else if x.is_infinite() {
-                m.inf_count += 1;
-            } else {
-                m.n += 1;
-                sum += x;
-                m.min = Some(extreme(m.min, (x, i), |a, b| a < b));
-                m.max = Some(extreme(m.max, (x, i), |a, b| a > b));
+        let (mut sum, mut n) = (0.0, 0u64);
+        // Positions of the extremes; the first occurrence wins ties (indices ascend).
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut lo_at, mut hi_at) = (usize::MAX, usize::MAX);
+        for (k, &x) in values.iter().enumerate() {
+            let finite = x.is_finite();
+            m.nan_count += u64::from(x.is_nan());
+            m.inf_count += u64::from(x.is_infinite());
+            n += u64::from(finite);
+            sum += if finite { x } else { 0.0 };
+            if finite && x < lo {
+                lo = x;
+                lo_at = k;
+            }
+            if finite && x > hi {
+                hi = x;
+                hi_at = k;
             }
         }
-        if m.n == 0 {
+        if n == 0 {
             return m;
         }
-        m.mean = sum / m.n as f64;
+        m.n = n;
+        m.min = Some((lo, indices[lo_at]));
+        m.max = Some((hi, indices[hi_at]));
+        m.mean = sum / n as f64;
         m.m2 = values
             .iter()
-            .filter(|x| x.is_finite())
-            .map(|x| (x - m.mean) * (x - m.mean))
+            .map(|x| if x.is_finite() { (x - m.mean) * (x - m.mean) } else { 0.0 })
             .sum();
         m
     }
