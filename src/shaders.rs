@@ -28,5 +28,11 @@ pub fn all_modules() -> Vec<(&'static str, String)> {
             module(include_str!("../shaders/energy_sink.wgsl")),
         ),
         ("penetration", module(&pen)),
+        (
+            "coning",
+            crate::engine::trajectory::TrajectoryKernel::shader_source(
+                &crate::kernels::coning::ConingKernel,
+            ),
+        ),
     ]
 }

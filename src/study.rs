@@ -7,7 +7,7 @@
 
 use crate::engine::BackendChoice;
 use crate::error::{InputError, InputProblem};
-use crate::model::dualspin::inputs as ds;
+use crate::model::dualspin::inputs::{self as ds, InputSpec};
 use crate::sampling::dist::Distribution;
 
 /// The embedded default study (a realistic dual-spin design), run when no file is given.
@@ -348,51 +348,23 @@ fn parse_inputs(cx: &mut Ctx, t: &toml::Table) -> (ds::Form, Vec<Input>) {
             );
         }
     }
-    let mut inputs = Vec::new();
-    for s in specs {
-        let field = format!("inputs.{}", s.name);
-        let dist = match (t.get(s.name), s.default) {
-            (None, Some(d)) => Distribution::Fixed(d),
-            (None, None) => {
-                cx.push(field, "(missing)", &format!("required ({})", s.unit));
-                continue;
-            }
-            (Some(v), _) => match parse_distribution(cx, &field, v) {
-                Some(d) => d,
-                None => continue,
-            },
-        };
-        if let Distribution::Fixed(x) = dist
-            && let Err(allowed) = (s.check)(x)
-        {
-            cx.push(field, x, allowed);
-        }
-        inputs.push(Input {
-            name: s.name,
-            unit: s.unit,
-            dist,
-        });
-    }
+    let inputs = parse_input_values(cx, t, &specs, None);
     (form, inputs)
 }
 
-fn parse_penetration_inputs(cx: &mut Ctx, t: &toml::Table) -> Vec<Input> {
-    use crate::model::penetration::inputs::{G_SLOT, SPECS};
-    for k in t.keys() {
-        if !SPECS.iter().any(|s| s.name == k) {
-            let names: Vec<&str> = SPECS.iter().map(|s| s.name).collect();
-            cx.push(
-                format!("inputs.{k}"),
-                "(key)",
-                &format!("unknown input; allowed: {}", names.join(", ")),
-            );
-        }
-    }
+/// The inputs of `specs` in slot order: a value or distribution each, defaults filled in, fixed
+/// values checked. An absent input at `optional_from` ends the list (optional trailing slots).
+fn parse_input_values(
+    cx: &mut Ctx,
+    t: &toml::Table,
+    specs: &[&InputSpec],
+    optional_from: Option<usize>,
+) -> Vec<Input> {
     let mut inputs = Vec::new();
-    for (slot, s) in SPECS.iter().enumerate() {
+    for (slot, s) in specs.iter().enumerate() {
         let field = format!("inputs.{}", s.name);
         let dist = match (t.get(s.name), s.default) {
-            (None, _) if slot == G_SLOT => break,
+            (None, _) if Some(slot) == optional_from => break,
             (None, Some(d)) => Distribution::Fixed(d),
             (None, None) => {
                 cx.push(field, "(missing)", &format!("required ({})", s.unit));
@@ -415,6 +387,22 @@ fn parse_penetration_inputs(cx: &mut Ctx, t: &toml::Table) -> Vec<Input> {
         });
     }
     inputs
+}
+
+fn parse_penetration_inputs(cx: &mut Ctx, t: &toml::Table) -> Vec<Input> {
+    use crate::model::penetration::inputs::{G_SLOT, SPECS};
+    for k in t.keys() {
+        if !SPECS.iter().any(|s| s.name == k) {
+            let names: Vec<&str> = SPECS.iter().map(|s| s.name).collect();
+            cx.push(
+                format!("inputs.{k}"),
+                "(key)",
+                &format!("unknown input; allowed: {}", names.join(", ")),
+            );
+        }
+    }
+    let specs: Vec<&InputSpec> = SPECS.iter().collect();
+    parse_input_values(cx, t, &specs, Some(G_SLOT))
 }
 
 /// Outputs with statistics of a penetration study when `outputs.statistics` is not given.

@@ -473,7 +473,7 @@ fn an_interrupted_run_keeps_what_it_computed() {
     .expect("json");
     assert_eq!(summary["interrupted"], true, "marked interrupted");
     let done = summary["samples_done"].as_u64().expect("samples_done");
-    assert!(done > 0 && done % 65_536 == 0, "whole blocks done: {done}");
+    assert!(done > 0 && done.is_multiple_of(65_536), "whole blocks done: {done}");
     let rows = std::fs::read_to_string(&csv).expect("csv").lines().count() as u64;
     assert_eq!(
         rows,

@@ -260,7 +260,7 @@ fn golden_f32_twin_matches_the_f64_reference() {
             // The twin must be as good as the design's own f32 delta-state run: that run is within
             // 1.1e-5 of f64 RK4 on every case (design/dualspin.md §7).
             assert!(
-                rel(got[i], g.rk4_f64[i]) < 3e-5,
+                rel(got[i], g.rk4_f64[i]) < 1e-5,
                 "{}: {} off the f64 RK4 check",
                 g.id,
                 names[i]
@@ -697,7 +697,7 @@ fn wide_random_twin_agrees_with_f64_reference() {
             if a.is_finite() && b.is_finite() {
                 if rel(a, b) > 1e-3 {
                     eprintln!(
-                        "dev {i}: {a} vs {b} ({:.1e}); k_stop {} k1 {} T_lin {} P_lin {} substeps {} {:?} flags {:#x} {:?}",
+                        "outlier {i}: twin {a} vs f64 {b} ({:.1e}); k_stop {} k1 {} T_lin {} P_lin {} substeps {} {:?} flags {:#x} {:?}",
                         rel(a, b),
                         r[rec::K_STOP],
                         r[rec::K1],

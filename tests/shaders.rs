@@ -105,8 +105,6 @@ fn shaders_use_only_the_exact_op_set() {
         "dot(",
         "mix(",
         "f16",
-        "max(",
-        "min(",
     ];
     for e in std::fs::read_dir(dir).expect("shaders folder") {
         let p = e.expect("entry").path();

@@ -50,14 +50,6 @@ fn columns(study: &Study) -> Vec<(usize, &'static str)> {
     v
 }
 
-fn bit(name: &'static str, b: u32) -> FlagColumn {
-    FlagColumn {
-        name,
-        shift: b.trailing_zeros(),
-        mask: 1,
-    }
-}
-
 /// The spec of a dual-spin study.
 pub fn spec(study: &Study) -> RunSpec {
     let unit = if study.form.is_physical() {
@@ -79,10 +71,10 @@ pub fn spec(study: &Study) -> RunSpec {
         kernel: Box::new(kernel(study)),
         columns: columns(study),
         flag_columns: vec![
-            bit("stable", flags::STABLE),
-            bit("neutral", flags::NEUTRAL),
-            bit("fail_unstable", flags::FAIL_UNSTABLE),
-            bit("fail_t_max", flags::FAIL_T_MAX),
+            FlagColumn::bit("stable", flags::STABLE),
+            FlagColumn::bit("neutral", flags::NEUTRAL),
+            FlagColumn::bit("fail_unstable", flags::FAIL_UNSTABLE),
+            FlagColumn::bit("fail_t_max", flags::FAIL_T_MAX),
             FlagColumn {
                 name: "invalid",
                 shift: flags::INVALID_SHIFT,

@@ -33,6 +33,17 @@ pub struct FlagColumn {
     pub mask: u32,
 }
 
+impl FlagColumn {
+    /// A one-bit column for flag `bit`.
+    pub fn bit(name: &'static str, bit: u32) -> Self {
+        Self {
+            name,
+            shift: bit.trailing_zeros(),
+            mask: 1,
+        }
+    }
+}
+
 /// How a model's records read: columns, flags, limit states and rules.
 pub struct RunSpec {
     /// The kernel of the study.

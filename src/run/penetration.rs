@@ -38,14 +38,6 @@ pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
     })
 }
 
-fn bit(name: &'static str, b: u32) -> FlagColumn {
-    FlagColumn {
-        name,
-        shift: b.trailing_zeros(),
-        mask: 1,
-    }
-}
-
 /// The spec of a penetration study.
 pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
     let n = study.inputs.len();
@@ -92,10 +84,10 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
         kernel: Box::new(kernel(study)?),
         columns,
         flag_columns: vec![
-            bit("fail_depth", flags::DEPTH_EXCEEDS_H),
-            bit("fail_perforation", flags::PERFORATION),
-            bit("fail_spall", flags::SPALL),
-            bit("shallow_stop_flag", flags::SHALLOW_STOP),
+            FlagColumn::bit("fail_depth", flags::DEPTH_EXCEEDS_H),
+            FlagColumn::bit("fail_perforation", flags::PERFORATION),
+            FlagColumn::bit("fail_spall", flags::SPALL),
+            FlagColumn::bit("shallow_stop_flag", flags::SHALLOW_STOP),
             FlagColumn {
                 name: "invalid",
                 shift: flags::INVALID_SHIFT,

@@ -58,10 +58,12 @@ pub struct InputSpec {
     pub check: fn(f64) -> Result<(), &'static str>,
 }
 
-fn positive(x: f64) -> Result<(), &'static str> {
+/// Rule: strictly positive.
+pub fn positive(x: f64) -> Result<(), &'static str> {
     if x > 0.0 { Ok(()) } else { Err("must be > 0") }
 }
-fn nonneg(x: f64) -> Result<(), &'static str> {
+/// Rule: non-negative.
+pub fn nonneg(x: f64) -> Result<(), &'static str> {
     if x >= 0.0 {
         Ok(())
     } else {
@@ -79,7 +81,8 @@ fn beta2_rule(x: f64) -> Result<(), &'static str> {
     }
 }
 
-const fn spec(
+/// An input without a default.
+pub const fn spec(
     name: &'static str,
     unit: &'static str,
     check: fn(f64) -> Result<(), &'static str>,

@@ -1,31 +1,7 @@
 //! Study inputs of the penetration model: names, units and rules in slot order (the kernel's
 //! order, `kernels::penetration::INPUT_NAMES`). G is optional (slot 11; default E/3).
 
-use crate::model::dualspin::inputs::InputSpec;
-
-fn positive(x: f64) -> Result<(), &'static str> {
-    if x > 0.0 { Ok(()) } else { Err("must be > 0") }
-}
-fn nonneg(x: f64) -> Result<(), &'static str> {
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err("must be >= 0")
-    }
-}
-
-const fn spec(
-    name: &'static str,
-    unit: &'static str,
-    check: fn(f64) -> Result<(), &'static str>,
-) -> InputSpec {
-    InputSpec {
-        name,
-        unit,
-        default: None,
-        check,
-    }
-}
+use crate::model::dualspin::inputs::{InputSpec, nonneg, positive, spec};
 
 /// The inputs in slot order; C0p and Sp default to the steel of the cases file.
 pub static SPECS: [InputSpec; 12] = [
