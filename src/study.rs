@@ -22,6 +22,9 @@ pub enum ModelKind {
     /// Energy-sink time constant (Eqs. 5-8) of the dual-spin spacecraft.
     #[serde(rename = "dualspin")]
     DualSpin,
+    /// Simulated coning: each sample a trajectory of the exact equations of motion, with T*.
+    #[serde(rename = "dualspin-sim")]
+    DualSpinSim,
     /// Terminal depth of a rigid sphere in a compressible strain-hardening target.
     #[serde(rename = "penetration")]
     Penetration,
@@ -32,6 +35,7 @@ impl ModelKind {
     pub fn name(self) -> &'static str {
         match self {
             ModelKind::DualSpin => "dualspin",
+            ModelKind::DualSpinSim => "dualspin-sim",
             ModelKind::Penetration => "penetration",
         }
     }
@@ -83,6 +87,8 @@ pub struct Study {
     pub limit_state: LimitState,
     /// Options and limit states of the penetration model (`model = "penetration"` only).
     pub penetration: Option<PenetrationSetup>,
+    /// Integration options of the simulated model (`model = "dualspin-sim"` only).
+    pub sim: Option<crate::model::dualspin::sim::SimOptions>,
     /// Write samples.csv.
     pub samples_csv: bool,
     /// Outputs (or inputs) that get statistics in summary.json, in this order.
@@ -186,11 +192,12 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         None => ModelKind::DualSpin,
         Some(toml::Value::String(s)) if s == "dualspin" => ModelKind::DualSpin,
         Some(toml::Value::String(s)) if s == "penetration" => ModelKind::Penetration,
+        Some(toml::Value::String(s)) if s == "dualspin-sim" => ModelKind::DualSpinSim,
         Some(v) => {
             cx.push(
                 "model",
                 v,
-                "unknown model; choose from: dualspin, penetration",
+                "unknown model; choose from: dualspin, dualspin-sim, penetration",
             );
             ModelKind::DualSpin
         }
@@ -255,19 +262,24 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             Some(setup),
         )
     } else {
-        if table.contains_key("options") {
+        if table.contains_key("options") && model == ModelKind::DualSpin {
             cx.push(
                 "options",
                 "(table)",
-                "only penetration studies have [options]",
+                "only penetration and dualspin-sim studies have [options]",
             );
         }
-        (parse_limit_state(&mut cx, table.get("limit_state")), None)
+        (
+            parse_limit_state(&mut cx, table.get("limit_state"), model),
+            None,
+        )
     };
+    let sim =
+        (model == ModelKind::DualSpinSim).then(|| parse_sim_options(&mut cx, table.get("options")));
     let (samples_csv, statistics) = parse_outputs(&mut cx, table.get("outputs"));
     let statistics = match penetration {
         Some(_) => resolve_penetration_statistics(&mut cx, &inputs, statistics),
-        None => resolve_statistics(&mut cx, form, &inputs, &limit_state, statistics),
+        None => resolve_statistics(&mut cx, model, form, &inputs, &limit_state, statistics),
     };
     if cx.problems.is_empty() && !inputs.is_empty() && penetration.is_some() {
         crate::model::penetration::setup::check_nominal(
@@ -295,6 +307,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             inputs,
             limit_state,
             penetration,
+            sim,
             samples_csv,
             statistics,
         })
@@ -637,7 +650,41 @@ fn nonneg_sd(cx: &mut Ctx, field: &str, key: &str, sd: f64) {
     }
 }
 
-fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>) -> LimitState {
+/// `[options]` of a simulated study: `step_cap` (RK4 steps per case, default 2e5) and `xi0`
+/// (initial transverse rate in units of Omega, default 0.01).
+fn parse_sim_options(
+    cx: &mut Ctx,
+    v: Option<&toml::Value>,
+) -> crate::model::dualspin::sim::SimOptions {
+    let mut o = crate::model::dualspin::sim::SimOptions::default();
+    let Some(v) = v else { return o };
+    let toml::Value::Table(t) = v else {
+        cx.push("options", type_name(v), "must be a table");
+        return o;
+    };
+    for (k, v) in t {
+        let field = format!("options.{k}");
+        match (k.as_str(), v) {
+            ("step_cap", toml::Value::Integer(i)) if (1..=1_000_000_000).contains(i) => {
+                o.step_cap = *i as u64
+            }
+            ("step_cap", v) => cx.push(field, v, "must be an integer in 1..=1000000000"),
+            ("xi0", v) => match number(v) {
+                Some(x) if x > 0.0 && x < 0.5 => o.xi0 = x,
+                _ => cx.push(field, v, "must be a number in (0, 0.5) (small coning)"),
+            },
+            _ => cx.push(field, "(key)", "unknown key; allowed: step_cap, xi0"),
+        }
+    }
+    o
+}
+
+fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>, model: ModelKind) -> LimitState {
+    let criterion = if model == ModelKind::DualSpinSim {
+        "simulation"
+    } else {
+        "eq6"
+    };
     let mut ls = LimitState {
         t_max: None,
         t0: None,
@@ -663,11 +710,14 @@ fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>) -> LimitState {
                 None => cx.push(field, v, &format!("must be a number, not {}", type_name(v))),
             },
             "criterion" => {
-                if v.as_str() != Some("eq6") {
+                if v.as_str() != Some(criterion) {
                     cx.push(
                         field,
                         v,
-                        "must be \"eq6\" (the only criterion of this model)",
+                        &format!(
+                            "must be \"{criterion}\" (the criterion of model {})",
+                            model.name()
+                        ),
                     );
                 }
             }
@@ -736,17 +786,31 @@ pub fn column_names(form: ds::Form, inputs: &[Input]) -> Vec<&'static str> {
     v
 }
 
+/// Outputs with statistics of a simulated study, added to [`DEFAULT_STATISTICS`].
+pub const DEFAULT_SIM_STATISTICS: [&str; 6] =
+    ["T_fit", "T_37", "T_lin", "P_star", "T_over_Tfit", "steps"];
+
 fn resolve_statistics(
     cx: &mut Ctx,
+    model: ModelKind,
     form: ds::Form,
     inputs: &[Input],
     ls: &LimitState,
     asked: Option<Vec<String>>,
 ) -> Vec<String> {
-    let names = column_names(form, inputs);
+    let mut names = column_names(form, inputs);
+    let sim = model == ModelKind::DualSpinSim;
+    if sim {
+        names.extend(crate::run::SIM_COLUMNS);
+    }
     match asked {
         None => DEFAULT_STATISTICS
             .iter()
+            .chain(if sim {
+                &DEFAULT_SIM_STATISTICS[..]
+            } else {
+                &[]
+            })
             .filter(|n| !((**n == "sigma_min" || **n == "k_min") && ls.t0.is_none()))
             .filter(|n| **n != "k_min" || form.is_physical())
             .map(|n| n.to_string())
@@ -808,7 +872,12 @@ impl Study {
 
     fn dualspin_limit_state_toml(&self) -> toml::Table {
         let mut ls = toml::Table::new();
-        ls.insert("criterion".into(), "eq6".into());
+        let criterion = if self.model == ModelKind::DualSpinSim {
+            "simulation"
+        } else {
+            "eq6"
+        };
+        ls.insert("criterion".into(), criterion.into());
         if let Some(t) = self.limit_state.t_max {
             ls.insert("t_max".into(), t.into());
         }

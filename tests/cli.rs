@@ -473,11 +473,68 @@ fn an_interrupted_run_keeps_what_it_computed() {
     .expect("json");
     assert_eq!(summary["interrupted"], true, "marked interrupted");
     let done = summary["samples_done"].as_u64().expect("samples_done");
-    assert!(done > 0 && done.is_multiple_of(65_536), "whole blocks done: {done}");
+    assert!(
+        done > 0 && done.is_multiple_of(65_536),
+        "whole blocks done: {done}"
+    );
     let rows = std::fs::read_to_string(&csv).expect("csv").lines().count() as u64;
     assert_eq!(
         rows,
         done + 1,
         "samples.csv holds exactly the samples the summary covers"
     );
+}
+
+#[test]
+fn simulated_study_cpu_and_gpu_records_are_byte_identical() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let study = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/dualspin_sim.toml");
+    let mut files = Vec::new();
+    let backends: &[&str] = if common::gpu().is_some() {
+        &["cpu", "gpu"]
+    } else {
+        &["cpu"]
+    };
+    for backend in backends {
+        let out = dir.path().join(backend);
+        let o = run(&[
+            "run",
+            study,
+            "--samples",
+            "1000",
+            "--backend",
+            backend,
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        files.push(std::fs::read(out.join("samples.csv")).expect("samples.csv"));
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("summary.json")).expect("summary"),
+        )
+        .expect("json");
+        let counts = summary["counts"].as_array().expect("counts");
+        let count = |name: &str| {
+            counts
+                .iter()
+                .find(|c| c[0] == name)
+                .and_then(|c| c[1].as_u64())
+                .expect(name)
+        };
+        // The cubic and the simulation measure the same small-coning dynamics.
+        assert!(
+            count("disagree: cubic vs simulation") <= 2,
+            "cubic vs simulation: {counts:?}"
+        );
+        let grows = summary["limit_states"][0]["failures"]
+            .as_u64()
+            .expect("failures");
+        assert!(grows > 0, "the default design has unstable samples");
+    }
+    if files.len() == 2 {
+        assert!(
+            files[0] == files[1],
+            "CPU and GPU samples.csv of the simulated study differ"
+        );
+    }
 }

@@ -58,16 +58,15 @@ fn time_kernel(samples: u64, choice: BackendChoice, threads: Option<usize>) -> a
     };
     let study = parse(DEFAULT_STUDY, "embedded default study", &ov)?;
     let spec = crate::run::spec_of(&study)?;
-    let kernel = spec.kernel.as_ref();
-    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &[kernel])?;
-    let words = kernel.record_words();
+    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &spec.eval.kernels())?;
+    let words = spec.eval.record_words();
     let block = crate::run::BLOCK_SAMPLES;
     let mut out = vec![0u32; block as usize * words];
     let t = Instant::now();
     let mut start = 0;
     while start < samples {
         let n = (samples - start).min(block);
-        backend.eval(kernel, start, n, &mut out[..n as usize * words])?;
+        spec.eval.eval(&mut backend, start, n, &mut out[..n as usize * words])?;
         start += n;
     }
     Ok(t.elapsed().as_secs_f64())

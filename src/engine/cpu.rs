@@ -24,6 +24,14 @@ impl CpuBackend {
         Self { pool }
     }
 
+    /// Run `f` in this backend's pool (rayon work inside it uses the chosen thread count).
+    pub fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+        match &self.pool {
+            Some(p) => p.install(f),
+            None => f(),
+        }
+    }
+
     /// Threads in use.
     pub fn threads(&self) -> usize {
         self.pool

@@ -189,6 +189,14 @@ impl Summary {
                 sig(l.upper95)
             ));
         }
+        if !self.counts.is_empty() {
+            let c: Vec<String> = self
+                .counts
+                .iter()
+                .map(|(n, c)| format!("{n}: {c}"))
+                .collect();
+            s.push_str(&format!("  counts of valid samples: {}\n", c.join(", ")));
+        }
         for o in self
             .outputs
             .iter()
@@ -196,7 +204,9 @@ impl Summary {
         {
             let med = o.quantiles.get(2).map_or(f64::NAN, |q| q.1);
             let unit = match o.name.as_str() {
-                "T" | "T_abs_min" | "P" => format!(" {}", self.t_unit),
+                "T" | "T_abs_min" | "P" | "T_fit" | "T_37" | "T_lin" | "P_star" => {
+                    format!(" {}", self.t_unit)
+                }
                 "q_t" => " m".to_string(),
                 "v0" => " m/s".to_string(),
                 _ => String::new(),

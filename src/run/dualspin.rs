@@ -68,7 +68,7 @@ pub fn spec(study: &Study) -> RunSpec {
         ));
     }
     RunSpec {
-        kernel: Box::new(kernel(study)),
+        eval: Box::new(super::KernelEval(Box::new(kernel(study)))),
         columns: columns(study),
         flag_columns: vec![
             FlagColumn::bit("stable", flags::STABLE),

@@ -7,6 +7,9 @@
 
 mod dualspin;
 mod penetration;
+mod sim;
+
+pub use sim::SIM_COLUMNS;
 
 use crate::engine::{Backend, BackendChoice, Kernel};
 use crate::error::{GpuError, InputError};
@@ -44,10 +47,52 @@ impl FlagColumn {
     }
 }
 
+/// What produces a model's records for a range of samples on a backend: a closed-form kernel,
+/// or a pipeline of kernels (the simulation).
+pub trait Evaluator: Sync {
+    /// Words per record; the last word holds the flags.
+    fn record_words(&self) -> usize;
+    /// The closed-form kernels a GPU must pass the self-test on.
+    fn kernels(&self) -> Vec<&dyn Kernel>;
+    /// Records of `count` samples from `start` into `out`.
+    fn eval(
+        &self,
+        backend: &mut Backend,
+        start: u64,
+        count: u64,
+        out: &mut [u32],
+    ) -> Result<(), GpuError>;
+    /// Samples per block (statistics, progress and interrupt granularity).
+    fn block_samples(&self) -> u64 {
+        BLOCK_SAMPLES
+    }
+}
+
+/// A closed-form kernel is its own evaluator.
+pub struct KernelEval(pub Box<dyn Kernel>);
+
+impl Evaluator for KernelEval {
+    fn record_words(&self) -> usize {
+        self.0.record_words()
+    }
+    fn kernels(&self) -> Vec<&dyn Kernel> {
+        vec![self.0.as_ref()]
+    }
+    fn eval(
+        &self,
+        backend: &mut Backend,
+        start: u64,
+        count: u64,
+        out: &mut [u32],
+    ) -> Result<(), GpuError> {
+        backend.eval(self.0.as_ref(), start, count, out)
+    }
+}
+
 /// How a model's records read: columns, flags, limit states and rules.
 pub struct RunSpec {
-    /// The kernel of the study.
-    pub kernel: Box<dyn Kernel>,
+    /// What computes the records.
+    pub eval: Box<dyn Evaluator>,
     /// Float columns of samples.csv: (record word, name).
     pub columns: Vec<(usize, &'static str)>,
     /// Flag columns of samples.csv, after the floats.
@@ -72,6 +117,7 @@ pub struct RunSpec {
 pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
     match study.model {
         ModelKind::DualSpin => Ok(dualspin::spec(study)),
+        ModelKind::DualSpinSim => Ok(sim::spec(study)),
         ModelKind::Penetration => penetration::spec(study),
     }
 }
@@ -170,9 +216,9 @@ pub fn run(
     stop: &AtomicBool,
     progress: Progress<'_>,
 ) -> Result<RunOutcome, RunError> {
-    let kernel = spec.kernel.as_ref();
-    let (mut backend, note) = Backend::open(choice, threads, &[kernel])?;
-    let words = kernel.record_words();
+    let (mut backend, note) = Backend::open(choice, threads, &spec.eval.kernels())?;
+    let words = spec.eval.record_words();
+    let block = spec.eval.block_samples();
     let stat_cols = stat_columns(study, spec);
     let mut acc = Accum {
         n: 0,
@@ -185,7 +231,7 @@ pub fn run(
         moments: vec![Moments::new(); stat_cols.len()],
         values: vec![Vec::new(); stat_cols.len()],
     };
-    let mut records = vec![0u32; BLOCK_SAMPLES as usize * words];
+    let mut records = vec![0u32; block as usize * words];
     let mut start = 0u64;
     let mut interrupted = false;
     while start < study.samples {
@@ -193,9 +239,9 @@ pub fn run(
             interrupted = true;
             break;
         }
-        let count = (study.samples - start).min(BLOCK_SAMPLES);
+        let count = (study.samples - start).min(block);
         let recs = &mut records[..count as usize * words];
-        backend.eval(kernel, start, count, recs)?;
+        spec.eval.eval(&mut backend, start, count, recs)?;
         accumulate(&mut acc, spec, start, recs, words, &stat_cols);
         if let Some(s) = sink.as_deref_mut() {
             s.block(start, recs, words).map_err(RunError::Write)?;

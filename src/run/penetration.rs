@@ -81,7 +81,7 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
         ));
     }
     Ok(RunSpec {
-        kernel: Box::new(kernel(study)?),
+        eval: Box::new(super::KernelEval(Box::new(kernel(study)?))),
         columns,
         flag_columns: vec![
             FlagColumn::bit("fail_depth", flags::DEPTH_EXCEEDS_H),

@@ -1,0 +1,260 @@
+//! The run spec of the simulated dual-spin model (`dualspin-sim`): each sample is a coning and
+//! bending trajectory of the exact equations of motion.
+//!
+//! Per block: the energy-sink kernel draws the inputs and derives the groups (and Eq. 5, 6);
+//! the host prepares each trajectory (grid, horizon from the linear cubic, start; f64, the same
+//! for every backend); the coning kernel integrates them on the backend; the host reduces the
+//! records to T*_fit, T*_37, P* and compares the three classifiers. A record is the
+//! energy-sink record followed by [`SIM_COLUMNS`] and one flag word (energy-sink flags plus the
+//! bits of [`flags`]).
+
+use super::{Evaluator, FlagColumn, RunSpec};
+use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
+use crate::engine::{Backend, Kernel};
+use crate::error::GpuError;
+use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, input};
+use crate::kernels::energy_sink::{self as es, EnergySinkKernel};
+use crate::model::dualspin::sim::{SimOptions, Status};
+use crate::study::Study;
+
+/// Columns after the energy-sink record, in the unit of T where time-like.
+pub const SIM_COLUMNS: [&str; 8] = [
+    "T_lin",
+    "P_lin",
+    "T_fit",
+    "T_37",
+    "P_star",
+    "T_over_Tfit",
+    "steps",
+    "status",
+];
+
+/// Flag bits added to the energy-sink flags (bits 0-3, 8-21, 24-26 are taken).
+pub mod flags {
+    /// The simulated coning grows (T*_fit < 0, or the run diverged): the limit state.
+    pub const SIM_GROWS: u32 = 1 << 4;
+    /// The linear cubic has a root with a positive real part.
+    pub const LIN_UNSTABLE: u32 = 1 << 5;
+    /// Eq. 6 and the cubic disagree on stability.
+    pub const EQ6_VS_LIN: u32 = 1 << 6;
+    /// Eq. 6 and the simulation disagree (determined runs only).
+    pub const EQ6_VS_SIM: u32 = 1 << 7;
+    /// The cubic and the simulation disagree (determined runs only).
+    pub const LIN_VS_SIM: u32 = 1 << 27;
+    /// Limit state 2: not (0 < T*_fit < t_max).
+    pub const FAIL_T_STAR: u32 = 1 << 28;
+    /// The run could not measure T* (status undetermined).
+    pub const UNDETERMINED: u32 = 1 << 29;
+    /// The run hit the step cap (T*_fit from a partial window).
+    pub const CAPPED: u32 = 1 << 30;
+}
+
+/// Status codes of the `status` column (0 ok, 1 capped, 2 undetermined, 3 diverged).
+pub fn status_code(s: Status) -> u32 {
+    match s {
+        Status::Ok => 0,
+        Status::Capped => 1,
+        Status::Undetermined => 2,
+        Status::Diverged => 3,
+    }
+}
+
+/// Samples per block: trajectories are expensive, so blocks are small enough for a steady
+/// progress display and a quick interrupt.
+pub const SIM_BLOCK: u64 = 1024;
+
+struct SimEval {
+    sink: EnergySinkKernel,
+    opts: SimOptions,
+    t_max: f32,
+    /// Slot of Omega (physical) or omega (groups): converts tau to the unit of T.
+    omega_slot: usize,
+}
+
+impl SimEval {
+    fn words(&self) -> usize {
+        self.sink.record_words() + SIM_COLUMNS.len() + 1
+    }
+}
+
+impl Evaluator for SimEval {
+    fn record_words(&self) -> usize {
+        self.words()
+    }
+    fn kernels(&self) -> Vec<&dyn Kernel> {
+        vec![&self.sink]
+    }
+    fn block_samples(&self) -> u64 {
+        SIM_BLOCK
+    }
+    fn eval(
+        &self,
+        backend: &mut Backend,
+        start: u64,
+        count: u64,
+        out: &mut [u32],
+    ) -> Result<(), GpuError> {
+        let ew = self.sink.record_words();
+        let n = self.sink.dists.len();
+        let mut esr = vec![0u32; count as usize * ew];
+        backend.eval(&self.sink, start, count, &mut esr)?;
+        // Trajectories for the valid samples only; the rest keep NaN results.
+        let mut cases = Vec::new();
+        let mut rows = Vec::new();
+        for (j, rec) in esr.chunks_exact(ew).enumerate() {
+            if (rec[ew - 1] >> es::flags::INVALID_SHIFT) & 0xFFFF != 0 {
+                continue;
+            }
+            let f = |k: usize| f32::from_bits(rec[n + k]);
+            let g = Groups32 {
+                alpha: f(0),
+                beta1: f(1),
+                beta2: f(2),
+                rho: f(3),
+                sigma: f(4),
+                eta: f(5),
+                gamma: f(6),
+                r: f(7),
+            };
+            cases.push(ConingCase::new(g, &self.opts));
+            rows.push(j);
+        }
+        let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
+        let rw = crate::engine::trajectory::TrajectoryKernel::record_words(&ConingKernel);
+        let mut traj = vec![0u32; cases.len() * rw];
+        debug_assert_eq!(
+            inputs.len(),
+            cases.len() * input::WORDS,
+            "input words per case"
+        );
+        match backend {
+            Backend::Cpu(c) => c.install(|| run_cpu(&ConingKernel, &inputs, &mut traj, u32::MAX)),
+            Backend::Gpu(ctx) => {
+                run_gpu(
+                    ctx,
+                    &ConingKernel,
+                    &inputs,
+                    &mut traj,
+                    GpuRunOptions::default(),
+                )?;
+            }
+        }
+        let w = self.words();
+        let nan = f32::NAN.to_bits();
+        for (o, e) in out.chunks_exact_mut(w).zip(esr.chunks_exact(ew)) {
+            o[..ew].copy_from_slice(e);
+            o[ew..w - 1].fill(nan);
+            o[w - 1] = e[ew - 1];
+        }
+        for ((case, tr), &j) in cases.iter().zip(traj.chunks_exact(rw)).zip(&rows) {
+            let o = &mut out[j * w..(j + 1) * w];
+            let omega = f64::from(f32::from_bits(o[self.omega_slot]));
+            let r = crate::kernels::coning::finish(case, tr);
+            let t = f64::from(f32::from_bits(
+                o[n + es::OUTPUT_NAMES
+                    .iter()
+                    .position(|c| *c == "T_tau")
+                    .unwrap_or(10)],
+            ));
+            let vals = [
+                r.t_lin / omega,
+                r.p_lin / omega,
+                r.t_fit / omega,
+                r.t_37 / omega,
+                r.p_star / omega,
+                t / r.t_fit,
+                crate::kernels::coning::work_steps(tr) as f64,
+                f64::from(status_code(r.status)),
+            ];
+            for (k, v) in vals.iter().enumerate() {
+                o[ew + k] = canonical(*v as f32);
+            }
+            let eq6_stable = o[ew - 1] & es::flags::STABLE != 0;
+            let lin_stable = r.t_lin > 0.0;
+            let determined = matches!(r.status, Status::Ok | Status::Capped);
+            let grows = r.status == Status::Diverged || (determined && r.t_fit < 0.0);
+            let sim_stable = determined && r.t_fit > 0.0;
+            let t_fit_unit = (r.t_fit / omega) as f32;
+            let mut fl = o[w - 1];
+            let set = |c: bool, b: u32| if c { b } else { 0 };
+            fl |= set(grows, flags::SIM_GROWS)
+                | set(!lin_stable, flags::LIN_UNSTABLE)
+                | set(eq6_stable != lin_stable, flags::EQ6_VS_LIN)
+                | set(determined && eq6_stable != sim_stable, flags::EQ6_VS_SIM)
+                | set(determined && lin_stable != sim_stable, flags::LIN_VS_SIM)
+                | set(
+                    self.t_max > 0.0 && !(t_fit_unit > 0.0 && t_fit_unit < self.t_max),
+                    flags::FAIL_T_STAR,
+                )
+                | set(r.status == Status::Undetermined, flags::UNDETERMINED)
+                | set(r.status == Status::Capped, flags::CAPPED);
+            o[w - 1] = fl;
+        }
+        Ok(())
+    }
+}
+
+/// One NaN bit pattern for every NaN, so records compare bit for bit.
+fn canonical(x: f32) -> u32 {
+    if x.is_nan() {
+        f32::NAN.to_bits()
+    } else {
+        x.to_bits()
+    }
+}
+
+/// The spec of a dualspin-sim study.
+pub fn spec(study: &Study) -> RunSpec {
+    let mut base = super::dualspin::spec(study);
+    let sink = super::dualspin::kernel(study);
+    let ew = sink.record_words();
+    let omega_slot = if study.form.is_physical() { 11 } else { 7 };
+    let unit = base.t_unit;
+    let eval = SimEval {
+        sink,
+        opts: study.sim.unwrap_or_default(),
+        t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
+        omega_slot,
+    };
+    base.columns
+        .extend(SIM_COLUMNS.iter().enumerate().map(|(k, c)| (ew + k, *c)));
+    base.eval = Box::new(eval);
+    base.flag_columns.retain(|f| f.name != "fail_t_max");
+    base.flag_columns.splice(
+        3..3,
+        [
+            FlagColumn::bit("sim_grows", flags::SIM_GROWS),
+            FlagColumn::bit("lin_unstable", flags::LIN_UNSTABLE),
+            FlagColumn::bit("fail_t_star", flags::FAIL_T_STAR),
+        ],
+    );
+    base.limit_states = vec![(
+        "coning grows (simulated T* < 0 or diverged)".to_string(),
+        flags::SIM_GROWS,
+    )];
+    if let Some(t) = study.limit_state.t_max {
+        base.limit_states.push((
+            format!("simulated coning does not decay with T* < {t} {unit}"),
+            flags::FAIL_T_STAR,
+        ));
+    }
+    base.limit_states.push((
+        "unstable by Eq. 6 (energy sink)".to_string(),
+        es::flags::FAIL_UNSTABLE,
+    ));
+    base.limit_states.push((
+        "unstable by the linear cubic".to_string(),
+        flags::LIN_UNSTABLE,
+    ));
+    base.counters = vec![
+        ("stable (Eq. 6)", es::flags::STABLE),
+        ("neutral (Eq. 6)", es::flags::NEUTRAL),
+        ("capped", flags::CAPPED),
+        ("undetermined", flags::UNDETERMINED),
+        ("disagree: Eq. 6 vs cubic", flags::EQ6_VS_LIN),
+        ("disagree: Eq. 6 vs simulation", flags::EQ6_VS_SIM),
+        ("disagree: cubic vs simulation", flags::LIN_VS_SIM),
+    ];
+    base.headline = vec!["T", "T_fit", "T_lin", "T_over_Tfit"];
+    base
+}
