@@ -33,6 +33,13 @@ pub enum Command {
     Bench(BenchArgs),
     /// Print the embedded default study (a starting point for your own).
     DefaultStudy,
+    /// Simulate coning trajectories: `simulate dualspin` (one case from flags, or a CSV).
+    Simulate {
+        #[command(subcommand)]
+        model: SimulateModel,
+    },
+    /// Reproduce the paper's Table 1 (T/T* and P/P*) with the f32 twin on the CPU.
+    Table1(Table1Args),
 }
 
 #[derive(Debug, clap::Args)]
@@ -158,4 +165,68 @@ pub struct BenchArgs {
     /// Also time the GPU backend on the software driver (slow; real GPUs always run).
     #[arg(long)]
     pub software_gpu: bool,
+    /// Trajectories of the simulated default study per measurement (0 = skip).
+    #[arg(long, default_value_t = 512)]
+    pub trajectories: u64,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SimulateModel {
+    /// One coning trajectory through the f32 twin: T (Eq. 5), T_lin, T*_fit, T*_37, P (Eq. 27),
+    /// P*, status and steps; or one trajectory per row of a CSV with --input.
+    Dualspin(SimulateArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// alpha = I/J, above beta1.
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "input")]
+    pub alpha: Option<f64>,
+    /// beta1 = B1/J, > 0.
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "input")]
+    pub beta1: Option<f64>,
+    /// beta2 = [B2 + M b (a+b)]/J, in (0, 1).
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "input")]
+    pub beta2: Option<f64>,
+    /// rho = s/Omega, the platform spin rate.
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "input")]
+    pub rho: Option<f64>,
+    /// r, the bushing's spin fraction: 0 fixed to the platform, 1 to the rotor; in [0, 1].
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "input")]
+    pub r: Option<f64>,
+    /// sigma = k/(J Omega^2), >= 0.
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "input")]
+    pub sigma: Option<f64>,
+    /// eta = c/(J Omega), >= 0.
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "input")]
+    pub eta: Option<f64>,
+    /// gamma = M a b/J, in [0, beta2 (1 - beta2)).
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
+    pub gamma: f64,
+    /// Omega (rad/s): times are then printed in seconds instead of units of 1/Omega.
+    #[arg(long, allow_negative_numbers = true)]
+    pub omega: Option<f64>,
+    /// Most RK4 steps per trajectory; a longer run is cut and flagged `capped`.
+    #[arg(long, default_value_t = 200_000)]
+    pub step_cap: u64,
+    /// Folder for history.csv and history.svg (one case only).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Input CSV, one trajectory per row: alpha,beta1,beta2,rho,sigma,eta,r[,omega,gamma] or the
+    /// physical A1,A2 (or I,J),B1,B2,mA,mB,a,b,k,c,s,Omega,r.
+    #[arg(long, conflicts_with_all = ["alpha", "beta1", "beta2", "rho", "r", "sigma", "eta", "gamma", "omega", "out"])]
+    pub input: Option<PathBuf>,
+    /// Output CSV of --input (standard output when omitted).
+    #[arg(long, requires = "input")]
+    pub output: Option<PathBuf>,
+    /// Backend: cpu, gpu (any adapter) or auto (a real GPU if present, else CPU).
+    #[arg(long, default_value = "cpu")]
+    pub backend: BackendChoice,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct Table1Args {
+    /// Also write the Markdown table to this file.
+    #[arg(long)]
+    pub markdown: Option<PathBuf>,
 }

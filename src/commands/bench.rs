@@ -66,7 +66,8 @@ fn time_kernel(samples: u64, choice: BackendChoice, threads: Option<usize>) -> a
     let mut start = 0;
     while start < samples {
         let n = (samples - start).min(block);
-        spec.eval.eval(&mut backend, start, n, &mut out[..n as usize * words])?;
+        spec.eval
+            .eval(&mut backend, start, n, &mut out[..n as usize * words])?;
         start += n;
     }
     Ok(t.elapsed().as_secs_f64())
@@ -81,6 +82,90 @@ fn cpu_model() -> String {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
+/// Floating-point operations of one RK4 step of the exact model: four right-hand sides of
+/// about 600 flops (dualspin.md section 7), an estimate, not a count.
+pub const FLOPS_PER_STEP: f64 = 2400.0;
+
+/// Peak f32 throughput of this CPU: cores x clock x 32 flops per cycle (two 16-lane FMA units,
+/// AVX-512) or 16 (AVX2), from /proc/cpuinfo.
+fn cpu_peak_flops(threads: usize) -> Option<f64> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    let mhz: f64 = info
+        .lines()
+        .find(|l| l.starts_with("cpu MHz"))?
+        .split(':')
+        .nth(1)?
+        .trim()
+        .parse()
+        .ok()?;
+    let per_cycle = if info.contains("avx512f") { 32.0 } else { 16.0 };
+    Some(threads as f64 * mhz * 1e6 * per_cycle)
+}
+
+/// Trajectories of the simulated default study: (seconds, RK4 steps taken).
+fn time_trajectories(
+    n: u64,
+    choice: BackendChoice,
+    threads: Option<usize>,
+) -> anyhow::Result<(f64, u64, String)> {
+    use crate::engine::trajectory::{GpuRunOptions, TrajectoryKernel, run_cpu, run_gpu};
+    use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, work_steps};
+    let text = include_str!("../../studies/dualspin_sim.toml");
+    let ov = Overrides {
+        samples: Some(n),
+        seed: None,
+        backend: Some(choice),
+    };
+    let study = parse(text, "dualspin_sim.toml", &ov)?;
+    let sink = crate::run::dualspin_kernel(&study);
+    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &[&sink])?;
+    let ew = crate::engine::Kernel::record_words(&sink);
+    let ni = sink.dists.len();
+    let mut es = vec![0u32; n as usize * ew];
+    backend.eval(&sink, 0, n, &mut es)?;
+    let opts = study.sim.unwrap_or_default();
+    let cases: Vec<ConingCase> = es
+        .chunks_exact(ew)
+        .filter(|r| (r[ew - 1] >> crate::kernels::energy_sink::flags::INVALID_SHIFT) & 0xFFFF == 0)
+        .map(|r| {
+            let f = |k: usize| f32::from_bits(r[ni + k]);
+            let g = Groups32 {
+                alpha: f(0),
+                beta1: f(1),
+                beta2: f(2),
+                rho: f(3),
+                sigma: f(4),
+                eta: f(5),
+                gamma: f(6),
+                r: f(7),
+            };
+            ConingCase::new(g, &opts)
+        })
+        .collect();
+    let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
+    let rw = ConingKernel.record_words();
+    let mut rec = vec![0u32; cases.len() * rw];
+    let t = Instant::now();
+    let device = match &mut backend {
+        crate::engine::Backend::Cpu(c) => {
+            c.install(|| run_cpu(&ConingKernel, &inputs, &mut rec, u32::MAX));
+            cpu_model()
+        }
+        crate::engine::Backend::Gpu(ctx) => {
+            run_gpu(
+                ctx,
+                &ConingKernel,
+                &inputs,
+                &mut rec,
+                GpuRunOptions::default(),
+            )?;
+            ctx.description().name.clone()
+        }
+    };
+    let secs = t.elapsed().as_secs_f64();
+    Ok((secs, rec.chunks_exact(rw).map(work_steps).sum(), device))
 }
 
 /// Run the benchmark and print the table.
@@ -129,6 +214,53 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         Err(e) => eprintln!("no GPU row: {e}"),
     }
     println!("{}", table(&rows));
+    if a.trajectories > 0 {
+        trajectory_table(a)
+    } else {
+        Ok(())
+    }
+}
+
+fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
+    let n = a.trajectories;
+    let all = rayon::current_num_threads();
+    let mut lines = vec![
+        "| trajectories | backend | threads | device | seconds | traj/s | RK4 steps/s | GFLOP/s (est.) | of f32 peak |".to_string(),
+        "|---|---|---|---|---|---|---|---|---|".to_string(),
+    ];
+    let mut runs: Vec<(BackendChoice, Option<usize>, String)> = vec![
+        (BackendChoice::Cpu, Some(1), "1".into()),
+        (BackendChoice::Cpu, Some(all), all.to_string()),
+    ];
+    let policy = if a.software_gpu {
+        AdapterPolicy::Any
+    } else {
+        AdapterPolicy::HardwareOnly
+    };
+    if GpuContext::new(policy).is_ok() {
+        runs.push((BackendChoice::Gpu, None, "-".into()));
+    }
+    for (choice, threads, tname) in runs {
+        let (secs, steps, device) = time_trajectories(n, choice, threads)?;
+        let rate = steps as f64 / secs;
+        let gflops = rate * FLOPS_PER_STEP / 1e9;
+        let peak = match choice {
+            BackendChoice::Cpu => cpu_peak_flops(threads.unwrap_or(all))
+                .map(|p| format!("{:.1}%", 100.0 * rate * FLOPS_PER_STEP / p)),
+            _ => None,
+        };
+        lines.push(format!(
+            "| {n} | {} | {tname} | {device} | {secs:.2} | {:.1} | {rate:.3e} | {gflops:.2} | {} |",
+            if choice == BackendChoice::Gpu {
+                "gpu"
+            } else {
+                "cpu"
+            },
+            n as f64 / secs,
+            peak.unwrap_or_else(|| "-".into())
+        ));
+    }
+    println!("{}", lines.join("\n"));
     Ok(())
 }
 

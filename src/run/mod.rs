@@ -9,6 +9,7 @@ mod dualspin;
 mod penetration;
 mod sim;
 
+pub use dualspin::kernel as dualspin_kernel;
 pub use sim::SIM_COLUMNS;
 
 use crate::engine::{Backend, BackendChoice, Kernel};
