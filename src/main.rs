@@ -2,7 +2,7 @@
 //! chain. Exit codes: 0 ok, 1 failure while running, 2 bad input, 130 interrupted.
 
 use clap::Parser;
-use dispersion::cli::{Cli, Command, CurvesModel, EvalModel, RunArgs};
+use dispersion::cli::{Cli, Command, CurvesModel, EvalModel, RunArgs, SimulateModel};
 use dispersion::commands;
 use dispersion::error::InputError;
 
@@ -34,6 +34,10 @@ fn main() {
             print!("{}", dispersion::study::DEFAULT_STUDY);
             Ok(0)
         }
+        Some(Command::Simulate {
+            model: SimulateModel::Dualspin(a),
+        }) => commands::simulate::simulate_command(&a).map(|()| 0),
+        Some(Command::Table1(a)) => commands::table1::table1_command(&a).map(|()| 0),
     };
     match result {
         Ok(code) => std::process::exit(code),

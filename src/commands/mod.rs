@@ -6,6 +6,8 @@ pub mod chart;
 pub mod eval;
 pub mod penetration;
 pub mod run;
+pub mod simulate;
+pub mod table1;
 
 use crate::error::{InputError, InputProblem};
 use std::path::Path;

@@ -3,6 +3,7 @@
 pub mod charts;
 pub mod energy_sink;
 pub mod eom;
+pub mod history;
 pub mod inputs;
 pub mod linear;
 pub mod sim;

@@ -1,0 +1,434 @@
+//! `dispersion simulate dualspin`: coning trajectories through the f32 twin kernel `coning`
+//! (`kernels::coning`), on the CPU or the GPU with the same bits, measured by the protocol of
+//! `design/dualspin.md` §6 (T*_fit, T*_37, P*) next to the energy-sink predictions (Eq. 5 T and
+//! Eq. 27 P, f64 `model::dualspin::energy_sink`).
+//!
+//! * One case from flags: the results on standard output and, with `--out DIR`, its time
+//!   history (`history.csv`, `history.svg`). The history comes from the f64 reference
+//!   simulation (`model::dualspin::history`, which follows `sim.rs` step for step), because the
+//!   twin keeps no samples; its measures agree with the twin's to about 1e-5.
+//! * One case per CSV row (`--input`, parsed by `eval::parse_cases`, groups or physical form):
+//!   the input columns followed by `T,T_lin,T_fit,T_37,P,P_star,status,steps`, written in one
+//!   piece. Times are divided by Omega (the `omega` column, 1 by default, or `Omega`), so they
+//!   are in units of 1/Omega for groups input and in seconds for physical input, as in
+//!   `eval dualspin`.
+//!
+//! The twin integrates the groups rounded to f32 (its input record); T, P and the f64 history use
+//! the groups as given. The difference, about 1e-7 relative, is far below the effects measured.
+
+use super::eval::{Cases, parse_cases};
+use crate::cli::SimulateArgs;
+use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
+use crate::engine::{Backend, BackendChoice};
+use crate::error::{InputError, InputProblem};
+use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, finish, rec};
+use crate::model::dualspin::energy_sink::{self as es, SinkGroups};
+use crate::model::dualspin::eom::Groups;
+use crate::model::dualspin::history::{self, History};
+use crate::model::dualspin::inputs::{self as ds, Form};
+use crate::model::dualspin::sim::{SimOptions, SimResult, Status};
+use crate::report::svg::{Axis, Color, Dash, LegendPlace, Plot, Stroke, Swatch};
+use crate::sampling::dist::Distribution;
+use crate::study::Input;
+use std::fmt::Write as _;
+
+/// The columns appended to the input columns of a batch.
+const OUTPUT_COLUMNS: &str = "T,T_lin,T_fit,T_37,P,P_star,status,steps";
+
+/// One simulated case: the twin's measures and the energy-sink predictions, all in tau.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    /// The groups as given (the twin integrates them rounded to f32).
+    pub groups: Groups,
+    /// Eq. 5 T (tau).
+    pub t_eq5: f64,
+    /// Eq. 27 P (tau).
+    pub p_eq27: f64,
+    /// The twin's result (tau).
+    pub sim: SimResult,
+}
+
+impl Outcome {
+    /// `T/T*_fit`, the ratio of the paper's Table 1 (`design/dualspin.md` §6: T*_37 can measure
+    /// a transient, T*_fit cannot).
+    pub fn t_ratio(&self) -> f64 {
+        self.t_eq5 / self.sim.t_fit
+    }
+
+    /// `P/P*`.
+    pub fn p_ratio(&self) -> f64 {
+        self.p_eq27 / self.sim.p_star
+    }
+}
+
+/// Simulates every case through the f32 twin on the chosen backend. The records, hence the
+/// outcomes, are the same bits on either.
+pub fn simulate_cases(
+    groups: &[Groups],
+    opts: &SimOptions,
+    choice: BackendChoice,
+) -> anyhow::Result<Vec<Outcome>> {
+    let cases: Vec<ConingCase> = groups
+        .iter()
+        .map(|g| ConingCase::new(Groups32::from_f64(g), opts))
+        .collect();
+    let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
+    let mut records = vec![0u32; cases.len() * rec::WORDS];
+    // Trajectory kernels bring no closed-form kernel to self-test: parity is the twin tests' job.
+    let (mut backend, note) = Backend::open(choice, None, &[])?;
+    if let Some(note) = note {
+        eprintln!("note: {note}");
+    }
+    match &mut backend {
+        Backend::Cpu(_) => run_cpu(&ConingKernel, &inputs, &mut records, u32::MAX),
+        Backend::Gpu(ctx) => {
+            run_gpu(
+                ctx,
+                &ConingKernel,
+                &inputs,
+                &mut records,
+                GpuRunOptions::default(),
+            )?;
+        }
+    }
+    Ok(cases
+        .iter()
+        .zip(records.chunks_exact(rec::WORDS))
+        .zip(groups)
+        .map(|((c, r), &g)| {
+            let sg = SinkGroups {
+                alpha: g.alpha,
+                beta1: g.beta1,
+                beta2: g.beta2,
+                rho: g.rho,
+                sigma: g.sigma,
+                eta: g.eta,
+                r: g.r,
+            };
+            Outcome {
+                groups: g,
+                t_eq5: es::time_constant(&sg),
+                p_eq27: es::period(&sg),
+                sim: finish(c, r),
+            }
+        })
+        .collect())
+}
+
+/// The word for a status in outputs.
+pub fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Ok => "ok",
+        Status::Capped => "capped",
+        Status::Undetermined => "undetermined",
+        Status::Diverged => "diverged",
+    }
+}
+
+/// `simulate dualspin`: one case from flags, or a CSV of cases.
+pub fn simulate_command(a: &SimulateArgs) -> anyhow::Result<()> {
+    let opts = SimOptions {
+        step_cap: a.step_cap,
+        ..SimOptions::default()
+    };
+    match &a.input {
+        Some(path) => simulate_batch(a, path, &opts),
+        None => simulate_one(a, &opts),
+    }
+}
+
+/// The flags of one case in the slot order of the groups form, checked by the rules of
+/// `model::dualspin::inputs` (each field, then alpha > beta1 and admissible gamma) and r in
+/// [0, 1].
+fn groups_from_flags(a: &SimulateArgs) -> Result<(Groups, f64), InputError> {
+    // clap enforces presence unless --input is given; a missing value reads as NaN and fails.
+    let v = |x: Option<f64>| x.unwrap_or(f64::NAN);
+    let x = [
+        v(a.alpha),
+        v(a.beta1),
+        v(a.beta2),
+        v(a.rho),
+        v(a.sigma),
+        v(a.eta),
+        v(a.r),
+        a.omega.unwrap_or(1.0),
+        a.gamma,
+    ];
+    let mut problems = Vec::new();
+    let specs = ds::specs(Form::Groups);
+    for (s, &xi) in specs.iter().zip(&x) {
+        let verdict = if xi.is_finite() {
+            (s.check)(xi)
+        } else {
+            Err("must be a finite number")
+        };
+        if let Err(allowed) = verdict {
+            problems.push(InputProblem::new(format!("--{}", s.name), xi, allowed));
+        }
+    }
+    if x[6].is_finite() && !(0.0..=1.0).contains(&x[6]) {
+        problems.push(InputProblem::new("--r", x[6], "must be in [0, 1]"));
+    }
+    if problems.is_empty() {
+        let inputs: Vec<Input> = specs
+            .iter()
+            .zip(x)
+            .map(|(s, xi)| Input {
+                name: s.name,
+                unit: s.unit,
+                dist: Distribution::Fixed(xi),
+            })
+            .collect();
+        let mut nominal = Vec::new();
+        ds::check_nominal(Form::Groups, &inputs, true, &mut nominal);
+        // Its fields read `inputs.alpha (value)`; on the command line they are flags.
+        problems.extend(nominal.into_iter().map(|p| InputProblem {
+            field: p.field.replace("inputs.", "--").replace(" (value)", ""),
+            ..p
+        }));
+    }
+    if !problems.is_empty() {
+        return Err(InputError {
+            source_name: "command line".into(),
+            problems,
+        });
+    }
+    Ok((groups_of(Form::Groups, &x), x[7]))
+}
+
+/// The model groups of one row of slot-ordered values (Eqs. 1-3, 22 for the physical forms).
+fn groups_of(form: Form, x: &[f64]) -> Groups {
+    if form == Form::Groups {
+        return Groups {
+            alpha: x[0],
+            beta1: x[1],
+            beta2: x[2],
+            gamma: x[8],
+            rho: x[3],
+            r: x[6],
+            sigma: x[4],
+            eta: x[5],
+        };
+    }
+    let d = ds::derive(form, x);
+    Groups {
+        alpha: d.alpha,
+        beta1: d.beta1,
+        beta2: d.beta2,
+        gamma: d.gamma,
+        rho: d.rho,
+        r: x[12],
+        sigma: d.sigma,
+        eta: d.eta,
+    }
+}
+
+/// Omega of one row of slot-ordered values (rad/s).
+fn omega_of(form: Form, x: &[f64]) -> f64 {
+    if form == Form::Groups { x[7] } else { x[11] }
+}
+
+/// One case from flags: print the results, write the history with `--out`.
+fn simulate_one(a: &SimulateArgs, opts: &SimOptions) -> anyhow::Result<()> {
+    let (g, omega) = groups_from_flags(a)?;
+    let o = simulate_cases(&[g], opts, a.backend)?[0];
+    let unit = if a.omega.is_some() { "s" } else { "1/Omega" };
+    let s = &o.sim;
+    let mut text = format!("dualspin trajectory (f32 twin): {}\n", describe(&o.groups));
+    for (name, v) in [
+        ("T (Eq. 5)", o.t_eq5),
+        ("T_lin", s.t_lin),
+        ("T*_fit", s.t_fit),
+        ("T*_37", s.t_37),
+        ("P (Eq. 27)", o.p_eq27),
+        ("P*", s.p_star),
+    ] {
+        let _ = writeln!(text, "{name:<11} = {} {unit}", v / omega);
+    }
+    let _ = writeln!(text, "{:<11} = {}", "status", status_name(s.status));
+    let _ = writeln!(text, "{:<11} = {}", "steps", s.steps);
+    if let Some(dir) = &a.out {
+        let h = history::record(&o.groups, opts);
+        let csv = dir.join("history.csv");
+        let svg = dir.join("history.svg");
+        super::write_atomic(&csv, history_csv(&h, &o.groups).as_bytes())?;
+        super::write_atomic(&svg, history_svg(&h, &o, opts.xi0)?.as_bytes())?;
+        let _ = writeln!(
+            text,
+            "wrote {} and {} (f64 reference simulation)",
+            csv.display(),
+            svg.display()
+        );
+    }
+    print!("{text}");
+    Ok(())
+}
+
+/// `alpha = .., beta1 = .., ...` for the printed header and the CSV comment.
+fn describe(g: &Groups) -> String {
+    format!(
+        "alpha = {}, beta1 = {}, beta2 = {}, gamma = {}, rho = {}, r = {}, sigma = {}, eta = {}",
+        g.alpha, g.beta1, g.beta2, g.gamma, g.rho, g.r, g.sigma, g.eta
+    )
+}
+
+/// `history.csv`: two comment lines, then `tau,omega2,omega3,omega_t,theta2,theta3`.
+fn history_csv(h: &History, g: &Groups) -> String {
+    let mut s = format!(
+        "# f64 reference simulation (model::dualspin::sim protocol: grid, RK4 step, horizon, \
+         step cap, stop on growth); the printed T*, P* come from the f32 twin\n# {}; tau = Omega t, \
+         rates in units of Omega, angles in rad\ntau,omega2,omega3,omega_t,theta2,theta3\n",
+        describe(g)
+    );
+    for p in &h.samples {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{}",
+            p.tau,
+            p.omega[0],
+            p.omega[1],
+            p.omega_t(),
+            p.theta[0],
+            p.theta[1]
+        );
+    }
+    s
+}
+
+/// `history.svg`: ln|omega_t| against tau, the least-squares line of slope -1/T*_fit through the
+/// centroid of the fit window `[0.4 tau_stop, tau_stop]` (drawn over that window; the twin's
+/// T*_fit is the least-squares slope, so this is the fitted line), and Eq. 5's `ln xi0 - tau/T`.
+fn history_svg(h: &History, o: &Outcome, xi0: f64) -> anyhow::Result<String> {
+    let data: Vec<(f64, f64)> = h
+        .samples
+        .iter()
+        .map(|p| (p.tau, p.omega_t().ln()))
+        .collect();
+    let tau_stop = h.tau_stop();
+    let window = &data[h.fit_start()..];
+    let n = window.len() as f64;
+    let (tau_bar, y_bar) = window
+        .iter()
+        .fold((0.0, 0.0), |(t, y), p| (t + p.0 / n, y + p.1 / n));
+    let slope = -1.0 / o.sim.t_fit;
+    let fit: Vec<(f64, f64)> = [window.first(), window.last()]
+        .into_iter()
+        .flatten()
+        .map(|p| (p.0, y_bar + slope * (p.0 - tau_bar)))
+        .filter(|p| p.1.is_finite())
+        .collect();
+    let eq5 = [(0.0, xi0.ln()), (tau_stop, xi0.ln() - tau_stop / o.t_eq5)];
+    let (lo, hi) = data
+        .iter()
+        .chain(&fit)
+        .filter(|p| p.1.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.1), hi.max(p.1))
+        });
+    let pad = (0.05 * (hi - lo)).max(0.1);
+    let x = Axis::linear("τ = Ω t", 0.0, tau_stop.max(h.dtau))
+        .map_err(|e| anyhow::anyhow!("history plot: {e}"))?;
+    let y = Axis::linear("ln |ω_t / Ω|", lo - pad, hi + pad)
+        .map_err(|e| anyhow::anyhow!("history plot: {e}"))?;
+    let g = &o.groups;
+    let title = format!(
+        "α = {}, β1 = {}, β2 = {}, γ = {}, ρ = {}, r = {}, σ = {}, η = {}",
+        g.alpha, g.beta1, g.beta2, g.gamma, g.rho, g.r, g.sigma, g.eta
+    );
+    let mut p = Plot::new(&title, x, y);
+    p.set_legend_place(if o.sim.t_fit < 0.0 {
+        LegendPlace::BottomRight
+    } else {
+        LegendPlace::TopRight
+    });
+    let line = |color, width, dash| Stroke { color, width, dash };
+    let data_stroke = line(Color::BLACK, 1.0, Dash::Solid);
+    let fit_stroke = line(Color::rgb(200, 30, 30), 3.0, Dash::Solid);
+    let eq5_stroke = line(Color::rgb(30, 90, 200), 1.5, Dash::Dashed);
+    // The data last, so that the wider fit line under it does not hide it.
+    p.polyline(&eq5, eq5_stroke);
+    p.polyline(&fit, fit_stroke);
+    p.polyline(&data, data_stroke);
+    p.legend_entry(
+        "ln|ω_t| (f64 reference simulation)",
+        Swatch::Line(data_stroke),
+    );
+    p.legend_entry(
+        &format!("fit over [0.4 τ_stop, τ_stop]: T*_fit = {:.4}", o.sim.t_fit),
+        Swatch::Line(fit_stroke),
+    );
+    p.legend_entry(
+        &format!("Eq. 5: ln ξ0 − τ/T, T = {:.4}", o.t_eq5),
+        Swatch::Line(eq5_stroke),
+    );
+    Ok(p.render())
+}
+
+/// One case per CSV row; the output in one piece.
+fn simulate_batch(
+    a: &SimulateArgs,
+    path: &std::path::Path,
+    opts: &SimOptions,
+) -> anyhow::Result<()> {
+    let text = super::read_input(path)?;
+    let cases = parse_cases(&text, &path.display().to_string(), false)?;
+    let rows = rows_f64(&cases);
+    let groups: Vec<Groups> = rows.iter().map(|x| groups_of(cases.form, x)).collect();
+    let outcomes = simulate_cases(&groups, opts, a.backend)?;
+    let omegas: Vec<f64> = rows.iter().map(|x| omega_of(cases.form, x)).collect();
+    let out = render_batch(&cases, &outcomes, &omegas);
+    match &a.output {
+        Some(p) => super::write_atomic(p, out.as_bytes())?,
+        None => {
+            use std::io::Write;
+            std::io::stdout().lock().write_all(out.as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// The values of every row in slot order, in f64: re-read from the text that `parse_cases` has
+/// validated, since `Cases::values` holds them rounded to f32 (the inputs of `eval`'s kernel).
+fn rows_f64(cases: &Cases) -> Vec<Vec<f64>> {
+    let specs = ds::specs(cases.form);
+    let cols: Vec<Option<usize>> = specs
+        .iter()
+        .map(|s| cases.header.iter().position(|h| h == s.name))
+        .collect();
+    cases
+        .raw
+        .iter()
+        .map(|row| {
+            specs
+                .iter()
+                .zip(&cols)
+                .map(|(s, c)| match c {
+                    Some(c) => row[*c].parse().unwrap_or(f64::NAN),
+                    None => s.default.unwrap_or(0.0),
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The batch CSV: the input columns as read, then [`OUTPUT_COLUMNS`], times divided by Omega.
+fn render_batch(cases: &Cases, outcomes: &[Outcome], omegas: &[f64]) -> String {
+    let mut s = format!("{},{OUTPUT_COLUMNS}\n", cases.header.join(","));
+    for ((row, o), om) in cases.raw.iter().zip(outcomes).zip(omegas) {
+        let r = &o.sim;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{}",
+            row.join(","),
+            o.t_eq5 / om,
+            r.t_lin / om,
+            r.t_fit / om,
+            r.t_37 / om,
+            o.p_eq27 / om,
+            r.p_star / om,
+            status_name(r.status),
+            r.steps
+        );
+    }
+    s
+}
