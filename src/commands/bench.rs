@@ -58,7 +58,8 @@ fn time_kernel(samples: u64, choice: BackendChoice, threads: Option<usize>) -> a
     };
     let study = parse(DEFAULT_STUDY, "embedded default study", &ov)?;
     let spec = crate::run::spec_of(&study)?;
-    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &spec.eval.kernels())?;
+    let (mut backend, _) =
+        crate::engine::Backend::open(choice, threads, &spec.eval.kernels(), &[])?;
     let words = spec.eval.record_words();
     let block = crate::run::BLOCK_SAMPLES;
     let mut out = vec![0u32; block as usize * words];
@@ -120,7 +121,12 @@ fn time_trajectories(
     };
     let study = parse(text, "dualspin_sim.toml", &ov)?;
     let sink = crate::run::dualspin_kernel(&study);
-    let (mut backend, _) = crate::engine::Backend::open(choice, threads, &[&sink])?;
+    let (mut backend, _) = crate::engine::Backend::open(
+        choice,
+        threads,
+        &[&sink],
+        &[&crate::kernels::coning::ConingKernel],
+    )?;
     let ew = crate::engine::Kernel::record_words(&sink);
     let ni = sink.dists.len();
     let mut es = vec![0u32; n as usize * ew];

@@ -202,7 +202,7 @@ pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
         allow_r: u32::from(args.allow_r_outside_unit),
     };
     let kernel = EnergySinkKernel::batch(ec, n, cases.values.clone());
-    let (mut backend, note) = Backend::open(args.backend, None, &[&kernel])?;
+    let (mut backend, note) = Backend::open(args.backend, None, &[&kernel], &[])?;
     if let Some(note) = note {
         eprintln!("note: {note}");
     }

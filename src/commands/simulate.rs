@@ -75,7 +75,8 @@ pub fn simulate_cases(
     let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
     let mut records = vec![0u32; cases.len() * rec::WORDS];
     // Trajectory kernels bring no closed-form kernel to self-test: parity is the twin tests' job.
-    let (mut backend, note) = Backend::open(choice, None, &[])?;
+    let (mut backend, note) =
+        Backend::open(choice, None, &[], &[&crate::kernels::coning::ConingKernel])?;
     if let Some(note) = note {
         eprintln!("note: {note}");
     }

@@ -82,18 +82,19 @@ impl Backend {
         choice: BackendChoice,
         threads: Option<usize>,
         kernels: &[&dyn Kernel],
+        trajectories: &[&dyn trajectory::TrajectoryKernel],
     ) -> Result<(Self, Option<String>), GpuError> {
         let cpu = || cpu::CpuBackend::new(threads);
         match choice {
             BackendChoice::Cpu => Ok((Backend::Cpu(cpu()), None)),
             BackendChoice::Gpu => {
                 let mut ctx = GpuContext::new(AdapterPolicy::Any)?;
-                self_test(&mut ctx, kernels)?;
+                self_test(&mut ctx, kernels, trajectories)?;
                 Ok((Backend::Gpu(Box::new(ctx)), None))
             }
             BackendChoice::Auto => match GpuContext::new(AdapterPolicy::HardwareOnly) {
                 Err(e) => Ok((Backend::Cpu(cpu()), Some(format!("using the CPU: {e}")))),
-                Ok(mut ctx) => match self_test(&mut ctx, kernels) {
+                Ok(mut ctx) => match self_test(&mut ctx, kernels, trajectories) {
                     Ok(()) => Ok((Backend::Gpu(Box::new(ctx)), None)),
                     Err(e) => Ok((Backend::Cpu(cpu()), Some(format!("using the CPU: {e}")))),
                 },
@@ -141,7 +142,37 @@ impl Backend {
 }
 
 /// Compare a few records of each kernel with the CPU twin; any differing word fails the test.
-pub fn self_test(ctx: &mut GpuContext, kernels: &[&dyn Kernel]) -> Result<(), GpuError> {
+/// Trajectory kernels run their own short self-test cases on both sides.
+pub fn self_test(
+    ctx: &mut GpuContext,
+    kernels: &[&dyn Kernel],
+    trajectories: &[&dyn trajectory::TrajectoryKernel],
+) -> Result<(), GpuError> {
+    for k in trajectories {
+        let inputs = k.self_test_inputs();
+        let n = inputs.len() / k.input_words();
+        let mut gpu = vec![0u32; n * k.record_words()];
+        trajectory::run_gpu(
+            ctx,
+            *k,
+            &inputs,
+            &mut gpu,
+            trajectory::GpuRunOptions::default(),
+        )?;
+        let mut cpu = vec![0u32; n * k.record_words()];
+        trajectory::run_cpu(*k, &inputs, &mut cpu, u32::MAX);
+        if let Some(pos) = gpu.iter().zip(&cpu).position(|(a, b)| a != b) {
+            let w = k.record_words();
+            return Err(GpuError::SelfTest {
+                adapter: ctx.description().name.clone(),
+                kernel: k.name(),
+                sample: (pos / w) as u64,
+                word: pos % w,
+                gpu: gpu[pos],
+                cpu: cpu[pos],
+            });
+        }
+    }
     for k in kernels {
         let w = k.record_words();
         let n = SELF_TEST_SAMPLES;

@@ -30,6 +30,10 @@ pub trait TrajectoryKernel: Sync {
     fn shader_source(&self) -> String;
     /// u32 words of one sample's input.
     fn input_words(&self) -> usize;
+    /// Inputs of a few short cases for the start-up GPU self-test (none by default).
+    fn self_test_inputs(&self) -> Vec<u32> {
+        Vec::new()
+    }
     /// u32 words of one sample's record.
     fn record_words(&self) -> usize;
     /// An upper bound on the steps the sample with this input takes (dispatch planning only).

@@ -1056,6 +1056,26 @@ impl crate::engine::trajectory::TrajectoryKernel for ConingKernel {
     fn name(&self) -> &'static str {
         "coning"
     }
+    fn self_test_inputs(&self) -> Vec<u32> {
+        // Golden cases G01 (decays), G07 (grows, stops and restarts), G10 (counter-rotating
+        // platform), capped at 3000 steps so the test takes milliseconds.
+        let opts = SimOptions {
+            step_cap: 3000,
+            ..SimOptions::default()
+        };
+        [
+            [0.9, 0.8, 0.6, 0.0, 0.0, 0.0, 0.3, 0.375],
+            [1.5, 0.75, 0.5, 0.03, 0.0, 1.0, 1.0, 4.0],
+            [1.5, 1.25, 0.5, 0.04, -1.5, 0.0, 2.0, 4.0],
+        ]
+        .iter()
+        .flat_map(|g| {
+            ConingCase::new(Groups32::from_array(*g), &opts)
+                .input
+                .to_words()
+        })
+        .collect()
+    }
     fn shader_source(&self) -> String {
         let mut s = wgsl_layout();
         s.push_str(include_str!("../../shaders/coning.wgsl"));

@@ -55,6 +55,10 @@ pub trait Evaluator: Sync {
     fn record_words(&self) -> usize;
     /// The closed-form kernels a GPU must pass the self-test on.
     fn kernels(&self) -> Vec<&dyn Kernel>;
+    /// The trajectory kernels a GPU must pass the self-test on.
+    fn trajectories(&self) -> Vec<&dyn crate::engine::trajectory::TrajectoryKernel> {
+        Vec::new()
+    }
     /// Records of `count` samples from `start` into `out`.
     fn eval(
         &self,
@@ -217,7 +221,12 @@ pub fn run(
     stop: &AtomicBool,
     progress: Progress<'_>,
 ) -> Result<RunOutcome, RunError> {
-    let (mut backend, note) = Backend::open(choice, threads, &spec.eval.kernels())?;
+    let (mut backend, note) = Backend::open(
+        choice,
+        threads,
+        &spec.eval.kernels(),
+        &spec.eval.trajectories(),
+    )?;
     let words = spec.eval.record_words();
     let block = spec.eval.block_samples();
     let stat_cols = stat_columns(study, spec);

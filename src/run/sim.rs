@@ -87,6 +87,9 @@ impl Evaluator for SimEval {
     fn block_samples(&self) -> u64 {
         SIM_BLOCK
     }
+    fn trajectories(&self) -> Vec<&dyn crate::engine::trajectory::TrajectoryKernel> {
+        vec![&ConingKernel]
+    }
     fn eval(
         &self,
         backend: &mut Backend,
