@@ -28,6 +28,7 @@ pub fn all_modules() -> Vec<(&'static str, String)> {
             module(include_str!("../shaders/energy_sink.wgsl")),
         ),
         ("penetration", module(&pen)),
+        ("cubic", crate::kernels::cubic::module_source()),
         (
             "coning",
             crate::engine::trajectory::TrajectoryKernel::shader_source(

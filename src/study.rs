@@ -25,6 +25,9 @@ pub enum ModelKind {
     /// Simulated coning: each sample a trajectory of the exact equations of motion, with T*.
     #[serde(rename = "dualspin-sim")]
     DualSpinSim,
+    /// Linearized coning stability: the roots of the complex cubic (cheap, exact at small coning).
+    #[serde(rename = "dualspin-linear")]
+    DualSpinLinear,
     /// Terminal depth of a rigid sphere in a compressible strain-hardening target.
     #[serde(rename = "penetration")]
     Penetration,
@@ -36,6 +39,7 @@ impl ModelKind {
         match self {
             ModelKind::DualSpin => "dualspin",
             ModelKind::DualSpinSim => "dualspin-sim",
+            ModelKind::DualSpinLinear => "dualspin-linear",
             ModelKind::Penetration => "penetration",
         }
     }
@@ -193,11 +197,12 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         Some(toml::Value::String(s)) if s == "dualspin" => ModelKind::DualSpin,
         Some(toml::Value::String(s)) if s == "penetration" => ModelKind::Penetration,
         Some(toml::Value::String(s)) if s == "dualspin-sim" => ModelKind::DualSpinSim,
+        Some(toml::Value::String(s)) if s == "dualspin-linear" => ModelKind::DualSpinLinear,
         Some(v) => {
             cx.push(
                 "model",
                 v,
-                "unknown model; choose from: dualspin, dualspin-sim, penetration",
+                "unknown model; choose from: dualspin, dualspin-sim, dualspin-linear, penetration",
             );
             ModelKind::DualSpin
         }
@@ -262,7 +267,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             Some(setup),
         )
     } else {
-        if table.contains_key("options") && model == ModelKind::DualSpin {
+        if table.contains_key("options") && model != ModelKind::DualSpinSim {
             cx.push(
                 "options",
                 "(table)",
@@ -679,12 +684,17 @@ fn parse_sim_options(
     o
 }
 
+/// The `limit_state.criterion` of each dual-spin model.
+fn criterion_of(model: ModelKind) -> &'static str {
+    match model {
+        ModelKind::DualSpinSim => "simulation",
+        ModelKind::DualSpinLinear => "cubic",
+        _ => "eq6",
+    }
+}
+
 fn parse_limit_state(cx: &mut Ctx, v: Option<&toml::Value>, model: ModelKind) -> LimitState {
-    let criterion = if model == ModelKind::DualSpinSim {
-        "simulation"
-    } else {
-        "eq6"
-    };
+    let criterion = criterion_of(model);
     let mut ls = LimitState {
         t_max: None,
         t0: None,
@@ -803,11 +813,20 @@ fn resolve_statistics(
     if sim {
         names.extend(crate::run::SIM_COLUMNS);
     }
+    let linear = model == ModelKind::DualSpinLinear;
+    if linear {
+        names.extend(crate::run::LINEAR_COLUMNS);
+    }
     match asked {
         None => DEFAULT_STATISTICS
             .iter()
             .chain(if sim {
                 &DEFAULT_SIM_STATISTICS[..]
+            } else {
+                &[]
+            })
+            .chain(if linear {
+                &crate::run::LINEAR_COLUMNS[2..]
             } else {
                 &[]
             })
@@ -872,11 +891,7 @@ impl Study {
 
     fn dualspin_limit_state_toml(&self) -> toml::Table {
         let mut ls = toml::Table::new();
-        let criterion = if self.model == ModelKind::DualSpinSim {
-            "simulation"
-        } else {
-            "eq6"
-        };
+        let criterion = criterion_of(self.model);
         ls.insert("criterion".into(), criterion.into());
         if let Some(t) = self.limit_state.t_max {
             ls.insert("t_max".into(), t.into());

@@ -538,3 +538,49 @@ fn simulated_study_cpu_and_gpu_records_are_byte_identical() {
         );
     }
 }
+
+#[test]
+fn linear_study_runs_and_is_byte_identical_across_backends() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let study = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/dualspin_linear.toml");
+    let backends: &[&str] = if common::gpu().is_some() {
+        &["cpu", "gpu"]
+    } else {
+        &["cpu"]
+    };
+    let mut files = Vec::new();
+    for backend in backends {
+        let out = dir.path().join(backend);
+        let o = run(&[
+            "run",
+            study,
+            "--samples",
+            "100000",
+            "--samples-csv",
+            "true",
+            "--backend",
+            backend,
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        assert!(o.status.success(), "{backend}: {}", stderr(&o));
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("summary.json")).expect("summary"),
+        )
+        .expect("json");
+        let lin = summary["limit_states"][0]["p_hat"].as_f64().expect("p_hat");
+        let eq6 = summary["limit_states"][2]["p_hat"].as_f64().expect("p_hat");
+        // The cubic finds the bending-mode instabilities Eq. 6 cannot see (dualspin.md section 8).
+        assert!(
+            lin > eq6 && lin < 0.2,
+            "P(unstable): cubic {lin} vs Eq. 6 {eq6}"
+        );
+        files.push(std::fs::read(out.join("samples.csv")).expect("samples.csv"));
+    }
+    if files.len() == 2 {
+        assert!(
+            files[0] == files[1],
+            "CPU and GPU samples.csv of the linear study differ"
+        );
+    }
+}

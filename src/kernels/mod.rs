@@ -4,5 +4,6 @@
 
 pub mod common;
 pub mod coning;
+pub mod cubic;
 pub mod energy_sink;
 pub mod penetration;

@@ -204,7 +204,7 @@ impl Summary {
         {
             let med = o.quantiles.get(2).map_or(f64::NAN, |q| q.1);
             let unit = match o.name.as_str() {
-                "T" | "T_abs_min" | "P" | "T_fit" | "T_37" | "T_lin" | "P_star" => {
+                "T" | "T_abs_min" | "P" | "T_fit" | "T_37" | "T_lin" | "P_lin" | "P_star" => {
                     format!(" {}", self.t_unit)
                 }
                 "q_t" => " m".to_string(),

@@ -6,10 +6,12 @@
 //! (`dualspin.rs`, `penetration.rs`).
 
 mod dualspin;
+mod linear;
 mod penetration;
 mod sim;
 
 pub use dualspin::kernel as dualspin_kernel;
+pub use linear::LINEAR_COLUMNS;
 pub use sim::SIM_COLUMNS;
 
 use crate::engine::{Backend, BackendChoice, Kernel};
@@ -123,6 +125,7 @@ pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
     match study.model {
         ModelKind::DualSpin => Ok(dualspin::spec(study)),
         ModelKind::DualSpinSim => Ok(sim::spec(study)),
+        ModelKind::DualSpinLinear => Ok(linear::spec(study)),
         ModelKind::Penetration => penetration::spec(study),
     }
 }
@@ -378,7 +381,7 @@ fn summarize(
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
         rng: RNG_CONTRACT.to_string(),
         model: study.model.name().to_string(),
-        form: (study.model == ModelKind::DualSpin).then_some(study.form),
+        form: (study.model != ModelKind::Penetration).then_some(study.form),
         seed: study.seed,
         samples: study.samples,
         samples_done: acc.n,

@@ -1,0 +1,441 @@
+// cubic.wgsl: one invocation per sample: sampling, the groups and the energy-sink words exactly
+// as energy_sink.wgsl records them, then the linearized-stability cubic of design/dualspin.md 3b
+// about the rigid nutation root (w = s - i lambda), its three roots by Aberth sweeps, the
+// dominant root, T_lin, P_lin and the flag word. Twin of src/kernels/cubic.rs (same functions,
+// same order of operations). Complex numbers are vec2<f32> (x = re, y = im).
+
+struct Params {
+    key: vec2<u32>,
+    zero: u32,
+    n_inputs: u32,
+    base_lo: u32,
+    base_hi: u32,
+    count: u32,
+    form: u32,
+    t0: f32,
+    t_max: f32,
+    allow_r: u32,
+    record_words: u32,
+    stream: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var<storage, read> dists: array<Dist>;
+@group(0) @binding(2) var<storage, read_write> records: array<u32>;
+@group(0) @binding(3) var<storage, read> given: array<f32>;
+
+// ---- Verbatim copy of energy_sink.wgsl (Groups .. energy_sink); tests/cubic_twins.rs checks it.
+
+struct Groups {
+    alpha: f32,
+    beta1: f32,
+    beta2: f32,
+    rho: f32,
+    sigma: f32,
+    eta: f32,
+    gamma: f32,
+    r: f32,
+    omega: f32,
+    j: f32,
+}
+
+fn bit(cond: bool, shift: u32) -> u32 {
+    return select(0u, 1u << shift, cond);
+}
+
+fn physical_groups(x: array<f32, 13>, form: u32, allow_r: u32, bad: ptr<function, u32>) -> Groups {
+    let x1 = x[0]; let x2 = x[1]; let b1 = x[2]; let b2 = x[3]; let ma = x[4]; let mb = x[5];
+    let a = x[6]; let b = x[7]; let k = x[8]; let c = x[9]; let s = x[10]; let omega = x[11];
+    let r = x[12];
+    let m = div(mul(ma, mb), ma + mb);
+    let ab = a + b;
+    let mab2 = mul(mul(m, ab), ab);
+    let ij = form == 2u;
+    let a1 = select(x1, x1 - b1, ij);
+    let a2 = select(x2, x2 - b2 - mab2, ij);
+    let i_sys = a1 + b1;
+    let j = select(a2 + b2 + mab2, x2, ij);
+    let rj = div(1.0, j);
+    var g: Groups;
+    g.alpha = mul(i_sys, rj);
+    g.beta1 = mul(b1, rj);
+    g.beta2 = mul(mad(mul(m, b), ab, b2), rj);
+    g.rho = div(s, omega);
+    g.sigma = div(k, mul(mul(j, omega), omega));
+    g.eta = div(c, mul(j, omega));
+    g.gamma = mul(mul(mul(m, a), b), rj);
+    g.r = r;
+    g.omega = omega;
+    g.j = j;
+    let sh = 8u;
+    *bad = bit(!(omega > 0.0), sh + 5u)
+        | bit(allow_r == 0u && !(r >= 0.0 && r <= 1.0), sh + 6u)
+        | bit(!(ma > 0.0 && mb > 0.0), sh + 7u)
+        | bit(!(a1 > 0.0 && a2 > 0.0 && b1 > 0.0 && b2 > 0.0), sh + 8u)
+        | bit(!(a >= 0.0 && b >= 0.0), sh + 9u)
+        | bit(!(a1 <= 2.0 * a2), sh + 10u)
+        | bit(!(b1 <= 2.0 * b2), sh + 11u)
+        | bit(!(k >= 0.0 && c >= 0.0), sh + 12u);
+    return g;
+}
+
+fn given_groups(x: array<f32, 13>, allow_r: u32, bad: ptr<function, u32>) -> Groups {
+    var g: Groups;
+    g.alpha = x[0];
+    g.beta1 = x[1];
+    g.beta2 = x[2];
+    g.rho = x[3];
+    g.sigma = x[4];
+    g.eta = x[5];
+    g.r = x[6];
+    g.omega = x[7];
+    g.gamma = x[8];
+    g.j = 1.0;
+    let sh = 8u;
+    *bad = bit(!(g.beta1 > 0.0), sh)
+        | bit(!(g.alpha > g.beta1), sh + 1u)
+        | bit(!(g.beta2 > 0.0 && g.beta2 < 1.0), sh + 2u)
+        | bit(!(g.sigma >= 0.0), sh + 3u)
+        | bit(!(g.eta >= 0.0), sh + 4u)
+        | bit(!(g.omega > 0.0), sh + 5u)
+        | bit(allow_r == 0u && !(g.r >= 0.0 && g.r <= 1.0), sh + 6u)
+        | bit(!(g.gamma >= 0.0), sh + 13u);
+    return g;
+}
+
+fn unrealizable(g: Groups) -> u32 {
+    let sh = 24u;
+    let bg = g.beta2 - g.gamma;
+    return bit(!(g.beta1 <= 2.0 * bg), sh)
+        | bit(!(g.alpha - g.beta1 <= 2.0 * (1.0 - g.beta2 - g.gamma)), sh + 1u)
+        | bit(!(g.gamma < mul(g.beta2, 1.0 - g.beta2)), sh + 2u);
+}
+
+struct SinkResult {
+    lambda: f32,
+    cap_lambda: f32,
+    t_tau: f32,
+    t_abs_min: f32,
+    p: f32,
+    dissipation: f32,
+    sigma_min: f32,
+    eq6: f32,
+}
+
+fn energy_sink(g: Groups, t0_tau: f32) -> SinkResult {
+    var o: SinkResult;
+    let lambda = mad(g.rho, g.alpha - 1.0, g.beta1) - g.r;
+    let cap_lambda = mad(g.rho, mad(g.alpha, g.beta2, -g.beta1), mul(g.beta1, g.beta2 - 1.0));
+    let h1 = mad(g.alpha, g.rho, g.beta1);
+    let eq6 = mul(h1, lambda);
+    let lam2 = mul(cap_lambda, cap_lambda);
+    let le = mul(lambda, g.eta);
+    let num = mad(g.sigma, g.sigma, mul(le, le));
+    let den = mul(mul(lam2, g.eta), eq6);
+    let inf_signed = select(f32_inf(), -f32_inf(), eq6 < 0.0);
+    o.t_tau = select(div(num, den), inf_signed, den == 0.0);
+    let tmin_den = mul(lam2, abs(h1));
+    o.t_abs_min = select(div(2.0 * g.sigma, tmin_den), f32_inf(), tmin_den == 0.0);
+    o.p = select(div(TAU, abs(lambda)), f32_inf(), lambda == 0.0);
+    let diss_num = mul(mul(g.eta, mul(lambda, lambda)), lam2);
+    o.dissipation = select(div(diss_num, num), 0.0, diss_num == 0.0);
+    o.sigma_min = mul(0.5 * lam2, abs(mul(t0_tau, h1)));
+    o.lambda = lambda;
+    o.cap_lambda = cap_lambda;
+    o.eq6 = eq6;
+    return o;
+}
+
+// ---- End of the copy.
+
+// ---- Complex arithmetic in the exact op set.
+
+fn cmul(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    return vec2<f32>(mad(a.x, b.x, -mul(a.y, b.y)), mad(a.x, b.y, mul(a.y, b.x)));
+}
+
+fn cdiv(a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    let s = rcp(abs(b.x) + abs(b.y));
+    let br = mul(b.x, s);
+    let bi = mul(b.y, s);
+    let k = mul(s, rcp(mad(br, br, mul(bi, bi))));
+    return vec2<f32>(mul(mad(a.x, br, mul(a.y, bi)), k), mul(mad(a.y, br, -mul(a.x, bi)), k));
+}
+
+fn crcp(b: vec2<f32>) -> vec2<f32> {
+    let s = rcp(abs(b.x) + abs(b.y));
+    let br = mul(b.x, s);
+    let bi = mul(b.y, s);
+    let k = mul(s, rcp(mad(br, br, mul(bi, bi))));
+    return vec2<f32>(mul(br, k), -mul(bi, k));
+}
+
+fn finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7F800000u) != 0x7F800000u;
+}
+
+fn canonical(x: f32) -> f32 {
+    return select(x, f32_nan(), is_nan(x));
+}
+
+// ---- The cubic: ib w^3 + (eta + i b) w^2 + (c + i le) w + i c0.
+
+struct Cubic {
+    ib: f32,
+    ib2: f32,
+    eta: f32,
+    b: f32,
+    c: f32,
+    le: f32,
+    c0: f32,
+}
+
+fn cubic_coefficients(g: Groups, lambda: f32, cap_lambda: f32) -> Cubic {
+    let h1 = mad(g.alpha, g.rho, g.beta1);
+    let ib = mad(g.beta2, 1.0 - g.beta2, -g.gamma);
+    let u = mad(-2.0, g.beta2, 1.0);
+    let lu = mul(cap_lambda, u);
+    let b = mad(ib - g.gamma, h1, lu);
+    let c = mad(h1, mad(g.gamma, h1, -lu), mad(cap_lambda, cap_lambda, g.sigma));
+    let c0 = mul(mul(h1, cap_lambda), cap_lambda);
+    var k: Cubic;
+    k.ib = ib;
+    k.ib2 = 2.0 * ib;
+    k.eta = g.eta;
+    k.b = b;
+    k.c = c;
+    k.le = mul(lambda, g.eta);
+    k.c0 = c0;
+    return k;
+}
+
+// F(z) in .xy, F'(z) in .zw.
+fn horner(k: Cubic, z: vec2<f32>) -> vec4<f32> {
+    let v1 = vec2<f32>(mad(k.ib, z.x, k.eta), mad(k.ib, z.y, k.b));
+    let d2 = vec2<f32>(mad(k.ib2, z.x, k.eta), mad(k.ib2, z.y, k.b));
+    let v2 = cmul(v1, z) + vec2<f32>(k.c, k.le);
+    let d3 = cmul(d2, z) + v2;
+    let t = cmul(v2, z);
+    return vec4<f32>(t.x, t.y + k.c0, d3.x, d3.y);
+}
+
+fn cubic_coefficients_s(g: Groups, lambda: f32, ib: f32) -> Cubic {
+    let q = g.r + g.rho;
+    let p = 1.0 + g.rho;
+    let e = mad(g.beta2, q, -mul(g.beta1, p));
+    let gy = mad(g.beta2, q, e);
+    let el = e + lambda;
+    let ob = 1.0 - g.beta2;
+    let b = mad(ob, gy, -mad(g.beta2, el, mul(g.gamma, mad(2.0, q, -lambda))));
+    let gq = mul(g.gamma, q);
+    let c = mad(gq, mad(-2.0, lambda, q), mad(gy, el, g.sigma)) - mul(mul(ob, q), e);
+    let c0 = mad(mul(q, e), el, -mul(lambda, mad(gq, q, g.sigma)));
+    var k: Cubic;
+    k.ib = ib;
+    k.ib2 = 2.0 * ib;
+    k.eta = g.eta;
+    k.b = b;
+    k.c = c;
+    k.le = -mul(lambda, g.eta);
+    k.c0 = c0;
+    return k;
+}
+
+fn polish_s(k: Cubic, s0: vec2<f32>) -> vec2<f32> {
+    var s = s0;
+    for (var it = 0u; it < POLISH_STEPS; it++) {
+        let h = horner(k, s);
+        let corr = cdiv(h.xy, h.zw);
+        let ok = finite(corr.x) && finite(corr.y);
+        s = vec2<f32>(select(s.x, s.x - corr.x, ok), select(s.y, s.y - corr.y, ok));
+    }
+    return s;
+}
+
+struct Starts {
+    z0: vec2<f32>,
+    z1: vec2<f32>,
+    z2: vec2<f32>,
+}
+
+fn start_values(k: Cubic) -> Starts {
+    let a0 = abs(k.c0);
+    let a1 = abs(k.c) + abs(k.le);
+    let a2 = abs(k.eta) + abs(k.b);
+    let a3 = abs(k.ib);
+    let fl = mul(((a0 + a1) + a2) + a3, CUBIC_FLOOR);
+    let l0 = ln_e(select(a0, fl, a0 < fl));
+    let l1 = ln_e(select(a1, fl, a1 < fl));
+    let l2 = ln_e(select(a2, fl, a2 < fl));
+    let l3 = ln_e(select(a3, fl, a3 < fl));
+    let on1 = mul(2.0, l1) >= l0 + l2 && mul(3.0, l1) >= mad(2.0, l0, l3);
+    let on2 = mul(2.0, l2) >= l1 + l3 && mul(3.0, l2) >= mad(2.0, l3, l0);
+    let e01 = l0 - l1;
+    let e12 = l1 - l2;
+    let e23 = l2 - l3;
+    let e02 = mul(0.5, l0 - l2);
+    let e13 = mul(0.5, l1 - l3);
+    let e03 = mul(l0 - l3, CUBIC_THIRD);
+    let ea = select(select(e03, e02, on2), e01, on1);
+    let eb = select(select(e03, e02, on2), select(e13, e12, on2), on1);
+    let ec = select(select(e03, e13, on1), e23, on2);
+    let ra = exp_e(ea);
+    let rb = exp_e(eb);
+    let rc = exp_e(ec);
+    var st: Starts;
+    st.z0 = vec2<f32>(mul(ra, 0.75), mul(ra, 0.5));
+    st.z1 = vec2<f32>(mul(rb, -0.5), mul(rb, 0.75));
+    st.z2 = vec2<f32>(mul(rc, -0.25), -rc);
+    return st;
+}
+
+fn aberth_step(k: Cubic, z: vec2<f32>, a: vec2<f32>, b: vec2<f32>) -> vec2<f32> {
+    let h = horner(k, z);
+    let n = cdiv(h.xy, h.zw);
+    let s = crcp(z - a) + crcp(z - b);
+    let ns = cmul(n, s);
+    let corr = cdiv(n, vec2<f32>(1.0 - ns.x, -ns.y));
+    let ok = finite(corr.x) && finite(corr.y);
+    return vec2<f32>(select(z.x, z.x - corr.x, ok), select(z.y, z.y - corr.y, ok));
+}
+
+struct LinearMode {
+    re_s: f32,
+    im_s: f32,
+    t_lin_tau: f32,
+    p_lin_tau: f32,
+    degenerate: bool,
+}
+
+fn dominant(
+    k: Cubic, ks: Cubic, z0: vec2<f32>, z1: vec2<f32>, z2: vec2<f32>, lambda: f32
+) -> LinearMode {
+    let coef_ok = k.ib != 0.0
+        && finite(k.ib)
+        && finite(k.eta)
+        && finite(k.b)
+        && finite(k.c)
+        && finite(k.le)
+        && finite(k.c0);
+    let roots_ok = finite(z0.x)
+        && finite(z0.y)
+        && finite(z1.x)
+        && finite(z1.y)
+        && finite(z2.x)
+        && finite(z2.y);
+    let up1 = z1.x > z0.x;
+    let wr1 = select(z0.x, z1.x, up1);
+    let wi1 = select(z0.y, z1.y, up1);
+    let up2 = z2.x > wr1;
+    let wr = select(wr1, z2.x, up2);
+    let wi = select(wi1, z2.y, up2);
+    let s0 = vec2<f32>(wr, lambda + wi);
+    let near0 = abs(s0.x) + abs(s0.y) < abs(wr) + abs(wi);
+    let sp = polish_s(ks, s0);
+    var m: LinearMode;
+    m.re_s = select(s0.x, sp.x, near0);
+    m.im_s = select(s0.y, sp.y, near0);
+    m.t_lin_tau = select(div(-1.0, m.re_s), f32_inf(), m.re_s == 0.0);
+    m.p_lin_tau = select(div(TAU, abs(m.im_s)), f32_inf(), m.im_s == 0.0);
+    m.degenerate = !(coef_ok && roots_ok);
+    return m;
+}
+
+fn linear_mode(g: Groups, sr: SinkResult) -> LinearMode {
+    let k = cubic_coefficients(g, sr.lambda, sr.cap_lambda);
+    let ks = cubic_coefficients_s(g, sr.lambda, k.ib);
+    let st = start_values(k);
+    var z0 = st.z0;
+    var z1 = st.z1;
+    var z2 = st.z2;
+    for (var it = 0u; it < ABERTH_STEPS; it++) {
+        z0 = aberth_step(k, z0, z1, z2);
+        z1 = aberth_step(k, z1, z0, z2);
+        z2 = aberth_step(k, z2, z0, z1);
+    }
+    return dominant(k, ks, z0, z1, z2, sr.lambda);
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let local = gid.x + gid.y * nwg.x * 64u;
+    if local >= P.count {
+        return;
+    }
+    let lo = P.base_lo + local;
+    let hi = P.base_hi + select(0u, 1u, lo < local);
+    var x: array<f32, 13>;
+    var block = 0xFFFFFFFFu;
+    var words = vec4<u32>(0u);
+    for (var i = 0u; i < P.n_inputs; i++) {
+        let d = dists[i];
+        if d.kind == 6u {
+            // Batch runs have fewer than 2^32 rows: the low index word is the row.
+            x[i] = given[lo * P.n_inputs + d.slot];
+            continue;
+        }
+        let b = d.slot / 4u;
+        if b != block {
+            words = philox_words(P.key, lo, hi, b, P.stream);
+            block = b;
+        }
+        x[i] = dist_sample(d, u01(words[d.slot % 4u]));
+    }
+    var bad = 0u;
+    var g: Groups;
+    if P.form == 0u {
+        g = given_groups(x, P.allow_r, &bad);
+    } else {
+        g = physical_groups(x, P.form, P.allow_r, &bad);
+    }
+    let rw = div(1.0, g.omega);
+    let sr = energy_sink(g, mul(P.t0, g.omega));
+    let t = mul(sr.t_tau, rw);
+    let k_min = mul(mul(mul(sr.sigma_min, g.j), g.omega), g.omega);
+    let stable = sr.eq6 > 0.0;
+    var fl = bad | unrealizable(g) | bit(stable, 0u) | bit(sr.eq6 == 0.0, 1u) | bit(!stable, 2u);
+    fl = fl | bit(P.t_max > 0.0 && !(t > 0.0 && t < P.t_max), 3u);
+
+    let m = linear_mode(g, sr);
+    let dg = m.degenerate;
+    let c_stable = m.re_s < 0.0;
+    let sink_stable = (fl & 1u) != 0u;
+    let cfl = (fl & CUBIC_COPIED_MASK)
+        | bit(c_stable && !dg, 0u)
+        | bit(c_stable != sink_stable && !dg, 1u)
+        | bit(dg, 2u);
+
+    let base = local * P.record_words;
+    let n = P.n_inputs;
+    for (var i = 0u; i < n; i++) {
+        records[base + i] = bitcast<u32>(x[i]);
+    }
+    records[base + n] = bitcast<u32>(g.alpha);
+    records[base + n + 1u] = bitcast<u32>(g.beta1);
+    records[base + n + 2u] = bitcast<u32>(g.beta2);
+    records[base + n + 3u] = bitcast<u32>(g.rho);
+    records[base + n + 4u] = bitcast<u32>(g.sigma);
+    records[base + n + 5u] = bitcast<u32>(g.eta);
+    records[base + n + 6u] = bitcast<u32>(g.gamma);
+    records[base + n + 7u] = bitcast<u32>(g.r);
+    records[base + n + 8u] = bitcast<u32>(sr.lambda);
+    records[base + n + 9u] = bitcast<u32>(sr.cap_lambda);
+    records[base + n + 10u] = bitcast<u32>(sr.t_tau);
+    records[base + n + 11u] = bitcast<u32>(t);
+    records[base + n + 12u] = bitcast<u32>(mul(sr.t_abs_min, rw));
+    records[base + n + 13u] = bitcast<u32>(mul(sr.p, rw));
+    records[base + n + 14u] = bitcast<u32>(sr.dissipation);
+    records[base + n + 15u] = bitcast<u32>(sr.sigma_min);
+    records[base + n + 16u] = bitcast<u32>(k_min);
+    records[base + n + 17u] = fl;
+    records[base + n + 18u] = bitcast<u32>(canonical(select(m.re_s, f32_nan(), dg)));
+    records[base + n + 19u] = bitcast<u32>(canonical(select(m.im_s, f32_nan(), dg)));
+    records[base + n + 20u] = bitcast<u32>(canonical(select(m.t_lin_tau, f32_nan(), dg)));
+    records[base + n + 21u] = bitcast<u32>(canonical(select(m.p_lin_tau, f32_nan(), dg)));
+    records[base + n + 22u] = bitcast<u32>(canonical(select(mul(m.t_lin_tau, rw), f32_nan(), dg)));
+    records[base + n + 23u] = bitcast<u32>(canonical(select(mul(m.p_lin_tau, rw), f32_nan(), dg)));
+    records[base + n + 24u] = cfl;
+}

@@ -1,0 +1,766 @@
+//! Kernel `cubic`: the linearized-stability cubic of `design/dualspin.md` §3b in f32, for the
+//! study model `dualspin-linear`. Per sample: the inputs and the energy-sink words exactly as
+//! the `energy_sink` kernel records them (same input forms and slots; the group and Eq. 5-8
+//! functions are [`crate::kernels::energy_sink`]'s own), then the dominant root of the cubic,
+//! its `T_lin`, `P_lin` and a flag word. Twin of `shaders/cubic.wgsl`: the same functions in the same order,
+//! built only from [`crate::exact`]. The f64 reference is [`crate::model::dualspin::linear`].
+//!
+//! # The cubic about the rigid nutation root
+//!
+//! With `s = i lambda + w`, the cubic of §3b becomes, exactly (the factors `(s - i lambda)`,
+//! `beta2 s + i E` and `beta2 s^2 + i G s - K` expanded about `s = i lambda`, where
+//! `lambda + q = alpha rho + beta1 = h1` and `beta2 lambda + E = Lambda`):
+//!
+//! ```text
+//! I_b w^3 + (eta + i B) w^2 + (C + i lambda eta) w + i h1 Lambda^2 = 0
+//! I_b = beta2 (1 - beta2) - gamma
+//! B   = (I_b - gamma) h1 + Lambda (1 - 2 beta2)
+//! C   = sigma + h1 (gamma h1 - Lambda (1 - 2 beta2)) + Lambda^2
+//! ```
+//!
+//! Its small root is the energy-sink mode: `w ≈ -i h1 Lambda^2 / (C + i lambda eta)` gives Eq. 5
+//! for `-1/Re w` when `C ≈ sigma`. Solving for `w` rather than `s` is what makes f32 enough: the
+//! coefficients come straight from `h1`, `Lambda`, `lambda` without the cancellation of
+//! evaluating the cubic near `i lambda`, and the real part of a weakly damped root is computed
+//! from terms of its own size (the damping enters only the `eta` and `lambda eta` parts), so
+//! `Re s` keeps ~f32 relative accuracy even when `|Re s| << |Im s|` (T ≫ P).
+//!
+//! The one root this frame serves badly is a slow mode near `s = 0` (an overdamped,
+//! nearly non-rotating bending mode: `w ≈ -i lambda`), where `Im s = lambda + Im w` cancels.
+//! When the dominant root lies nearer `s = 0` than `s = i lambda`, it is polished by
+//! [`POLISH_STEPS`] Newton steps on the unshifted cubic ([`cubic_coefficients_s`]). Measured
+//! (`tests/cubic_twins.rs`, 1e4 random groups): T_lin and P_lin within 14x of what one f32
+//! rounding of an input does to the f64 result, median 2e-7 relative; the golden cases ≤ 2e-7.
+//!
+//! # Roots: Aberth-Ehrlich with a fixed iteration count
+//!
+//! Start values on the circles of the Newton polygon of the coefficient moduli (`|re| + |im|`,
+//! radii from the upper convex hull of `ln a_k`, as in Bini's MPSolve), at three fixed
+//! directions; then [`ABERTH_STEPS`] Gauss-Seidel Aberth sweeps, each root corrected in turn by
+//! `N / (1 - N sum_j 1/(w - w_j))`, `N = F/F'`. A correction that is not finite (an exact zero
+//! derivative, coinciding iterates) is skipped. In f64 the iteration reaches 1e-14 within 12
+//! sweeps on 4e5 random cases (wider ranges than the charts'); 16 leaves a margin, and a
+//! converged sweep only jitters at rounding level. Complex division scales the divisor by
+//! `1/(|re| + |im|)` first, so no square of a large or small modulus is formed.
+//!
+//! # Outputs and degenerate cases
+//!
+//! The dominant root is the one with the largest real part (the first of equal ones, in the
+//! order of the start values). `T_lin = -1/Re s` (+inf when `Re s = 0`), `P_lin = 2 pi/|Im s|`
+//! (+inf when `Im s = 0`), in tau and, divided by Omega, in the unit of T. A cubic without
+//! finite roots (`I_b = 0` or non-finite coefficients, e.g. from invalid inputs) gives NaN for the
+//! six cubic outputs and sets [`flags::DEGENERATE`]; every NaN output is the canonical
+//! `0x7fc00000`. With `eta = 0` the exact roots are imaginary or conjugate pairs and the sign of a
+//! computed `Re s` near 0 is rounding noise.
+//!
+//! The flag word ([`flags`]): linearly stable (`Re s < 0`; a neutral `Re s = 0` is not stable),
+//! Eq. 6 and the cubic disagree, degenerate, and the energy-sink invalid/unrealizable bits at
+//! their positions. Over the admissible groups the stability sign does not depend on `eta > 0`
+//! (only the rate does): scaling eta by 0.01 or 10 changed no sign in 2e4 cases.
+//!
+//! Loop budget (Mesa lavapipe exits loops after 65 535 iterations per invocation): the input
+//! loop, [`ABERTH_STEPS`] sweeps, [`POLISH_STEPS`] and the record loop.
+
+use crate::exact::consts::TAU;
+use crate::exact::{div, exp, hex_f32, ln, mad, mul, rcp, select};
+use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
+use crate::kernels::energy_sink::{
+    self as es, EnergySinkConsts, FORM_GROUPS, Groups, MAX_INPUTS, SinkResult,
+};
+use crate::sampling::dist::Descriptor;
+
+/// Aberth sweeps (all three roots each).
+pub const ABERTH_STEPS: usize = 16;
+/// Newton steps polishing a dominant root that lies nearer `s = 0` than `s = i lambda`.
+pub const POLISH_STEPS: usize = 2;
+
+/// Word offsets in a record, counted from the end of the `n_inputs` input words.
+pub mod rec {
+    use crate::kernels::energy_sink as es;
+    /// First energy-sink word: `energy_sink::N_OUTPUTS` words as that kernel records them
+    /// (groups, results, its flag word last).
+    pub const SINK: usize = 0;
+    /// The energy-sink flag word (`energy_sink::flags`).
+    pub const SINK_FLAGS: usize = es::N_OUTPUTS - 1;
+    /// `Re s` of the dominant root (units of Omega).
+    pub const RE_S: usize = es::N_OUTPUTS;
+    /// `Im s` of the dominant root (units of Omega).
+    pub const IM_S: usize = RE_S + 1;
+    /// `T_lin = -1/Re s` (tau).
+    pub const T_LIN_TAU: usize = RE_S + 2;
+    /// `P_lin = 2 pi/|Im s|` (tau).
+    pub const P_LIN_TAU: usize = RE_S + 3;
+    /// `T_lin / Omega` (the unit of T).
+    pub const T_LIN: usize = RE_S + 4;
+    /// `P_lin / Omega` (the unit of T).
+    pub const P_LIN: usize = RE_S + 5;
+    /// The cubic's flag word ([`super::flags`]), the last word of the record.
+    pub const FLAGS: usize = RE_S + 6;
+    /// Words after the inputs.
+    pub const N_OUTPUTS: usize = FLAGS + 1;
+    /// Words of a record with `n_inputs` inputs.
+    pub const fn words(n_inputs: usize) -> usize {
+        n_inputs + N_OUTPUTS
+    }
+}
+
+/// Output words after the inputs: the energy-sink words, the six cubic outputs, the flag word.
+pub const N_OUTPUTS: usize = rec::N_OUTPUTS;
+
+/// Names of the six cubic outputs, in record order after the energy-sink words.
+pub const OUTPUT_NAMES: [&str; 6] = ["Re_s", "Im_s", "T_lin_tau", "P_lin_tau", "T_lin", "P_lin"];
+
+/// Bits of the last word of a record.
+pub mod flags {
+    /// Linearly stable: `Re s < 0` for the dominant root.
+    pub const STABLE: u32 = 1 << 0;
+    /// Eq. 6 (`energy_sink::flags::STABLE`) and the cubic ([`STABLE`]) disagree (not set for a
+    /// degenerate cubic).
+    pub const DISAGREES_EQ6: u32 = 1 << 1;
+    /// No finite roots (see the module docs); the cubic outputs are NaN.
+    pub const DEGENERATE: u32 = 1 << 2;
+    /// The energy-sink invalid-input and unrealizable-groups bits, copied at their positions.
+    pub const COPIED_MASK: u32 = (((1 << super::es::INVALID_RULES.len()) - 1)
+        << super::es::flags::INVALID_SHIFT)
+        | (((1 << super::es::UNREALIZABLE_RULES.len()) - 1)
+            << super::es::flags::UNREALIZABLE_SHIFT);
+}
+
+/// Kernel-specific f32 constants, emitted into the WGSL module as exact hex floats.
+pub mod consts {
+    /// 2^-60: floor of a coefficient modulus relative to their sum (start values only).
+    pub const CUBIC_FLOOR: f32 = f32::from_bits(0x2180_0000);
+    /// 1/3 (f32).
+    pub const CUBIC_THIRD: f32 = (1.0 / 3.0) as f32;
+    /// Every constant by its WGSL name.
+    pub const TABLE: [(&str, f32); 2] =
+        [("CUBIC_FLOOR", CUBIC_FLOOR), ("CUBIC_THIRD", CUBIC_THIRD)];
+}
+use consts::*;
+
+/// WGSL `const` declarations of this kernel's constants (exact hex floats).
+pub fn wgsl_constants() -> String {
+    let mut s = String::from("// Generated from src/kernels/cubic.rs: exact bit patterns.\n");
+    for (name, v) in consts::TABLE {
+        s.push_str(&format!("const {name}: f32 = {};\n", hex_f32(v)));
+    }
+    s.push_str(&format!("const ABERTH_STEPS: u32 = {ABERTH_STEPS}u;\n"));
+    s.push_str(&format!("const POLISH_STEPS: u32 = {POLISH_STEPS}u;\n"));
+    s.push_str(&format!(
+        "const CUBIC_COPIED_MASK: u32 = 0x{:08x}u;\n",
+        flags::COPIED_MASK
+    ));
+    s
+}
+
+/// The complete WGSL module of this kernel (as [`crate::engine::Kernel::shader_source`]).
+pub fn module_source() -> String {
+    let mut kernel = wgsl_constants();
+    kernel.push_str(include_str!("../../shaders/cubic.wgsl"));
+    crate::shaders::module(&kernel)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Complex arithmetic in the exact op set (WGSL: vec2<f32>, x = re, y = im).
+
+/// A complex number.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cx {
+    pub re: f32,
+    pub im: f32,
+}
+
+#[inline(always)]
+fn cx(re: f32, im: f32) -> Cx {
+    Cx { re, im }
+}
+
+#[inline(always)]
+fn csub(a: Cx, b: Cx) -> Cx {
+    cx(a.re - b.re, a.im - b.im)
+}
+
+#[inline(always)]
+fn cadd(a: Cx, b: Cx) -> Cx {
+    cx(a.re + b.re, a.im + b.im)
+}
+
+#[inline(always)]
+fn cmul(a: Cx, b: Cx) -> Cx {
+    cx(
+        mad(a.re, b.re, -mul(a.im, b.im)),
+        mad(a.re, b.im, mul(a.im, b.re)),
+    )
+}
+
+/// `a / b`: `b` scaled by `1/(|re| + |im|)` first.
+#[inline(always)]
+fn cdiv(a: Cx, b: Cx) -> Cx {
+    let s = rcp(b.re.abs() + b.im.abs());
+    let br = mul(b.re, s);
+    let bi = mul(b.im, s);
+    let k = mul(s, rcp(mad(br, br, mul(bi, bi))));
+    cx(
+        mul(mad(a.re, br, mul(a.im, bi)), k),
+        mul(mad(a.im, br, -mul(a.re, bi)), k),
+    )
+}
+
+/// `1 / b`, scaled like [`cdiv`].
+#[inline(always)]
+fn crcp(b: Cx) -> Cx {
+    let s = rcp(b.re.abs() + b.im.abs());
+    let br = mul(b.re, s);
+    let bi = mul(b.im, s);
+    let k = mul(s, rcp(mad(br, br, mul(bi, bi))));
+    cx(mul(br, k), -mul(bi, k))
+}
+
+/// Finite (neither inf nor NaN), by the exponent bits.
+#[inline(always)]
+fn finite(x: f32) -> bool {
+    (x.to_bits() & 0x7F80_0000) != 0x7F80_0000
+}
+
+/// `1 << shift` if `cond`.
+#[inline(always)]
+fn bit(cond: bool, shift: u32) -> u32 {
+    if cond { 1u32 << shift } else { 0 }
+}
+
+/// NaN as the canonical `0x7fc00000`, anything else unchanged.
+#[inline(always)]
+fn canonical(x: f32) -> f32 {
+    select(x.is_nan(), f32::NAN, x)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The cubic.
+
+/// Coefficients of the cubic in `w = s - i lambda` (module docs):
+/// `ib w^3 + (eta + i b) w^2 + (c + i le) w + i c0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cubic {
+    /// `I_b` (real leading coefficient).
+    pub ib: f32,
+    /// `2 I_b` (exact), for the derivative.
+    pub ib2: f32,
+    /// `eta`, the real part of the `w^2` coefficient.
+    pub eta: f32,
+    /// `B`, its imaginary part.
+    pub b: f32,
+    /// `C`, the real part of the `w` coefficient.
+    pub c: f32,
+    /// `lambda eta`, its imaginary part.
+    pub le: f32,
+    /// `h1 Lambda^2`, the imaginary constant term.
+    pub c0: f32,
+}
+
+/// The shifted cubic from the groups and the energy-sink `lambda`, `Lambda`.
+#[inline(always)]
+pub fn cubic_coefficients(g: &Groups, lambda: f32, cap_lambda: f32) -> Cubic {
+    let h1 = mad(g.alpha, g.rho, g.beta1);
+    let ib = mad(g.beta2, 1.0 - g.beta2, -g.gamma);
+    let u = mad(-2.0, g.beta2, 1.0);
+    let lu = mul(cap_lambda, u);
+    let b = mad(ib - g.gamma, h1, lu);
+    let c = mad(
+        h1,
+        mad(g.gamma, h1, -lu),
+        mad(cap_lambda, cap_lambda, g.sigma),
+    );
+    let c0 = mul(mul(h1, cap_lambda), cap_lambda);
+    Cubic {
+        ib,
+        ib2: 2.0 * ib,
+        eta: g.eta,
+        b,
+        c,
+        le: mul(lambda, g.eta),
+        c0,
+    }
+}
+
+/// `(F(z), F'(z))` by Horner's rule; the derivative's second step is `2 I_b z + c2`.
+#[inline(always)]
+pub fn horner(k: &Cubic, z: Cx) -> (Cx, Cx) {
+    let v1 = cx(mad(k.ib, z.re, k.eta), mad(k.ib, z.im, k.b));
+    let d2 = cx(mad(k.ib2, z.re, k.eta), mad(k.ib2, z.im, k.b));
+    let v2 = cadd(cmul(v1, z), cx(k.c, k.le));
+    let d3 = cadd(cmul(d2, z), v2);
+    let t = cmul(v2, z);
+    (cx(t.re, t.im + k.c0), d3)
+}
+
+/// The unshifted cubic of §3b in `s` (same layout: `c0` is the imaginary constant term and `le`
+/// the imaginary part of the `s` coefficient), for polishing a root near `s = 0`, where the
+/// `w` form loses `Im s = lambda + Im w` to cancellation. With `q = r + rho`, `p = 1 + rho`,
+/// `E = beta2 q - beta1 p`, `G = E + beta2 q`, `e = E + lambda`:
+/// `B0 = (1 - beta2) G - beta2 e - gamma (2q - lambda)`,
+/// `C0 = sigma + gamma q (q - 2 lambda) + G e - (1 - beta2) q E`,
+/// `D0 = q E e - lambda (sigma + gamma q^2)`; the cubic is
+/// `I_b s^3 + (eta + i B0) s^2 + (C0 - i lambda eta) s + i D0`.
+#[inline(always)]
+pub fn cubic_coefficients_s(g: &Groups, lambda: f32, ib: f32) -> Cubic {
+    let q = g.r + g.rho;
+    let p = 1.0 + g.rho;
+    let e = mad(g.beta2, q, -mul(g.beta1, p));
+    let gy = mad(g.beta2, q, e);
+    let el = e + lambda;
+    let ob = 1.0 - g.beta2;
+    let b = mad(
+        ob,
+        gy,
+        -mad(g.beta2, el, mul(g.gamma, mad(2.0, q, -lambda))),
+    );
+    let gq = mul(g.gamma, q);
+    let c = mad(gq, mad(-2.0, lambda, q), mad(gy, el, g.sigma)) - mul(mul(ob, q), e);
+    let c0 = mad(mul(q, e), el, -mul(lambda, mad(gq, q, g.sigma)));
+    Cubic {
+        ib,
+        ib2: 2.0 * ib,
+        eta: g.eta,
+        b,
+        c,
+        le: -mul(lambda, g.eta),
+        c0,
+    }
+}
+
+/// Newton steps on the unshifted cubic from `s` (a non-finite step is skipped).
+#[inline(always)]
+pub fn polish_s(k: &Cubic, s: Cx) -> Cx {
+    let mut s = s;
+    for _ in 0..POLISH_STEPS {
+        let (p, dp) = horner(k, s);
+        let corr = cdiv(p, dp);
+        let ok = finite(corr.re) && finite(corr.im);
+        s = cx(
+            select(ok, s.re - corr.re, s.re),
+            select(ok, s.im - corr.im, s.im),
+        );
+    }
+    s
+}
+
+/// Start values: Newton-polygon radii of the coefficient moduli at three fixed directions.
+#[inline(always)]
+pub fn start_values(k: &Cubic) -> [Cx; 3] {
+    let a0 = k.c0.abs();
+    let a1 = k.c.abs() + k.le.abs();
+    let a2 = k.eta.abs() + k.b.abs();
+    let a3 = k.ib.abs();
+    let fl = mul(((a0 + a1) + a2) + a3, CUBIC_FLOOR);
+    let l0 = ln(select(a0 < fl, fl, a0));
+    let l1 = ln(select(a1 < fl, fl, a1));
+    let l2 = ln(select(a2 < fl, fl, a2));
+    let l3 = ln(select(a3 < fl, fl, a3));
+    // Vertex 1 (2) of the upper hull: not below the chords that span it.
+    let on1 = mul(2.0, l1) >= l0 + l2 && mul(3.0, l1) >= mad(2.0, l0, l3);
+    let on2 = mul(2.0, l2) >= l1 + l3 && mul(3.0, l2) >= mad(2.0, l3, l0);
+    let e01 = l0 - l1;
+    let e12 = l1 - l2;
+    let e23 = l2 - l3;
+    let e02 = mul(0.5, l0 - l2);
+    let e13 = mul(0.5, l1 - l3);
+    let e03 = mul(l0 - l3, CUBIC_THIRD);
+    let ea = select(on1, e01, select(on2, e02, e03));
+    let eb = select(on1, select(on2, e12, e13), select(on2, e02, e03));
+    let ec = select(on2, e23, select(on1, e13, e03));
+    let ra = exp(ea);
+    let rb = exp(eb);
+    let rc = exp(ec);
+    [
+        cx(mul(ra, 0.75), mul(ra, 0.5)),
+        cx(mul(rb, -0.5), mul(rb, 0.75)),
+        cx(mul(rc, -0.25), -rc),
+    ]
+}
+
+/// One Aberth correction of `z` against the other iterates `a`, `b` (skipped if not finite).
+#[inline(always)]
+pub fn aberth_step(k: &Cubic, z: Cx, a: Cx, b: Cx) -> Cx {
+    let (p, dp) = horner(k, z);
+    let n = cdiv(p, dp);
+    let s = cadd(crcp(csub(z, a)), crcp(csub(z, b)));
+    let ns = cmul(n, s);
+    let corr = cdiv(n, cx(1.0 - ns.re, -ns.im));
+    let ok = finite(corr.re) && finite(corr.im);
+    cx(
+        select(ok, z.re - corr.re, z.re),
+        select(ok, z.im - corr.im, z.im),
+    )
+}
+
+/// The three roots `w` of the shifted cubic.
+#[inline(always)]
+pub fn roots(k: &Cubic) -> [Cx; 3] {
+    let [mut z0, mut z1, mut z2] = start_values(k);
+    for _ in 0..ABERTH_STEPS {
+        z0 = aberth_step(k, z0, z1, z2);
+        z1 = aberth_step(k, z1, z0, z2);
+        z2 = aberth_step(k, z2, z0, z1);
+    }
+    [z0, z1, z2]
+}
+
+/// The dominant root in `s`, its `T_lin`, `P_lin` (tau) and whether the cubic is degenerate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearModeF32 {
+    pub re_s: f32,
+    pub im_s: f32,
+    pub t_lin_tau: f32,
+    pub p_lin_tau: f32,
+    pub degenerate: bool,
+}
+
+/// The root with the largest `Re w` (first of equal ones), polished in `s` when it lies nearer
+/// `s = 0` than `s = i lambda` (`ks`: [`cubic_coefficients_s`]), and its `T_lin`, `P_lin`.
+#[inline(always)]
+pub fn dominant(k: &Cubic, ks: &Cubic, z: &[Cx; 3], lambda: f32) -> LinearModeF32 {
+    let coef_ok = k.ib != 0.0
+        && finite(k.ib)
+        && finite(k.eta)
+        && finite(k.b)
+        && finite(k.c)
+        && finite(k.le)
+        && finite(k.c0);
+    let roots_ok = finite(z[0].re)
+        && finite(z[0].im)
+        && finite(z[1].re)
+        && finite(z[1].im)
+        && finite(z[2].re)
+        && finite(z[2].im);
+    let up1 = z[1].re > z[0].re;
+    let wr = select(up1, z[1].re, z[0].re);
+    let wi = select(up1, z[1].im, z[0].im);
+    let up2 = z[2].re > wr;
+    let wr = select(up2, z[2].re, wr);
+    let wi = select(up2, z[2].im, wi);
+    let s0 = cx(wr, lambda + wi);
+    let near0 = s0.re.abs() + s0.im.abs() < wr.abs() + wi.abs();
+    let sp = polish_s(ks, s0);
+    let re_s = select(near0, sp.re, s0.re);
+    let im_s = select(near0, sp.im, s0.im);
+    let t_lin_tau = select(re_s == 0.0, f32::INFINITY, div(-1.0, re_s));
+    let p_lin_tau = select(im_s == 0.0, f32::INFINITY, div(TAU, im_s.abs()));
+    LinearModeF32 {
+        re_s,
+        im_s,
+        t_lin_tau,
+        p_lin_tau,
+        degenerate: !(coef_ok && roots_ok),
+    }
+}
+
+/// The linear mode of the groups (the cubic part of one sample, in tau units).
+#[inline(always)]
+pub fn linear_mode(g: &Groups, sr: &SinkResult) -> LinearModeF32 {
+    let k = cubic_coefficients(g, sr.lambda, sr.cap_lambda);
+    let ks = cubic_coefficients_s(g, sr.lambda, k.ib);
+    let z = roots(&k);
+    dominant(&k, &ks, &z, sr.lambda)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Records.
+
+/// The energy-sink words of a sample exactly as `energy_sink` records them (a copy of its
+/// private `finish_groups`; `tests/cubic_twins.rs` compares the words with that kernel's), with
+/// the sink result and `1/Omega`.
+#[inline(always)]
+fn sink_words(
+    ec: &EnergySinkConsts,
+    g: &Groups,
+    bad: u32,
+) -> ([u32; es::N_OUTPUTS], SinkResult, f32) {
+    let rw = div(1.0, g.omega);
+    let sr = es::energy_sink(g, mul(ec.t0, g.omega));
+    let t = mul(sr.t_tau, rw);
+    let k_min = mul(mul(mul(sr.sigma_min, g.j), g.omega), g.omega);
+    let stable = sr.eq6 > 0.0;
+    let mut fl =
+        bad | es::unrealizable(g) | bit(stable, 0) | bit(sr.eq6 == 0.0, 1) | bit(!stable, 2);
+    fl |= bit(ec.t_max > 0.0 && !(t > 0.0 && t < ec.t_max), 3);
+    let vals = [
+        g.alpha,
+        g.beta1,
+        g.beta2,
+        g.rho,
+        g.sigma,
+        g.eta,
+        g.gamma,
+        g.r,
+        sr.lambda,
+        sr.cap_lambda,
+        sr.t_tau,
+        t,
+        mul(sr.t_abs_min, rw),
+        mul(sr.p, rw),
+        sr.dissipation,
+        sr.sigma_min,
+        k_min,
+    ];
+    let mut r = [0u32; es::N_OUTPUTS];
+    for (o, v) in r.iter_mut().zip(vals.iter()) {
+        *o = v.to_bits();
+    }
+    r[es::N_OUTPUTS - 1] = fl;
+    (r, sr, rw)
+}
+
+/// The six cubic outputs and the flag word from the mode, `1/Omega` and the sink flags.
+#[inline(always)]
+fn cubic_words(m: &LinearModeF32, rw: f32, sink_flags: u32) -> [u32; 7] {
+    let dg = m.degenerate;
+    let nan = f32::NAN;
+    let vals = [
+        select(dg, nan, m.re_s),
+        select(dg, nan, m.im_s),
+        select(dg, nan, m.t_lin_tau),
+        select(dg, nan, m.p_lin_tau),
+        select(dg, nan, mul(m.t_lin_tau, rw)),
+        select(dg, nan, mul(m.p_lin_tau, rw)),
+    ];
+    let stable = m.re_s < 0.0;
+    let sink_stable = (sink_flags & es::flags::STABLE) != 0;
+    let fl = (sink_flags & flags::COPIED_MASK)
+        | bit(stable && !dg, 0)
+        | bit(stable != sink_stable && !dg, 1)
+        | bit(dg, 2);
+    let mut r = [0u32; 7];
+    for (o, v) in r.iter_mut().zip(vals.iter()) {
+        *o = canonical(*v).to_bits();
+    }
+    r[6] = fl;
+    r
+}
+
+/// The output words of one sample from its groups and invalid-input bits.
+#[inline(always)]
+fn finish_groups(ec: &EnergySinkConsts, (g, bad): (Groups, u32)) -> [u32; N_OUTPUTS] {
+    let (sw, sr, rw) = sink_words(ec, &g, bad);
+    let m = linear_mode(&g, &sr);
+    let cw = cubic_words(&m, rw, sw[es::N_OUTPUTS - 1]);
+    let mut r = [0u32; N_OUTPUTS];
+    r[..es::N_OUTPUTS].copy_from_slice(&sw);
+    r[es::N_OUTPUTS..].copy_from_slice(&cw);
+    r
+}
+
+#[inline(always)]
+fn groups_of(ec: &EnergySinkConsts, x: &[f32; MAX_INPUTS]) -> (Groups, u32) {
+    if ec.form == FORM_GROUPS {
+        es::given_groups(x, ec.allow_r)
+    } else {
+        es::physical_groups(x, ec.form, ec.allow_r)
+    }
+}
+
+/// Evaluate sample `index` into `out` (`n_inputs + N_OUTPUTS` words).
+#[inline(always)]
+pub fn eval(
+    kp: &KernelParams,
+    ec: &EnergySinkConsts,
+    dists: &[Descriptor],
+    given: &[f32],
+    index: u64,
+    out: &mut [u32],
+) {
+    let mut x = [0.0f32; MAX_INPUTS];
+    let n = dists.len();
+    sample_inputs(kp, dists, given, index, &mut x[..n]);
+    let r = finish_groups(ec, groups_of(ec, &x));
+    for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
+        *o = xi.to_bits();
+    }
+    out[n..n + N_OUTPUTS].copy_from_slice(&r);
+}
+
+/// Evaluate `out.len() / words` samples from `first` (CPU fast path): inputs drawn `LANES`
+/// samples at a time, the groups and sink words per lane, then the Aberth sweeps with the lanes
+/// innermost (structure of arrays), so the compiler vectorizes across samples. The same
+/// operations as [`eval`] for every sample.
+#[inline(always)]
+pub fn eval_block(
+    kp: &KernelParams,
+    ec: &EnergySinkConsts,
+    dists: &[Descriptor],
+    given: &[f32],
+    first: u64,
+    out: &mut [u32],
+) {
+    let n = dists.len();
+    let words = n + N_OUTPUTS;
+    let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
+    for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
+        let base = first + (c * LANES) as u64;
+        if chunk.len() < words * LANES {
+            for (j, rec) in chunk.chunks_exact_mut(words).enumerate() {
+                eval(kp, ec, dists, given, base + j as u64, rec);
+            }
+            continue;
+        }
+        sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+        let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
+        let mut lam = [0.0f32; LANES];
+        let mut kss = [Cubic {
+            ib: 0.0,
+            ib2: 0.0,
+            eta: 0.0,
+            b: 0.0,
+            c: 0.0,
+            le: 0.0,
+            c0: 0.0,
+        }; LANES];
+        let mut rws = [0.0f32; LANES];
+        let mut ks = [Cubic {
+            ib: 0.0,
+            ib2: 0.0,
+            eta: 0.0,
+            b: 0.0,
+            c: 0.0,
+            le: 0.0,
+            c0: 0.0,
+        }; LANES];
+        let mut z = [[cx(0.0, 0.0); 3]; LANES];
+        for l in 0..LANES {
+            let mut x = [0.0f32; MAX_INPUTS];
+            for (xp, col) in x.iter_mut().zip(&xs) {
+                *xp = col[l];
+            }
+            let (g, bad) = groups_of(ec, &x);
+            let (w, sr, rw) = sink_words(ec, &g, bad);
+            sw[l] = w;
+            lam[l] = sr.lambda;
+            rws[l] = rw;
+            ks[l] = cubic_coefficients(&g, sr.lambda, sr.cap_lambda);
+            kss[l] = cubic_coefficients_s(&g, sr.lambda, ks[l].ib);
+            z[l] = start_values(&ks[l]);
+        }
+        aberth_lanes(&ks, &mut z);
+        for (l, rec) in chunk.chunks_exact_mut(words).enumerate() {
+            for (o, col) in rec.iter_mut().zip(&xs[..n]) {
+                *o = col[l].to_bits();
+            }
+            let m = dominant(&ks[l], &kss[l], &z[l], lam[l]);
+            let cw = cubic_words(&m, rws[l], sw[l][es::N_OUTPUTS - 1]);
+            rec[n..n + es::N_OUTPUTS].copy_from_slice(&sw[l]);
+            rec[n + es::N_OUTPUTS..].copy_from_slice(&cw);
+        }
+    }
+}
+
+/// [`roots`]' sweeps for `LANES` samples, lanes innermost.
+#[inline(always)]
+fn aberth_lanes(ks: &[Cubic; LANES], z: &mut [[Cx; 3]; LANES]) {
+    for _ in 0..ABERTH_STEPS {
+        for (k, zl) in ks.iter().zip(z.iter_mut()) {
+            let [mut z0, mut z1, mut z2] = *zl;
+            z0 = aberth_step(k, z0, z1, z2);
+            z1 = aberth_step(k, z1, z0, z2);
+            z2 = aberth_step(k, z2, z0, z1);
+            *zl = [z0, z1, z2];
+        }
+    }
+}
+
+/// The cubic kernel of one study: constants and input distributions (as
+/// [`es::EnergySinkKernel`]).
+#[derive(Debug, Clone)]
+pub struct CubicKernel {
+    pub kp: KernelParams,
+    pub ec: EnergySinkConsts,
+    pub dists: Vec<Descriptor>,
+    /// Given cases (row-major, `dists.len()` values a row) for batch evaluation.
+    pub given: Vec<f32>,
+    bytes: Vec<u8>,
+}
+
+impl CubicKernel {
+    /// A kernel over `dists` (one per input slot of `ec.form`, in slot order).
+    pub fn new(kp: KernelParams, ec: EnergySinkConsts, dists: Vec<Descriptor>) -> Self {
+        let bytes = bytemuck::cast_slice(&dists).to_vec();
+        Self {
+            kp,
+            ec,
+            dists,
+            given: Vec::new(),
+            bytes,
+        }
+    }
+
+    /// A batch kernel: every input of row `i` of `given` (`n_inputs` values a row) is used as is.
+    pub fn batch(ec: EnergySinkConsts, n_inputs: usize, given: Vec<f32>) -> Self {
+        let dists = (0..n_inputs as u32)
+            .map(|slot| Descriptor {
+                kind: crate::sampling::dist::KIND_GIVEN,
+                slot,
+                pad: [0; 2],
+                p: [0.0; 8],
+            })
+            .collect();
+        let mut k = Self::new(
+            KernelParams {
+                key: [0; 2],
+                stream: 0,
+            },
+            ec,
+            dists,
+        );
+        k.given = given;
+        k
+    }
+}
+
+impl crate::engine::Kernel for CubicKernel {
+    fn name(&self) -> &'static str {
+        "cubic"
+    }
+    fn shader_source(&self) -> String {
+        module_source()
+    }
+    fn record_words(&self) -> usize {
+        rec::words(self.dists.len())
+    }
+    fn uniform(&self, base: u64, count: u32) -> [u32; 16] {
+        [
+            self.kp.key[0],
+            self.kp.key[1],
+            0,
+            self.dists.len() as u32,
+            base as u32,
+            (base >> 32) as u32,
+            count,
+            self.ec.form,
+            self.ec.t0.to_bits(),
+            self.ec.t_max.to_bits(),
+            self.ec.allow_r,
+            self.record_words() as u32,
+            self.kp.stream,
+            0,
+            0,
+            0,
+        ]
+    }
+    fn storage(&self) -> &[u8] {
+        &self.bytes
+    }
+    fn given(&self) -> &[f32] {
+        &self.given
+    }
+    fn eval_cpu(&self, index: u64, out: &mut [u32]) {
+        eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
+    }
+    fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
+        crate::engine::cpu::with_simd(self, first, out);
+    }
+}
+
+impl crate::engine::cpu::LaneBlock for CubicKernel {
+    #[inline(always)]
+    fn lane_block(&self, first: u64, out: &mut [u32]) {
+        eval_block(&self.kp, &self.ec, &self.dists, &self.given, first, out);
+    }
+}

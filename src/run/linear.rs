@@ -1,0 +1,127 @@
+//! The run spec of the linearized model (`dualspin-linear`): the roots of the complex cubic of
+//! dualspin.md section 3b per sample (kernel `cubic`), the exact small-coning stability, with
+//! the energy-sink results alongside. Cheap enough for very large studies.
+
+use super::{Evaluator, FlagColumn, RunSpec};
+use crate::engine::{Backend, Kernel};
+use crate::error::GpuError;
+use crate::kernels::cubic::{self, CubicKernel, rec};
+use crate::kernels::energy_sink as es;
+use crate::study::Study;
+
+/// Bits the host adds to the cubic flag word: the energy-sink Eq. 6 bits (which the kernel keeps
+/// in the energy-sink part of the record) and the cubic's own failure bit.
+pub mod flags {
+    /// Linearly unstable (a root with Re s >= 0, not degenerate): the limit state.
+    pub const LIN_UNSTABLE: u32 = 1 << 3;
+    /// Eq. 6 not satisfied (copied from the energy-sink flags).
+    pub const EQ6_UNSTABLE: u32 = 1 << 4;
+    /// Eq. 6 exactly 0 (copied).
+    pub const EQ6_NEUTRAL: u32 = 1 << 5;
+    /// T_lin outside (0, t_max) (only with a t_max).
+    pub const FAIL_T_LIN: u32 = 1 << 6;
+}
+
+struct LinearEval {
+    kernel: CubicKernel,
+    t_max: f32,
+}
+
+impl Evaluator for LinearEval {
+    fn record_words(&self) -> usize {
+        self.kernel.record_words()
+    }
+    fn kernels(&self) -> Vec<&dyn Kernel> {
+        vec![&self.kernel]
+    }
+    fn eval(
+        &self,
+        backend: &mut Backend,
+        start: u64,
+        count: u64,
+        out: &mut [u32],
+    ) -> Result<(), GpuError> {
+        backend.eval(&self.kernel, start, count, out)?;
+        let w = self.kernel.record_words();
+        let n = self.kernel.dists.len();
+        for r in out.chunks_exact_mut(w) {
+            let sink = r[n + rec::SINK_FLAGS];
+            let fl = r[w - 1];
+            let t_lin = f32::from_bits(r[n + rec::T_LIN]);
+            let set = |c: bool, b: u32| if c { b } else { 0 };
+            r[w - 1] =
+                fl | set(
+                    fl & (cubic::flags::STABLE | cubic::flags::DEGENERATE) == 0,
+                    flags::LIN_UNSTABLE,
+                ) | set(sink & es::flags::FAIL_UNSTABLE != 0, flags::EQ6_UNSTABLE)
+                    | set(sink & es::flags::NEUTRAL != 0, flags::EQ6_NEUTRAL)
+                    | set(
+                        self.t_max > 0.0 && !(t_lin > 0.0 && t_lin < self.t_max),
+                        flags::FAIL_T_LIN,
+                    );
+        }
+        Ok(())
+    }
+}
+
+/// Columns after the energy-sink ones, in record order.
+pub const LINEAR_COLUMNS: [&str; 4] = ["Re_s", "Im_s", "T_lin", "P_lin"];
+
+/// The spec of a dualspin-linear study.
+pub fn spec(study: &Study) -> RunSpec {
+    let mut base = super::dualspin::spec(study);
+    let sink = super::dualspin::kernel(study);
+    let n = sink.dists.len();
+    let kernel = CubicKernel::new(sink.kp, sink.ec, sink.dists.clone());
+    let unit = base.t_unit;
+    base.columns.extend([
+        (n + rec::RE_S, LINEAR_COLUMNS[0]),
+        (n + rec::IM_S, LINEAR_COLUMNS[1]),
+        (n + rec::T_LIN, LINEAR_COLUMNS[2]),
+        (n + rec::P_LIN, LINEAR_COLUMNS[3]),
+    ]);
+    base.eval = Box::new(LinearEval {
+        kernel,
+        t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
+    });
+    base.flag_columns = vec![
+        FlagColumn::bit("lin_stable", cubic::flags::STABLE),
+        FlagColumn::bit("lin_unstable", flags::LIN_UNSTABLE),
+        FlagColumn::bit("eq6_unstable", flags::EQ6_UNSTABLE),
+        FlagColumn::bit("disagree_eq6", cubic::flags::DISAGREES_EQ6),
+        FlagColumn::bit("degenerate", cubic::flags::DEGENERATE),
+        FlagColumn::bit("fail_t_lin", flags::FAIL_T_LIN),
+        FlagColumn {
+            name: "invalid",
+            shift: es::flags::INVALID_SHIFT,
+            mask: 0xFFFF,
+        },
+        FlagColumn {
+            name: "unrealizable",
+            shift: es::flags::UNREALIZABLE_SHIFT,
+            mask: 0xFF,
+        },
+    ];
+    base.limit_states = vec![(
+        "unstable by the linear cubic (Re s >= 0)".to_string(),
+        flags::LIN_UNSTABLE,
+    )];
+    if let Some(t) = study.limit_state.t_max {
+        base.limit_states.push((
+            format!("linear coning does not decay with T_lin < {t} {unit}"),
+            flags::FAIL_T_LIN,
+        ));
+    }
+    base.limit_states.push((
+        "unstable by Eq. 6 (energy sink)".to_string(),
+        flags::EQ6_UNSTABLE,
+    ));
+    base.counters = vec![
+        ("stable (cubic)", cubic::flags::STABLE),
+        ("degenerate cubic", cubic::flags::DEGENERATE),
+        ("neutral (Eq. 6)", flags::EQ6_NEUTRAL),
+        ("disagree: Eq. 6 vs cubic", cubic::flags::DISAGREES_EQ6),
+    ];
+    base.headline = vec!["T", "T_lin", "P_lin"];
+    base
+}
