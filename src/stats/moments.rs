@@ -91,7 +91,13 @@ impl Moments {
         m.mean = sum / n as f64;
         m.m2 = values
             .iter()
-            .map(|x| if x.is_finite() { (x - m.mean) * (x - m.mean) } else { 0.0 })
+            .map(|x| {
+                if x.is_finite() {
+                    (x - m.mean) * (x - m.mean)
+                } else {
+                    0.0
+                }
+            })
             .sum();
         m
     }
