@@ -177,10 +177,6 @@ fn finite(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7F800000u) != 0x7F800000u;
 }
 
-fn canonical(x: f32) -> f32 {
-    return select(x, f32_nan(), is_nan(x));
-}
-
 // ---- The cubic: ib w^3 + (eta + i b) w^2 + (c + i le) w + i c0.
 
 struct Cubic {
@@ -413,23 +409,23 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     for (var i = 0u; i < n; i++) {
         records[base + i] = bitcast<u32>(x[i]);
     }
-    records[base + n] = bitcast<u32>(g.alpha);
-    records[base + n + 1u] = bitcast<u32>(g.beta1);
-    records[base + n + 2u] = bitcast<u32>(g.beta2);
-    records[base + n + 3u] = bitcast<u32>(g.rho);
-    records[base + n + 4u] = bitcast<u32>(g.sigma);
-    records[base + n + 5u] = bitcast<u32>(g.eta);
-    records[base + n + 6u] = bitcast<u32>(g.gamma);
-    records[base + n + 7u] = bitcast<u32>(g.r);
-    records[base + n + 8u] = bitcast<u32>(sr.lambda);
-    records[base + n + 9u] = bitcast<u32>(sr.cap_lambda);
-    records[base + n + 10u] = bitcast<u32>(sr.t_tau);
-    records[base + n + 11u] = bitcast<u32>(t);
-    records[base + n + 12u] = bitcast<u32>(mul(sr.t_abs_min, rw));
-    records[base + n + 13u] = bitcast<u32>(mul(sr.p, rw));
-    records[base + n + 14u] = bitcast<u32>(sr.dissipation);
-    records[base + n + 15u] = bitcast<u32>(sr.sigma_min);
-    records[base + n + 16u] = bitcast<u32>(k_min);
+    records[base + n] = bitcast<u32>(canonical(g.alpha));
+    records[base + n + 1u] = bitcast<u32>(canonical(g.beta1));
+    records[base + n + 2u] = bitcast<u32>(canonical(g.beta2));
+    records[base + n + 3u] = bitcast<u32>(canonical(g.rho));
+    records[base + n + 4u] = bitcast<u32>(canonical(g.sigma));
+    records[base + n + 5u] = bitcast<u32>(canonical(g.eta));
+    records[base + n + 6u] = bitcast<u32>(canonical(g.gamma));
+    records[base + n + 7u] = bitcast<u32>(canonical(g.r));
+    records[base + n + 8u] = bitcast<u32>(canonical(sr.lambda));
+    records[base + n + 9u] = bitcast<u32>(canonical(sr.cap_lambda));
+    records[base + n + 10u] = bitcast<u32>(canonical(sr.t_tau));
+    records[base + n + 11u] = bitcast<u32>(canonical(t));
+    records[base + n + 12u] = bitcast<u32>(canonical(mul(sr.t_abs_min, rw)));
+    records[base + n + 13u] = bitcast<u32>(canonical(mul(sr.p, rw)));
+    records[base + n + 14u] = bitcast<u32>(canonical(sr.dissipation));
+    records[base + n + 15u] = bitcast<u32>(canonical(sr.sigma_min));
+    records[base + n + 16u] = bitcast<u32>(canonical(k_min));
     records[base + n + 17u] = fl;
     records[base + n + 18u] = bitcast<u32>(canonical(select(m.re_s, f32_nan(), dg)));
     records[base + n + 19u] = bitcast<u32>(canonical(select(m.im_s, f32_nan(), dg)));

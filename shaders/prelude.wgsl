@@ -54,6 +54,11 @@ fn is_nan(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7FFFFFFFu) > 0x7F800000u;
 }
 
+// NaN as the one bit pattern 0x7fc00000: drivers disagree on the sign and payload of NaNs.
+fn canonical(x: f32) -> f32 {
+    return select(x, f32_nan(), is_nan(x));
+}
+
 fn sqrt_e(x: f32) -> f32 {
     var y = bitcast<f32>(0x5F3759DFu - (bitcast<u32>(x) >> 1u));
     let hx = 0.5 * x;

@@ -131,3 +131,46 @@ fn energy_sink_physical_bit_identical() {
     );
     parity(&k, 20_000);
 }
+
+#[test]
+fn energy_sink_degenerate_rows_bit_identical() {
+    // Rows that produce infinities and NaN (omega = 0 divides by zero, NaN and inf inputs):
+    // every NaN must come out as the one canonical pattern on both backends.
+    let rows: [[f32; 9]; 5] = [
+        [0.9, 0.8, 0.6, 0.0, 0.0, 0.0, 0.8, 1.0, 0.0],
+        [0.9, 0.8, 0.6, 0.0, 3.0, 3.75, 0.0, 0.0, 0.0],
+        [0.9, 0.8, 0.6, 0.0, f32::NAN, 3.75, 0.0, 1.0, 0.0],
+        [0.9, 0.8, 0.6, f32::INFINITY, 3.0, 3.75, 0.0, 1.0, 0.0],
+        [-0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ];
+    let k = EnergySinkKernel::batch(
+        EnergySinkConsts {
+            form: FORM_GROUPS,
+            t0: 10.0,
+            t_max: 5.0,
+            allow_r: 0,
+        },
+        9,
+        rows.iter().flatten().copied().collect(),
+    );
+    let w = k.record_words();
+    let mut c = vec![0u32; rows.len() * w];
+    CpuBackend::new(None).eval(&k, 0, rows.len() as u64, &mut c);
+    for (i, v) in c.iter().enumerate() {
+        let x = f32::from_bits(*v);
+        assert!(
+            !x.is_nan() || *v == 0x7fc0_0000 || i % w < 9,
+            "non-canonical NaN {v:#x} at word {}",
+            i % w
+        );
+    }
+    let Some(mut gpu) = common::gpu() else { return };
+    let mut g = vec![0u32; rows.len() * w];
+    gpu.eval(&k, 0, rows.len() as u64, &mut g)
+        .expect("GPU evaluation");
+    assert!(
+        common::first_difference(&g, &c, w).is_none(),
+        "{:?}",
+        common::first_difference(&g, &c, w)
+    );
+}

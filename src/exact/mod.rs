@@ -140,6 +140,13 @@ pub fn ln(x: f32) -> f32 {
     select(x < 0.0 || x.is_nan(), f32::NAN, y)
 }
 
+/// NaN as the one bit pattern `0x7fc00000` (drivers disagree on NaN signs and payloads);
+/// anything else unchanged. Twin of `canonical` in the prelude.
+#[inline(always)]
+pub fn canonical(x: f32) -> f32 {
+    select(x.is_nan(), f32::NAN, x)
+}
+
 /// u32 select (twin of WGSL `select` on u32).
 #[inline(always)]
 pub fn select_u32(cond: bool, t: u32, f: u32) -> u32 {

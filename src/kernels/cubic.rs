@@ -62,7 +62,7 @@
 //! loop, [`ABERTH_STEPS`] sweeps, [`POLISH_STEPS`] and the record loop.
 
 use crate::exact::consts::TAU;
-use crate::exact::{div, exp, hex_f32, ln, mad, mul, rcp, select};
+use crate::exact::{canonical, div, exp, hex_f32, ln, mad, mul, rcp, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::kernels::energy_sink::{
     self as es, EnergySinkConsts, FORM_GROUPS, Groups, MAX_INPUTS, SinkResult,
@@ -226,12 +226,6 @@ fn finite(x: f32) -> bool {
 #[inline(always)]
 fn bit(cond: bool, shift: u32) -> u32 {
     if cond { 1u32 << shift } else { 0 }
-}
-
-/// NaN as the canonical `0x7fc00000`, anything else unchanged.
-#[inline(always)]
-fn canonical(x: f32) -> f32 {
-    select(x.is_nan(), f32::NAN, x)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -466,50 +460,6 @@ pub fn linear_mode(g: &Groups, sr: &SinkResult) -> LinearModeF32 {
 // ---------------------------------------------------------------------------------------------
 // Records.
 
-/// The energy-sink words of a sample exactly as `energy_sink` records them (a copy of its
-/// private `finish_groups`; `tests/cubic_twins.rs` compares the words with that kernel's), with
-/// the sink result and `1/Omega`.
-#[inline(always)]
-fn sink_words(
-    ec: &EnergySinkConsts,
-    g: &Groups,
-    bad: u32,
-) -> ([u32; es::N_OUTPUTS], SinkResult, f32) {
-    let rw = div(1.0, g.omega);
-    let sr = es::energy_sink(g, mul(ec.t0, g.omega));
-    let t = mul(sr.t_tau, rw);
-    let k_min = mul(mul(mul(sr.sigma_min, g.j), g.omega), g.omega);
-    let stable = sr.eq6 > 0.0;
-    let mut fl =
-        bad | es::unrealizable(g) | bit(stable, 0) | bit(sr.eq6 == 0.0, 1) | bit(!stable, 2);
-    fl |= bit(ec.t_max > 0.0 && !(t > 0.0 && t < ec.t_max), 3);
-    let vals = [
-        g.alpha,
-        g.beta1,
-        g.beta2,
-        g.rho,
-        g.sigma,
-        g.eta,
-        g.gamma,
-        g.r,
-        sr.lambda,
-        sr.cap_lambda,
-        sr.t_tau,
-        t,
-        mul(sr.t_abs_min, rw),
-        mul(sr.p, rw),
-        sr.dissipation,
-        sr.sigma_min,
-        k_min,
-    ];
-    let mut r = [0u32; es::N_OUTPUTS];
-    for (o, v) in r.iter_mut().zip(vals.iter()) {
-        *o = v.to_bits();
-    }
-    r[es::N_OUTPUTS - 1] = fl;
-    (r, sr, rw)
-}
-
 /// The six cubic outputs and the flag word from the mode, `1/Omega` and the sink flags.
 #[inline(always)]
 fn cubic_words(m: &LinearModeF32, rw: f32, sink_flags: u32) -> [u32; 7] {
@@ -540,7 +490,7 @@ fn cubic_words(m: &LinearModeF32, rw: f32, sink_flags: u32) -> [u32; 7] {
 /// The output words of one sample from its groups and invalid-input bits.
 #[inline(always)]
 fn finish_groups(ec: &EnergySinkConsts, (g, bad): (Groups, u32)) -> [u32; N_OUTPUTS] {
-    let (sw, sr, rw) = sink_words(ec, &g, bad);
+    let (sw, sr, rw) = es::sink_words(ec, &g, bad);
     let m = linear_mode(&g, &sr);
     let cw = cubic_words(&m, rw, sw[es::N_OUTPUTS - 1]);
     let mut r = [0u32; N_OUTPUTS];
@@ -631,7 +581,7 @@ pub fn eval_block(
                 *xp = col[l];
             }
             let (g, bad) = groups_of(ec, &x);
-            let (w, sr, rw) = sink_words(ec, &g, bad);
+            let (w, sr, rw) = es::sink_words(ec, &g, bad);
             sw[l] = w;
             lam[l] = sr.lambda;
             rws[l] = rw;

@@ -350,12 +350,23 @@ fn finish(ec: &EnergySinkConsts, x: &[f32; MAX_INPUTS]) -> [u32; N_OUTPUTS] {
 /// Eqs. 5-8, 27, 29 and the flags from the groups and the invalid-input bits.
 #[inline(always)]
 fn finish_groups(ec: &EnergySinkConsts, (g, bad): (Groups, u32)) -> [u32; N_OUTPUTS] {
+    sink_words(ec, &g, bad).0
+}
+
+/// The output words of a record from the groups and the invalid-input bits, with the
+/// energy-sink result and 1/Omega (the cubic kernel builds on them).
+#[inline(always)]
+pub fn sink_words(
+    ec: &EnergySinkConsts,
+    g: &Groups,
+    bad: u32,
+) -> ([u32; N_OUTPUTS], SinkResult, f32) {
     let rw = div(1.0, g.omega);
-    let sr = energy_sink(&g, mul(ec.t0, g.omega));
+    let sr = energy_sink(g, mul(ec.t0, g.omega));
     let t = mul(sr.t_tau, rw);
     let k_min = mul(mul(mul(sr.sigma_min, g.j), g.omega), g.omega);
     let stable = sr.eq6 > 0.0;
-    let mut fl = bad | unrealizable(&g) | bit(stable, 0) | bit(sr.eq6 == 0.0, 1) | bit(!stable, 2);
+    let mut fl = bad | unrealizable(g) | bit(stable, 0) | bit(sr.eq6 == 0.0, 1) | bit(!stable, 2);
     fl |= bit(ec.t_max > 0.0 && !(t > 0.0 && t < ec.t_max), 3);
     let vals = [
         g.alpha,
@@ -378,10 +389,10 @@ fn finish_groups(ec: &EnergySinkConsts, (g, bad): (Groups, u32)) -> [u32; N_OUTP
     ];
     let mut r = [0u32; N_OUTPUTS];
     for (o, v) in r.iter_mut().zip(vals.iter()) {
-        *o = v.to_bits();
+        *o = crate::exact::canonical(*v).to_bits();
     }
     r[N_OUTPUTS - 1] = fl;
-    r
+    (r, sr, rw)
 }
 
 /// The energy-sink kernel of one study: constants and input distributions.
