@@ -8,8 +8,23 @@ use crate::study::{DEFAULT_STUDY, Overrides, parse};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+/// The studies timed: the embedded default, its linearized twin and the penetration example.
+pub const BENCH_STUDIES: [(&str, &str); 3] = [
+    ("dualspin", DEFAULT_STUDY),
+    (
+        "dualspin-linear",
+        include_str!("../../studies/dualspin_linear.toml"),
+    ),
+    (
+        "penetration",
+        include_str!("../../studies/penetration_steel_2024.toml"),
+    ),
+];
+
 /// One row of the table.
 pub struct BenchRow {
+    /// Which study of [`BENCH_STUDIES`].
+    pub study: &'static str,
     /// "kernel" (sampling + model into records) or "pipeline" (+ statistics).
     pub stage: &'static str,
     pub backend: String,
@@ -27,6 +42,7 @@ impl BenchRow {
 }
 
 fn time_run(
+    text: &str,
     samples: u64,
     choice: BackendChoice,
     threads: Option<usize>,
@@ -36,7 +52,7 @@ fn time_run(
         seed: None,
         backend: Some(choice),
     };
-    let mut study = parse(DEFAULT_STUDY, "embedded default study", &ov)?;
+    let mut study = parse(text, "bench study", &ov)?;
     study.samples_csv = false;
     let stop = AtomicBool::new(false);
     // Warm-up (pipeline build, page faults) outside the timed run.
@@ -50,13 +66,18 @@ fn time_run(
 }
 
 /// Kernel only: sampling + Eq. 5 into records, block by block as a run does.
-fn time_kernel(samples: u64, choice: BackendChoice, threads: Option<usize>) -> anyhow::Result<f64> {
+fn time_kernel(
+    text: &str,
+    samples: u64,
+    choice: BackendChoice,
+    threads: Option<usize>,
+) -> anyhow::Result<f64> {
     let ov = Overrides {
         samples: Some(samples),
         seed: None,
         backend: Some(choice),
     };
-    let study = parse(DEFAULT_STUDY, "embedded default study", &ov)?;
+    let study = parse(text, "bench study", &ov)?;
     let spec = crate::run::spec_of(&study)?;
     let (mut backend, _) =
         crate::engine::Backend::open(choice, threads, &spec.eval.kernels(), &[])?;
@@ -178,46 +199,47 @@ fn time_trajectories(
 pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     let all = rayon::current_num_threads();
-    for threads in [1, all] {
-        let k = time_kernel(a.samples, BackendChoice::Cpu, Some(threads))?;
-        let (s, _) = time_run(a.samples, BackendChoice::Cpu, Some(threads))?;
-        for (stage, seconds) in [("kernel", k), ("pipeline", s)] {
-            rows.push(BenchRow {
-                stage,
-                backend: "cpu".into(),
-                threads: threads.to_string(),
-                device: cpu_model(),
-                samples: a.samples,
-                seconds,
-            });
-        }
-        if all == 1 {
-            break;
-        }
-    }
     let policy = if a.software_gpu {
         AdapterPolicy::Any
     } else {
         AdapterPolicy::HardwareOnly
     };
-    match GpuContext::new(policy) {
-        Ok(ctx) => {
-            let name = ctx.description().name.clone();
-            drop(ctx);
-            let k = time_kernel(a.samples, BackendChoice::Gpu, None)?;
-            let (s, _) = time_run(a.samples, BackendChoice::Gpu, None)?;
+    let gpu = match GpuContext::new(policy) {
+        Ok(ctx) => Some(ctx.description().name.clone()),
+        Err(e) => {
+            eprintln!("no GPU rows: {e}");
+            None
+        }
+    };
+    for (study, text) in BENCH_STUDIES {
+        let mut runs: Vec<(BackendChoice, Option<usize>, String, String)> =
+            vec![(BackendChoice::Cpu, Some(1), "1".into(), cpu_model())];
+        if all > 1 {
+            runs.push((BackendChoice::Cpu, Some(all), all.to_string(), cpu_model()));
+        }
+        if let Some(name) = &gpu {
+            runs.push((BackendChoice::Gpu, None, "-".into(), name.clone()));
+        }
+        for (choice, threads, tname, device) in runs {
+            let k = time_kernel(text, a.samples, choice, threads)?;
+            let (s, _) = time_run(text, a.samples, choice, threads)?;
             for (stage, seconds) in [("kernel", k), ("pipeline", s)] {
                 rows.push(BenchRow {
+                    study,
                     stage,
-                    backend: "gpu".into(),
-                    threads: "-".into(),
-                    device: name.clone(),
+                    backend: if choice == BackendChoice::Gpu {
+                        "gpu"
+                    } else {
+                        "cpu"
+                    }
+                    .into(),
+                    threads: tname.clone(),
+                    device: device.clone(),
                     samples: a.samples,
                     seconds,
                 });
             }
         }
-        Err(e) => eprintln!("no GPU row: {e}"),
     }
     println!("{}", table(&rows));
     if a.trajectories > 0 {
@@ -273,12 +295,13 @@ fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
 /// The Markdown table, with each rate as a ratio to the first row (same run).
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| stage | backend | threads | device | samples | seconds | samples/s | ratio to row 1 |\n|---|---|---|---|---|---|---|---|\n",
+        "| study | stage | backend | threads | device | samples | seconds | samples/s | ratio to row 1 |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     let base = rows.first().map_or(1.0, BenchRow::rate);
     for r in rows {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.3} | {:.3e} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.3} | {:.3e} | {:.2} |\n",
+            r.study,
             r.stage,
             r.backend,
             r.threads,
