@@ -298,7 +298,11 @@ fn accumulate(
 ) {
     let inv_mask = rule_mask(spec.invalid_rules.len());
     let flag_mask = rule_mask(spec.flagged_rules.len());
-    let mut valid_rows = Vec::with_capacity(recs.len() / words);
+    let rows = recs.len() / words;
+    // One pass over the records (they are large: keep it to one), gathering the statistics
+    // columns of the valid samples; then one task per column.
+    let mut idx: Vec<u64> = Vec::with_capacity(rows);
+    let mut xs: Vec<Vec<f64>> = cols.iter().map(|_| Vec::with_capacity(rows)).collect();
     for (j, rec) in recs.chunks_exact(words).enumerate() {
         let fl = rec[words - 1];
         acc.n += 1;
@@ -323,21 +327,18 @@ fn accumulate(
         for (c, (_, bit)) in acc.counters.iter_mut().zip(&spec.counters) {
             *c += u64::from(fl & bit != 0);
         }
-        valid_rows.push(j);
+        idx.push(start + j as u64);
+        for (x, (w, _)) in xs.iter_mut().zip(cols) {
+            x.push(f64::from(f32::from_bits(rec[*w])));
+        }
     }
-    // Columns are independent: one task each; within a column the order is the sample order.
     use rayon::prelude::*;
     acc.moments
         .par_iter_mut()
         .zip(acc.values.par_iter_mut())
-        .zip(cols.par_iter())
-        .for_each(|((m, vals), (w, _))| {
-            let x: Vec<f64> = valid_rows
-                .iter()
-                .map(|&j| f64::from(f32::from_bits(recs[j * words + w])))
-                .collect();
-            let idx: Vec<u64> = valid_rows.iter().map(|&j| start + j as u64).collect();
-            m.merge(&Moments::from_block(&idx, &x));
+        .zip(xs.par_iter())
+        .for_each(|((m, vals), x)| {
+            m.merge(&Moments::from_block(&idx, x));
             let room = QUANTILE_CAP.saturating_sub(vals.len()).min(x.len());
             vals.extend(x[..room].iter().map(|v| *v as f32));
         });
