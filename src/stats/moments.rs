@@ -61,44 +61,67 @@ impl Moments {
     /// per-value division, so the loops vectorize; the result is deterministic for the block.
     /// Entries beyond the shorter of the two slices are ignored.
     pub fn from_block(indices: &[u64], values: &[f64]) -> Self {
+        const L: usize = 8;
         let values = &values[..values.len().min(indices.len())];
         let mut m = Self::new();
-        let (mut sum, mut n) = (0.0, 0u64);
-        // Positions of the extremes; the first occurrence wins ties (indices ascend).
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut lo_at, mut hi_at) = (usize::MAX, usize::MAX);
-        for (k, &x) in values.iter().enumerate() {
-            let finite = x.is_finite();
-            m.nan_count += u64::from(x.is_nan());
-            m.inf_count += u64::from(x.is_infinite());
-            n += u64::from(finite);
-            sum += if finite { x } else { 0.0 };
-            if finite && x < lo {
-                lo = x;
-                lo_at = k;
-            }
-            if finite && x > hi {
-                hi = x;
-                hi_at = k;
+        // Eight fixed partial accumulators (combined in a fixed order): deterministic, and the
+        // loops vectorize.
+        let (mut n, mut nan) = ([0u64; L], [0u64; L]);
+        let (mut sum, mut lo, mut hi) = ([0.0f64; L], [f64::INFINITY; L], [f64::NEG_INFINITY; L]);
+        let chunks = values.chunks_exact(L);
+        let tail = chunks.remainder();
+        let mut visit = |k: usize, x: f64| {
+            let f = x.is_finite();
+            n[k] += u64::from(f);
+            nan[k] += u64::from(x.is_nan());
+            sum[k] += if f { x } else { 0.0 };
+            lo[k] = if f && x < lo[k] { x } else { lo[k] };
+            hi[k] = if f && x > hi[k] { x } else { hi[k] };
+        };
+        for c in chunks {
+            for (k, &x) in c.iter().enumerate() {
+                visit(k, x);
             }
         }
-        if n == 0 {
+        for (k, &x) in tail.iter().enumerate() {
+            visit(k, x);
+        }
+        let count: u64 = n.iter().sum();
+        m.nan_count = nan.iter().sum();
+        m.inf_count = values.len() as u64 - count - m.nan_count;
+        if count == 0 {
             return m;
         }
-        m.n = n;
-        m.min = Some((lo, indices[lo_at]));
-        m.max = Some((hi, indices[hi_at]));
-        m.mean = sum / n as f64;
-        m.m2 = values
-            .iter()
-            .map(|x| {
-                if x.is_finite() {
-                    (x - m.mean) * (x - m.mean)
-                } else {
-                    0.0
-                }
-            })
-            .sum();
+        let lo = lo.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = hi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // First occurrence of each extreme: indices ascend, so ties report the smallest index.
+        let at = |v: f64| {
+            values
+                .iter()
+                .position(|&x| x == v)
+                .map_or(0, |p| indices[p])
+        };
+        m.n = count;
+        m.min = Some((lo, at(lo)));
+        m.max = Some((hi, at(hi)));
+        m.mean = sum.iter().sum::<f64>() / count as f64;
+        let mut m2 = [0.0f64; L];
+        let dev = |x: f64| {
+            if x.is_finite() {
+                (x - m.mean) * (x - m.mean)
+            } else {
+                0.0
+            }
+        };
+        for c in values.chunks_exact(L) {
+            for (k, &x) in c.iter().enumerate() {
+                m2[k] += dev(x);
+            }
+        }
+        for (k, &x) in values.chunks_exact(L).remainder().iter().enumerate() {
+            m2[k] += dev(x);
+        }
+        m.m2 = m2.iter().sum();
         m
     }
 
