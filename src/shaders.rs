@@ -3,6 +3,17 @@
 /// The prelude shared by every kernel.
 pub const PRELUDE: &str = include_str!("../shaders/prelude.wgsl");
 
+/// The dual-spin groups and energy-sink functions shared by the `energy_sink` and `cubic`
+/// kernels (WGSL has no imports, so modules are assembled from parts).
+pub const DUALSPIN_GROUPS: &str = include_str!("../shaders/dualspin_groups.wgsl");
+
+/// A dual-spin kernel module: constants, prelude, the shared groups functions, `kernel`.
+pub fn dualspin_module(kernel: &str) -> String {
+    let mut s = String::from(DUALSPIN_GROUPS);
+    s.push_str(kernel);
+    module(&s)
+}
+
 /// Constants (exact hex floats from `exact::consts` and `sampling::dist`) + prelude + `kernel`.
 pub fn module(kernel: &str) -> String {
     let mut s = crate::exact::wgsl_constants();
@@ -25,7 +36,7 @@ pub fn all_modules() -> Vec<(&'static str, String)> {
     vec![
         (
             "energy_sink",
-            module(include_str!("../shaders/energy_sink.wgsl")),
+            dualspin_module(include_str!("../shaders/energy_sink.wgsl")),
         ),
         ("penetration", module(&pen)),
         ("cubic", crate::kernels::cubic::module_source()),

@@ -680,17 +680,12 @@ fn edge_cases_have_defined_identical_results() {
     }
 }
 
-/// The WGSL copies of the energy-sink functions and of its main's first part are verbatim.
+/// The cubic main repeats energy_sink's sampling and record writes verbatim (the functions
+/// themselves are shared through shaders/dualspin_groups.wgsl).
 #[test]
 fn wgsl_copies_are_verbatim() {
     let sink = include_str!("../shaders/energy_sink.wgsl");
     let cubic = include_str!("../shaders/cubic.wgsl");
-    let start = cubic.find("struct Groups {").expect("copy start");
-    let end = cubic.find("// ---- End of the copy.").expect("copy end");
-    assert!(
-        sink.contains(&cubic[start..end]),
-        "the copied functions differ from energy_sink.wgsl"
-    );
     let m0 = cubic.find("@compute").expect("main");
     let m1 = cubic
         .find("    let m = linear_mode(g, sr);")

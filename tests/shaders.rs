@@ -13,7 +13,9 @@ fn modules() -> Vec<(String, String)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
     for e in std::fs::read_dir(dir).expect("shaders folder") {
         let name = e.expect("entry").file_name().to_string_lossy().into_owned();
-        if name.ends_with(".wgsl") && name != "prelude.wgsl" {
+        if name.ends_with(".wgsl")
+            && !["prelude.wgsl", "dualspin_groups.wgsl"].contains(&name.as_str())
+        {
             assert!(
                 v.iter().any(|(n, _)| *n == name),
                 "{name} is missing from shaders::all_modules"

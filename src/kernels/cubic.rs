@@ -157,7 +157,7 @@ pub fn wgsl_constants() -> String {
 pub fn module_source() -> String {
     let mut kernel = wgsl_constants();
     kernel.push_str(include_str!("../../shaders/cubic.wgsl"));
-    crate::shaders::module(&kernel)
+    crate::shaders::dualspin_module(&kernel)
 }
 
 // ---------------------------------------------------------------------------------------------

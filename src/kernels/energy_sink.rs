@@ -447,7 +447,7 @@ impl crate::engine::Kernel for EnergySinkKernel {
         "energy_sink"
     }
     fn shader_source(&self) -> String {
-        crate::shaders::module(include_str!("../../shaders/energy_sink.wgsl"))
+        crate::shaders::dualspin_module(include_str!("../../shaders/energy_sink.wgsl"))
     }
     fn record_words(&self) -> usize {
         self.dists.len() + N_OUTPUTS
