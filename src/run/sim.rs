@@ -105,7 +105,9 @@ impl Evaluator for SimEval {
         let mut cases = Vec::new();
         let mut rows = Vec::new();
         for (j, rec) in esr.chunks_exact(ew).enumerate() {
-            if (rec[ew - 1] >> es::flags::INVALID_SHIFT) & 0xFFFF != 0 {
+            if (rec[ew - 1] >> es::flags::INVALID_SHIFT) & 0xFFFF != 0
+                || no_bending_inertia(rec[ew - 1])
+            {
                 continue;
             }
             let f = |k: usize| f32::from_bits(rec[n + k]);
@@ -147,7 +149,12 @@ impl Evaluator for SimEval {
         for (o, e) in out.chunks_exact_mut(w).zip(esr.chunks_exact(ew)) {
             o[..ew].copy_from_slice(e);
             o[ew..w - 1].fill(nan);
-            o[w - 1] = e[ew - 1];
+            o[w - 1] = e[ew - 1]
+                | if no_bending_inertia(e[ew - 1]) {
+                    flags::UNDETERMINED
+                } else {
+                    0
+                };
         }
         for ((case, tr), &j) in cases.iter().zip(traj.chunks_exact(rw)).zip(&rows) {
             let o = &mut out[j * w..(j + 1) * w];
@@ -195,6 +202,12 @@ impl Evaluator for SimEval {
         }
         Ok(())
     }
+}
+
+/// gamma >= beta2 (1 - beta2): no positive bending inertia, so the equations of motion have no
+/// meaning; such samples are not integrated and count as undetermined.
+fn no_bending_inertia(sink_flags: u32) -> bool {
+    sink_flags & (1 << (es::flags::UNREALIZABLE_SHIFT + 2)) != 0
 }
 
 /// One NaN bit pattern for every NaN, so records compare bit for bit.
