@@ -689,6 +689,11 @@ fn records_independent_of_threads_and_split() {
     assert_eq!(all, one, "1 vs 2 threads");
     let tail = cpu_records(&k, 12_345, 20_000 - 12_345, Some(2));
     assert_eq!(&all[12_345 * w..], &tail[..], "split range");
+    let mut scalar = vec![0u32; all.len()];
+    for (i, r) in scalar.chunks_mut(w).enumerate() {
+        k.eval_cpu(i as u64, r);
+    }
+    assert_eq!(all, scalar, "the vectorized CPU path equals the scalar twin");
 }
 
 /// Wide inputs that exercise every branch: shallow stops at low V, the elastic-zone branch,
