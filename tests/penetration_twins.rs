@@ -693,7 +693,10 @@ fn records_independent_of_threads_and_split() {
     for (i, r) in scalar.chunks_mut(w).enumerate() {
         k.eval_cpu(i as u64, r);
     }
-    assert_eq!(all, scalar, "the vectorized CPU path equals the scalar twin");
+    assert_eq!(
+        all, scalar,
+        "the vectorized CPU path equals the scalar twin"
+    );
 }
 
 /// Wide inputs that exercise every branch: shallow stops at low V, the elastic-zone branch,
