@@ -584,3 +584,37 @@ fn linear_study_runs_and_is_byte_identical_across_backends() {
         );
     }
 }
+
+#[test]
+fn summary_statistics_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut stats = Vec::new();
+    for threads in ["1", "2"] {
+        let out = dir.path().join(threads);
+        let o = run(&[
+            "run",
+            "--samples",
+            "200000",
+            "--threads",
+            threads,
+            "--backend",
+            "cpu",
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        assert!(o.status.success(), "threads {threads}: {}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("summary.json")).expect("summary"),
+        )
+        .expect("json");
+        stats.push((
+            s["limit_states"].to_string(),
+            s["outputs"].to_string(),
+            s["counts"].to_string(),
+        ));
+    }
+    assert_eq!(
+        stats[0], stats[1],
+        "the summary differs between 1 and 2 threads"
+    );
+}

@@ -255,19 +255,33 @@ pub fn run(
         let count = (study.samples - start).min(block);
         let recs = &mut records[..count as usize * words];
         spec.eval.eval(&mut backend, start, count, recs)?;
-        accumulate(&mut acc, spec, start, recs, words, &stat_cols);
+        // Host statistics run on the backend's threads too (`--threads` bounds the whole run).
+        let recs = &*recs;
+        in_pool(&backend, || {
+            accumulate(&mut acc, spec, start, recs, words, &stat_cols)
+        });
         if let Some(s) = sink.as_deref_mut() {
             s.block(start, recs, words).map_err(RunError::Write)?;
         }
         start += count;
         progress(start, study.samples);
     }
-    let summary = summarize(study, spec, &backend, &acc, &stat_cols, interrupted);
+    let summary = in_pool(&backend, || {
+        summarize(study, spec, &backend, &acc, &stat_cols, interrupted)
+    });
     Ok(RunOutcome {
         summary,
         interrupted,
         backend_note: note,
     })
+}
+
+/// Run `f` in the CPU backend's thread pool (the global pool for a GPU backend).
+fn in_pool<R: Send>(backend: &Backend, f: impl FnOnce() -> R + Send) -> R {
+    match backend {
+        Backend::Cpu(c) => c.install(f),
+        Backend::Gpu(_) => f(),
+    }
 }
 
 /// Record word and name of each output with statistics (`outputs.statistics`).
@@ -288,6 +302,77 @@ fn rule_mask(n: usize) -> u32 {
     if n >= 32 { u32::MAX } else { (1u32 << n) - 1 }
 }
 
+/// Samples per statistics sub-block: sub-blocks are scanned in parallel and merged in index
+/// order, so the results depend on this fixed split only, never on the threads.
+const SUB_BLOCK: usize = 8192;
+
+/// The counts, moments and kept values of one sub-block.
+struct Part {
+    n: u64,
+    valid: u64,
+    limit: Vec<u64>,
+    counters: Vec<u64>,
+    invalid: Vec<u64>,
+    flagged: Vec<u64>,
+    flagged_any: u64,
+    moments: Vec<Moments>,
+    xs: Vec<Vec<f64>>,
+}
+
+fn scan(spec: &RunSpec, start: u64, recs: &[u32], words: usize, cols: &[(usize, String)]) -> Part {
+    let inv_mask = rule_mask(spec.invalid_rules.len());
+    let flag_mask = rule_mask(spec.flagged_rules.len());
+    let rows = recs.len() / words;
+    let mut p = Part {
+        n: rows as u64,
+        valid: 0,
+        limit: vec![0; spec.limit_states.len()],
+        counters: vec![0; spec.counters.len()],
+        invalid: vec![0; spec.invalid_rules.len()],
+        flagged: vec![0; spec.flagged_rules.len()],
+        flagged_any: 0,
+        moments: Vec::new(),
+        xs: cols.iter().map(|_| Vec::with_capacity(rows)).collect(),
+    };
+    let mut idx: Vec<u64> = Vec::with_capacity(rows);
+    for (j, rec) in recs.chunks_exact(words).enumerate() {
+        let fl = rec[words - 1];
+        let inv = (fl >> spec.invalid_shift) & inv_mask;
+        let flagged = (fl >> spec.flagged_shift) & flag_mask;
+        if flagged != 0 && !spec.flagged_rules.is_empty() {
+            for (r, c) in p.flagged.iter_mut().enumerate() {
+                *c += u64::from((flagged >> r) & 1);
+            }
+            p.flagged_any += 1;
+        }
+        if inv != 0 {
+            for (r, c) in p.invalid.iter_mut().enumerate() {
+                *c += u64::from((inv >> r) & 1);
+            }
+            continue;
+        }
+        p.valid += 1;
+        for (c, (_, bit)) in p.limit.iter_mut().zip(&spec.limit_states) {
+            *c += u64::from(fl & bit != 0);
+        }
+        for (c, (_, bit)) in p.counters.iter_mut().zip(&spec.counters) {
+            *c += u64::from(fl & bit != 0);
+        }
+        idx.push(start + j as u64);
+        for (x, (w, _)) in p.xs.iter_mut().zip(cols) {
+            x.push(f64::from(f32::from_bits(rec[*w])));
+        }
+    }
+    p.moments = p.xs.iter().map(|x| Moments::from_block(&idx, x)).collect();
+    p
+}
+
+fn add(into: &mut [u64], from: &[u64]) {
+    for (a, b) in into.iter_mut().zip(from) {
+        *a += b;
+    }
+}
+
 fn accumulate(
     acc: &mut Accum,
     spec: &RunSpec,
@@ -296,52 +381,31 @@ fn accumulate(
     words: usize,
     cols: &[(usize, String)],
 ) {
-    let inv_mask = rule_mask(spec.invalid_rules.len());
-    let flag_mask = rule_mask(spec.flagged_rules.len());
-    let rows = recs.len() / words;
-    // One pass over the records (they are large: keep it to one), gathering the statistics
-    // columns of the valid samples; then one task per column.
-    let mut idx: Vec<u64> = Vec::with_capacity(rows);
-    let mut xs: Vec<Vec<f64>> = cols.iter().map(|_| Vec::with_capacity(rows)).collect();
-    for (j, rec) in recs.chunks_exact(words).enumerate() {
-        let fl = rec[words - 1];
-        acc.n += 1;
-        let inv = (fl >> spec.invalid_shift) & inv_mask;
-        let flagged = (fl >> spec.flagged_shift) & flag_mask;
-        if flagged != 0 && !spec.flagged_rules.is_empty() {
-            for (r, c) in acc.flagged.iter_mut().enumerate() {
-                *c += u64::from((flagged >> r) & 1);
-            }
-            acc.flagged_any += 1;
-        }
-        if inv != 0 {
-            for (r, c) in acc.invalid.iter_mut().enumerate() {
-                *c += u64::from((inv >> r) & 1);
-            }
-            continue;
-        }
-        acc.valid += 1;
-        for (c, (_, bit)) in acc.limit.iter_mut().zip(&spec.limit_states) {
-            *c += u64::from(fl & bit != 0);
-        }
-        for (c, (_, bit)) in acc.counters.iter_mut().zip(&spec.counters) {
-            *c += u64::from(fl & bit != 0);
-        }
-        idx.push(start + j as u64);
-        for (x, (w, _)) in xs.iter_mut().zip(cols) {
-            x.push(f64::from(f32::from_bits(rec[*w])));
-        }
-    }
     use rayon::prelude::*;
-    acc.moments
-        .par_iter_mut()
-        .zip(acc.values.par_iter_mut())
-        .zip(xs.par_iter())
-        .for_each(|((m, vals), x)| {
-            m.merge(&Moments::from_block(&idx, x));
+    let parts: Vec<Part> = recs
+        .par_chunks(SUB_BLOCK * words)
+        .enumerate()
+        .map(|(c, r)| scan(spec, start + (c * SUB_BLOCK) as u64, r, words, cols))
+        .collect();
+    for p in parts {
+        acc.n += p.n;
+        acc.valid += p.valid;
+        add(&mut acc.limit, &p.limit);
+        add(&mut acc.counters, &p.counters);
+        add(&mut acc.invalid, &p.invalid);
+        add(&mut acc.flagged, &p.flagged);
+        acc.flagged_any += p.flagged_any;
+        for ((m, vals), (pm, x)) in acc
+            .moments
+            .iter_mut()
+            .zip(acc.values.iter_mut())
+            .zip(p.moments.iter().zip(&p.xs))
+        {
+            m.merge(pm);
             let room = QUANTILE_CAP.saturating_sub(vals.len()).min(x.len());
             vals.extend(x[..room].iter().map(|v| *v as f32));
-        });
+        }
+    }
 }
 
 fn summarize(
