@@ -9,7 +9,7 @@ use dispersion::engine::{Kernel, cpu::CpuBackend};
 use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::cubic::{CubicKernel, flags, rec};
 use dispersion::kernels::energy_sink::{
-    self as es, EnergySinkConsts, EnergySinkKernel, FORM_GROUPS, FORM_PHYSICAL_A, N_GROUP_INPUTS,
+    self as es, EnergySinkConsts, FORM_GROUPS, FORM_PHYSICAL_A, N_GROUP_INPUTS,
 };
 use dispersion::model::dualspin::eom::Groups as G64;
 use dispersion::model::dualspin::linear;
@@ -485,10 +485,10 @@ fn sink_words_and_fast_path_match() {
     for k in [sampled_groups_kernel(), sampled_physical_kernel()] {
         let n = 5_000usize;
         let w = k.record_words();
-        let ni = k.dists.len();
+        let ni = k.sink.dists.len();
         assert_eq!(w, ni + es::N_OUTPUTS + 6 + 1, "record layout");
         let cubic = eval_cpu(&k, n);
-        let sink = EnergySinkKernel::new(k.kp, k.ec, k.dists.clone());
+        let sink = k.sink.clone();
         let ws = sink.record_words();
         let s = eval_cpu(&sink, n);
         for i in 0..n {
@@ -757,7 +757,7 @@ fn cpu_throughput() {
         "cubic, per-sample twin (no lanes), 1 thread: {:.3e} samples/s",
         m as f64 / t0.elapsed().as_secs_f64()
     );
-    let sink = EnergySinkKernel::new(k.kp, k.ec, k.dists.clone());
+    let sink = k.sink.clone();
     let mut o2 = vec![0u32; n as usize * sink.record_words()];
     let b = CpuBackend::new(Some(1));
     let t0 = std::time::Instant::now();

@@ -64,6 +64,7 @@
 use crate::exact::consts::TAU;
 use crate::exact::{canonical, div, exp, hex_f32, ln, mad, mul, rcp, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
+use crate::kernels::energy_sink::EnergySinkKernel;
 use crate::kernels::energy_sink::{
     self as es, EnergySinkConsts, FORM_GROUPS, Groups, MAX_INPUTS, SinkResult,
 };
@@ -616,51 +617,26 @@ fn aberth_lanes(ks: &[Cubic; LANES], z: &mut [[Cx; 3]; LANES]) {
     }
 }
 
-/// The cubic kernel of one study: constants and input distributions (as
-/// [`es::EnergySinkKernel`]).
+/// The cubic kernel of one study: the energy-sink kernel's constants, distributions and given
+/// cases (the cubic record extends the energy-sink record).
 #[derive(Debug, Clone)]
 pub struct CubicKernel {
-    pub kp: KernelParams,
-    pub ec: EnergySinkConsts,
-    pub dists: Vec<Descriptor>,
-    /// Given cases (row-major, `dists.len()` values a row) for batch evaluation.
-    pub given: Vec<f32>,
-    bytes: Vec<u8>,
+    pub sink: EnergySinkKernel,
 }
 
 impl CubicKernel {
     /// A kernel over `dists` (one per input slot of `ec.form`, in slot order).
     pub fn new(kp: KernelParams, ec: EnergySinkConsts, dists: Vec<Descriptor>) -> Self {
-        let bytes = bytemuck::cast_slice(&dists).to_vec();
         Self {
-            kp,
-            ec,
-            dists,
-            given: Vec::new(),
-            bytes,
+            sink: EnergySinkKernel::new(kp, ec, dists),
         }
     }
 
     /// A batch kernel: every input of row `i` of `given` (`n_inputs` values a row) is used as is.
     pub fn batch(ec: EnergySinkConsts, n_inputs: usize, given: Vec<f32>) -> Self {
-        let dists = (0..n_inputs as u32)
-            .map(|slot| Descriptor {
-                kind: crate::sampling::dist::KIND_GIVEN,
-                slot,
-                pad: [0; 2],
-                p: [0.0; 8],
-            })
-            .collect();
-        let mut k = Self::new(
-            KernelParams {
-                key: [0; 2],
-                stream: 0,
-            },
-            ec,
-            dists,
-        );
-        k.given = given;
-        k
+        Self {
+            sink: EnergySinkKernel::batch(ec, n_inputs, given),
+        }
     }
 }
 
@@ -672,36 +648,22 @@ impl crate::engine::Kernel for CubicKernel {
         module_source()
     }
     fn record_words(&self) -> usize {
-        rec::words(self.dists.len())
+        rec::words(self.sink.dists.len())
     }
     fn uniform(&self, base: u64, count: u32) -> [u32; 16] {
-        [
-            self.kp.key[0],
-            self.kp.key[1],
-            0,
-            self.dists.len() as u32,
-            base as u32,
-            (base >> 32) as u32,
-            count,
-            self.ec.form,
-            self.ec.t0.to_bits(),
-            self.ec.t_max.to_bits(),
-            self.ec.allow_r,
-            self.record_words() as u32,
-            self.kp.stream,
-            0,
-            0,
-            0,
-        ]
+        let mut u = self.sink.uniform(base, count);
+        u[11] = self.record_words() as u32;
+        u
     }
     fn storage(&self) -> &[u8] {
-        &self.bytes
+        crate::engine::Kernel::storage(&self.sink)
     }
     fn given(&self) -> &[f32] {
-        &self.given
+        &self.sink.given
     }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
+        let k = &self.sink;
+        eval(&k.kp, &k.ec, &k.dists, &k.given, index, out);
     }
     fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
         crate::engine::cpu::with_simd(self, first, out);
@@ -711,6 +673,7 @@ impl crate::engine::Kernel for CubicKernel {
 impl crate::engine::cpu::LaneBlock for CubicKernel {
     #[inline(always)]
     fn lane_block(&self, first: u64, out: &mut [u32]) {
-        eval_block(&self.kp, &self.ec, &self.dists, &self.given, first, out);
+        let k = &self.sink;
+        eval_block(&k.kp, &k.ec, &k.dists, &k.given, first, out);
     }
 }

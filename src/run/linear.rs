@@ -43,7 +43,7 @@ impl Evaluator for LinearEval {
     ) -> Result<(), GpuError> {
         backend.eval(&self.kernel, start, count, out)?;
         let w = self.kernel.record_words();
-        let n = self.kernel.dists.len();
+        let n = self.kernel.sink.dists.len();
         for r in out.chunks_exact_mut(w) {
             let sink = r[n + rec::SINK_FLAGS];
             let fl = r[w - 1];
@@ -72,7 +72,7 @@ pub fn spec(study: &Study) -> RunSpec {
     let mut base = super::dualspin::spec(study);
     let sink = super::dualspin::kernel(study);
     let n = sink.dists.len();
-    let kernel = CubicKernel::new(sink.kp, sink.ec, sink.dists.clone());
+    let kernel = CubicKernel { sink };
     let unit = base.t_unit;
     base.columns.extend([
         (n + rec::RE_S, LINEAR_COLUMNS[0]),
