@@ -8,9 +8,7 @@ mod common;
 use dispersion::engine::{Kernel, cpu::CpuBackend};
 use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::cubic::{CubicKernel, flags, rec};
-use dispersion::kernels::energy_sink::{
-    self as es, EnergySinkConsts, FORM_GROUPS, FORM_PHYSICAL_A, N_GROUP_INPUTS,
-};
+use dispersion::kernels::energy_sink::{self as es, EnergySinkConsts, FORM_GROUPS, N_GROUP_INPUTS};
 use dispersion::model::dualspin::eom::Groups as G64;
 use dispersion::model::dualspin::linear;
 use dispersion::sampling::dist::Distribution as D;
@@ -426,56 +424,9 @@ fn sampled_groups_kernel() -> CubicKernel {
 }
 
 fn sampled_physical_kernel() -> CubicKernel {
-    let dists = [
-        D::Normal {
-            mean: 150.0,
-            sd: 5.0,
-        },
-        D::Normal {
-            mean: 400.0,
-            sd: 10.0,
-        },
-        D::Normal {
-            mean: 250.0,
-            sd: 8.0,
-        },
-        D::Normal {
-            mean: 300.0,
-            sd: 8.0,
-        },
-        D::Fixed(600.0),
-        D::Fixed(900.0),
-        D::Uniform { min: 0.3, max: 0.5 },
-        D::Uniform { min: 0.0, max: 0.2 },
-        D::LogNormal {
-            mu: 12.0,
-            sigma: 0.3,
-        },
-        D::LogNormal {
-            mu: 8.0,
-            sigma: 0.5,
-        },
-        D::Normal { mean: 0.0, sd: 0.3 },
-        D::Uniform { min: 5.0, max: 8.0 },
-        D::Uniform { min: 0.0, max: 1.0 },
-    ];
-    CubicKernel::new(
-        KernelParams {
-            key: [1, 0],
-            stream: 0,
-        },
-        EnergySinkConsts {
-            form: FORM_PHYSICAL_A,
-            t0: 300.0,
-            t_max: 0.0,
-            allow_r: 0,
-        },
-        dists
-            .iter()
-            .enumerate()
-            .map(|(i, d)| d.descriptor(i as u32))
-            .collect(),
-    )
+    CubicKernel {
+        sink: common::physical_sink(),
+    }
 }
 
 /// The first `n_inputs + energy_sink::N_OUTPUTS` words are the energy-sink kernel's record, and

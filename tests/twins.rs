@@ -4,9 +4,7 @@ mod common;
 
 use dispersion::engine::{Kernel, cpu::CpuBackend};
 use dispersion::kernels::common::KernelParams;
-use dispersion::kernels::energy_sink::{
-    EnergySinkConsts, EnergySinkKernel, FORM_GROUPS, FORM_PHYSICAL_A,
-};
+use dispersion::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, FORM_GROUPS};
 use dispersion::sampling::dist::Distribution as D;
 
 fn parity(kernel: &dyn Kernel, n: u64) {
@@ -79,57 +77,7 @@ fn energy_sink_groups_bit_identical() {
 
 #[test]
 fn energy_sink_physical_bit_identical() {
-    let dists = [
-        D::Normal {
-            mean: 150.0,
-            sd: 5.0,
-        },
-        D::Normal {
-            mean: 400.0,
-            sd: 10.0,
-        },
-        D::Normal {
-            mean: 250.0,
-            sd: 8.0,
-        },
-        D::Normal {
-            mean: 300.0,
-            sd: 8.0,
-        },
-        D::Fixed(600.0),
-        D::Fixed(900.0),
-        D::Uniform { min: 0.3, max: 0.5 },
-        D::Uniform { min: 0.0, max: 0.2 },
-        D::LogNormal {
-            mu: 12.0,
-            sigma: 0.3,
-        },
-        D::LogNormal {
-            mu: 8.0,
-            sigma: 0.5,
-        },
-        D::Normal { mean: 0.0, sd: 0.3 },
-        D::Uniform { min: 5.0, max: 8.0 },
-        D::Uniform { min: 0.0, max: 1.0 },
-    ];
-    let k = EnergySinkKernel::new(
-        KernelParams {
-            key: [1, 0],
-            stream: 0,
-        },
-        EnergySinkConsts {
-            form: FORM_PHYSICAL_A,
-            t0: 300.0,
-            t_max: 0.0,
-            allow_r: 0,
-        },
-        dists
-            .iter()
-            .enumerate()
-            .map(|(i, d)| d.descriptor(i as u32))
-            .collect(),
-    );
-    parity(&k, 20_000);
+    parity(&common::physical_sink(), 20_000);
 }
 
 #[test]

@@ -45,3 +45,61 @@ pub fn first_difference(a: &[u32], b: &[u32], words: usize) -> Option<String> {
         f32::from_bits(b[pos])
     ))
 }
+
+/// A sampled physical-form energy-sink kernel (13 dispersed SI inputs), shared by the twin
+/// tests of the kernels built on it.
+pub fn physical_sink() -> dispersion::kernels::energy_sink::EnergySinkKernel {
+    use dispersion::kernels::common::KernelParams;
+    use dispersion::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, FORM_PHYSICAL_A};
+    use dispersion::sampling::dist::Distribution as D;
+    let dists = [
+        D::Normal {
+            mean: 150.0,
+            sd: 5.0,
+        },
+        D::Normal {
+            mean: 400.0,
+            sd: 10.0,
+        },
+        D::Normal {
+            mean: 250.0,
+            sd: 8.0,
+        },
+        D::Normal {
+            mean: 300.0,
+            sd: 8.0,
+        },
+        D::Fixed(600.0),
+        D::Fixed(900.0),
+        D::Uniform { min: 0.3, max: 0.5 },
+        D::Uniform { min: 0.0, max: 0.2 },
+        D::LogNormal {
+            mu: 12.0,
+            sigma: 0.3,
+        },
+        D::LogNormal {
+            mu: 8.0,
+            sigma: 0.5,
+        },
+        D::Normal { mean: 0.0, sd: 0.3 },
+        D::Uniform { min: 5.0, max: 8.0 },
+        D::Uniform { min: 0.0, max: 1.0 },
+    ];
+    EnergySinkKernel::new(
+        KernelParams {
+            key: [1, 0],
+            stream: 0,
+        },
+        EnergySinkConsts {
+            form: FORM_PHYSICAL_A,
+            t0: 300.0,
+            t_max: 0.0,
+            allow_r: 0,
+        },
+        dists
+            .iter()
+            .enumerate()
+            .map(|(i, d)| d.descriptor(i as u32))
+            .collect(),
+    )
+}
