@@ -20,6 +20,12 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The summary.json of a run's output folder.
+fn summary_of(out: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json written");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).expect("write test input");
@@ -61,9 +67,7 @@ fn run_writes_summary_samples_and_resolved_study() {
         stdout.contains("P(unstable (Eq. 6 not satisfied))"),
         "human summary: {stdout}"
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
-            .expect("json");
+    let summary: serde_json::Value = summary_of(&out);
     assert_eq!(summary["rng"], "philox4x32-10/v1", "rng contract recorded");
     assert_eq!(summary["samples_done"], 3000, "all samples");
     let ls = &summary["limit_states"][0];
@@ -365,9 +369,7 @@ fn penetration_study_eval_and_curves() {
         out.to_str().expect("utf8"),
     ]);
     assert!(o.status.success(), "penetration study: {}", stderr(&o));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary"))
-            .expect("json");
+    let summary: serde_json::Value = summary_of(&out);
     assert_eq!(summary["model"], "penetration", "model recorded");
     let perf = &summary["limit_states"][1];
     let k = perf["failures"].as_u64().expect("k");
@@ -467,10 +469,7 @@ fn an_interrupted_run_keeps_what_it_computed() {
     assert!(killed.success(), "SIGINT sent");
     let status = child.wait().expect("wait");
     assert_eq!(status.code(), Some(130), "interrupted runs exit 130");
-    let summary: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("summary.json")).expect("summary written"),
-    )
-    .expect("json");
+    let summary: serde_json::Value = summary_of(&out);
     assert_eq!(summary["interrupted"], true, "marked interrupted");
     let done = summary["samples_done"].as_u64().expect("samples_done");
     assert!(
@@ -509,10 +508,7 @@ fn simulated_study_cpu_and_gpu_records_are_byte_identical() {
         ]);
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
         files.push(std::fs::read(out.join("samples.csv")).expect("samples.csv"));
-        let summary: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(out.join("summary.json")).expect("summary"),
-        )
-        .expect("json");
+        let summary: serde_json::Value = summary_of(&out);
         let counts = summary["counts"].as_array().expect("counts");
         let count = |name: &str| {
             counts
@@ -564,10 +560,7 @@ fn linear_study_runs_and_is_byte_identical_across_backends() {
             out.to_str().expect("utf8"),
         ]);
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
-        let summary: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(out.join("summary.json")).expect("summary"),
-        )
-        .expect("json");
+        let summary: serde_json::Value = summary_of(&out);
         let lin = summary["limit_states"][0]["p_hat"].as_f64().expect("p_hat");
         let eq6 = summary["limit_states"][2]["p_hat"].as_f64().expect("p_hat");
         // The cubic finds the bending-mode instabilities Eq. 6 cannot see (dualspin.md section 8).
@@ -603,10 +596,7 @@ fn summary_statistics_do_not_depend_on_the_thread_count() {
             out.to_str().expect("utf8"),
         ]);
         assert!(o.status.success(), "threads {threads}: {}", stderr(&o));
-        let s: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(out.join("summary.json")).expect("summary"),
-        )
-        .expect("json");
+        let s: serde_json::Value = summary_of(&out);
         stats.push((
             s["limit_states"].to_string(),
             s["outputs"].to_string(),
