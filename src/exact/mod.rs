@@ -147,6 +147,12 @@ pub fn canonical(x: f32) -> f32 {
     select(x.is_nan(), f32::NAN, x)
 }
 
+/// `1 << shift` if `cond`, else 0: a flag bit (twin of the shaders' `bit`).
+#[inline(always)]
+pub fn bit(cond: bool, shift: u32) -> u32 {
+    if cond { 1u32 << shift } else { 0 }
+}
+
 /// u32 select (twin of WGSL `select` on u32).
 #[inline(always)]
 pub fn select_u32(cond: bool, t: u32, f: u32) -> u32 {

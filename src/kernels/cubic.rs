@@ -62,7 +62,7 @@
 //! loop, [`ABERTH_STEPS`] sweeps, [`POLISH_STEPS`] and the record loop.
 
 use crate::exact::consts::TAU;
-use crate::exact::{canonical, div, exp, hex_f32, ln, mad, mul, rcp, select};
+use crate::exact::{bit, canonical, div, exp, hex_f32, ln, mad, mul, rcp, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::kernels::energy_sink::EnergySinkKernel;
 use crate::kernels::energy_sink::{
@@ -221,12 +221,6 @@ fn crcp(b: Cx) -> Cx {
 #[inline(always)]
 fn finite(x: f32) -> bool {
     (x.to_bits() & 0x7F80_0000) != 0x7F80_0000
-}
-
-/// `1 << shift` if `cond`.
-#[inline(always)]
-fn bit(cond: bool, shift: u32) -> u32 {
-    if cond { 1u32 << shift } else { 0 }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -7,7 +7,7 @@
 //! T is infinite, signed by Eq. 6 (+inf when Eq. 6 is exactly 0, "neutral"); P is infinite for
 //! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
 
-use crate::exact::{div, mad, mul, select};
+use crate::exact::{bit, div, mad, mul, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::sampling::dist::Descriptor;
 
@@ -101,10 +101,6 @@ pub struct EnergySinkConsts {
     pub t_max: f32,
     /// 1 when r outside [0, 1] is explicitly allowed.
     pub allow_r: u32,
-}
-
-fn bit(cond: bool, shift: u32) -> u32 {
-    if cond { 1u32 << shift } else { 0 }
 }
 
 /// The groups of Eqs. 1-4 and 22 plus gamma and Omega, from the sampled inputs.

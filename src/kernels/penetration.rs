@@ -32,7 +32,7 @@
 //! at most 4 + 8 + 64 (projected shallow stop) or 256 + 64 (cosine) loop iterations.
 
 use crate::exact::consts::{EXP_P3, EXP_P4, EXP_P5, EXP_P6, EXP_P7};
-use crate::exact::{div, exp, hex_f32, ln, mad, mul, select, sqrt};
+use crate::exact::{bit, div, exp, hex_f32, ln, mad, mul, select, sqrt};
 use crate::kernels::common::{KernelParams, sample_inputs};
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
 use crate::sampling::dist::Descriptor;
@@ -285,12 +285,6 @@ fn positive(x: f32) -> bool {
 #[inline(always)]
 fn non_negative(x: f32) -> bool {
     x >= 0.0 && is_finite(x)
-}
-
-/// `1 << shift` if `cond`.
-#[inline(always)]
-fn bit(cond: bool, shift: u32) -> u32 {
-    if cond { 1u32 << shift } else { 0 }
 }
 
 /// `exp(x) - 1`: Taylor series to x^9/9! for |x| <= 1/2 (truncation below 1e-9 relative),

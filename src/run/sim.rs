@@ -177,7 +177,7 @@ impl Evaluator for SimEval {
                 f64::from(status_code(r.status)),
             ];
             for (k, v) in vals.iter().enumerate() {
-                o[ew + k] = canonical(*v as f32);
+                o[ew + k] = crate::exact::canonical(*v as f32).to_bits();
             }
             let eq6_stable = o[ew - 1] & es::flags::STABLE != 0;
             let lin_stable = r.t_lin > 0.0;
@@ -208,15 +208,6 @@ impl Evaluator for SimEval {
 /// meaning; such samples are not integrated and count as undetermined.
 fn no_bending_inertia(sink_flags: u32) -> bool {
     sink_flags & (1 << (es::flags::UNREALIZABLE_SHIFT + 2)) != 0
-}
-
-/// One NaN bit pattern for every NaN, so records compare bit for bit.
-fn canonical(x: f32) -> u32 {
-    if x.is_nan() {
-        f32::NAN.to_bits()
-    } else {
-        x.to_bits()
-    }
 }
 
 /// The spec of a dualspin-sim study.
