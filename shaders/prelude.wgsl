@@ -229,17 +229,22 @@ fn u01(w: u32) -> f32 {
 fn inv_norm_cdf(p: f32) -> f32 {
     let q = p - 0.5;
     let rc = PPND7_CONST1 - mul(q, q);
-    let num = mul(q, mad(mad(mad(PPND7_A3, rc, PPND7_A2), rc, PPND7_A1), rc, PPND7_A0));
-    let den = mad(mad(mad(PPND7_B2, rc, PPND7_B1), rc, PPND7_B0), rc, 1.0);
-    let central = div(num, den);
+    let central = abs(q) <= PPND7_SPLIT1;
     let pl = select(1.0 - p, p, q < 0.0);
     let r = sqrt_e(-ln_e(pl));
+    let near = r <= 5.0;
     let r1 = r - PPND7_SPLIT2;
-    let mid = div(mad(mad(mad(PPND7_C3, r1, PPND7_C2), r1, PPND7_C1), r1, PPND7_C0), mad(mad(PPND7_D1, r1, PPND7_D0), r1, 1.0));
     let r2 = r - 5.0;
-    let far = div(mad(mad(mad(PPND7_E3, r2, PPND7_E2), r2, PPND7_E1), r2, PPND7_E0), mad(mad(PPND7_F1, r2, PPND7_F0), r2, 1.0));
-    let tail = select(far, mid, r <= 5.0);
-    return select(select(tail, -tail, q < 0.0), central, abs(q) <= PPND7_SPLIT1);
+    let num = select(
+        select(mad(mad(mad(PPND7_E3, r2, PPND7_E2), r2, PPND7_E1), r2, PPND7_E0), mad(mad(mad(PPND7_C3, r1, PPND7_C2), r1, PPND7_C1), r1, PPND7_C0), near),
+        mul(q, mad(mad(mad(PPND7_A3, rc, PPND7_A2), rc, PPND7_A1), rc, PPND7_A0)),
+        central);
+    let den = select(
+        select(mad(mad(PPND7_F1, r2, PPND7_F0), r2, 1.0), mad(mad(PPND7_D1, r1, PPND7_D0), r1, 1.0), near),
+        mad(mad(mad(PPND7_B2, rc, PPND7_B1), rc, PPND7_B0), rc, 1.0),
+        central);
+    let v = div(num, den);
+    return select(-v, v, central || q >= 0.0);
 }
 
 fn dist_sample(d: Dist, u: f32) -> f32 {

@@ -43,7 +43,7 @@ pub fn sample_inputs(
 }
 
 /// Samples evaluated together by the CPU lane kernels (one AVX-512 register of f32).
-pub const LANES: usize = 16;
+pub const LANES: usize = 64;
 
 /// [`sample_inputs`] for `LANES` consecutive samples from `first`, input-major: `x[p][l]` is
 /// input `p` of sample `first + l`. The same scalar transforms in the same order, arranged so

@@ -104,8 +104,9 @@ pub fn wgsl_constants() -> Vec<(String, f32)> {
     v
 }
 
-/// Inverse standard normal CDF of p in (0, 1), branch-free: all three of Wichura's branches are
-/// evaluated and one is selected, exactly as the WGSL twin does.
+/// Inverse standard normal CDF of p in (0, 1), branch-free: the numerators and denominators of
+/// all three of Wichura's branches are evaluated, one pair is selected and divided once, exactly
+/// as the WGSL twin does.
 #[inline(always)]
 pub fn inv_norm_cdf(p: f32) -> f32 {
     let [a0, a1, a2, a3] = PPND7_A;
@@ -116,27 +117,32 @@ pub fn inv_norm_cdf(p: f32) -> f32 {
     let [f1, f2] = PPND7_F;
     let q = p - 0.5;
     let rc = PPND7_CONST1 - mul(q, q);
-    let num = mul(q, mad(mad(mad(a3, rc, a2), rc, a1), rc, a0));
-    let den = mad(mad(mad(b3, rc, b2), rc, b1), rc, 1.0);
-    let central = div(num, den);
+    let central = q.abs() <= PPND7_SPLIT1;
     let pl = select(q < 0.0, p, 1.0 - p);
     let r = sqrt(-ln(pl));
+    let near = r <= 5.0;
     let r1 = r - PPND7_SPLIT2;
-    let mid = div(
-        mad(mad(mad(c3, r1, c2), r1, c1), r1, c0),
-        mad(mad(d2, r1, d1), r1, 1.0),
-    );
     let r2 = r - 5.0;
-    let far = div(
-        mad(mad(mad(e3, r2, e2), r2, e1), r2, e0),
-        mad(mad(f2, r2, f1), r2, 1.0),
-    );
-    let tail = select(r <= 5.0, mid, far);
-    select(
-        q.abs() <= PPND7_SPLIT1,
+    let num = select(
         central,
-        select(q < 0.0, -tail, tail),
-    )
+        mul(q, mad(mad(mad(a3, rc, a2), rc, a1), rc, a0)),
+        select(
+            near,
+            mad(mad(mad(c3, r1, c2), r1, c1), r1, c0),
+            mad(mad(mad(e3, r2, e2), r2, e1), r2, e0),
+        ),
+    );
+    let den = select(
+        central,
+        mad(mad(mad(b3, rc, b2), rc, b1), rc, 1.0),
+        select(
+            near,
+            mad(mad(d2, r1, d1), r1, 1.0),
+            mad(mad(f2, r2, f1), r2, 1.0),
+        ),
+    );
+    let v = div(num, den);
+    select(central || q >= 0.0, v, -v)
 }
 
 /// Transform uniform `u` in (0, 1) by descriptor `d`. Identical op sequence in WGSL.
