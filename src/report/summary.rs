@@ -55,7 +55,11 @@ pub struct OutputStats {
 
 impl OutputStats {
     /// Statistics from the merged moments and all finite values.
-    pub fn new(name: &str, m: &Moments, values: &mut [f64]) -> Self {
+    pub fn new<T: crate::stats::quantile::Sample>(
+        name: &str,
+        m: &Moments,
+        values: &mut [T],
+    ) -> Self {
         let q = quantiles(values, &REPORT_QUANTILES);
         Self {
             name: name.to_string(),

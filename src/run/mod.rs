@@ -73,6 +73,11 @@ pub trait Evaluator: Sync {
     fn block_samples(&self) -> u64 {
         BLOCK_SAMPLES
     }
+    /// The closed-form kernel, if this evaluator is one: on the CPU each statistics sub-block
+    /// is then evaluated and scanned by one task, while its records are still in cache.
+    fn closed_form(&self) -> Option<&dyn Kernel> {
+        None
+    }
 }
 
 /// A closed-form kernel is its own evaluator.
@@ -93,6 +98,9 @@ impl Evaluator for KernelEval {
         out: &mut [u32],
     ) -> Result<(), GpuError> {
         backend.eval(self.0.as_ref(), start, count, out)
+    }
+    fn closed_form(&self) -> Option<&dyn Kernel> {
+        Some(self.0.as_ref())
     }
 }
 
@@ -254,12 +262,18 @@ pub fn run(
         }
         let count = (study.samples - start).min(block);
         let recs = &mut records[..count as usize * words];
-        spec.eval.eval(&mut backend, start, count, recs)?;
+        let fused = match backend {
+            Backend::Cpu(_) => spec.eval.closed_form(),
+            Backend::Gpu(_) => None,
+        };
+        if fused.is_none() {
+            spec.eval.eval(&mut backend, start, count, recs)?;
+        }
         // Host statistics run on the backend's threads too (`--threads` bounds the whole run).
-        let recs = &*recs;
         in_pool(&backend, || {
-            accumulate(&mut acc, spec, start, recs, words, &stat_cols)
+            accumulate(&mut acc, spec, start, recs, fused, &stat_cols)
         });
+        let recs = &*recs;
         if let Some(s) = sink.as_deref_mut() {
             s.block(start, recs, words).map_err(RunError::Write)?;
         }
@@ -267,7 +281,7 @@ pub fn run(
         progress(start, study.samples);
     }
     let summary = in_pool(&backend, || {
-        summarize(study, spec, &backend, &acc, &stat_cols, interrupted)
+        summarize(study, spec, &backend, &mut acc, &stat_cols, interrupted)
     });
     Ok(RunOutcome {
         summary,
@@ -304,7 +318,7 @@ fn rule_mask(n: usize) -> u32 {
 
 /// Samples per statistics sub-block: sub-blocks are scanned in parallel and merged in index
 /// order, so the results depend on this fixed split only, never on the threads.
-const SUB_BLOCK: usize = 8192;
+const SUB_BLOCK: usize = 2048;
 
 /// The counts, moments and kept values of one sub-block.
 struct Part {
@@ -316,10 +330,19 @@ struct Part {
     flagged: Vec<u64>,
     flagged_any: u64,
     moments: Vec<Moments>,
-    xs: Vec<Vec<f64>>,
+    /// The valid samples' values per column, only while the quantile store has room.
+    xs: Vec<Vec<f32>>,
 }
 
-fn scan(spec: &RunSpec, start: u64, recs: &[u32], words: usize, cols: &[(usize, String)]) -> Part {
+/// Counts and moments of one sub-block; `keep` also returns its values for the quantiles.
+fn scan(
+    spec: &RunSpec,
+    start: u64,
+    recs: &[u32],
+    words: usize,
+    cols: &[(usize, String)],
+    keep: bool,
+) -> Part {
     let inv_mask = rule_mask(spec.invalid_rules.len());
     let flag_mask = rule_mask(spec.flagged_rules.len());
     let rows = recs.len() / words;
@@ -331,9 +354,11 @@ fn scan(spec: &RunSpec, start: u64, recs: &[u32], words: usize, cols: &[(usize, 
         invalid: vec![0; spec.invalid_rules.len()],
         flagged: vec![0; spec.flagged_rules.len()],
         flagged_any: 0,
-        moments: Vec::new(),
-        xs: cols.iter().map(|_| Vec::with_capacity(rows)).collect(),
+        moments: Vec::with_capacity(cols.len()),
+        xs: Vec::new(),
     };
+    // Record offsets and sample indices of the valid rows.
+    let mut at: Vec<usize> = Vec::with_capacity(rows);
     let mut idx: Vec<u64> = Vec::with_capacity(rows);
     for (j, rec) in recs.chunks_exact(words).enumerate() {
         let fl = rec[words - 1];
@@ -351,19 +376,25 @@ fn scan(spec: &RunSpec, start: u64, recs: &[u32], words: usize, cols: &[(usize, 
             }
             continue;
         }
-        p.valid += 1;
         for (c, (_, bit)) in p.limit.iter_mut().zip(&spec.limit_states) {
             *c += u64::from(fl & bit != 0);
         }
         for (c, (_, bit)) in p.counters.iter_mut().zip(&spec.counters) {
             *c += u64::from(fl & bit != 0);
         }
+        at.push(j * words);
         idx.push(start + j as u64);
-        for (x, (w, _)) in p.xs.iter_mut().zip(cols) {
-            x.push(f64::from(f32::from_bits(rec[*w])));
+    }
+    p.valid = idx.len() as u64;
+    let mut x: Vec<f32> = Vec::with_capacity(idx.len());
+    for (w, _) in cols {
+        x.clear();
+        x.extend(at.iter().map(|a| f32::from_bits(recs[a + w])));
+        p.moments.push(Moments::from_block(&idx, &x));
+        if keep {
+            p.xs.push(x.clone());
         }
     }
-    p.moments = p.xs.iter().map(|x| Moments::from_block(&idx, x)).collect();
     p
 }
 
@@ -373,19 +404,32 @@ fn add(into: &mut [u64], from: &[u64]) {
     }
 }
 
+/// Fold the records of the block from `start` into `acc`; with `fused`, each sub-block's
+/// records are first computed by that kernel in the same task.
 fn accumulate(
     acc: &mut Accum,
     spec: &RunSpec,
     start: u64,
-    recs: &[u32],
-    words: usize,
+    recs: &mut [u32],
+    fused: Option<&dyn Kernel>,
     cols: &[(usize, String)],
 ) {
     use rayon::prelude::*;
+    let words = spec.eval.record_words();
+    // Every column keeps the same number of values; a sub-block's values are needed only if
+    // the store may still have room when its turn comes.
+    let room = QUANTILE_CAP.saturating_sub(acc.values.first().map_or(0, Vec::len));
     let parts: Vec<Part> = recs
-        .par_chunks(SUB_BLOCK * words)
+        .par_chunks_mut(SUB_BLOCK * words)
         .enumerate()
-        .map(|(c, r)| scan(spec, start + (c * SUB_BLOCK) as u64, r, words, cols))
+        .map(|(c, r)| {
+            let first = start + (c * SUB_BLOCK) as u64;
+            if let Some(k) = fused {
+                k.eval_cpu_block(first, r);
+            }
+            let keep = c * SUB_BLOCK < room;
+            scan(spec, first, r, words, cols, keep)
+        })
         .collect();
     for p in parts {
         acc.n += p.n;
@@ -395,15 +439,12 @@ fn accumulate(
         add(&mut acc.invalid, &p.invalid);
         add(&mut acc.flagged, &p.flagged);
         acc.flagged_any += p.flagged_any;
-        for ((m, vals), (pm, x)) in acc
-            .moments
-            .iter_mut()
-            .zip(acc.values.iter_mut())
-            .zip(p.moments.iter().zip(&p.xs))
-        {
+        for (m, pm) in acc.moments.iter_mut().zip(&p.moments) {
             m.merge(pm);
+        }
+        for (vals, x) in acc.values.iter_mut().zip(&p.xs) {
             let room = QUANTILE_CAP.saturating_sub(vals.len()).min(x.len());
-            vals.extend(x[..room].iter().map(|v| *v as f32));
+            vals.extend_from_slice(&x[..room]);
         }
     }
 }
@@ -412,7 +453,7 @@ fn summarize(
     study: &Study,
     spec: &RunSpec,
     backend: &Backend,
-    acc: &Accum,
+    acc: &mut Accum,
     cols: &[(usize, String)],
     interrupted: bool,
 ) -> Summary {
@@ -426,11 +467,8 @@ fn summarize(
     let outputs = cols
         .par_iter()
         .zip(&acc.moments)
-        .zip(&acc.values)
-        .map(|(((_, name), m), v)| {
-            let mut all: Vec<f64> = v.iter().map(|x| f64::from(*x)).collect();
-            OutputStats::new(name, m, &mut all)
-        })
+        .zip(&mut acc.values)
+        .map(|(((_, name), m), v)| OutputStats::new(name, m, v))
         .collect();
     let rules = |names: &[&str], counts: &[u64]| {
         names

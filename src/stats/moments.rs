@@ -57,34 +57,39 @@ impl Moments {
     }
 
     /// The moments of one block in a single call: `values[i]` is the value of sample
-    /// `indices[i]` (ascending). Two passes (sum, then squared deviations) instead of Welford's
-    /// per-value division, so the loops vectorize; the result is deterministic for the block.
-    /// Entries beyond the shorter of the two slices are ignored.
-    pub fn from_block(indices: &[u64], values: &[f64]) -> Self {
+    /// `indices[i]` (ascending). One pass over the values shifted by the first finite one (so
+    /// the sum of squares does not cancel), in eight fixed partial accumulators combined in a
+    /// fixed order: deterministic for the block, and the loop vectorizes. Entries beyond the
+    /// shorter of the two slices are ignored.
+    pub fn from_block<T: Copy + Into<f64>>(indices: &[u64], values: &[T]) -> Self {
         const L: usize = 8;
         let values = &values[..values.len().min(indices.len())];
         let mut m = Self::new();
-        // Eight fixed partial accumulators (combined in a fixed order): deterministic, and the
-        // loops vectorize.
+        let shift = values
+            .iter()
+            .map(|&x| x.into())
+            .find(|x: &f64| x.is_finite())
+            .unwrap_or(0.0);
         let (mut n, mut nan) = ([0u64; L], [0u64; L]);
-        let (mut sum, mut lo, mut hi) = ([0.0f64; L], [f64::INFINITY; L], [f64::NEG_INFINITY; L]);
-        let chunks = values.chunks_exact(L);
-        let tail = chunks.remainder();
-        let mut visit = |k: usize, x: f64| {
-            let f = x.is_finite();
-            n[k] += u64::from(f);
-            nan[k] += u64::from(x.is_nan());
-            sum[k] += if f { x } else { 0.0 };
-            lo[k] = if f && x < lo[k] { x } else { lo[k] };
-            hi[k] = if f && x > hi[k] { x } else { hi[k] };
-        };
-        for c in chunks {
-            for (k, &x) in c.iter().enumerate() {
-                visit(k, x);
+        let (mut s1, mut s2) = ([0.0f64; L], [0.0f64; L]);
+        let (mut lo, mut hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
+        // Positions of each lane's first minimum and maximum.
+        let (mut lo_at, mut hi_at) = ([0usize; L], [0usize; L]);
+        for (c, chunk) in values.chunks(L).enumerate() {
+            for (k, &x) in chunk.iter().enumerate() {
+                let x: f64 = x.into();
+                let f = x.is_finite();
+                let d = if f { x - shift } else { 0.0 };
+                n[k] += u64::from(f);
+                nan[k] += u64::from(x.is_nan());
+                s1[k] += d;
+                s2[k] += d * d;
+                let (below, above) = (f && x < lo[k], f && x > hi[k]);
+                lo[k] = if below { x } else { lo[k] };
+                lo_at[k] = if below { c * L + k } else { lo_at[k] };
+                hi[k] = if above { x } else { hi[k] };
+                hi_at[k] = if above { c * L + k } else { hi_at[k] };
             }
-        }
-        for (k, &x) in tail.iter().enumerate() {
-            visit(k, x);
         }
         let count: u64 = n.iter().sum();
         m.nan_count = nan.iter().sum();
@@ -92,36 +97,23 @@ impl Moments {
         if count == 0 {
             return m;
         }
-        let lo = lo.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = hi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        // First occurrence of each extreme: indices ascend, so ties report the smallest index.
-        let at = |v: f64| {
-            values
-                .iter()
-                .position(|&x| x == v)
-                .map_or(0, |p| indices[p])
+        // The extreme over the lanes; equal values report the first position (smallest index).
+        let pick = |v: &[f64; L], at: &[usize; L], better: fn(f64, f64) -> bool| {
+            let mut best = (v[0], at[0]);
+            for k in 1..L {
+                if better(v[k], best.0) || (v[k] == best.0 && at[k] < best.1) {
+                    best = (v[k], at[k]);
+                }
+            }
+            (best.0, indices[best.1])
         };
         m.n = count;
-        m.min = Some((lo, at(lo)));
-        m.max = Some((hi, at(hi)));
-        m.mean = sum.iter().sum::<f64>() / count as f64;
-        let mut m2 = [0.0f64; L];
-        let dev = |x: f64| {
-            if x.is_finite() {
-                (x - m.mean) * (x - m.mean)
-            } else {
-                0.0
-            }
-        };
-        for c in values.chunks_exact(L) {
-            for (k, &x) in c.iter().enumerate() {
-                m2[k] += dev(x);
-            }
-        }
-        for (k, &x) in values.chunks_exact(L).remainder().iter().enumerate() {
-            m2[k] += dev(x);
-        }
-        m.m2 = m2.iter().sum();
+        m.min = Some(pick(&lo, &lo_at, |a, b| a < b));
+        m.max = Some(pick(&hi, &hi_at, |a, b| a > b));
+        let (s1, s2): (f64, f64) = (s1.iter().sum(), s2.iter().sum());
+        let nf = count as f64;
+        m.mean = shift + s1 / nf;
+        m.m2 = (s2 - s1 * (s1 / nf)).max(0.0);
         m
     }
 
@@ -338,7 +330,7 @@ mod tests {
             &[2.0, f64::NAN, 2.0, f64::INFINITY, 6.0, 99.0],
         );
         assert_eq!((m.n(), m.nan_count(), m.inf_count()), (3, 1, 1), "counts");
-        assert_eq!(m.mean(), 10.0 / 3.0, "mean");
+        assert_rel(m.mean(), 10.0 / 3.0, 1e-15, "mean");
         assert_eq!(m.min(), Some((2.0, 4)), "min tie");
         assert_eq!(m.max(), Some((6.0, 8)), "max");
         let empty = Moments::from_block(&[1, 2], &[f64::NAN, f64::NAN]);

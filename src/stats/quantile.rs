@@ -8,6 +8,30 @@
 /// and the two-sided 3-sigma range of a normal distribution.
 pub const REPORT_QUANTILES: [f64; 5] = [0.00135, 0.025, 0.5, 0.975, 0.99865];
 
+/// A value type the quantiles can be taken of (the run stores f32, tests use f64).
+pub trait Sample: Copy + Into<f64> {
+    fn total_cmp(&self, other: &Self) -> std::cmp::Ordering;
+    fn is_nan(self) -> bool;
+}
+
+impl Sample for f32 {
+    fn total_cmp(&self, other: &Self) -> std::cmp::Ordering {
+        f32::total_cmp(self, other)
+    }
+    fn is_nan(self) -> bool {
+        f32::is_nan(self)
+    }
+}
+
+impl Sample for f64 {
+    fn total_cmp(&self, other: &Self) -> std::cmp::Ordering {
+        f64::total_cmp(self, other)
+    }
+    fn is_nan(self) -> bool {
+        f64::is_nan(self)
+    }
+}
+
 /// Type-7 sample quantiles of `values` at each level in `probs`.
 ///
 /// NaN values are excluded (a diverged sample must not shift the
@@ -16,7 +40,7 @@ pub const REPORT_QUANTILES: [f64; 5] = [0.00135, 0.025, 0.5, 0.975, 0.99865];
 /// a level outside `[0, 1]`. `values` is reordered in place (NaN moved to
 /// the end, then partially ordered by selection) to avoid a copy of a
 /// potentially large column.
-pub fn quantiles(values: &mut [f64], probs: &[f64]) -> Vec<f64> {
+pub fn quantiles<T: Sample>(values: &mut [T], probs: &[f64]) -> Vec<f64> {
     let mut len = 0;
     for i in 0..values.len() {
         if !values[i].is_nan() {
@@ -25,9 +49,6 @@ pub fn quantiles(values: &mut [f64], probs: &[f64]) -> Vec<f64> {
         }
     }
     let v = &mut values[..len];
-    // Order statistics by selection (linear time each) rather than a full sort: the columns
-    // of a large run hold millions of values. Levels are visited by increasing rank, so each
-    // selection only partitions what lies above the previous one.
     let mut levels: Vec<(usize, f64, usize)> = Vec::new();
     let mut out = vec![f64::NAN; probs.len()];
     for (k, &p) in probs.iter().enumerate() {
@@ -37,18 +58,46 @@ pub fn quantiles(values: &mut [f64], probs: &[f64]) -> Vec<f64> {
             levels.push((j as usize, h - j, k));
         }
     }
-    levels.sort_by_key(|l| l.0);
-    let mut from = 0;
+    let mut ranks: Vec<usize> = levels.iter().map(|l| l.0).collect();
+    ranks.sort_unstable();
+    ranks.dedup();
+    let mut stats = vec![(f64::NAN, None); ranks.len()];
+    order_stats(v, &ranks, None, &mut stats);
     for (j, g, k) in levels {
-        if j >= from {
-            v[from..].select_nth_unstable_by(j - from, f64::total_cmp);
-            from = j + 1;
-        }
-        let lo = v[j];
-        let hi = v[j + 1..].iter().copied().min_by(f64::total_cmp);
+        let (lo, hi) = stats[ranks.binary_search(&j).unwrap_or(0)];
         out[k] = interpolate(lo, hi, g);
     }
     out
+}
+
+/// The order statistics x(j) and x(j+1) of `v` for each rank j of `ranks` (ascending, distinct)
+/// into `out`; `above` is the smallest value beyond `v` (x(j+1) of its last element). Selection
+/// (linear time) rather than a full sort, middle rank first, so each further selection only
+/// partitions the part on its side.
+fn order_stats<T: Sample>(
+    v: &mut [T],
+    ranks: &[usize],
+    above: Option<f64>,
+    out: &mut [(f64, Option<f64>)],
+) {
+    if ranks.is_empty() {
+        return;
+    }
+    let mid = ranks.len() / 2;
+    let j = ranks[mid];
+    v.select_nth_unstable_by(j, T::total_cmp);
+    let lo: f64 = v[j].into();
+    let next = v[j + 1..]
+        .iter()
+        .copied()
+        .min_by(T::total_cmp)
+        .map(Into::into);
+    out[mid] = (lo, next.or(above));
+    let (left, right) = v.split_at_mut(j);
+    let (lower, upper) = out.split_at_mut(mid);
+    order_stats(left, &ranks[..mid], Some(lo), lower);
+    let shifted: Vec<usize> = ranks[mid + 1..].iter().map(|r| r - (j + 1)).collect();
+    order_stats(&mut right[1..], &shifted, above, &mut upper[1..]);
 }
 
 /// Type-7 interpolation between the order statistics `lo` = x(j) and `hi` = x(j+1) (absent
