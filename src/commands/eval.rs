@@ -174,7 +174,7 @@ pub fn render(cases: &Cases, records: &[u32], words: usize) -> String {
         // lambda, Lambda at outputs 8, 9; T 11 (unit of 1/Omega or seconds), |T|min 12, P 13.
         for o in [8usize, 9, 11, 12, 13] {
             s.push(',');
-            s.push_str(&f32::from_bits(rec[n + o]).to_string());
+            crate::report::push_f32(&mut s, f32::from_bits(rec[n + o]));
         }
         let fl = rec[n + N_OUTPUTS - 1];
         s.push_str(&format!(

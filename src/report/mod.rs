@@ -2,3 +2,39 @@
 
 pub mod summary;
 pub mod svg;
+
+/// Append `v` to a CSV line in the shortest form that reads back to the same f32 (ryu:
+/// identical bits give identical text; NaN and infinities print as `NaN`, `inf`, `-inf`).
+pub fn push_f32(line: &mut String, v: f32) {
+    line.push_str(ryu::Buffer::new().format(v));
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn floats_read_back_to_the_same_bits() {
+        let values = [
+            0.0f32,
+            -0.0,
+            1.0,
+            0.1,
+            1e-5,
+            336_865_020.0,
+            f32::MIN_POSITIVE,
+            1e-45,
+            f32::MAX,
+            -2.5e-3,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        for v in values {
+            let mut s = String::new();
+            super::push_f32(&mut s, v);
+            let back: f32 = s.parse().expect("the text parses as f32");
+            assert_eq!(back.to_bits(), v.to_bits(), "{v:e} printed as {s}");
+        }
+        let mut s = String::new();
+        super::push_f32(&mut s, f32::NAN);
+        assert_eq!(s, "NaN", "NaN text");
+    }
+}

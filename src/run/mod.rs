@@ -139,12 +139,12 @@ pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
 }
 
 /// Where a run sends its per-sample rows.
-pub trait SampleSink {
+pub trait SampleSink: Send {
     /// Rows of one block, in index order.
     fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()>;
 }
 
-/// The samples.csv writer: floats in Rust's shortest round-trip form, so identical bits give
+/// The samples.csv writer: floats in the shortest round-trip form (ryu), so identical bits give
 /// identical text.
 pub struct CsvSink<W: Write> {
     out: W,
@@ -175,23 +175,34 @@ impl<W: Write> CsvSink<W> {
     }
 }
 
-impl<W: Write> SampleSink for CsvSink<W> {
+impl<W: Write + Send> SampleSink for CsvSink<W> {
     fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()> {
-        let mut line = String::with_capacity(words * 12);
-        for (j, rec) in records.chunks_exact(words).enumerate() {
-            line.clear();
-            line.push_str(&(start + j as u64).to_string());
-            for &w in &self.words {
-                line.push(',');
-                line.push_str(&f32::from_bits(rec[w]).to_string());
-            }
-            let fl = rec[words - 1];
-            for f in &self.flags {
-                line.push(',');
-                line.push_str(&((fl >> f.shift) & f.mask).to_string());
-            }
-            line.push('\n');
-            self.out.write_all(line.as_bytes())?;
+        use rayon::prelude::*;
+        use std::fmt::Write as _;
+        // Rows are formatted in parallel, a sub-block per task, and written in index order.
+        let texts: Vec<String> = records
+            .par_chunks(SUB_BLOCK * words)
+            .enumerate()
+            .map(|(c, recs)| {
+                let mut text = String::with_capacity(recs.len() * 12);
+                let first = start + (c * SUB_BLOCK) as u64;
+                for (j, rec) in recs.chunks_exact(words).enumerate() {
+                    let _ = write!(text, "{}", first + j as u64);
+                    for &w in &self.words {
+                        text.push(',');
+                        crate::report::push_f32(&mut text, f32::from_bits(rec[w]));
+                    }
+                    let fl = rec[words - 1];
+                    for f in &self.flags {
+                        let _ = write!(text, ",{}", (fl >> f.shift) & f.mask);
+                    }
+                    text.push('\n');
+                }
+                text
+            })
+            .collect();
+        for t in texts {
+            self.out.write_all(t.as_bytes())?;
         }
         Ok(())
     }
@@ -275,7 +286,7 @@ pub fn run(
         });
         let recs = &*recs;
         if let Some(s) = sink.as_deref_mut() {
-            s.block(start, recs, words).map_err(RunError::Write)?;
+            in_pool(&backend, || s.block(start, recs, words)).map_err(RunError::Write)?;
         }
         start += count;
         progress(start, study.samples);
