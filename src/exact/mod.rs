@@ -14,46 +14,49 @@
 //! the WGSL prelude as exact hex-float literals by [`wgsl_constants`].
 
 pub mod consts;
+pub mod real;
 
 use consts::*;
 pub use consts::{CONSTANTS, U32_CONSTANTS, hex_f32, wgsl_constants};
+pub use real::{LaneMask, Lanes, Mask, Real};
 
 /// Product whose result may feed an addition (the WGSL twin adds the contraction barrier).
 #[inline(always)]
-pub fn mul(a: f32, b: f32) -> f32 {
+pub fn mul<R: Real>(a: R, b: R) -> R {
     a * b
 }
 
 /// `a * b + c` with the product rounded first (never fused).
 #[inline(always)]
-pub fn mad(a: f32, b: f32, c: f32) -> f32 {
+pub fn mad<R: Real>(a: R, b: R, c: R) -> R {
     mul(a, b) + c
 }
 
 /// Branch-free select, the twin of WGSL `select(f, t, cond)`.
 #[inline(always)]
-pub fn select(cond: bool, t: f32, f: f32) -> f32 {
-    if cond { t } else { f }
+pub fn select<R: Real>(cond: R::Mask, t: R, f: R) -> R {
+    R::select(cond, t, f)
 }
 
 /// Reciprocal: magic-constant seed, three Newton steps (about 1 ulp). `rcp(0)` is NaN:
 /// callers that can meet a zero divisor select their own defined result.
 #[inline(always)]
-pub fn rcp(b: f32) -> f32 {
+pub fn rcp<R: Real>(b: R) -> R {
+    let one = R::splat(1.0);
     let ab = b.abs();
-    let mut y = f32::from_bits(0x7EF3_11C3u32.wrapping_sub(ab.to_bits()));
-    let mut e = mad(-ab, y, 1.0);
+    let mut y = ab.map(|v| f32::from_bits(0x7EF3_11C3u32.wrapping_sub(v.to_bits())));
+    let mut e = mad(-ab, y, one);
     y = mad(y, e, y);
-    e = mad(-ab, y, 1.0);
+    e = mad(-ab, y, one);
     y = mad(y, e, y);
-    e = mad(-ab, y, 1.0);
+    e = mad(-ab, y, one);
     y = mad(y, e, y);
-    select(b < 0.0, -y, y)
+    select(b.lt(R::splat(0.0)), -y, y)
 }
 
 /// Division `a / b` (within 1.25 ulp of the correctly rounded quotient for normal operands).
 #[inline(always)]
-pub fn div(a: f32, b: f32) -> f32 {
+pub fn div<R: Real>(a: R, b: R) -> R {
     let y = rcp(b);
     let q = mul(a, y);
     let r = mad(-b, q, a);
@@ -62,89 +65,111 @@ pub fn div(a: f32, b: f32) -> f32 {
 
 /// Square root for x >= 0 (0.75 ulp); `sqrt(0) = 0`, negative input gives NaN.
 #[inline(always)]
-pub fn sqrt(x: f32) -> f32 {
-    let mut y = f32::from_bits(0x5F37_59DFu32.wrapping_sub(x.to_bits() >> 1));
-    let hx = 0.5 * x;
+pub fn sqrt<R: Real>(x: R) -> R {
+    let mut y = x.map(|v| f32::from_bits(0x5F37_59DFu32.wrapping_sub(v.to_bits() >> 1)));
+    let hx = R::splat(0.5) * x;
     for _ in 0..3 {
         let t = mul(hx, y);
-        let e = mad(-t, y, 1.5);
+        let e = mad(-t, y, R::splat(1.5));
         y = mul(y, e);
     }
     let s = mul(x, y);
-    let h = 0.5 * y;
+    let h = R::splat(0.5) * y;
     let r = mad(-s, s, x);
     let root = mad(r, h, s);
-    let root = select(x == 0.0, 0.0, root);
-    let root = select(x == f32::INFINITY, f32::INFINITY, root);
-    select(x < 0.0, f32::NAN, root)
+    let zero = R::splat(0.0);
+    let inf = R::splat(f32::INFINITY);
+    let root = select(x.eq(zero), zero, root);
+    let root = select(x.eq(inf), inf, root);
+    select(x.lt(zero), R::splat(f32::NAN), root)
 }
 
-/// `2^k` for an integral `k` in [-126, 127], built from the exponent bits.
+/// `2^k` for an integral `k` in [-126, 127], built from the exponent bits. The biased exponent
+/// `k + 127` is read off the mantissa of `k + 127 + 2^23` (exact), not by a float-to-int cast,
+/// whose saturation would keep the CPU lanes from vectorizing.
 #[inline(always)]
 fn pow2i(k: f32) -> f32 {
-    f32::from_bits(((k as i32 + 127) as u32) << 23)
+    let biased = (k + 127.0) + 8_388_608.0;
+    f32::from_bits((biased.to_bits() - 0x4B00_0000) << 23)
 }
 
 /// Natural exponential: `x = k ln2 + r` (two-part ln2), degree-7 polynomial in r, scale by 2^k
 /// in two halves. Results below the normal range are flushed to 0 on purpose, so no driver's
 /// subnormal handling can make the twins differ.
 #[inline(always)]
-pub fn exp(x: f32) -> f32 {
+pub fn exp<R: Real>(x: R) -> R {
+    let c = R::splat;
     let xc = x.clamp(EXP_X_MIN, EXP_X_MAX);
-    let k = mad(xc, LOG2_E, 0.5).floor();
-    let r = mad(-k, LN2_HI, xc);
-    let r = mad(-k, LN2_LO, r);
-    let mut p = EXP_P7;
-    p = mad(p, r, EXP_P6);
-    p = mad(p, r, EXP_P5);
-    p = mad(p, r, EXP_P4);
-    p = mad(p, r, EXP_P3);
-    p = mad(p, r, 0.5);
-    p = mad(p, r, 1.0);
-    p = mad(p, r, 1.0);
-    let k1 = (0.5 * k).floor();
+    let k = mad(xc, c(LOG2_E), c(0.5)).floor();
+    let r = mad(-k, c(LN2_HI), xc);
+    let r = mad(-k, c(LN2_LO), r);
+    let mut p = c(EXP_P7);
+    p = mad(p, r, c(EXP_P6));
+    p = mad(p, r, c(EXP_P5));
+    p = mad(p, r, c(EXP_P4));
+    p = mad(p, r, c(EXP_P3));
+    p = mad(p, r, c(0.5));
+    p = mad(p, r, c(1.0));
+    p = mad(p, r, c(1.0));
+    let k1 = (c(0.5) * k).floor();
     let k2 = k - k1;
-    let y = mul(mul(p, pow2i(k1)), pow2i(k2));
-    let y = select(x < EXP_X_MIN, 0.0, y);
-    let y = select(x > EXP_X_MAX, f32::INFINITY, y);
-    select(x.is_nan(), f32::NAN, y)
+    let y = mul(mul(p, k1.map(pow2i)), k2.map(pow2i));
+    let y = select(x.lt(c(EXP_X_MIN)), c(0.0), y);
+    let y = select(x.gt(c(EXP_X_MAX)), c(f32::INFINITY), y);
+    select(x.is_nan(), c(f32::NAN), y)
+}
+
+/// The mantissa of a normal `x` folded into [sqrt(1/2), sqrt(2)), for [`ln`].
+#[inline(always)]
+fn ln_mantissa(x: f32) -> f32 {
+    let m_bits = (x.to_bits() & 0x007F_FFFF) | 0x3F80_0000;
+    f32::from_bits(select_u32(
+        m_bits > SQRT2_BITS,
+        m_bits - 0x0080_0000,
+        m_bits,
+    ))
+}
+
+/// The exponent that goes with [`ln_mantissa`].
+#[inline(always)]
+fn ln_exponent(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let m_bits = (bits & 0x007F_FFFF) | 0x3F80_0000;
+    let e = ((bits >> 23) as i32 - 127) as f32;
+    e + select(m_bits > SQRT2_BITS, 1.0, 0.0)
 }
 
 /// Natural logarithm: `x = 2^e m`, m folded into [sqrt(1/2), sqrt(2)), `s = (m-1)/(m+1)`,
 /// odd series `2 atanh(s)` to s^11. ln(0) = -inf, ln(x<0) = NaN, ln(inf) = inf.
 #[inline(always)]
-pub fn ln(x: f32) -> f32 {
+pub fn ln<R: Real>(x: R) -> R {
+    let c = R::splat;
     // Subnormals are scaled into the normal range first (exact).
-    let tiny = x < f32::MIN_POSITIVE;
-    let xs = select(tiny, mul(x, TWO_P24), x);
-    let bits = xs.to_bits();
-    let mut e = ((bits >> 23) as i32 - 127) as f32;
-    let m_bits = (bits & 0x007F_FFFF) | 0x3F80_0000;
-    let big = m_bits > SQRT2_BITS;
-    let m = f32::from_bits(select_u32(big, m_bits - 0x0080_0000, m_bits));
-    e += select(big, 1.0, 0.0);
-    e -= select(tiny, 24.0, 0.0);
-    let f = m - 1.0;
-    let s = div(f, f + 2.0);
+    let tiny = x.lt(c(f32::MIN_POSITIVE));
+    let xs = select(tiny, mul(x, c(TWO_P24)), x);
+    let m = xs.map(ln_mantissa);
+    let e = xs.map(ln_exponent) - select(tiny, c(24.0), c(0.0));
+    let f = m - c(1.0);
+    let s = div(f, f + c(2.0));
     let s2 = mul(s, s);
-    let mut p = LN_P11;
-    p = mad(p, s2, LN_P9);
-    p = mad(p, s2, LN_P7);
-    p = mad(p, s2, LN_P5);
-    p = mad(p, s2, LN_P3);
+    let mut p = c(LN_P11);
+    p = mad(p, s2, c(LN_P9));
+    p = mad(p, s2, c(LN_P7));
+    p = mad(p, s2, c(LN_P5));
+    p = mad(p, s2, c(LN_P3));
     let t = mul(mul(p, s2), s);
-    let lnm = mad(2.0, t, 2.0 * s);
-    let y = mad(e, LN2_HI, mad(e, LN2_LO, lnm));
-    let y = select(x == 0.0, f32::NEG_INFINITY, y);
-    let y = select(x == f32::INFINITY, f32::INFINITY, y);
-    select(x < 0.0 || x.is_nan(), f32::NAN, y)
+    let lnm = mad(c(2.0), t, c(2.0) * s);
+    let y = mad(e, c(LN2_HI), mad(e, c(LN2_LO), lnm));
+    let y = select(x.eq(c(0.0)), c(f32::NEG_INFINITY), y);
+    let y = select(x.eq(c(f32::INFINITY)), c(f32::INFINITY), y);
+    select(x.lt(c(0.0)) | x.is_nan(), c(f32::NAN), y)
 }
 
 /// NaN as the one bit pattern `0x7fc00000` (drivers disagree on NaN signs and payloads);
 /// anything else unchanged. Twin of `canonical` in the prelude.
 #[inline(always)]
-pub fn canonical(x: f32) -> f32 {
-    select(x.is_nan(), f32::NAN, x)
+pub fn canonical<R: Real>(x: R) -> R {
+    select(x.is_nan(), R::splat(f32::NAN), x)
 }
 
 /// `1 << shift` if `cond`, else 0: a flag bit (twin of the shaders' `bit`).

@@ -120,3 +120,66 @@ fn hex_literals_round_trip() {
     assert_eq!(hex_f32(1.0), "0x1.000000p0f", "one");
     assert_eq!(hex_f32(-0.5), "-0x1.000000p-1f", "minus one half");
 }
+
+/// Every function evaluated on `Lanes` gives, lane by lane, the bits of the scalar evaluation,
+/// over ordinary values and the special ones (zeros, subnormals, infinities, NaN, negatives).
+#[test]
+fn lanes_match_the_scalar_functions_bit_for_bit() {
+    let mut xs: Vec<f32> = logspace(1e-30, 1e30, 400).collect();
+    xs.extend(logspace(1e-3, 1e3, 200).map(|x| -x));
+    xs.extend([
+        0.0,
+        -0.0,
+        1e-40,
+        -1e-40,
+        f32::MIN_POSITIVE,
+        f32::MAX,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        1.0,
+        -1.0,
+        0.5,
+        88.8,
+        -87.4,
+        -100.0,
+    ]);
+    while xs.len() % 64 != 0 {
+        xs.push(0.25);
+    }
+    let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    let scalar: [(&str, fn(f32) -> f32); 6] = [
+        ("rcp", rcp),
+        ("sqrt", sqrt),
+        ("exp", exp),
+        ("ln", ln),
+        ("canonical", canonical),
+        ("inv_norm_cdf", |x| {
+            crate::sampling::dist::inv_norm_cdf(x.abs().fract())
+        }),
+    ];
+    let lanes: [fn(Lanes<64>) -> Lanes<64>; 6] = [rcp, sqrt, exp, ln, canonical, |x| {
+        crate::sampling::dist::inv_norm_cdf(Lanes(x.0.map(|v| v.abs().fract())))
+    }];
+    for ((name, f), g) in scalar.iter().zip(lanes) {
+        for chunk in xs.chunks_exact(64) {
+            let x = Lanes(<[f32; 64]>::try_from(chunk).expect("a chunk of 64"));
+            let y = g(x);
+            for (xi, yi) in chunk.iter().zip(y.0) {
+                assert!(
+                    same(f(*xi), yi),
+                    "{name}({xi:e}): scalar {} lanes {yi}",
+                    f(*xi)
+                );
+            }
+        }
+    }
+    for chunk in xs.chunks_exact(64) {
+        let a = Lanes(<[f32; 64]>::try_from(chunk).expect("a chunk of 64"));
+        let b = Lanes(a.0.map(|v| v * 0.75 - 3.0));
+        let q = div(a, b);
+        for ((ai, bi), qi) in a.0.iter().zip(b.0).zip(q.0) {
+            assert!(same(div(*ai, bi), qi), "div({ai:e}, {bi:e})");
+        }
+    }
+}

@@ -6,7 +6,7 @@
 //! distribution consumes exactly one 32-bit word of its parameter's slot, so adding a parameter
 //! never changes the draws of the others.
 
-use crate::exact::{div, ln, mad, mul, select, sqrt};
+use crate::exact::{Lanes, Real, div, ln, mad, mul, select, sqrt};
 use bytemuck::{Pod, Zeroable};
 
 /// A distribution of one input, as written in a study (f64, validated).
@@ -108,97 +108,91 @@ pub fn wgsl_constants() -> Vec<(String, f32)> {
 /// all three of Wichura's branches are evaluated, one pair is selected and divided once, exactly
 /// as the WGSL twin does.
 #[inline(always)]
-pub fn inv_norm_cdf(p: f32) -> f32 {
-    let [a0, a1, a2, a3] = PPND7_A;
-    let [b1, b2, b3] = PPND7_B;
-    let [c0, c1, c2, c3] = PPND7_C;
-    let [d1, d2] = PPND7_D;
-    let [e0, e1, e2, e3] = PPND7_E;
-    let [f1, f2] = PPND7_F;
-    let q = p - 0.5;
-    let rc = PPND7_CONST1 - mul(q, q);
-    let central = q.abs() <= PPND7_SPLIT1;
-    let pl = select(q < 0.0, p, 1.0 - p);
+pub fn inv_norm_cdf<R: Real>(p: R) -> R {
+    let c = R::splat;
+    let one = c(1.0);
+    let q = p - c(0.5);
+    let rc = c(PPND7_CONST1) - mul(q, q);
+    let central = q.abs().le(c(PPND7_SPLIT1));
+    let neg = q.lt(c(0.0));
+    let pl = select(neg, p, one - p);
     let r = sqrt(-ln(pl));
-    let near = r <= 5.0;
-    let r1 = r - PPND7_SPLIT2;
-    let r2 = r - 5.0;
+    let near = r.le(c(5.0));
+    let r1 = r - c(PPND7_SPLIT2);
+    let r2 = r - c(5.0);
     let num = select(
         central,
-        mul(q, mad(mad(mad(a3, rc, a2), rc, a1), rc, a0)),
-        select(
-            near,
-            mad(mad(mad(c3, r1, c2), r1, c1), r1, c0),
-            mad(mad(mad(e3, r2, e2), r2, e1), r2, e0),
-        ),
+        mul(q, horner(&PPND7_A, rc)),
+        select(near, horner(&PPND7_C, r1), horner(&PPND7_E, r2)),
     );
     let den = select(
         central,
-        mad(mad(mad(b3, rc, b2), rc, b1), rc, 1.0),
+        mad(horner(&PPND7_B, rc), rc, one),
         select(
             near,
-            mad(mad(d2, r1, d1), r1, 1.0),
-            mad(mad(f2, r2, f1), r2, 1.0),
+            mad(horner(&PPND7_D, r1), r1, one),
+            mad(horner(&PPND7_F, r2), r2, one),
         ),
     );
     let v = div(num, den);
-    select(central || q >= 0.0, v, -v)
+    select(central | !neg, v, -v)
+}
+
+/// Horner's rule for the coefficients `k` (lowest first). Constants are splatted where used: a
+/// lane array of each would cost stores.
+#[inline(always)]
+fn horner<R: Real>(k: &[f32], x: R) -> R {
+    let mut p = R::splat(k[k.len() - 1]);
+    for &ki in k[..k.len() - 1].iter().rev() {
+        p = mad(p, x, R::splat(ki));
+    }
+    p
 }
 
 /// Transform uniform `u` in (0, 1) by descriptor `d`. Identical op sequence in WGSL.
 #[inline(always)]
-pub fn sample(d: &Descriptor, u: f32) -> f32 {
+pub fn sample<R: Real>(d: &Descriptor, u: R) -> R {
     let p = &d.p;
+    let c = R::splat;
     match d.kind {
-        KIND_FIXED => p[0],
-        KIND_UNIFORM => mad(u, p[1], p[0]),
-        KIND_NORMAL => mad(p[1], inv_norm_cdf(u), p[0]),
-        KIND_LOGNORMAL => crate::exact::exp(mad(p[1], inv_norm_cdf(u), p[0])),
+        KIND_FIXED => c(p[0]),
+        KIND_UNIFORM => mad(u, c(p[1]), c(p[0])),
+        KIND_NORMAL => mad(c(p[1]), inv_norm_cdf(u), c(p[0])),
+        KIND_LOGNORMAL => crate::exact::exp(mad(c(p[1]), inv_norm_cdf(u), c(p[0]))),
         KIND_TRUNCNORMAL => truncated_normal(p, u),
         KIND_TRIANGULAR => triangular(p, u),
-        _ => f32::NAN,
+        _ => c(f32::NAN),
     }
 }
 
-/// [`sample`] of `N` uniforms with one descriptor: the kind is matched once, outside the loop
-/// over samples, so each arm is a straight-line loop the compiler vectorizes.
+/// [`sample`] of `N` uniforms with one descriptor, evaluated as [`Lanes`].
 #[inline(always)]
 pub fn sample_lanes<const N: usize>(d: &Descriptor, u: &[f32; N], x: &mut [f32; N]) {
-    let p = &d.p;
-    macro_rules! each {
-        ($f:expr) => {
-            for (xi, ui) in x.iter_mut().zip(u) {
-                *xi = $f(*ui);
-            }
-        };
-    }
-    match d.kind {
-        KIND_FIXED => each!(|_| p[0]),
-        KIND_UNIFORM => each!(|ui| mad(ui, p[1], p[0])),
-        KIND_NORMAL => each!(|ui| mad(p[1], inv_norm_cdf(ui), p[0])),
-        KIND_LOGNORMAL => each!(|ui| crate::exact::exp(mad(p[1], inv_norm_cdf(ui), p[0]))),
-        KIND_TRUNCNORMAL => each!(|ui| truncated_normal(p, ui)),
-        KIND_TRIANGULAR => each!(|ui| triangular(p, ui)),
-        _ => each!(|_| f32::NAN),
-    }
+    *x = sample(d, Lanes(*u)).0;
 }
 
 /// p = [mean, sd, cdf_lo, cdf_width, reflect (0/1), min, max]; `reflect` samples the mirrored
 /// interval so that upper-tail truncation keeps full f32 resolution.
 #[inline(always)]
-fn truncated_normal(p: &[f32; 8], u: f32) -> f32 {
-    let q = mad(u, p[3], p[2]).clamp(P_MIN, P_MAX);
+fn truncated_normal<R: Real>(p: &[f32; 8], u: R) -> R {
+    let c = R::splat;
+    let q = mad(u, c(p[3]), c(p[2])).clamp(P_MIN, P_MAX);
     let z = inv_norm_cdf(q);
-    let z = select(p[4] != 0.0, -z, z);
-    mad(p[1], z, p[0]).clamp(p[5], p[6])
+    // A study constant: the same choice for every lane.
+    let z = if p[4] != 0.0 { -z } else { z };
+    mad(c(p[1]), z, c(p[0])).clamp(p[5], p[6])
 }
 
 /// p = [min, max, (max-min)(mode-min), (max-min)(max-mode), F(mode)].
 #[inline(always)]
-fn triangular(p: &[f32; 8], u: f32) -> f32 {
-    let left = u < p[4];
-    let s = sqrt(mul(select(left, u, 1.0 - u), select(left, p[2], p[3])));
-    select(left, p[0] + s, p[1] - s)
+fn triangular<R: Real>(p: &[f32; 8], u: R) -> R {
+    let c = R::splat;
+    let left = u.lt(c(p[4]));
+    let s = sqrt(mul(
+        select(left, u, c(1.0) - u),
+        select(left, c(p[2]), c(p[3])),
+    ));
+    select(left, c(p[0]) + s, c(p[1]) - s)
 }
 
 impl Distribution {
