@@ -68,6 +68,27 @@ pub trait LaneBlock {
 /// same IEEE-754 operations at any width (Rust never fuses or reassociates), so every path
 /// gives the same bits.
 pub fn with_simd<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
+    struct Block<'a, K>(&'a K, u64, &'a mut [u32]);
+    impl<K: LaneBlock> SimdTask for Block<'_, K> {
+        type Output = ();
+        #[inline(always)]
+        fn run(self) {
+            self.0.lane_block(self.1, self.2);
+        }
+    }
+    simd(Block(k, first, out));
+}
+
+/// Work that is compiled for several vector widths; `run` must be `#[inline(always)]` (and
+/// what it calls, down to the loops that should vectorize) so that it is compiled inside the
+/// target-feature functions below.
+pub trait SimdTask {
+    type Output;
+    fn run(self) -> Self::Output;
+}
+
+/// Run `t` compiled for the widest vector unit this CPU has.
+pub fn simd<T: SimdTask>(t: T) -> T::Output {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f")
@@ -79,10 +100,7 @@ pub fn with_simd<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
                 reason = "calling a target_feature function after detecting the feature"
             )]
             // SAFETY: the CPU supports AVX-512F/VL/DQ, checked just above.
-            unsafe {
-                simd_avx512(k, first, out)
-            };
-            return;
+            return unsafe { simd_avx512(t) };
         }
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
@@ -91,23 +109,20 @@ pub fn with_simd<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
                 reason = "calling a target_feature function after detecting the feature"
             )]
             // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-            unsafe {
-                simd_avx2(k, first, out)
-            };
-            return;
+            return unsafe { simd_avx2(t) };
         }
     }
-    k.lane_block(first, out);
+    t.run()
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma,sse4.1")]
-fn simd_avx512<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
-    k.lane_block(first, out);
+fn simd_avx512<T: SimdTask>(t: T) -> T::Output {
+    t.run()
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,sse4.1")]
-fn simd_avx2<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
-    k.lane_block(first, out);
+fn simd_avx2<T: SimdTask>(t: T) -> T::Output {
+    t.run()
 }

@@ -345,7 +345,26 @@ struct Part {
     xs: Vec<Vec<f32>>,
 }
 
+/// [`scan`] as a task compiled for the CPU's vector width (the moments loops vectorize).
+struct Scan<'a> {
+    spec: &'a RunSpec,
+    start: u64,
+    recs: &'a [u32],
+    words: usize,
+    cols: &'a [(usize, String)],
+    keep: bool,
+}
+
+impl crate::engine::cpu::SimdTask for Scan<'_> {
+    type Output = Part;
+    #[inline(always)]
+    fn run(self) -> Part {
+        scan(self.spec, self.start, self.recs, self.words, self.cols, self.keep)
+    }
+}
+
 /// Counts and moments of one sub-block; `keep` also returns its values for the quantiles.
+#[inline(always)]
 fn scan(
     spec: &RunSpec,
     start: u64,
@@ -439,7 +458,14 @@ fn accumulate(
                 k.eval_cpu_block(first, r);
             }
             let keep = c * SUB_BLOCK < room;
-            scan(spec, first, r, words, cols, keep)
+            crate::engine::cpu::simd(Scan {
+                spec,
+                start: first,
+                recs: r,
+                words,
+                cols,
+                keep,
+            })
         })
         .collect();
     for p in parts {

@@ -61,8 +61,8 @@ impl Moments {
     /// the sum of squares does not cancel), in eight fixed partial accumulators combined in a
     /// fixed order: deterministic for the block, and the loop vectorizes. Entries beyond the
     /// shorter of the two slices are ignored.
+    #[inline(always)]
     pub fn from_block<T: Copy + Into<f64>>(indices: &[u64], values: &[T]) -> Self {
-        const L: usize = 8;
         let values = &values[..values.len().min(indices.len())];
         let mut m = Self::new();
         let shift = values
@@ -70,29 +70,35 @@ impl Moments {
             .map(|&x| x.into())
             .find(|x: &f64| x.is_finite())
             .unwrap_or(0.0);
-        let (mut n, mut nan) = ([0u64; L], [0u64; L]);
-        let (mut s1, mut s2) = ([0.0f64; L], [0.0f64; L]);
-        let (mut lo, mut hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
-        // Positions of each lane's first minimum and maximum.
-        let (mut lo_at, mut hi_at) = ([0usize; L], [0usize; L]);
-        for (c, chunk) in values.chunks(L).enumerate() {
-            for (k, &x) in chunk.iter().enumerate() {
-                let x: f64 = x.into();
-                let f = x.is_finite();
-                let d = if f { x - shift } else { 0.0 };
-                n[k] += u64::from(f);
-                nan[k] += u64::from(x.is_nan());
-                s1[k] += d;
-                s2[k] += d * d;
-                let (below, above) = (f && x < lo[k], f && x > hi[k]);
-                lo[k] = if below { x } else { lo[k] };
-                lo_at[k] = if below { c * L + k } else { lo_at[k] };
-                hi[k] = if above { x } else { hi[k] };
-                hi_at[k] = if above { c * L + k } else { hi_at[k] };
+        let mut a = Lanes8::new();
+        let chunks = values.chunks_exact(L);
+        let tail = chunks.remainder();
+        for (c, chunk) in chunks.enumerate() {
+            let mut x = [0.0f64; L];
+            for k in 0..L {
+                x[k] = chunk[k].into();
             }
+            a.visit(c * L, &x, shift);
         }
+        // The tail padded with NaN, which only the NaN count sees (and is corrected below).
+        let mut x = [f64::NAN; L];
+        for (k, &t) in tail.iter().enumerate() {
+            x[k] = t.into();
+        }
+        a.visit(values.len() - tail.len(), &x, shift);
+        let padding = (L - tail.len()) as u64;
+        let Lanes8 {
+            n,
+            nan,
+            s1,
+            s2,
+            lo,
+            hi,
+            lo_at,
+            hi_at,
+        } = a;
         let count: u64 = n.iter().sum();
-        m.nan_count = nan.iter().sum();
+        m.nan_count = nan.iter().sum::<u64>() - padding;
         m.inf_count = values.len() as u64 - count - m.nan_count;
         if count == 0 {
             return m;
@@ -191,6 +197,65 @@ impl Moments {
     /// `None` when there is no finite value.
     pub fn max(&self) -> Option<(f64, u64)> {
         self.max
+    }
+}
+
+/// Width of the partial accumulators of [`Moments::from_block`].
+const L: usize = 8;
+
+/// The eight partial accumulators of [`Moments::from_block`]: counts, shifted sums, and each
+/// lane's first minimum and maximum with their positions.
+struct Lanes8 {
+    n: [u64; L],
+    nan: [u64; L],
+    s1: [f64; L],
+    s2: [f64; L],
+    lo: [f64; L],
+    hi: [f64; L],
+    lo_at: [usize; L],
+    hi_at: [usize; L],
+}
+
+impl Lanes8 {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            n: [0; L],
+            nan: [0; L],
+            s1: [0.0; L],
+            s2: [0.0; L],
+            lo: [f64::INFINITY; L],
+            hi: [f64::NEG_INFINITY; L],
+            lo_at: [0; L],
+            hi_at: [0; L],
+        }
+    }
+
+    /// Eight values from position `at`, one per lane: each statement is its own loop over
+    /// the lanes, so each becomes one vector operation.
+    #[inline(always)]
+    fn visit(&mut self, at: usize, x: &[f64; L], shift: f64) {
+        for k in 0..L {
+            self.n[k] += u64::from(x[k].is_finite());
+        }
+        for k in 0..L {
+            self.nan[k] += u64::from(x[k].is_nan());
+        }
+        for k in 0..L {
+            let d = if x[k].is_finite() { x[k] - shift } else { 0.0 };
+            self.s1[k] += d;
+            self.s2[k] += d * d;
+        }
+        for k in 0..L {
+            let below = x[k].is_finite() && x[k] < self.lo[k];
+            self.lo[k] = if below { x[k] } else { self.lo[k] };
+            self.lo_at[k] = if below { at + k } else { self.lo_at[k] };
+        }
+        for k in 0..L {
+            let above = x[k].is_finite() && x[k] > self.hi[k];
+            self.hi[k] = if above { x[k] } else { self.hi[k] };
+            self.hi_at[k] = if above { at + k } else { self.hi_at[k] };
+        }
     }
 }
 
