@@ -168,6 +168,10 @@ pub struct BenchArgs {
     /// Trajectories of the simulated default study per measurement (0 = skip).
     #[arg(long, default_value_t = 512)]
     pub trajectories: u64,
+    /// Timings per closed-form measurement; the table shows the fastest (the least disturbed
+    /// by other load on the machine).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
 }
 
 #[derive(Debug, Subcommand)]

@@ -221,8 +221,11 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
             runs.push((BackendChoice::Gpu, None, "-".into(), name.clone()));
         }
         for (choice, threads, tname, device) in runs {
-            let k = time_kernel(text, a.samples, choice, threads)?;
-            let (s, _) = time_run(text, a.samples, choice, threads)?;
+            let (mut k, mut s) = (f64::INFINITY, f64::INFINITY);
+            for _ in 0..a.repeat {
+                k = k.min(time_kernel(text, a.samples, choice, threads)?);
+                s = s.min(time_run(text, a.samples, choice, threads)?.0);
+            }
             for (stage, seconds) in [("kernel", k), ("pipeline", s)] {
                 rows.push(BenchRow {
                     study,

@@ -359,7 +359,9 @@ impl crate::engine::cpu::SimdTask for Scan<'_> {
     type Output = Part;
     #[inline(always)]
     fn run(self) -> Part {
-        scan(self.spec, self.start, self.recs, self.words, self.cols, self.keep)
+        scan(
+            self.spec, self.start, self.recs, self.words, self.cols, self.keep,
+        )
     }
 }
 
