@@ -144,11 +144,12 @@ fn lanes_match_the_scalar_functions_bit_for_bit() {
         -87.4,
         -100.0,
     ]);
-    while xs.len() % 64 != 0 {
+    while !xs.len().is_multiple_of(64) {
         xs.push(0.25);
     }
     let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
-    let scalar: [(&str, fn(f32) -> f32); 6] = [
+    type Scalar = fn(f32) -> f32;
+    let scalar: [(&str, Scalar); 6] = [
         ("rcp", rcp),
         ("sqrt", sqrt),
         ("exp", exp),

@@ -235,26 +235,26 @@ impl Lanes8 {
     /// the lanes, so each becomes one vector operation.
     #[inline(always)]
     fn visit(&mut self, at: usize, x: &[f64; L], shift: f64) {
-        for k in 0..L {
-            self.n[k] += u64::from(x[k].is_finite());
+        for (n, v) in self.n.iter_mut().zip(x) {
+            *n += u64::from(v.is_finite());
         }
-        for k in 0..L {
-            self.nan[k] += u64::from(x[k].is_nan());
+        for (nan, v) in self.nan.iter_mut().zip(x) {
+            *nan += u64::from(v.is_nan());
         }
-        for k in 0..L {
-            let d = if x[k].is_finite() { x[k] - shift } else { 0.0 };
-            self.s1[k] += d;
-            self.s2[k] += d * d;
+        for ((s1, s2), v) in self.s1.iter_mut().zip(&mut self.s2).zip(x) {
+            let d = if v.is_finite() { v - shift } else { 0.0 };
+            *s1 += d;
+            *s2 += d * d;
         }
-        for k in 0..L {
-            let below = x[k].is_finite() && x[k] < self.lo[k];
-            self.lo[k] = if below { x[k] } else { self.lo[k] };
-            self.lo_at[k] = if below { at + k } else { self.lo_at[k] };
+        for (k, ((lo, lo_at), &v)) in self.lo.iter_mut().zip(&mut self.lo_at).zip(x).enumerate() {
+            let below = v.is_finite() && v < *lo;
+            *lo = if below { v } else { *lo };
+            *lo_at = if below { at + k } else { *lo_at };
         }
-        for k in 0..L {
-            let above = x[k].is_finite() && x[k] > self.hi[k];
-            self.hi[k] = if above { x[k] } else { self.hi[k] };
-            self.hi_at[k] = if above { at + k } else { self.hi_at[k] };
+        for (k, ((hi, hi_at), &v)) in self.hi.iter_mut().zip(&mut self.hi_at).zip(x).enumerate() {
+            let above = v.is_finite() && v > *hi;
+            *hi = if above { v } else { *hi };
+            *hi_at = if above { at + k } else { *hi_at };
         }
     }
 }
