@@ -28,6 +28,10 @@ pub trait Real:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
 {
     type Mask: Mask;
+    /// Flag words: a `u32` for a scalar, one per lane for [`Lanes`].
+    type Bits: Copy + BitOr<Output = Self::Bits>;
+    /// `1 << shift` where `m`, else 0.
+    fn bit(m: Self::Mask, shift: u32) -> Self::Bits;
     /// Every lane `v`.
     fn splat(v: f32) -> Self;
     /// `self < o`.
@@ -50,6 +54,11 @@ pub trait Real:
     fn gt(self, o: Self) -> Self::Mask {
         o.lt(self)
     }
+    /// `self >= o`.
+    #[inline(always)]
+    fn ge(self, o: Self) -> Self::Mask {
+        o.le(self)
+    }
     /// `|self|`.
     #[inline(always)]
     fn abs(self) -> Self {
@@ -69,6 +78,11 @@ pub trait Real:
 
 impl Real for f32 {
     type Mask = bool;
+    type Bits = u32;
+    #[inline(always)]
+    fn bit(m: bool, shift: u32) -> u32 {
+        if m { 1 << shift } else { 0 }
+    }
     #[inline(always)]
     fn splat(v: f32) -> Self {
         v
@@ -99,7 +113,7 @@ impl Real for f32 {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lanes<const N: usize>(pub [f32; N]);
 
-/// One comparison result per lane: all ones (true) or zero.
+/// One comparison result per lane, all ones (true) or zero; also a flag word per lane.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LaneMask<const N: usize>(pub [u32; N]);
 
@@ -184,6 +198,11 @@ impl<const N: usize> Mask for LaneMask<N> {}
 
 impl<const N: usize> Real for Lanes<N> {
     type Mask = LaneMask<N>;
+    type Bits = LaneMask<N>;
+    #[inline(always)]
+    fn bit(m: LaneMask<N>, shift: u32) -> LaneMask<N> {
+        m.zip(m, |a, _| a & (1 << shift))
+    }
     #[inline(always)]
     fn splat(v: f32) -> Self {
         Lanes([v; N])

@@ -7,7 +7,7 @@
 //! T is infinite, signed by Eq. 6 (+inf when Eq. 6 is exactly 0, "neutral"); P is infinite for
 //! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
 
-use crate::exact::{bit, div, mad, mul, select};
+use crate::exact::{Lanes, Real, div, mad, mul, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::sampling::dist::Descriptor;
 
@@ -103,64 +103,73 @@ pub struct EnergySinkConsts {
     pub allow_r: u32,
 }
 
-/// The groups of Eqs. 1-4 and 22 plus gamma and Omega, from the sampled inputs.
+/// The groups of Eqs. 1-4 and 22 plus gamma and Omega, from the sampled inputs: `f32` for one
+/// sample, [`Lanes`] for many.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Groups {
-    pub alpha: f32,
-    pub beta1: f32,
-    pub beta2: f32,
-    pub rho: f32,
-    pub sigma: f32,
-    pub eta: f32,
-    pub gamma: f32,
-    pub r: f32,
-    pub omega: f32,
+pub struct Groups<R = f32> {
+    pub alpha: R,
+    pub beta1: R,
+    pub beta2: R,
+    pub rho: R,
+    pub sigma: R,
+    pub eta: R,
+    pub gamma: R,
+    pub r: R,
+    pub omega: R,
     /// J in kg m^2 (1 for the nondimensional form), for k_min.
-    pub j: f32,
+    pub j: R,
 }
 
 /// Physical SI inputs to groups (Eqs. 1, 2, 3, 22) with the invalid-input bits.
 #[inline(always)]
-pub fn physical_groups(x: &[f32], form: u32, allow_r: u32) -> (Groups, u32) {
+pub fn physical_groups<R: Real>(x: &[R], form: u32, allow_r: u32) -> (Groups<R>, R::Bits) {
+    let c = R::splat;
     let (x1, x2, b1, b2, ma, mb, a, b) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
-    let (k, c, s, omega, r) = (x[8], x[9], x[10], x[11], x[12]);
+    let (k, cd, s, omega, r) = (x[8], x[9], x[10], x[11], x[12]);
     let m = div(mul(ma, mb), ma + mb);
     let ab = a + b;
     let mab2 = mul(mul(m, ab), ab);
     let ij = form == FORM_PHYSICAL_IJ;
-    let a1 = select(ij, x1 - b1, x1);
-    let a2 = select(ij, x2 - b2 - mab2, x2);
+    let a1 = if ij { x1 - b1 } else { x1 };
+    let a2 = if ij { x2 - b2 - mab2 } else { x2 };
     let i_sys = a1 + b1;
-    let j = select(ij, x2, a2 + b2 + mab2);
-    let rj = div(1.0, j);
+    let j = if ij { x2 } else { a2 + b2 + mab2 };
+    let rj = div(c(1.0), j);
     let g = Groups {
         alpha: mul(i_sys, rj),
         beta1: mul(b1, rj),
         beta2: mul(mad(mul(m, b), ab, b2), rj),
         rho: div(s, omega),
         sigma: div(k, mul(mul(j, omega), omega)),
-        eta: div(c, mul(j, omega)),
+        eta: div(cd, mul(j, omega)),
         gamma: mul(mul(mul(m, a), b), rj),
         r,
         omega,
         j,
     };
     let sh = flags::INVALID_SHIFT;
-    let bad = bit(!(omega > 0.0), sh + 5)
-        | bit(allow_r == 0 && !(r >= 0.0 && r <= 1.0), sh + 6)
-        | bit(!(ma > 0.0 && mb > 0.0), sh + 7)
-        | bit(!(a1 > 0.0 && a2 > 0.0 && b1 > 0.0 && b2 > 0.0), sh + 8)
-        | bit(!(a >= 0.0 && b >= 0.0), sh + 9)
-        | bit(!(a1 <= 2.0 * a2), sh + 10)
-        | bit(!(b1 <= 2.0 * b2), sh + 11)
-        | bit(!(k >= 0.0 && c >= 0.0), sh + 12);
+    let zero = c(0.0);
+    let mut bad = R::bit(!omega.gt(zero), sh + 5)
+        | R::bit(!(ma.gt(zero) & mb.gt(zero)), sh + 7)
+        | R::bit(
+            !(a1.gt(zero) & a2.gt(zero) & b1.gt(zero) & b2.gt(zero)),
+            sh + 8,
+        )
+        | R::bit(!(a.ge(zero) & b.ge(zero)), sh + 9)
+        | R::bit(!a1.le(c(2.0) * a2), sh + 10)
+        | R::bit(!b1.le(c(2.0) * b2), sh + 11)
+        | R::bit(!(k.ge(zero) & cd.ge(zero)), sh + 12);
+    if allow_r == 0 {
+        bad = bad | R::bit(!(r.ge(zero) & r.le(c(1.0))), sh + 6);
+    }
     (g, bad)
 }
 
 /// Nondimensional inputs with the invalid-input bits (only rules that leave the model
 /// meaningless; unrealizable groups are flagged separately).
 #[inline(always)]
-pub fn given_groups(x: &[f32], allow_r: u32) -> (Groups, u32) {
+pub fn given_groups<R: Real>(x: &[R], allow_r: u32) -> (Groups<R>, R::Bits) {
+    let c = R::splat;
     let g = Groups {
         alpha: x[0],
         beta1: x[1],
@@ -171,55 +180,61 @@ pub fn given_groups(x: &[f32], allow_r: u32) -> (Groups, u32) {
         r: x[6],
         omega: x[7],
         gamma: x[8],
-        j: 1.0,
+        j: c(1.0),
     };
     let sh = flags::INVALID_SHIFT;
-    let bad = bit(!(g.beta1 > 0.0), sh)
-        | bit(!(g.alpha > g.beta1), sh + 1)
-        | bit(!(g.beta2 > 0.0 && g.beta2 < 1.0), sh + 2)
-        | bit(!(g.sigma >= 0.0), sh + 3)
-        | bit(!(g.eta >= 0.0), sh + 4)
-        | bit(!(g.omega > 0.0), sh + 5)
-        | bit(allow_r == 0 && !(g.r >= 0.0 && g.r <= 1.0), sh + 6)
-        | bit(!(g.gamma >= 0.0), sh + 13);
+    let zero = c(0.0);
+    let mut bad = R::bit(!g.beta1.gt(zero), sh)
+        | R::bit(!g.alpha.gt(g.beta1), sh + 1)
+        | R::bit(!(g.beta2.gt(zero) & g.beta2.lt(c(1.0))), sh + 2)
+        | R::bit(!g.sigma.ge(zero), sh + 3)
+        | R::bit(!g.eta.ge(zero), sh + 4)
+        | R::bit(!g.omega.gt(zero), sh + 5)
+        | R::bit(!g.gamma.ge(zero), sh + 13);
+    if allow_r == 0 {
+        bad = bad | R::bit(!(g.r.ge(zero) & g.r.le(c(1.0))), sh + 6);
+    }
     (g, bad)
 }
 
 /// Unrealizable-groups bits (flag only).
 #[inline(always)]
-pub fn unrealizable(g: &Groups) -> u32 {
+pub fn unrealizable<R: Real>(g: &Groups<R>) -> R::Bits {
+    let c = R::splat;
     let sh = flags::UNREALIZABLE_SHIFT;
     let bg = g.beta2 - g.gamma;
-    bit(!(g.beta1 <= 2.0 * bg), sh)
-        | bit(
-            !(g.alpha - g.beta1 <= 2.0 * (1.0 - g.beta2 - g.gamma)),
+    R::bit(!g.beta1.le(c(2.0) * bg), sh)
+        | R::bit(
+            !(g.alpha - g.beta1).le(c(2.0) * (c(1.0) - g.beta2 - g.gamma)),
             sh + 1,
         )
-        | bit(!(g.gamma < mul(g.beta2, 1.0 - g.beta2)), sh + 2)
+        | R::bit(!g.gamma.lt(mul(g.beta2, c(1.0) - g.beta2)), sh + 2)
 }
 
 /// Energy-sink results, in units of tau = Omega t unless named otherwise.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SinkResult {
-    pub lambda: f32,
-    pub cap_lambda: f32,
-    pub t_tau: f32,
-    pub t_abs_min: f32,
-    pub p: f32,
-    pub dissipation: f32,
-    pub sigma_min: f32,
+pub struct SinkResult<R = f32> {
+    pub lambda: R,
+    pub cap_lambda: R,
+    pub t_tau: R,
+    pub t_abs_min: R,
+    pub p: R,
+    pub dissipation: R,
+    pub sigma_min: R,
     /// (alpha rho + beta1) lambda, the Eq. 6 product.
-    pub eq6: f32,
+    pub eq6: R,
 }
 
 /// Eqs. 4, 2c, 5, 6, 8, 27, 29 and sigma_min for T0 (in tau units).
 #[inline(always)]
-pub fn energy_sink(g: &Groups, t0_tau: f32) -> SinkResult {
-    let lambda = mad(g.rho, g.alpha - 1.0, g.beta1) - g.r;
+pub fn energy_sink<R: Real>(g: &Groups<R>, t0_tau: R) -> SinkResult<R> {
+    let c = R::splat;
+    let (zero, inf) = (c(0.0), c(f32::INFINITY));
+    let lambda = mad(g.rho, g.alpha - c(1.0), g.beta1) - g.r;
     let cap_lambda = mad(
         g.rho,
         mad(g.alpha, g.beta2, -g.beta1),
-        mul(g.beta1, g.beta2 - 1.0),
+        mul(g.beta1, g.beta2 - c(1.0)),
     );
     let h1 = mad(g.alpha, g.rho, g.beta1);
     let eq6 = mul(h1, lambda);
@@ -227,19 +242,19 @@ pub fn energy_sink(g: &Groups, t0_tau: f32) -> SinkResult {
     let le = mul(lambda, g.eta);
     let num = mad(g.sigma, g.sigma, mul(le, le));
     let den = mul(mul(lam2, g.eta), eq6);
-    let inf_signed = select(eq6 < 0.0, f32::NEG_INFINITY, f32::INFINITY);
-    let t_tau = select(den == 0.0, inf_signed, div(num, den));
+    let inf_signed = select(eq6.lt(zero), c(f32::NEG_INFINITY), inf);
+    let t_tau = select(den.eq(zero), inf_signed, div(num, den));
     let tmin_den = mul(lam2, h1.abs());
-    let t_abs_min = select(tmin_den == 0.0, f32::INFINITY, div(2.0 * g.sigma, tmin_den));
+    let t_abs_min = select(tmin_den.eq(zero), inf, div(c(2.0) * g.sigma, tmin_den));
     let p = select(
-        lambda == 0.0,
-        f32::INFINITY,
-        div(crate::exact::consts::TAU, lambda.abs()),
+        lambda.eq(zero),
+        inf,
+        div(c(crate::exact::consts::TAU), lambda.abs()),
     );
     // Eq. 29 divided by J Omega^3 xi^2; zero excitation or damping dissipates nothing.
     let diss_num = mul(mul(g.eta, mul(lambda, lambda)), lam2);
-    let dissipation = select(diss_num == 0.0, 0.0, div(diss_num, num));
-    let sigma_min = mul(0.5 * lam2, mul(t0_tau, h1).abs());
+    let dissipation = select(diss_num.eq(zero), zero, div(diss_num, num));
+    let sigma_min = mul(c(0.5) * lam2, mul(t0_tau, h1).abs());
     SinkResult {
         lambda,
         cap_lambda,
@@ -272,9 +287,8 @@ pub fn eval(
     out[n..n + N_OUTPUTS].copy_from_slice(&r);
 }
 
-/// Evaluate `out.len() / words` samples from `first` (CPU fast path): inputs drawn
-/// `LANES` samples at a time, then the same per-sample model as [`eval`], written so that the
-/// compiler vectorizes it across the lanes.
+/// Evaluate `out.len() / words` samples from `first` (CPU fast path): the same operations as
+/// [`eval`], on [`Lanes`] of `LANES` samples.
 #[inline(always)]
 pub fn eval_block(
     kp: &KernelParams,
@@ -287,7 +301,6 @@ pub fn eval_block(
     let n = dists.len();
     let words = n + N_OUTPUTS;
     let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
-    let mut res = [[0u32; N_OUTPUTS]; LANES];
     for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
         let base = first + (c * LANES) as u64;
         if chunk.len() < words * LANES {
@@ -297,73 +310,60 @@ pub fn eval_block(
             continue;
         }
         sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
-        // The form is hoisted out of the lane loop so each loop body is branch-free.
-        if ec.form == FORM_GROUPS {
-            finish_lanes::<false>(ec, &xs, &mut res);
-        } else {
-            finish_lanes::<true>(ec, &xs, &mut res);
-        }
+        let x = xs.map(Lanes);
+        let (vals, fl, _, _) = sink_values(ec, groups_of(ec, &x));
+        let vals = vals.map(|v| crate::exact::canonical(v).0);
         for (l, rec) in chunk.chunks_exact_mut(words).enumerate() {
             for (o, col) in rec.iter_mut().zip(&xs[..n]) {
                 *o = col[l].to_bits();
             }
-            rec[n..].copy_from_slice(&res[l]);
+            for (o, col) in rec[n..].iter_mut().zip(&vals) {
+                *o = col[l].to_bits();
+            }
+            rec[words - 1] = fl.0[l];
         }
     }
 }
 
+/// The groups and invalid-input bits of the study's input form.
 #[inline(always)]
-fn finish_lanes<const PHYSICAL: bool>(
-    ec: &EnergySinkConsts,
-    xs: &[[f32; LANES]; MAX_INPUTS],
-    res: &mut [[u32; N_OUTPUTS]; LANES],
-) {
-    for (l, r) in res.iter_mut().enumerate() {
-        let mut x = [0.0f32; MAX_INPUTS];
-        for (xp, col) in x.iter_mut().zip(xs) {
-            *xp = col[l];
-        }
-        let gb = if PHYSICAL {
-            physical_groups(&x, ec.form, ec.allow_r)
-        } else {
-            given_groups(&x, ec.allow_r)
-        };
-        *r = finish_groups(ec, gb);
+pub fn groups_of<R: Real>(ec: &EnergySinkConsts, x: &[R; MAX_INPUTS]) -> (Groups<R>, R::Bits) {
+    if ec.form == FORM_GROUPS {
+        given_groups(x, ec.allow_r)
+    } else {
+        physical_groups(x, ec.form, ec.allow_r)
     }
 }
 
 /// The model and limit states of one sample from its inputs: the output words of its record.
 #[inline(always)]
 fn finish(ec: &EnergySinkConsts, x: &[f32; MAX_INPUTS]) -> [u32; N_OUTPUTS] {
-    let gb = if ec.form == FORM_GROUPS {
-        given_groups(x, ec.allow_r)
-    } else {
-        physical_groups(x, ec.form, ec.allow_r)
-    };
-    finish_groups(ec, gb)
-}
-
-/// Eqs. 5-8, 27, 29 and the flags from the groups and the invalid-input bits.
-#[inline(always)]
-fn finish_groups(ec: &EnergySinkConsts, (g, bad): (Groups, u32)) -> [u32; N_OUTPUTS] {
+    let (g, bad) = groups_of(ec, x);
     sink_words(ec, &g, bad).0
 }
 
-/// The output words of a record from the groups and the invalid-input bits, with the
-/// energy-sink result and 1/Omega (the cubic kernel builds on them).
+/// The output values (before the flag word) and the flag word of a record from the groups and
+/// the invalid-input bits, with the energy-sink result and 1/Omega.
 #[inline(always)]
-pub fn sink_words(
+pub fn sink_values<R: Real>(
     ec: &EnergySinkConsts,
-    g: &Groups,
-    bad: u32,
-) -> ([u32; N_OUTPUTS], SinkResult, f32) {
-    let rw = div(1.0, g.omega);
-    let sr = energy_sink(g, mul(ec.t0, g.omega));
+    (g, bad): (Groups<R>, R::Bits),
+) -> ([R; N_OUTPUTS - 1], R::Bits, SinkResult<R>, R) {
+    let c = R::splat;
+    let rw = div(c(1.0), g.omega);
+    let sr = energy_sink(&g, mul(c(ec.t0), g.omega));
     let t = mul(sr.t_tau, rw);
     let k_min = mul(mul(mul(sr.sigma_min, g.j), g.omega), g.omega);
-    let stable = sr.eq6 > 0.0;
-    let mut fl = bad | unrealizable(g) | bit(stable, 0) | bit(sr.eq6 == 0.0, 1) | bit(!stable, 2);
-    fl |= bit(ec.t_max > 0.0 && !(t > 0.0 && t < ec.t_max), 3);
+    let zero = c(0.0);
+    let stable = sr.eq6.gt(zero);
+    let mut fl = bad
+        | unrealizable(&g)
+        | R::bit(stable, 0)
+        | R::bit(sr.eq6.eq(zero), 1)
+        | R::bit(!stable, 2);
+    if ec.t_max > 0.0 {
+        fl = fl | R::bit(!(t.gt(zero) & t.lt(c(ec.t_max))), 3);
+    }
     let vals = [
         g.alpha,
         g.beta1,
@@ -383,6 +383,18 @@ pub fn sink_words(
         sr.sigma_min,
         k_min,
     ];
+    (vals, fl, sr, rw)
+}
+
+/// The output words of one sample's record from the groups and the invalid-input bits, with
+/// the energy-sink result and 1/Omega (the cubic kernel builds on them).
+#[inline(always)]
+pub fn sink_words(
+    ec: &EnergySinkConsts,
+    g: &Groups,
+    bad: u32,
+) -> ([u32; N_OUTPUTS], SinkResult, f32) {
+    let (vals, fl, sr, rw) = sink_values(ec, (*g, bad));
     let mut r = [0u32; N_OUTPUTS];
     for (o, v) in r.iter_mut().zip(vals.iter()) {
         *o = crate::exact::canonical(*v).to_bits();
