@@ -2,6 +2,7 @@
 //! functions of the sample index, so the split cannot change a record.
 
 use super::Kernel;
+use crate::kernels::common::LANES;
 use rayon::prelude::*;
 
 /// Samples per rayon task.
@@ -57,23 +58,39 @@ impl CpuBackend {
     }
 }
 
-/// A CPU fast path that can be compiled for several vector widths.
+/// A CPU fast path over blocks of `LANES` consecutive samples, compiled for several vector
+/// widths. The methods must be `#[inline(always)]` so that they are compiled inside the
+/// target-feature functions below.
 pub trait LaneBlock {
-    /// Records of consecutive samples from `first`; must be `#[inline(always)]` so that it is
-    /// compiled inside the target-feature functions below.
-    fn lane_block(&self, first: u64, out: &mut [u32]);
+    /// Words per record.
+    fn words(&self) -> usize;
+    /// The record of sample `index` (the scalar twin; it serves a partial last block).
+    fn one(&self, index: u64, rec: &mut [u32]);
+    /// The records of the `LANES` samples from `base` (`recs.len() == LANES * words`).
+    fn lanes(&self, base: u64, recs: &mut [u32]);
 }
 
-/// Run `k.lane_block` compiled for the widest vector unit this CPU has. The operations are the
-/// same IEEE-754 operations at any width (Rust never fuses or reassociates), so every path
-/// gives the same bits.
+/// Records of consecutive samples from `first` by `k`, compiled for the widest vector unit this
+/// CPU has. The operations are the same IEEE-754 operations at any width (Rust never fuses or
+/// reassociates), so every path gives the same bits.
 pub fn with_simd<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
     struct Block<'a, K>(&'a K, u64, &'a mut [u32]);
     impl<K: LaneBlock> SimdTask for Block<'_, K> {
         type Output = ();
         #[inline(always)]
         fn run(self) {
-            self.0.lane_block(self.1, self.2);
+            let Block(k, first, out) = self;
+            let words = k.words();
+            for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
+                let base = first + (c * LANES) as u64;
+                if chunk.len() == words * LANES {
+                    k.lanes(base, chunk);
+                } else {
+                    for (j, rec) in chunk.chunks_exact_mut(words).enumerate() {
+                        k.one(base + j as u64, rec);
+                    }
+                }
+            }
         }
     }
     simd(Block(k, first, out));

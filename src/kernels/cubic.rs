@@ -65,9 +65,7 @@ use crate::exact::consts::TAU;
 use crate::exact::{bit, canonical, div, exp, hex_f32, ln, mad, mul, rcp, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::kernels::energy_sink::EnergySinkKernel;
-use crate::kernels::energy_sink::{
-    self as es, EnergySinkConsts, FORM_GROUPS, Groups, MAX_INPUTS, SinkResult,
-};
+use crate::kernels::energy_sink::{self as es, EnergySinkConsts, Groups, MAX_INPUTS, SinkResult};
 use crate::sampling::dist::Descriptor;
 
 /// Aberth sweeps (all three roots each).
@@ -494,15 +492,6 @@ fn finish_groups(ec: &EnergySinkConsts, (g, bad): (Groups, u32)) -> [u32; N_OUTP
     r
 }
 
-#[inline(always)]
-fn groups_of(ec: &EnergySinkConsts, x: &[f32; MAX_INPUTS]) -> (Groups, u32) {
-    if ec.form == FORM_GROUPS {
-        es::given_groups(x, ec.allow_r)
-    } else {
-        es::physical_groups(x, ec.form, ec.allow_r)
-    }
-}
-
 /// Evaluate sample `index` into `out` (`n_inputs + N_OUTPUTS` words).
 #[inline(always)]
 pub fn eval(
@@ -516,84 +505,75 @@ pub fn eval(
     let mut x = [0.0f32; MAX_INPUTS];
     let n = dists.len();
     sample_inputs(kp, dists, given, index, &mut x[..n]);
-    let r = finish_groups(ec, groups_of(ec, &x));
+    let r = finish_groups(ec, es::groups_of(ec, &x));
     for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
         *o = xi.to_bits();
     }
     out[n..n + N_OUTPUTS].copy_from_slice(&r);
 }
 
-/// Evaluate `out.len() / words` samples from `first` (CPU fast path): inputs drawn `LANES`
-/// samples at a time, the groups and sink words per lane, then the Aberth sweeps with the lanes
-/// innermost (structure of arrays), so the compiler vectorizes across samples. The same
-/// operations as [`eval`] for every sample.
+/// Evaluate the `LANES` samples from `base` into `recs` (CPU fast path): inputs drawn together,
+/// the groups and sink words per lane, then the Aberth sweeps with the lanes innermost
+/// (structure of arrays), so the compiler vectorizes across samples. The same operations as
+/// [`eval`] for every sample.
 #[inline(always)]
-pub fn eval_block(
+pub fn eval_lanes(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
     given: &[f32],
-    first: u64,
-    out: &mut [u32],
+    base: u64,
+    recs: &mut [u32],
 ) {
     let n = dists.len();
     let words = n + N_OUTPUTS;
     let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
-    for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
-        let base = first + (c * LANES) as u64;
-        if chunk.len() < words * LANES {
-            for (j, rec) in chunk.chunks_exact_mut(words).enumerate() {
-                eval(kp, ec, dists, given, base + j as u64, rec);
-            }
-            continue;
+    sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+    let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
+    let mut lam = [0.0f32; LANES];
+    let mut kss = [Cubic {
+        ib: 0.0,
+        ib2: 0.0,
+        eta: 0.0,
+        b: 0.0,
+        c: 0.0,
+        le: 0.0,
+        c0: 0.0,
+    }; LANES];
+    let mut rws = [0.0f32; LANES];
+    let mut ks = [Cubic {
+        ib: 0.0,
+        ib2: 0.0,
+        eta: 0.0,
+        b: 0.0,
+        c: 0.0,
+        le: 0.0,
+        c0: 0.0,
+    }; LANES];
+    let mut z = [[cx(0.0, 0.0); 3]; LANES];
+    for l in 0..LANES {
+        let mut x = [0.0f32; MAX_INPUTS];
+        for (xp, col) in x.iter_mut().zip(&xs) {
+            *xp = col[l];
         }
-        sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
-        let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
-        let mut lam = [0.0f32; LANES];
-        let mut kss = [Cubic {
-            ib: 0.0,
-            ib2: 0.0,
-            eta: 0.0,
-            b: 0.0,
-            c: 0.0,
-            le: 0.0,
-            c0: 0.0,
-        }; LANES];
-        let mut rws = [0.0f32; LANES];
-        let mut ks = [Cubic {
-            ib: 0.0,
-            ib2: 0.0,
-            eta: 0.0,
-            b: 0.0,
-            c: 0.0,
-            le: 0.0,
-            c0: 0.0,
-        }; LANES];
-        let mut z = [[cx(0.0, 0.0); 3]; LANES];
-        for l in 0..LANES {
-            let mut x = [0.0f32; MAX_INPUTS];
-            for (xp, col) in x.iter_mut().zip(&xs) {
-                *xp = col[l];
-            }
-            let (g, bad) = groups_of(ec, &x);
-            let (w, sr, rw) = es::sink_words(ec, &g, bad);
-            sw[l] = w;
-            lam[l] = sr.lambda;
-            rws[l] = rw;
-            ks[l] = cubic_coefficients(&g, sr.lambda, sr.cap_lambda);
-            kss[l] = cubic_coefficients_s(&g, sr.lambda, ks[l].ib);
-            z[l] = start_values(&ks[l]);
+        let (g, bad) = es::groups_of(ec, &x);
+        let (w, sr, rw) = es::sink_words(ec, &g, bad);
+        sw[l] = w;
+        lam[l] = sr.lambda;
+        rws[l] = rw;
+        ks[l] = cubic_coefficients(&g, sr.lambda, sr.cap_lambda);
+        kss[l] = cubic_coefficients_s(&g, sr.lambda, ks[l].ib);
+        z[l] = start_values(&ks[l]);
+    }
+    aberth_lanes(&ks, &mut z);
+    for (l, rec) in recs.chunks_exact_mut(words).enumerate() {
+        for (o, col) in rec.iter_mut().zip(&xs[..n]) {
+            *o = col[l].to_bits();
         }
-        aberth_lanes(&ks, &mut z);
-        for (l, rec) in chunk.chunks_exact_mut(words).enumerate() {
-            for (o, col) in rec.iter_mut().zip(&xs[..n]) {
-                *o = col[l].to_bits();
-            }
-            let m = dominant(&ks[l], &kss[l], &z[l], lam[l]);
-            let cw = cubic_words(&m, rws[l], sw[l][es::N_OUTPUTS - 1]);
-            rec[n..n + es::N_OUTPUTS].copy_from_slice(&sw[l]);
-            rec[n + es::N_OUTPUTS..].copy_from_slice(&cw);
-        }
+        let m = dominant(&ks[l], &kss[l], &z[l], lam[l]);
+        let cw = cubic_words(&m, rws[l], sw[l][es::N_OUTPUTS - 1]);
+        rec[n..n + es::N_OUTPUTS].copy_from_slice(&sw[l]);
+        rec[n + es::N_OUTPUTS..].copy_from_slice(&cw);
     }
 }
 
@@ -666,8 +646,17 @@ impl crate::engine::Kernel for CubicKernel {
 
 impl crate::engine::cpu::LaneBlock for CubicKernel {
     #[inline(always)]
-    fn lane_block(&self, first: u64, out: &mut [u32]) {
+    fn words(&self) -> usize {
+        self.sink.dists.len() + N_OUTPUTS
+    }
+    #[inline(always)]
+    fn one(&self, index: u64, rec: &mut [u32]) {
         let k = &self.sink;
-        eval_block(&k.kp, &k.ec, &k.dists, &k.given, first, out);
+        eval(&k.kp, &k.ec, &k.dists, &k.given, index, rec);
+    }
+    #[inline(always)]
+    fn lanes(&self, base: u64, recs: &mut [u32]) {
+        let k = &self.sink;
+        eval_lanes(&k.kp, &k.ec, &k.dists, &k.given, base, recs);
     }
 }

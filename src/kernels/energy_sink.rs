@@ -287,41 +287,31 @@ pub fn eval(
     out[n..n + N_OUTPUTS].copy_from_slice(&r);
 }
 
-/// Evaluate `out.len() / words` samples from `first` (CPU fast path): the same operations as
-/// [`eval`], on [`Lanes`] of `LANES` samples.
+/// Evaluate the `LANES` samples from `base` into `recs` (CPU fast path): the same operations as
+/// [`eval`], on [`Lanes`].
 #[inline(always)]
-pub fn eval_block(
+pub fn eval_lanes(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
     given: &[f32],
-    first: u64,
-    out: &mut [u32],
+    base: u64,
+    recs: &mut [u32],
 ) {
     let n = dists.len();
     let words = n + N_OUTPUTS;
     let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
-    for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
-        let base = first + (c * LANES) as u64;
-        if chunk.len() < words * LANES {
-            for (j, rec) in chunk.chunks_exact_mut(words).enumerate() {
-                eval(kp, ec, dists, given, base + j as u64, rec);
-            }
-            continue;
+    sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+    let (vals, fl, _, _) = sink_values(ec, groups_of(ec, &xs.map(Lanes)));
+    let vals = vals.map(|v| crate::exact::canonical(v).0);
+    for (l, rec) in recs.chunks_exact_mut(words).enumerate() {
+        for (o, col) in rec.iter_mut().zip(&xs[..n]) {
+            *o = col[l].to_bits();
         }
-        sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
-        let x = xs.map(Lanes);
-        let (vals, fl, _, _) = sink_values(ec, groups_of(ec, &x));
-        let vals = vals.map(|v| crate::exact::canonical(v).0);
-        for (l, rec) in chunk.chunks_exact_mut(words).enumerate() {
-            for (o, col) in rec.iter_mut().zip(&xs[..n]) {
-                *o = col[l].to_bits();
-            }
-            for (o, col) in rec[n..].iter_mut().zip(&vals) {
-                *o = col[l].to_bits();
-            }
-            rec[words - 1] = fl.0[l];
+        for (o, col) in rec[n..].iter_mut().zip(&vals) {
+            *o = col[l].to_bits();
         }
+        rec[words - 1] = fl.0[l];
     }
 }
 
@@ -496,7 +486,15 @@ impl crate::engine::Kernel for EnergySinkKernel {
 
 impl crate::engine::cpu::LaneBlock for EnergySinkKernel {
     #[inline(always)]
-    fn lane_block(&self, first: u64, out: &mut [u32]) {
-        eval_block(&self.kp, &self.ec, &self.dists, &self.given, first, out);
+    fn words(&self) -> usize {
+        self.dists.len() + N_OUTPUTS
+    }
+    #[inline(always)]
+    fn one(&self, index: u64, rec: &mut [u32]) {
+        eval(&self.kp, &self.ec, &self.dists, &self.given, index, rec);
+    }
+    #[inline(always)]
+    fn lanes(&self, base: u64, recs: &mut [u32]) {
+        eval_lanes(&self.kp, &self.ec, &self.dists, &self.given, base, recs);
     }
 }

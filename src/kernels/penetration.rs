@@ -784,43 +784,34 @@ pub fn eval(
     out[n + o.values.len()] = o.flags;
 }
 
-/// [`eval`] for consecutive samples from `first` (CPU fast path): inputs drawn `LANES` samples
-/// at a time (vectorized), then the same per-sample model.
+/// [`eval`] for the `LANES` samples from `base` (CPU fast path): inputs drawn together
+/// (vectorized), then the same per-sample model.
 #[inline(always)]
-pub fn eval_block(
+pub fn eval_lanes(
     kp: &KernelParams,
     pc: &PenetrationConsts,
     dists: &[Descriptor],
-    first: u64,
-    out: &mut [u32],
+    base: u64,
+    recs: &mut [u32],
 ) {
     use crate::kernels::common::{LANES, sample_inputs_lanes};
     let n = dists.len().min(MAX_INPUTS);
     let words = n + N_OUTPUTS;
     let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
-    for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
-        let base = first + (c * LANES) as u64;
-        if chunk.len() < words * LANES {
-            for (j, rec) in chunk.chunks_exact_mut(words).enumerate() {
-                eval(kp, pc, dists, base + j as u64, rec);
-            }
-            continue;
+    sample_inputs_lanes(kp, &dists[..n], &[], base, &mut xs[..n]);
+    for (l, rec) in recs.chunks_exact_mut(words).enumerate() {
+        let mut x = [0.0f32; MAX_INPUTS];
+        for (xp, col) in x.iter_mut().zip(&xs[..n]) {
+            *xp = col[l];
         }
-        sample_inputs_lanes(kp, &dists[..n], &[], base, &mut xs[..n]);
-        for (l, rec) in chunk.chunks_exact_mut(words).enumerate() {
-            let mut x = [0.0f32; MAX_INPUTS];
-            for (xp, col) in x.iter_mut().zip(&xs[..n]) {
-                *xp = col[l];
-            }
-            let o = model(pc, &x, n);
-            for (w, xi) in rec.iter_mut().zip(x[..n].iter()) {
-                *w = xi.to_bits();
-            }
-            for (w, v) in rec[n..].iter_mut().zip(o.values.iter()) {
-                *w = v.to_bits();
-            }
-            rec[n + o.values.len()] = o.flags;
+        let o = model(pc, &x, n);
+        for (w, xi) in rec.iter_mut().zip(x[..n].iter()) {
+            *w = xi.to_bits();
         }
+        for (w, v) in rec[n..].iter_mut().zip(o.values.iter()) {
+            *w = v.to_bits();
+        }
+        rec[n + o.values.len()] = o.flags;
     }
 }
 
@@ -1050,7 +1041,15 @@ impl crate::engine::Kernel for PenetrationKernel {
 
 impl crate::engine::cpu::LaneBlock for PenetrationKernel {
     #[inline(always)]
-    fn lane_block(&self, first: u64, out: &mut [u32]) {
-        eval_block(&self.kp, &self.pc, &self.dists, first, out);
+    fn words(&self) -> usize {
+        self.dists.len().min(MAX_INPUTS) + N_OUTPUTS
+    }
+    #[inline(always)]
+    fn one(&self, index: u64, rec: &mut [u32]) {
+        eval(&self.kp, &self.pc, &self.dists, index, rec);
+    }
+    #[inline(always)]
+    fn lanes(&self, base: u64, recs: &mut [u32]) {
+        eval_lanes(&self.kp, &self.pc, &self.dists, base, recs);
     }
 }
