@@ -531,7 +531,7 @@ pub fn eval_lanes(
     sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
     let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
     let mut lam = [0.0f32; LANES];
-    let mut kss = [Cubic {
+    let none = Cubic {
         ib: 0.0,
         ib2: 0.0,
         eta: 0.0,
@@ -539,17 +539,9 @@ pub fn eval_lanes(
         c: 0.0,
         le: 0.0,
         c0: 0.0,
-    }; LANES];
+    };
+    let (mut ks, mut kss) = ([none; LANES], [none; LANES]);
     let mut rws = [0.0f32; LANES];
-    let mut ks = [Cubic {
-        ib: 0.0,
-        ib2: 0.0,
-        eta: 0.0,
-        b: 0.0,
-        c: 0.0,
-        le: 0.0,
-        c0: 0.0,
-    }; LANES];
     let mut z = [[cx(0.0, 0.0); 3]; LANES];
     for l in 0..LANES {
         let mut x = [0.0f32; MAX_INPUTS];
