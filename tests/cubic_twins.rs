@@ -631,30 +631,31 @@ fn edge_cases_have_defined_identical_results() {
     }
 }
 
-/// The cubic main repeats energy_sink's sampling and record writes verbatim (the functions
-/// themselves are shared through shaders/dualspin_groups.wgsl).
+/// Both dual-spin kernels take sampling and the energy-sink part of a record from the one
+/// shared `sink_record` (shaders/dualspin_groups.wgsl), not from copies of it.
 #[test]
-fn wgsl_copies_are_verbatim() {
-    let sink = include_str!("../shaders/energy_sink.wgsl");
-    let cubic = include_str!("../shaders/cubic.wgsl");
-    let m0 = cubic.find("@compute").expect("main");
-    let m1 = cubic
-        .find("    let m = linear_mode(g, sr);")
-        .expect("cubic part");
-    let main_head = cubic[m0..m1].trim_end();
+fn energy_sink_words_come_from_the_shared_wgsl() {
+    let groups = include_str!("../shaders/dualspin_groups.wgsl");
+    for (name, src) in [
+        ("energy_sink", include_str!("../shaders/energy_sink.wgsl")),
+        ("cubic", include_str!("../shaders/cubic.wgsl")),
+    ] {
+        assert!(
+            src.contains("sink_record(local)"),
+            "{name} calls sink_record"
+        );
+        assert!(
+            !src.contains("philox_words("),
+            "{name} samples only through sink_record"
+        );
+        assert!(
+            !src.contains("struct Params"),
+            "{name} uses the shared uniform"
+        );
+    }
     assert!(
-        sink.contains(main_head),
-        "the sampling part of main differs from energy_sink.wgsl"
-    );
-    let w0 = cubic
-        .find("    let base = local * P.record_words;")
-        .expect("writes");
-    let w1 = cubic
-        .find("    records[base + n + 18u]")
-        .expect("cubic writes");
-    assert!(
-        sink.contains(&cubic[w0..w1]),
-        "the energy-sink record writes differ from energy_sink.wgsl"
+        groups.contains("fn sink_record(local: u32)"),
+        "the shared function"
     );
 }
 
