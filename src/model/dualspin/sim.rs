@@ -769,6 +769,14 @@ mod tests {
         ((a - b) / b).abs()
     }
 
+    /// T*_37, T*_fit and P* of `got` against `want`, each within its relative tolerance.
+    fn assert_measures(label: &str, got: &SimResult, want: [f64; 3], tol: [f64; 3]) {
+        let got = [got.t_37, got.t_fit, got.p_star];
+        for (((name, g), w), t) in ["T37", "Tfit", "P"].iter().zip(got).zip(want).zip(tol) {
+            assert!(rel(g, w) < t, "{label}: {name} {g} vs {w}");
+        }
+    }
+
     /// Eq. 5, the energy-sink time constant, for the Table 1 ratios.
     fn t_eq5(g: &Groups) -> f64 {
         let lam = linear::lambda(g);
@@ -834,27 +842,7 @@ mod tests {
         for c in &CASES {
             let r = simulate(&c.groups, &SimOptions::default());
             let e = &c.rk4;
-            assert!(
-                rel(r.t_37, e.t_37) < 1e-9,
-                "{}: T37 {} vs {}",
-                c.id,
-                r.t_37,
-                e.t_37
-            );
-            assert!(
-                rel(r.t_fit, e.t_fit) < 1e-9,
-                "{}: Tfit {} vs {}",
-                c.id,
-                r.t_fit,
-                e.t_fit
-            );
-            assert!(
-                rel(r.p_star, e.p_star) < 1e-9,
-                "{}: P {} vs {}",
-                c.id,
-                r.p_star,
-                e.p_star
-            );
+            assert_measures(c.id, &r, [e.t_37, e.t_fit, e.p_star], [1e-9; 3]);
         }
     }
 
@@ -863,26 +851,11 @@ mod tests {
         for c in &CASES {
             let r = simulate(&c.groups, &SimOptions::default());
             let (e, tol) = (&c.reference, &c.rel_tol);
-            assert!(
-                rel(r.t_37, e.t_37) < tol.t_37,
-                "{}: T37 {} vs {}",
+            assert_measures(
                 c.id,
-                r.t_37,
-                e.t_37
-            );
-            assert!(
-                rel(r.t_fit, e.t_fit) < tol.t_fit,
-                "{}: Tfit {} vs {}",
-                c.id,
-                r.t_fit,
-                e.t_fit
-            );
-            assert!(
-                rel(r.p_star, e.p_star) < tol.p_star,
-                "{}: P {} vs {}",
-                c.id,
-                r.p_star,
-                e.p_star
+                &r,
+                [e.t_37, e.t_fit, e.p_star],
+                [tol.t_37, tol.t_fit, tol.p_star],
             );
         }
     }
@@ -933,24 +906,8 @@ mod tests {
         let opts = SimOptions::default();
         let exact = simulate(&g, &opts);
         let lin = simulate_with(&BendingLinearModel { groups: g }, &g, &opts);
-        assert!(
-            rel(lin.t_fit, exact.t_fit) < 7e-4,
-            "Tfit {} vs {}",
-            lin.t_fit,
-            exact.t_fit
-        );
-        assert!(
-            rel(lin.t_37, exact.t_37) < 7e-4,
-            "T37 {} vs {}",
-            lin.t_37,
-            exact.t_37
-        );
-        assert!(
-            rel(lin.p_star, exact.p_star) < 7e-4,
-            "P {} vs {}",
-            lin.p_star,
-            exact.p_star
-        );
+        let want = [exact.t_37, exact.t_fit, exact.p_star];
+        assert_measures("bending-linear vs exact", &lin, want, [7e-4; 3]);
     }
 
     #[test]
