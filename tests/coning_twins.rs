@@ -300,7 +300,7 @@ fn record_reduces_like_sim_measure_of_its_own_samples() {
     cases.extend((0..40).map(|_| ConingCase::new(random_groups(&mut rng), &opts)));
     for c in &cases {
         let inp = c.input;
-        let md = coning::model(&inp.groups);
+        let md = coning::model(inp.groups.to_array());
         let mut y = inp.y_init;
         let mut comp = [0.0f32; 7];
         let mut samples = vec![[f64::from(y[3]), f64::from(y[4])]];
@@ -453,6 +453,34 @@ fn records_do_not_depend_on_the_step_chunking() {
         .expect("pool");
     let one = pool.install(|| run_cases_cpu(&cases, 100));
     assert!(one == whole, "one thread vs all");
+}
+
+/// The CPU runner (trajectories in SIMD lanes, refilled from a queue) gives every trajectory the
+/// record of the scalar twin `advance` run alone: more cases than lanes, of very different
+/// lengths, growth stops with restarts, and call boundaries every 7 steps.
+#[test]
+fn lane_runner_matches_the_scalar_twin() {
+    let mut cases = random_cases();
+    cases.truncate(3 * coning::LANE_WIDTH + 5);
+    cases.extend(
+        golden_cases()
+            .into_iter()
+            .map(|(_, c)| c)
+            .filter(|c| c.max_steps() < 30_000),
+    );
+    for budget in [u32::MAX, 7] {
+        let lanes = run_cases_cpu(&cases, budget);
+        for (i, c) in cases.iter().enumerate() {
+            let mut want = vec![0u32; rec::WORDS];
+            while want[rec::FLAGS] & flags::DONE == 0 {
+                advance_words(&c.input.to_words(), &mut want, budget);
+            }
+            let got = &lanes[i * rec::WORDS..(i + 1) * rec::WORDS];
+            if let Some(d) = common::first_difference(got, &want, rec::WORDS) {
+                panic!("case {i}, budget {budget}: {d}");
+            }
+        }
+    }
 }
 
 fn gpu_parity(cases: &[ConingCase], what: &str) {

@@ -15,7 +15,7 @@
 
 use super::gpu::{GpuContext, WORKGROUP};
 use crate::error::GpuError;
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Most RK4 steps per invocation and dispatch (lavapipe's loop budget, with a wide margin).
 pub const MAX_STEPS_PER_DISPATCH: u32 = 100;
@@ -38,9 +38,18 @@ pub trait TrajectoryKernel: Sync {
     fn record_words(&self) -> usize;
     /// An upper bound on the steps the sample with this input takes (dispatch planning only).
     fn max_steps(&self, input: &[u32]) -> u64;
-    /// The CPU twin of one invocation: initialize the record if it is all zero, then take at
-    /// most `budget` steps.
-    fn advance_cpu(&self, input: &[u32], record: &mut [u32], budget: u32);
+    /// The CPU twin, on the calling thread: runs the samples that `next` hands out (indices
+    /// into `inputs`) to completion and passes each finished record to `done`. Every sample's
+    /// record must be that of its WGSL invocation run in calls of `budget` steps, each call
+    /// initializing an all-zero record and then taking at most `budget` steps; how the kernel
+    /// schedules samples (one at a time, several in SIMD lanes) is its own affair.
+    fn run_queue(
+        &self,
+        inputs: &[u32],
+        next: &dyn Fn() -> Option<usize>,
+        budget: u32,
+        done: &mut dyn FnMut(usize, &[u32]),
+    );
     /// Whether the record is finished.
     fn is_done(&self, record: &[u32]) -> bool;
 }
@@ -57,29 +66,33 @@ fn check_sizes(kernel: &dyn TrajectoryKernel, inputs: &[u32], records: &[u32]) -
     n
 }
 
-/// Runs every sample to completion on the CPU, rayon over samples (in the current pool: wrap
-/// the call in `ThreadPool::install` to choose the thread count). `budget` is the number of
-/// steps per `advance_cpu` call; it cannot change the results, and `u32::MAX` runs each sample
-/// in one call. `records` receives the finished records (its old contents are discarded).
+/// Runs every sample to completion on the CPU, one [`TrajectoryKernel::run_queue`] on every
+/// thread of the current rayon pool (wrap the call in `ThreadPool::install` to choose the thread
+/// count), all drawing from one queue. `budget` is the number of steps per call; it cannot
+/// change the results, and `u32::MAX` runs each sample in one call. `records` receives the
+/// finished records (its old contents are discarded).
 pub fn run_cpu(kernel: &dyn TrajectoryKernel, inputs: &[u32], records: &mut [u32], budget: u32) {
-    check_sizes(kernel, inputs, records);
+    let n = check_sizes(kernel, inputs, records);
     let (iw, rw) = (kernel.input_words(), kernel.record_words());
-    let budget = budget.max(1);
-    records.fill(0);
-    records
-        .par_chunks_mut(rw)
-        .zip(inputs.par_chunks(iw))
-        .with_max_len(1)
-        .for_each(|(rec, inp)| {
-            // The bound stops a run on a corrupt input instead of looping for ever.
-            let calls = kernel.max_steps(inp) / u64::from(budget) + 2;
-            for _ in 0..calls {
-                kernel.advance_cpu(inp, rec, budget);
-                if kernel.is_done(rec) {
-                    break;
-                }
-            }
+    // Longest first: the samples that finish last, when lanes and threads fall idle, are short.
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(kernel.max_steps(&inputs[i * iw..(i + 1) * iw])));
+    let cursor = AtomicUsize::new(0);
+    let next = || order.get(cursor.fetch_add(1, Ordering::Relaxed)).copied();
+    let parts = rayon::broadcast(|_| {
+        let (mut ids, mut words) = (Vec::new(), Vec::new());
+        kernel.run_queue(inputs, &next, budget, &mut |id, rec| {
+            ids.push(id);
+            words.extend_from_slice(rec);
         });
+        (ids, words)
+    });
+    records.fill(0);
+    for (ids, words) in parts {
+        for (id, rec) in ids.into_iter().zip(words.chunks_exact(rw)) {
+            records[id * rw..(id + 1) * rw].copy_from_slice(rec);
+        }
+    }
 }
 
 /// How a GPU run went.

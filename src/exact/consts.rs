@@ -32,6 +32,8 @@ pub const LN_P9: f32 = (1.0 / 9.0) as f32;
 pub const LN_P11: f32 = (1.0 / 11.0) as f32;
 /// 2/pi, for the quadrant of `sincos`.
 pub const TWO_OVER_PI: f32 = std::f64::consts::FRAC_2_PI as f32;
+/// 2^31, where a float-to-i32 conversion saturates (the quadrant of `sincos`).
+pub const I32_LIMIT: f32 = 2_147_483_648.0;
 /// pi/2 in three parts with trailing zero bits (Cody-Waite reduction).
 pub const PIO2_1: f32 = f32::from_bits(0x3FC9_0000);
 pub const PIO2_2: f32 = f32::from_bits(0x39FD_A000);

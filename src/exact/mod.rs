@@ -184,29 +184,43 @@ pub fn select_u32(cond: bool, t: u32, f: u32) -> u32 {
     if cond { t } else { f }
 }
 
+/// `i32(k) & 3` for an integral `k`, in floats: `k - 4 floor(k/4)` (exact), and 3 from 2^31 up,
+/// where the integer conversion saturates.
+#[inline(always)]
+fn quadrant<R: Real>(k: R) -> R {
+    let q = k - R::splat(4.0) * (R::splat(0.25) * k).floor();
+    select(k.ge(R::splat(I32_LIMIT)), R::splat(3.0), q)
+}
+
 /// `(sin x, cos x)`: `x = k pi/2 + r` with a three-part pi/2, Taylor polynomials on
 /// |r| <= pi/4, quadrant from k. Accurate to ~1.5e-7 absolute for |x| up to ~1e4.
+///
+/// The quadrant is the WGSL twin's `i32(k) & 3` in floats ([`quadrant`]), so that it vectorizes
+/// on lanes. Only a non-finite x, whose sine and cosine are NaN either way, takes another branch
+/// than the integer form.
 #[inline(always)]
-pub fn sincos(x: f32) -> (f32, f32) {
-    let k = mad(x, TWO_OVER_PI, 0.5).floor();
-    let r = mad(-k, PIO2_1, x);
-    let r = mad(-k, PIO2_2, r);
-    let r = mad(-k, PIO2_3, r);
+pub fn sincos<R: Real>(x: R) -> (R, R) {
+    let c = R::splat;
+    let k = mad(x, c(TWO_OVER_PI), c(0.5)).floor();
+    let r = mad(-k, c(PIO2_1), x);
+    let r = mad(-k, c(PIO2_2), r);
+    let r = mad(-k, c(PIO2_3), r);
     let r2 = mul(r, r);
-    let mut sp = SIN_P9;
-    sp = mad(sp, r2, SIN_P7);
-    sp = mad(sp, r2, SIN_P5);
-    sp = mad(sp, r2, SIN_P3);
+    let mut sp = c(SIN_P9);
+    sp = mad(sp, r2, c(SIN_P7));
+    sp = mad(sp, r2, c(SIN_P5));
+    sp = mad(sp, r2, c(SIN_P3));
     let s = mad(mul(sp, r2), r, r);
-    let mut cp = COS_P10;
-    cp = mad(cp, r2, COS_P8);
-    cp = mad(cp, r2, COS_P6);
-    cp = mad(cp, r2, COS_P4);
-    cp = mad(cp, r2, -0.5);
-    let c = mad(cp, r2, 1.0);
-    let q = (k as i32) & 3;
-    let sin = select(q == 0, s, select(q == 1, c, select(q == 2, -s, -c)));
-    let cos = select(q == 0, c, select(q == 1, -s, select(q == 2, -c, s)));
+    let mut cp = c(COS_P10);
+    cp = mad(cp, r2, c(COS_P8));
+    cp = mad(cp, r2, c(COS_P6));
+    cp = mad(cp, r2, c(COS_P4));
+    cp = mad(cp, r2, c(-0.5));
+    let co = mad(cp, r2, c(1.0));
+    let q = quadrant(k);
+    let (q0, q1, q2) = (q.eq(c(0.0)), q.eq(c(1.0)), q.eq(c(2.0)));
+    let sin = select(q0, s, select(q1, co, select(q2, -s, -co)));
+    let cos = select(q0, co, select(q1, -s, select(q2, -co, s)));
     (sin, cos)
 }
 

@@ -121,6 +121,32 @@ fn hex_literals_round_trip() {
     assert_eq!(hex_f32(-0.5), "-0x1.000000p-1f", "minus one half");
 }
 
+/// The float quadrant of `sincos` is the WGSL twin's `i32(k) & 3` (saturating conversion) for
+/// every integral k: small, negative, beyond 2^24 and beyond the i32 range.
+#[test]
+fn sincos_quadrant_is_the_saturating_integer_one() {
+    let mut ks: Vec<f32> = (-1000..1000).map(|k| k as f32).collect();
+    for e in 20..40 {
+        let p = (2.0f32).powi(e);
+        ks.extend([
+            p,
+            p + 4.0,
+            p - 4.0,
+            3.0 * p,
+            -p,
+            -3.0 * p,
+            f32::MAX,
+            -f32::MAX,
+        ]);
+    }
+    ks.extend([16_777_215.0, 16_777_217.0, -16_777_217.0, 2_147_483_520.0]);
+    for k in ks {
+        let k = k.floor();
+        let want = ((k as i32) & 3) as f32;
+        assert_eq!(super::quadrant(k), want, "quadrant of {k:e}");
+    }
+}
+
 /// Every function evaluated on `Lanes` gives, lane by lane, the bits of the scalar evaluation,
 /// over ordinary values and the special ones (zeros, subnormals, infinities, NaN, negatives).
 #[test]
@@ -173,6 +199,14 @@ fn lanes_match_the_scalar_functions_bit_for_bit() {
                     f(*xi)
                 );
             }
+        }
+    }
+    for chunk in xs.chunks_exact(64) {
+        let x = Lanes(<[f32; 64]>::try_from(chunk).expect("a chunk of 64"));
+        let (s, c) = sincos(x);
+        for (i, xi) in chunk.iter().enumerate() {
+            let (si, ci) = sincos(*xi);
+            assert!(same(si, s.0[i]) && same(ci, c.0[i]), "sincos({xi:e})");
         }
     }
     for chunk in xs.chunks_exact(64) {

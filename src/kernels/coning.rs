@@ -46,8 +46,12 @@
 //! the cancellation in `Σ j y - j̄ Σ y` on the host (f64) costs nothing that matters. The
 //! unwrapped phase is kept as an integer turn count plus the raw f32 angle, so it does not drift.
 
+mod lanes;
+
+pub use lanes::WIDTH as LANE_WIDTH;
+
 use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};
-use crate::exact::{atan2, ln, mad, mul, rcp, select, sincos};
+use crate::exact::{Real, atan2, ln, mad, mul, rcp, select, sincos};
 use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::sim::{self, SimOptions, SimResult, Status};
 
@@ -188,7 +192,7 @@ impl Groups32 {
         }
     }
 
-    fn to_array(self) -> [f32; 8] {
+    pub fn to_array(self) -> [f32; 8] {
         [
             self.alpha, self.beta1, self.beta2, self.gamma, self.rho, self.r, self.sigma, self.eta,
         ]
@@ -351,13 +355,13 @@ impl ConingCase {
 
 // ---- Kernel: the same functions, in the same order, as shaders/coning.wgsl ----
 
-type V3 = [f32; 3];
+type V3<R> = [R; 3];
 
 /// Opaque sum: the twin of WGSL `fence` (an XOR with the runtime zero), which keeps GPU
 /// compilers from simplifying the compensated sums algebraically. Rust never does, so here it is
 /// the identity.
 #[inline(always)]
-fn fence(x: f32) -> f32 {
+fn fence<R: Real>(x: R) -> R {
     x
 }
 
@@ -380,29 +384,29 @@ fn finite(x: f32) -> bool {
 }
 
 #[inline(always)]
-fn add3(a: V3, b: V3) -> V3 {
+fn add3<R: Real>(a: V3<R>, b: V3<R>) -> V3<R> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 #[inline(always)]
-fn scale3(s: f32, a: V3) -> V3 {
+fn scale3<R: Real>(s: R, a: V3<R>) -> V3<R> {
     [mul(s, a[0]), mul(s, a[1]), mul(s, a[2])]
 }
 
 /// `s a + b`.
 #[inline(always)]
-fn mad3(s: f32, a: V3, b: V3) -> V3 {
+fn mad3<R: Real>(s: R, a: V3<R>, b: V3<R>) -> V3<R> {
     [mad(s, a[0], b[0]), mad(s, a[1], b[1]), mad(s, a[2], b[2])]
 }
 
 /// `(a0 b0 + a1 b1) + a2 b2`.
 #[inline(always)]
-fn dot3(a: V3, b: V3) -> f32 {
+fn dot3<R: Real>(a: V3<R>, b: V3<R>) -> R {
     mad(a[2], b[2], mad(a[1], b[1], mul(a[0], b[0])))
 }
 
 #[inline(always)]
-fn cross3(a: V3, b: V3) -> V3 {
+fn cross3<R: Real>(a: V3<R>, b: V3<R>) -> V3<R> {
     [
         mul(a[1], b[2]) - mul(a[2], b[1]),
         mul(a[2], b[0]) - mul(a[0], b[2]),
@@ -413,51 +417,55 @@ fn cross3(a: V3, b: V3) -> V3 {
 /// The realization of §2 used by the kernel: `a = b = 1/2`, `M = 4 gamma`, so that
 /// `A2 + M a² = 1 - beta2 - gamma`, `B2 + M b² = beta2 - gamma` and `M a b = gamma` for every
 /// gamma >= 0 without a branch (gamma = 0 gives M = 0). Every product here is exact.
+/// Generic over [`Real`]: `f32` for one trajectory, [`Lanes`] for several in lockstep.
 #[derive(Debug, Clone, Copy)]
-pub struct Model {
-    a1: f32,
-    a2: f32,
-    b2: f32,
-    db: f32,
-    m: f32,
-    a: f32,
-    b: f32,
-    r: f32,
-    rr: f32,
-    sigma: f32,
-    eta: f32,
-    rho: f32,
+pub struct Model<R> {
+    a1: R,
+    a2: R,
+    b2: R,
+    db: R,
+    m: R,
+    a: R,
+    b: R,
+    r: R,
+    rr: R,
+    sigma: R,
+    eta: R,
+    rho: R,
 }
 
+/// The model of the groups `[alpha, beta1, beta2, gamma, rho, r, sigma, eta]`.
 #[inline(always)]
-pub fn model(g: &Groups32) -> Model {
-    let g2 = 2.0 * g.gamma;
-    let b2 = g.beta2 - g2;
+pub fn model<R: Real>(g: [R; 8]) -> Model<R> {
+    let [alpha, beta1, beta2, gamma, rho, r, sigma, eta] = g;
+    let c = R::splat;
+    let g2 = c(2.0) * gamma;
+    let b2 = beta2 - g2;
     Model {
-        a1: g.alpha - g.beta1,
-        a2: (1.0 - g.beta2) - g2,
+        a1: alpha - beta1,
+        a2: (c(1.0) - beta2) - g2,
         b2,
-        db: g.beta1 - b2,
-        m: 4.0 * g.gamma,
-        a: 0.5,
-        b: 0.5,
-        r: g.r,
-        rr: 1.0 - g.r,
-        sigma: g.sigma,
-        eta: g.eta,
-        rho: g.rho,
+        db: beta1 - b2,
+        m: c(4.0) * gamma,
+        a: c(0.5),
+        b: c(0.5),
+        r,
+        rr: c(1.0) - r,
+        sigma,
+        eta,
+        rho,
     }
 }
 
 /// `IA v` (platform central inertia).
 #[inline(always)]
-fn inertia_a(md: &Model, v: V3) -> V3 {
+fn inertia_a<R: Real>(md: &Model<R>, v: V3<R>) -> V3<R> {
     [mul(md.a1, v[0]), mul(md.a2, v[1]), mul(md.a2, v[2])]
 }
 
 /// `IB v = B2 v + (B1 - B2)(v . d1) d1` (rotor central inertia).
 #[inline(always)]
-fn inertia_b(md: &Model, v: V3, d1: V3) -> V3 {
+fn inertia_b<R: Real>(md: &Model<R>, v: V3<R>, d1: V3<R>) -> V3<R> {
     mad3(mul(md.db, dot3(v, d1)), d1, scale3(md.b2, v))
 }
 
@@ -469,23 +477,23 @@ fn inertia_b(md: &Model, v: V3, d1: V3) -> V3 {
     clippy::needless_range_loop,
     reason = "index loops keep the elimination comparable with the unrolled WGSL twin"
 )]
-fn solve5(mut m: [[f32; 5]; 5], mut f: [f32; 5]) -> [f32; 5] {
-    let mut inv = [0.0f32; 5];
+fn solve5<R: Real>(mut m: [[R; 5]; 5], mut f: [R; 5]) -> [R; 5] {
+    let mut inv = [R::splat(0.0); 5];
     for k in 0..5 {
         inv[k] = rcp(m[k][k]);
         for i in k + 1..5 {
             let l = mul(m[i][k], inv[k]);
             for j in k + 1..5 {
-                m[i][j] -= mul(l, m[k][j]);
+                m[i][j] = m[i][j] - mul(l, m[k][j]);
             }
-            f[i] -= mul(l, f[k]);
+            f[i] = f[i] - mul(l, f[k]);
         }
     }
-    let mut u = [0.0f32; 5];
+    let mut u = [R::splat(0.0); 5];
     for k in (0..5).rev() {
         let mut s = f[k];
         for j in k + 1..5 {
-            s -= mul(m[k][j], u[j]);
+            s = s - mul(m[k][j], u[j]);
         }
         u[k] = mul(s, inv[k]);
     }
@@ -496,28 +504,29 @@ fn solve5(mut m: [[f32; 5]; 5], mut f: [f32; 5]) -> [f32; 5] {
 /// The partial angular velocities are c1, c2, c3, 0, 0 (A) and c1, c2, c3, c2, d3 (B); their
 /// products with the inertia operators are written out (`e_i . v` is `v[i]`).
 #[inline(always)]
-pub fn rhs(md: &Model, x: &[f32; 7]) -> [f32; 7] {
+pub fn rhs<R: Real>(md: &Model<R>, x: &[R; 7]) -> [R; 7] {
+    let zero = R::splat(0.0);
     let u1 = md.rho + x[2];
     let (u2, u3, u4, u5) = (x[3], x[4], x[5], x[6]);
     let (s2, c2) = sincos(x[0]);
     let (s3, c3) = sincos(x[1]);
     // Step 1: bushing axes and angular velocities.
     let d1 = [mul(c2, c3), s3, -mul(s2, c3)];
-    let d3 = [s2, 0.0, c2];
+    let d3 = [s2, zero, c2];
     let wa = [u1, u2, u3];
     let wc = [u1 + md.r, u2, u3];
     let wd = [mad(u5, s2, wc[0]), wc[1] + u4, mad(u5, c2, wc[2])];
     let wb = mad3(md.rr, d1, wd);
     // Step 3: partial velocities of the reduced mass, v_r = a (wA_r x c1) + b (wB_r x d1).
     let bd1 = scale3(md.b, d1);
-    let v0 = [0.0, -bd1[2], bd1[1]];
-    let v3 = [bd1[2], 0.0, -bd1[0]];
-    let v1 = [v3[0], 0.0, v3[2] - md.a];
-    let v2 = [-bd1[1], md.a + bd1[0], 0.0];
+    let v0 = [zero, -bd1[2], bd1[1]];
+    let v3 = [bd1[2], zero, -bd1[0]];
+    let v1 = [v3[0], zero, v3[2] - md.a];
+    let v2 = [-bd1[1], md.a + bd1[0], zero];
     let v4 = scale3(md.b, cross3(d3, d1));
     // Step 4: the accelerations with every u' = 0.
-    let al_a = [0.0, -mul(md.r, u3), mul(md.r, u2)];
-    let al_d = mad3(u4, [-wc[2], 0.0, wc[0]], scale3(u5, cross3(wd, d3)));
+    let al_a = [zero, -mul(md.r, u3), mul(md.r, u2)];
+    let al_d = mad3(u4, [-wc[2], zero, wc[0]], scale3(u5, cross3(wd, d3)));
     let al_b = mad3(md.rr, cross3(wd, d1), al_d);
     let acc_a = [-mad(u3, u3, mul(u2, u2)), mul(wc[0], u2), mul(wc[0], u3)];
     let acc_b = add3(cross3(al_d, d1), cross3(wd, cross3(wd, d1)));
@@ -579,13 +588,13 @@ pub fn rhs(md: &Model, x: &[f32; 7]) -> [f32; 7] {
 
 /// `y + a x` per component.
 #[inline(always)]
-fn axpy7(a: f32, x: &[f32; 7], y: &[f32; 7]) -> [f32; 7] {
+fn axpy7<R: Real>(a: R, x: &[R; 7], y: &[R; 7]) -> [R; 7] {
     std::array::from_fn(|i| mad(a, x[i], y[i]))
 }
 
 /// `y + d` with Kahan compensation `c` (the low-order part the previous updates lost).
 #[inline(always)]
-fn kahan(y: f32, d: f32, c: f32) -> (f32, f32) {
+fn kahan<R: Real>(y: R, d: R, c: R) -> (R, R) {
     let e = fence(d + c);
     let t = fence(y + e);
     (t, fence(e - fence(t - y)))
@@ -595,22 +604,23 @@ fn kahan(y: f32, d: f32, c: f32) -> (f32, f32) {
 /// an increment far below the ulp of its component (the slow drift of du1, the amplitude change
 /// of a nearly neutral coning mode) is then not lost step after step. Returns `(y, c)`.
 #[inline(always)]
-pub fn rk4_step(
-    md: &Model,
-    y: &[f32; 7],
-    c: &[f32; 7],
-    h2: f32,
-    h: f32,
-    h6: f32,
-) -> ([f32; 7], [f32; 7]) {
+pub fn rk4_step<R: Real>(
+    md: &Model<R>,
+    y: &[R; 7],
+    c: &[R; 7],
+    h2: R,
+    h: R,
+    h6: R,
+) -> ([R; 7], [R; 7]) {
     let k1 = rhs(md, y);
     let k2 = rhs(md, &axpy7(h2, &k1, y));
     let k3 = rhs(md, &axpy7(h2, &k2, y));
     let k4 = rhs(md, &axpy7(h, &k3, y));
-    let mut yn = [0.0f32; 7];
-    let mut cn = [0.0f32; 7];
+    let two = R::splat(2.0);
+    let mut yn = *y;
+    let mut cn = *c;
     for i in 0..7 {
-        let d = mul(h6, mad(2.0, k3[i], mad(2.0, k2[i], k1[i])) + k4[i]);
+        let d = mul(h6, mad(two, k3[i], mad(two, k2[i], k1[i])) + k4[i]);
         (yn[i], cn[i]) = kahan(y[i], d, c[i]);
     }
     (yn, cn)
@@ -868,7 +878,7 @@ fn sample_b(inp: &Input, s: &mut Slot) {
 /// call. Twin of the WGSL `main` for one invocation.
 #[inline(always)]
 pub fn advance(inp: &Input, s: &mut Slot, budget: u32) {
-    let md = model(&inp.groups);
+    let md = model(inp.groups.to_array());
     if (s.flags & flags::INIT) == 0 {
         init(inp, s);
     }
@@ -1090,8 +1100,14 @@ impl crate::engine::trajectory::TrajectoryKernel for ConingKernel {
     fn max_steps(&self, input: &[u32]) -> u64 {
         ConingCase::max_steps_of(&Input::load(input))
     }
-    fn advance_cpu(&self, input: &[u32], record: &mut [u32], budget: u32) {
-        advance_words(input, record, budget);
+    fn run_queue(
+        &self,
+        inputs: &[u32],
+        next: &dyn Fn() -> Option<usize>,
+        budget: u32,
+        done: &mut dyn FnMut(usize, &[u32]),
+    ) {
+        lanes::run_queue(inputs, next, budget, done);
     }
     fn is_done(&self, record: &[u32]) -> bool {
         (record[rec::FLAGS] & flags::DONE) != 0
@@ -1164,7 +1180,7 @@ mod tests {
         let mut x64 = x;
         x64[2] += g.rho;
         let want = ExactModel::new(&g32.to_f64()).rhs(&x64);
-        let got = rhs(&model(&g32), &x.map(|v| v as f32));
+        let got = rhs(&model(g32.to_array()), &x.map(|v| v as f32));
         for i in 0..7 {
             let err = (f64::from(got[i]) - want[i]).abs();
             assert!(

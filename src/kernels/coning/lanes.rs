@@ -1,0 +1,168 @@
+//! The CPU runner of the coning kernel: [`WIDTH`] trajectories advance in lockstep, one per SIMD
+//! lane, so that the RK4 step (nearly all of the work) runs on the vector units.
+//!
+//! Only the step is vectorized: [`rk4_step`] over [`Lanes`] is, lane by lane, the scalar step's
+//! operations, so each lane's state has the bits of a scalar run. Everything else a trajectory
+//! does (initialization, the measurement at every grid sample, the stop, the restart of pass B)
+//! is the scalar code of [`super::advance`], run for one lane at a time on its own [`Slot`]
+//! whenever that lane reaches a grid sample; the lane's state is copied into its slot before and
+//! back after, since a restart resets it. A lane whose trajectory is done takes the next one from
+//! the queue at once, so lanes stay busy while trajectories of very different lengths finish.
+//!
+//! `budget` plays the part it has for [`super::advance`]: after every `budget` steps of a
+//! trajectory its record is stored to words and loaded back, as between two calls, so that runs
+//! with any budget can be compared with the GPU's chunked dispatches.
+
+use super::{Input, Slot, flags, init, model, rec, rk4_step, sample_a, sample_b};
+use crate::exact::{Lanes, Real};
+
+/// Trajectories per lane set: one AVX-512 register of f32.
+pub const WIDTH: usize = 16;
+
+type V = Lanes<WIDTH>;
+
+/// One lane's trajectory: its sample index, input, scalar record and step counters.
+#[derive(Clone, Copy)]
+struct Lane {
+    id: usize,
+    inp: Input,
+    s: Slot,
+    /// Steps since the record was last loaded (the budget's call boundary).
+    since: u32,
+    /// More steps than this means a corrupt input: the lane gives up (record not done).
+    bound: u64,
+}
+
+/// The vector state of the lane set: the model, the step sizes and the RK4 state per lane.
+struct Vectors {
+    groups: [V; 8],
+    h2: V,
+    h: V,
+    h6: V,
+    y: [V; 7],
+    c: [V; 7],
+}
+
+impl Vectors {
+    fn put_state(&mut self, i: usize, s: &Slot) {
+        for j in 0..7 {
+            self.y[j].0[i] = s.y[j];
+            self.c[j].0[i] = s.c[j];
+        }
+    }
+
+    fn take_state(&self, i: usize, s: &mut Slot) {
+        for j in 0..7 {
+            s.y[j] = self.y[j].0[i];
+            s.c[j] = self.c[j].0[i];
+        }
+    }
+
+    fn put_input(&mut self, i: usize, inp: &Input) {
+        for (g, v) in self.groups.iter_mut().zip(inp.groups.to_array()) {
+            g.0[i] = v;
+        }
+        self.h2.0[i] = inp.h2;
+        self.h.0[i] = inp.h;
+        self.h6.0[i] = inp.h6;
+    }
+}
+
+/// The record of `lane` as words.
+fn words(lane: &Lane) -> [u32; rec::WORDS] {
+    let mut w = [0u32; rec::WORDS];
+    lane.s.store(&mut w);
+    w
+}
+
+/// Runs the trajectories that `next` hands out (sample indices into `inputs`, laid out as
+/// [`super::input`]) to completion and passes each finished record to `done`.
+pub fn run_queue(
+    inputs: &[u32],
+    next: &dyn Fn() -> Option<usize>,
+    budget: u32,
+    done: &mut dyn FnMut(usize, &[u32]),
+) {
+    let iw = super::input::WORDS;
+    let budget = budget.max(1);
+    let zero = V::splat(0.0);
+    let mut v = Vectors {
+        groups: [zero; 8],
+        h2: zero,
+        h: zero,
+        h6: zero,
+        y: [zero; 7],
+        c: [zero; 7],
+    };
+    let mut lanes: [Option<Lane>; WIDTH] = [None; WIDTH];
+    let mut md = model(v.groups);
+    let mut queue_empty = false;
+    loop {
+        // Refill: every lane without a running trajectory takes the next one. Idle lanes (the
+        // queue is empty) step whatever state they hold; nothing reads it.
+        let mut refilled = false;
+        for (i, slot) in lanes.iter_mut().enumerate() {
+            while !queue_empty && slot.is_none_or(|l| l.s.flags & flags::DONE != 0) {
+                if let Some(l) = slot.take() {
+                    done(l.id, &words(&l));
+                }
+                let Some(id) = next() else {
+                    queue_empty = true;
+                    break;
+                };
+                let inp = Input::load(&inputs[id * iw..(id + 1) * iw]);
+                let mut s = Slot::load(&[0; rec::WORDS]);
+                init(&inp, &mut s);
+                v.put_input(i, &inp);
+                v.put_state(i, &s);
+                *slot = Some(Lane {
+                    id,
+                    inp,
+                    s,
+                    since: 0,
+                    bound: super::ConingCase::max_steps_of(&inp),
+                });
+                refilled = true;
+            }
+            if let Some(l) = slot.take_if(|l| l.s.flags & flags::DONE != 0) {
+                done(l.id, &words(&l));
+            }
+        }
+        if lanes.iter().all(Option::is_none) {
+            return;
+        }
+        if refilled {
+            md = model(v.groups);
+        }
+        (v.y, v.c) = rk4_step(&md, &v.y, &v.c, v.h2, v.h, v.h6);
+        for (i, slot) in lanes.iter_mut().enumerate() {
+            let Some(l) = slot else { continue };
+            l.s.steps += 1;
+            l.s.sub += 1;
+            l.since += 1;
+            if l.s.sub >= l.inp.substeps {
+                l.s.sub = 0;
+                l.s.k += 1;
+                v.take_state(i, &mut l.s);
+                if (l.s.flags & flags::STOPPED) == 0 {
+                    sample_a(&l.inp, &mut l.s);
+                } else {
+                    sample_b(&l.inp, &mut l.s);
+                }
+                v.put_state(i, &l.s);
+            }
+            if l.since >= budget && (l.s.flags & flags::DONE) == 0 {
+                // A call boundary: the record goes through its words (NaNs made canonical).
+                v.take_state(i, &mut l.s);
+                l.s = Slot::load(&words(l));
+                v.put_state(i, &l.s);
+                l.since = 0;
+            }
+            if u64::from(l.s.steps) > l.bound {
+                v.take_state(i, &mut l.s);
+                done(l.id, &words(l));
+                *slot = None;
+            }
+        }
+    }
+}
