@@ -227,26 +227,27 @@ pub fn sincos<R: Real>(x: R) -> (R, R) {
 /// Four-quadrant arctangent: fold to [0, 1] by |y|/|x| or |x|/|y|, shift by pi/4 above
 /// tan(pi/8), minimax odd polynomial (Cephes atanf coefficients), unfold. atan2(0, 0) = 0.
 #[inline(always)]
-pub fn atan2(y: f32, x: f32) -> f32 {
+pub fn atan2<R: Real>(y: R, x: R) -> R {
+    let c = R::splat;
     let ax = x.abs();
     let ay = y.abs();
-    let swap = ay > ax;
+    let swap = ay.gt(ax);
     let num = select(swap, ax, ay);
     let den = select(swap, ay, ax);
-    let t = div(num, select(den == 0.0, 1.0, den));
+    let t = div(num, select(den.eq(c(0.0)), c(1.0), den));
     // atan(t) = pi/4 + atan((t-1)/(t+1)) for t > tan(pi/8).
-    let shift = t > TAN_PI_8;
-    let tr = select(shift, div(t - 1.0, t + 1.0), t);
+    let shift = t.gt(c(TAN_PI_8));
+    let tr = select(shift, div(t - c(1.0), t + c(1.0)), t);
     let t2 = mul(tr, tr);
-    let mut p = ATAN_P9;
-    p = mad(p, t2, ATAN_P7);
-    p = mad(p, t2, ATAN_P5);
-    p = mad(p, t2, ATAN_P3);
+    let mut p = c(ATAN_P9);
+    p = mad(p, t2, c(ATAN_P7));
+    p = mad(p, t2, c(ATAN_P5));
+    p = mad(p, t2, c(ATAN_P3));
     let a = mad(mul(p, t2), tr, tr);
-    let a = select(shift, a + FRAC_PI_4, a);
-    let a = select(swap, FRAC_PI_2 - a, a);
-    let a = select(x < 0.0, PI - a, a);
-    select(y < 0.0, -a, a)
+    let a = select(shift, a + c(FRAC_PI_4), a);
+    let a = select(swap, c(FRAC_PI_2) - a, a);
+    let a = select(x.lt(c(0.0)), c(PI) - a, a);
+    select(y.lt(c(0.0)), -a, a)
 }
 
 #[cfg(test)]

@@ -204,9 +204,13 @@ fn lanes_match_the_scalar_functions_bit_for_bit() {
     for chunk in xs.chunks_exact(64) {
         let x = Lanes(<[f32; 64]>::try_from(chunk).expect("a chunk of 64"));
         let (s, c) = sincos(x);
+        let y = Lanes(x.0.map(|v| v * -0.375 + 0.5));
+        let a = atan2(y, x);
         for (i, xi) in chunk.iter().enumerate() {
             let (si, ci) = sincos(*xi);
             assert!(same(si, s.0[i]) && same(ci, c.0[i]), "sincos({xi:e})");
+            let yi = y.0[i];
+            assert!(same(atan2(yi, *xi), a.0[i]), "atan2({yi:e}, {xi:e})");
         }
     }
     for chunk in xs.chunks_exact(64) {

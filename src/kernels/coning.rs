@@ -629,21 +629,28 @@ pub fn rk4_step<R: Real>(
 /// What one sample shows: `lw = ln(|w|/xi0)`, the raw phase `atan2(u3, u2)` and whether |w| is
 /// tiny. `w` is first scaled by the power of two that brings its larger component to [1, 2), so
 /// neither the squares nor the quotient in `atan2` leave the normal range while `w` is normal.
+/// Generic so that the lane runner observes all its lanes at once.
 #[inline(always)]
-fn observe(u2: f32, u3: f32, y0: f32) -> (f32, f32, bool) {
+fn observe<R: Real>(u2: R, u3: R, y0: R) -> (R, R, R::Mask) {
     let a2 = u2.abs();
     let a3 = u3.abs();
-    let big = select(a3 > a2, a3, a2);
-    let eb = (big.to_bits() >> 23).clamp(1, 253);
-    let scale = f32::from_bits((254 - eb) << 23);
+    let big = select(a3.gt(a2), a3, a2);
+    let scale = big.map(|b| f32::from_bits((254 - biased_exponent(b)) << 23));
+    let e = big.map(|b| (biased_exponent(b) as i32 - 127) as f32);
     let x2 = mul(u2, scale);
     let x3 = mul(u3, scale);
     let r2 = mad(x2, x2, mul(x3, x3));
-    let e = (eb as i32 - 127) as f32;
-    let t = mad(e, LN2_HI, -y0);
-    let t = mad(e, LN2_LO, t);
-    let lw = mad(0.5, ln(r2), t);
-    (lw, atan2(x3, x2), eb < 27)
+    let t = mad(e, R::splat(LN2_HI), -y0);
+    let t = mad(e, R::splat(LN2_LO), t);
+    let lw = mad(R::splat(0.5), ln(r2), t);
+    // Biased exponent below 27.
+    (lw, atan2(x3, x2), e.lt(R::splat(-100.0)))
+}
+
+/// The biased exponent of `x >= 0`, kept in [1, 253] so that `2^(127 - e)` is normal.
+#[inline(always)]
+fn biased_exponent(x: f32) -> u32 {
+    (x.to_bits() >> 23).clamp(1, 253)
 }
 
 /// The unwrapped phase of a sample from its raw angle; updates the turn count and `prev_raw`.
@@ -820,7 +827,7 @@ fn init(inp: &Input, s: &mut Slot) {
 
 /// Sample `s.k >= 1` of pass A: divergence, measurement, crossing, sums, stop.
 #[inline(always)]
-fn sample_a(inp: &Input, s: &mut Slot) {
+fn sample_a(inp: &Input, s: &mut Slot, (lw, raw, tiny): (f32, f32, bool)) {
     let y = s.y;
     if !(finite(y[0])
         && finite(y[1])
@@ -835,7 +842,6 @@ fn sample_a(inp: &Input, s: &mut Slot) {
         s.flags |= flags::DIVERGED | flags::STOPPED | flags::DONE;
         return;
     }
-    let (lw, raw, tiny) = observe(y[3], y[4], inp.y0);
     let phi = unwrap(s, raw);
     let b2 = bend2(&y);
     s.maxb2 = select(b2 > s.maxb2, b2, s.maxb2);
@@ -863,14 +869,24 @@ fn sample_a(inp: &Input, s: &mut Slot) {
 
 /// Sample `s.k >= 1` of pass B: the same samples again, summed only in the window head.
 #[inline(always)]
-fn sample_b(inp: &Input, s: &mut Slot) {
-    let (lw, raw, _) = observe(s.y[3], s.y[4], inp.y0);
+fn sample_b(inp: &Input, s: &mut Slot, lw: f32, raw: f32) {
     let phi = unwrap(s, raw);
     if s.k >= s.k1 {
         accumulate(s, s.k, inp.centre, lw, phi);
     }
     if s.k >= s.kb_end {
         s.flags |= flags::DONE;
+    }
+}
+
+/// Sample `s.k >= 1` of either pass, from `obs`, the [`observe`] of `s.y` (made by the caller, so
+/// that the lane runner observes all its lanes at once).
+#[inline(always)]
+fn sample(inp: &Input, s: &mut Slot, obs: (f32, f32, bool)) {
+    if (s.flags & flags::STOPPED) == 0 {
+        sample_a(inp, s, obs);
+    } else {
+        sample_b(inp, s, obs.0, obs.1);
     }
 }
 
@@ -890,11 +906,8 @@ pub fn advance(inp: &Input, s: &mut Slot, budget: u32) {
         if s.sub >= inp.substeps {
             s.sub = 0;
             s.k += 1;
-            if (s.flags & flags::STOPPED) == 0 {
-                sample_a(inp, s);
-            } else {
-                sample_b(inp, s);
-            }
+            let obs = observe(s.y[3], s.y[4], inp.y0);
+            sample(inp, s, obs);
         }
         i += 1;
     }

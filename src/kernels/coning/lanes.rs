@@ -1,23 +1,25 @@
 //! The CPU runner of the coning kernel: [`WIDTH`] trajectories advance in lockstep, one per SIMD
 //! lane, so that the RK4 step (nearly all of the work) runs on the vector units.
 //!
-//! Only the step is vectorized: [`rk4_step`] over [`Lanes`] is, lane by lane, the scalar step's
-//! operations, so each lane's state has the bits of a scalar run. Everything else a trajectory
-//! does (initialization, the measurement at every grid sample, the stop, the restart of pass B)
-//! is the scalar code of [`super::advance`], run for one lane at a time on its own [`Slot`]
-//! whenever that lane reaches a grid sample; the lane's state is copied into its slot before and
-//! back after, since a restart resets it. A lane whose trajectory is done takes the next one from
+//! The step and the observation of a sample (ln|w| and the phase) are vectorized: [`rk4_step`]
+//! and [`observe`] over [`Lanes`] are, lane by lane, the scalar operations, so each lane has the
+//! bits of a scalar run. The rest of a trajectory's work (initialization, the bookkeeping of a
+//! sample, the stop, the restart of pass B) is the scalar code of [`super::advance`], run for
+//! one lane at a time on its own [`Slot`] whenever that lane reaches a grid sample; the lane's
+//! state is copied into its slot before and back after, since a restart resets it. A lane whose trajectory is done takes the next one from
 //! the queue at once, so lanes stay busy while trajectories of very different lengths finish.
 //!
 //! `budget` plays the part it has for [`super::advance`]: after every `budget` steps of a
 //! trajectory its record is stored to words and loaded back, as between two calls, so that runs
 //! with any budget can be compared with the GPU's chunked dispatches.
 
-use super::{Input, Slot, flags, init, model, rec, rk4_step, sample_a, sample_b};
-use crate::exact::{Lanes, Real};
+use super::{Input, Slot, flags, init, model, observe, rec, rk4_step, sample};
+use crate::engine::cpu::{SimdTask, simd};
+use crate::exact::{LaneMask, Lanes, Real};
 
-/// Trajectories per lane set: one AVX-512 register of f32.
-pub const WIDTH: usize = 16;
+/// Trajectories per lane set: two AVX-512 registers of f32 (measured: 16 lanes run about 30%
+/// slower, the two independent halves of each operation hide latency).
+pub const WIDTH: usize = 32;
 
 type V = Lanes<WIDTH>;
 
@@ -39,11 +41,14 @@ struct Vectors {
     h2: V,
     h: V,
     h6: V,
+    /// `ln xi0`.
+    y0: V,
     y: [V; 7],
     c: [V; 7],
 }
 
 impl Vectors {
+    #[inline(always)]
     fn put_state(&mut self, i: usize, s: &Slot) {
         for j in 0..7 {
             self.y[j].0[i] = s.y[j];
@@ -51,6 +56,7 @@ impl Vectors {
         }
     }
 
+    #[inline(always)]
     fn take_state(&self, i: usize, s: &mut Slot) {
         for j in 0..7 {
             s.y[j] = self.y[j].0[i];
@@ -58,6 +64,7 @@ impl Vectors {
         }
     }
 
+    #[inline(always)]
     fn put_input(&mut self, i: usize, inp: &Input) {
         for (g, v) in self.groups.iter_mut().zip(inp.groups.to_array()) {
             g.0[i] = v;
@@ -65,10 +72,12 @@ impl Vectors {
         self.h2.0[i] = inp.h2;
         self.h.0[i] = inp.h;
         self.h6.0[i] = inp.h6;
+        self.y0.0[i] = inp.y0;
     }
 }
 
 /// The record of `lane` as words.
+#[inline(always)]
 fn words(lane: &Lane) -> [u32; rec::WORDS] {
     let mut w = [0u32; rec::WORDS];
     lane.s.store(&mut w);
@@ -76,8 +85,40 @@ fn words(lane: &Lane) -> [u32; rec::WORDS] {
 }
 
 /// Runs the trajectories that `next` hands out (sample indices into `inputs`, laid out as
-/// [`super::input`]) to completion and passes each finished record to `done`.
+/// [`super::input`]) to completion and passes each finished record to `done`, compiled for the
+/// widest vector unit of the CPU.
 pub fn run_queue(
+    inputs: &[u32],
+    next: &dyn Fn() -> Option<usize>,
+    budget: u32,
+    done: &mut dyn FnMut(usize, &[u32]),
+) {
+    simd(Queue {
+        inputs,
+        next,
+        budget,
+        done,
+    });
+}
+
+/// [`run_queue`]'s arguments, as a task for [`simd`].
+struct Queue<'a> {
+    inputs: &'a [u32],
+    next: &'a dyn Fn() -> Option<usize>,
+    budget: u32,
+    done: &'a mut dyn FnMut(usize, &[u32]),
+}
+
+impl SimdTask for Queue<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self) {
+        run_lanes(self.inputs, self.next, self.budget, self.done);
+    }
+}
+
+#[inline(always)]
+fn run_lanes(
     inputs: &[u32],
     next: &dyn Fn() -> Option<usize>,
     budget: u32,
@@ -91,6 +132,7 @@ pub fn run_queue(
         h2: zero,
         h: zero,
         h6: zero,
+        y0: zero,
         y: [zero; 7],
         c: [zero; 7],
     };
@@ -135,6 +177,16 @@ pub fn run_queue(
             md = model(v.groups);
         }
         (v.y, v.c) = rk4_step(&md, &v.y, &v.c, v.h2, v.h, v.h6);
+        // Every lane's observation of its new state, when some lane reaches a grid sample.
+        let sampling = lanes
+            .iter()
+            .flatten()
+            .any(|l| l.s.sub + 1 >= l.inp.substeps);
+        let (lw, raw, tiny) = if sampling {
+            observe(v.y[3], v.y[4], v.y0)
+        } else {
+            (zero, zero, LaneMask([0; WIDTH]))
+        };
         for (i, slot) in lanes.iter_mut().enumerate() {
             let Some(l) = slot else { continue };
             l.s.steps += 1;
@@ -144,11 +196,7 @@ pub fn run_queue(
                 l.s.sub = 0;
                 l.s.k += 1;
                 v.take_state(i, &mut l.s);
-                if (l.s.flags & flags::STOPPED) == 0 {
-                    sample_a(&l.inp, &mut l.s);
-                } else {
-                    sample_b(&l.inp, &mut l.s);
-                }
+                sample(&l.inp, &mut l.s, (lw.0[i], raw.0[i], tiny.0[i] != 0));
                 v.put_state(i, &l.s);
             }
             if l.since >= budget && (l.s.flags & flags::DONE) == 0 {
