@@ -113,16 +113,18 @@ impl SimdTask for Queue<'_> {
     type Output = ();
     #[inline(always)]
     fn run(self) {
-        run_lanes(self.inputs, self.next, self.budget, self.done);
+        run_lanes(self);
     }
 }
 
 #[inline(always)]
 fn run_lanes(
-    inputs: &[u32],
-    next: &dyn Fn() -> Option<usize>,
-    budget: u32,
-    done: &mut dyn FnMut(usize, &[u32]),
+    Queue {
+        inputs,
+        next,
+        budget,
+        done,
+    }: Queue,
 ) {
     let iw = super::input::WORDS;
     let budget = budget.max(1);
