@@ -6,8 +6,9 @@
 //! bits of a scalar run. The rest of a trajectory's work (initialization, the bookkeeping of a
 //! sample, the stop, the restart of pass B) is the scalar code of [`super::advance`], run for
 //! one lane at a time on its own [`Slot`] whenever that lane reaches a grid sample; the lane's
-//! state is copied into its slot before and back after, since a restart resets it. A lane whose trajectory is done takes the next one from
-//! the queue at once, so lanes stay busy while trajectories of very different lengths finish.
+//! state is copied into its slot before and back after, since a restart resets it. A lane whose
+//! trajectory is done takes the next one from the queue at once, so lanes stay busy while
+//! trajectories of very different lengths finish.
 //!
 //! `budget` plays the part it has for [`super::advance`]: after every `budget` steps of a
 //! trajectory its record is stored to words and loaded back, as between two calls, so that runs
