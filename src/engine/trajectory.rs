@@ -50,8 +50,6 @@ pub trait TrajectoryKernel: Sync {
         budget: u32,
         done: &mut dyn FnMut(usize, &[u32]),
     );
-    /// Whether the record is finished.
-    fn is_done(&self, record: &[u32]) -> bool;
 }
 
 fn check_sizes(kernel: &dyn TrajectoryKernel, inputs: &[u32], records: &[u32]) -> usize {

@@ -1122,9 +1122,6 @@ impl crate::engine::trajectory::TrajectoryKernel for ConingKernel {
     ) {
         lanes::run_queue(inputs, next, budget, done);
     }
-    fn is_done(&self, record: &[u32]) -> bool {
-        (record[rec::FLAGS] & flags::DONE) != 0
-    }
 }
 
 #[cfg(test)]
