@@ -59,64 +59,46 @@ impl Moments {
     /// The moments of one block in a single call: `values[i]` is the value of sample
     /// `indices[i]` (ascending). One pass over the values shifted by the first finite one (so
     /// the sum of squares does not cancel), in eight fixed partial accumulators combined in a
-    /// fixed order: deterministic for the block, and the loop vectorizes. Entries beyond the
+    /// fixed order: deterministic for the block, and the loop vectorizes. The counts and the
+    /// positions of the extremes (the first occurrence) are separate passes. Entries beyond the
     /// shorter of the two slices are ignored.
     #[inline(always)]
     pub fn from_block<T: Copy + Into<f64>>(indices: &[u64], values: &[T]) -> Self {
         let values = &values[..values.len().min(indices.len())];
         let mut m = Self::new();
-        let shift = values
-            .iter()
-            .map(|&x| x.into())
-            .find(|x: &f64| x.is_finite())
-            .unwrap_or(0.0);
-        let mut a = Lanes8::new();
-        let chunks = values.chunks_exact(L);
-        let tail = chunks.remainder();
-        for (c, chunk) in chunks.enumerate() {
-            let mut x = [0.0f64; L];
-            for k in 0..L {
-                x[k] = chunk[k].into();
-            }
-            a.visit(c * L, &x, shift);
-        }
-        // The tail padded with NaN, which only the NaN count sees (and is corrected below).
-        let mut x = [f64::NAN; L];
-        for (k, &t) in tail.iter().enumerate() {
-            x[k] = t.into();
-        }
-        a.visit(values.len() - tail.len(), &x, shift);
-        let padding = (L - tail.len()) as u64;
-        let Lanes8 {
-            n,
-            nan,
-            s1,
-            s2,
-            lo,
-            hi,
-            lo_at,
-            hi_at,
-        } = a;
-        let count: u64 = n.iter().sum();
-        m.nan_count = nan.iter().sum::<u64>() - padding;
-        m.inf_count = values.len() as u64 - count - m.nan_count;
+        let f = |x: &T| -> f64 { (*x).into() };
+        m.nan_count = values.iter().filter(|x| f(x).is_nan()).count() as u64;
+        m.inf_count = values.iter().filter(|x| f(x).is_infinite()).count() as u64;
+        let count = values.len() as u64 - m.nan_count - m.inf_count;
         if count == 0 {
             return m;
         }
-        // The extreme over the lanes; equal values report the first position (smallest index).
-        let pick = |v: &[f64; L], at: &[usize; L], better: fn(f64, f64) -> bool| {
-            let mut best = (v[0], at[0]);
-            for k in 1..L {
-                if better(v[k], best.0) || (v[k] == best.0 && at[k] < best.1) {
-                    best = (v[k], at[k]);
-                }
-            }
-            (best.0, indices[best.1])
+        let shift = values.iter().map(f).find(|x| x.is_finite()).unwrap_or(0.0);
+        let mut a = Lanes8::new();
+        let chunks = values.chunks_exact(L);
+        let tail = chunks.remainder();
+        for chunk in chunks {
+            a.visit(&std::array::from_fn(|k| f(&chunk[k])), shift);
+        }
+        // The tail padded with NaN, which the accumulators skip.
+        a.visit(
+            &std::array::from_fn(|k| tail.get(k).map_or(f64::NAN, f)),
+            shift,
+        );
+        let lo = a.lo.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = a.hi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // The first position holding each extreme (smallest index on ties, as pushes give).
+        let first = |v: f64| {
+            let j = values
+                .iter()
+                .position(|x| f(x) == v)
+                .expect("invariant: the extreme is one of the values");
+            (f(&values[j]), indices[j])
         };
         m.n = count;
-        m.min = Some(pick(&lo, &lo_at, |a, b| a < b));
-        m.max = Some(pick(&hi, &hi_at, |a, b| a > b));
-        let (s1, s2): (f64, f64) = (s1.iter().sum(), s2.iter().sum());
+        m.min = Some(first(lo));
+        m.max = Some(first(hi));
+        let (s1, s2): (f64, f64) = (a.s1.iter().sum(), a.s2.iter().sum());
         let nf = count as f64;
         m.mean = shift + s1 / nf;
         m.m2 = (s2 - s1 * (s1 / nf)).max(0.0);
@@ -203,58 +185,44 @@ impl Moments {
 /// Width of the partial accumulators of [`Moments::from_block`].
 const L: usize = 8;
 
-/// The eight partial accumulators of [`Moments::from_block`]: counts, shifted sums, and each
-/// lane's first minimum and maximum with their positions.
+/// The eight partial accumulators of [`Moments::from_block`]: shifted sums and extremes of the
+/// finite values, f64 only so that each statement is one vector operation.
 struct Lanes8 {
-    n: [u64; L],
-    nan: [u64; L],
     s1: [f64; L],
     s2: [f64; L],
     lo: [f64; L],
     hi: [f64; L],
-    lo_at: [usize; L],
-    hi_at: [usize; L],
 }
 
 impl Lanes8 {
     #[inline(always)]
     fn new() -> Self {
         Self {
-            n: [0; L],
-            nan: [0; L],
             s1: [0.0; L],
             s2: [0.0; L],
             lo: [f64::INFINITY; L],
             hi: [f64::NEG_INFINITY; L],
-            lo_at: [0; L],
-            hi_at: [0; L],
         }
     }
 
-    /// Eight values from position `at`, one per lane: each statement is its own loop over
-    /// the lanes, so each becomes one vector operation.
+    /// Eight consecutive values, one per lane.
     #[inline(always)]
-    fn visit(&mut self, at: usize, x: &[f64; L], shift: f64) {
-        for (n, v) in self.n.iter_mut().zip(x) {
-            *n += u64::from(v.is_finite());
-        }
-        for (nan, v) in self.nan.iter_mut().zip(x) {
-            *nan += u64::from(v.is_nan());
-        }
-        for ((s1, s2), v) in self.s1.iter_mut().zip(&mut self.s2).zip(x) {
-            let d = if v.is_finite() { v - shift } else { 0.0 };
-            *s1 += d;
-            *s2 += d * d;
-        }
-        for (k, ((lo, lo_at), &v)) in self.lo.iter_mut().zip(&mut self.lo_at).zip(x).enumerate() {
-            let below = v.is_finite() && v < *lo;
-            *lo = if below { v } else { *lo };
-            *lo_at = if below { at + k } else { *lo_at };
-        }
-        for (k, ((hi, hi_at), &v)) in self.hi.iter_mut().zip(&mut self.hi_at).zip(x).enumerate() {
-            let above = v.is_finite() && v > *hi;
-            *hi = if above { v } else { *hi };
-            *hi_at = if above { at + k } else { *hi_at };
+    fn visit(&mut self, x: &[f64; L], shift: f64) {
+        for (k, &v) in x.iter().enumerate() {
+            let finite = v.abs() < f64::INFINITY;
+            let d = if finite { v - shift } else { 0.0 };
+            self.s1[k] += d;
+            self.s2[k] += d * d;
+            self.lo[k] = if finite && v < self.lo[k] {
+                v
+            } else {
+                self.lo[k]
+            };
+            self.hi[k] = if finite && v > self.hi[k] {
+                v
+            } else {
+                self.hi[k]
+            };
         }
     }
 }
