@@ -12,6 +12,11 @@ pub const REPORT_QUANTILES: [f64; 5] = [0.00135, 0.025, 0.5, 0.975, 0.99865];
 pub trait Sample: Copy + Into<f64> {
     fn total_cmp(&self, other: &Self) -> std::cmp::Ordering;
     fn is_nan(self) -> bool;
+    /// The order statistics x(j) and x(j+1) (absent at the top) of the NaN-free `v` for each
+    /// rank j of `ranks` (ascending, distinct) into `out`, in the order of `total_cmp`.
+    fn order_stats(v: &mut [Self], ranks: &[usize], out: &mut [(f64, Option<f64>)]) {
+        order_stats(v, ranks, None, out);
+    }
 }
 
 impl Sample for f32 {
@@ -20,6 +25,9 @@ impl Sample for f32 {
     }
     fn is_nan(self) -> bool {
         f32::is_nan(self)
+    }
+    fn order_stats(v: &mut [Self], ranks: &[usize], out: &mut [(f64, Option<f64>)]) {
+        radix_order_stats(v, ranks, out);
     }
 }
 
@@ -62,7 +70,7 @@ pub fn quantiles<T: Sample>(values: &mut [T], probs: &[f64]) -> Vec<f64> {
     ranks.sort_unstable();
     ranks.dedup();
     let mut stats = vec![(f64::NAN, None); ranks.len()];
-    order_stats(v, &ranks, None, &mut stats);
+    T::order_stats(v, &ranks, &mut stats);
     for (j, g, k) in levels {
         let (lo, hi) = stats[ranks.binary_search(&j).unwrap_or(0)];
         out[k] = interpolate(lo, hi, g);
@@ -98,6 +106,84 @@ fn order_stats<T: Sample>(
     order_stats(left, &ranks[..mid], Some(lo), lower);
     let shifted: Vec<usize> = ranks[mid + 1..].iter().map(|r| r - (j + 1)).collect();
     order_stats(&mut right[1..], &shifted, above, &mut upper[1..]);
+}
+
+/// Top bits of a key that pick its bucket in [`radix_order_stats`].
+const BUCKET_BITS: u32 = 16;
+
+/// The `u32` whose unsigned order is `f32::total_cmp`'s: negative values have every bit
+/// flipped, the others the sign bit set.
+fn order_key(x: f32) -> u32 {
+    let b = x.to_bits();
+    if b & 0x8000_0000 != 0 {
+        !b
+    } else {
+        b | 0x8000_0000
+    }
+}
+
+/// The inverse of [`order_key`].
+fn from_order_key(k: u32) -> f32 {
+    f32::from_bits(if k & 0x8000_0000 != 0 {
+        k & 0x7FFF_FFFF
+    } else {
+        !k
+    })
+}
+
+/// [`order_stats`] for f32 in two passes over the values instead of partitions: a histogram of
+/// the keys' top [`BUCKET_BITS`] bits locates the bucket of each wanted rank, a second pass
+/// gathers those buckets' keys, and selection within each (small) bucket gives the value.
+/// The same order statistics, so the same quantiles, as selection by `total_cmp`.
+fn radix_order_stats(v: &[f32], ranks: &[usize], out: &mut [(f64, Option<f64>)]) {
+    let shift = 32 - BUCKET_BITS;
+    let mut hist = vec![0u32; 1 << BUCKET_BITS];
+    for &x in v {
+        hist[(order_key(x) >> shift) as usize] += 1;
+    }
+    // The wanted ranks (x(j) and x(j+1)), ascending, each with its bucket and the bucket's
+    // first rank.
+    let mut wanted: Vec<usize> = ranks
+        .iter()
+        .flat_map(|&j| [j, j + 1])
+        .filter(|&r| r < v.len())
+        .collect();
+    wanted.dedup();
+    let mut located = Vec::with_capacity(wanted.len());
+    let (mut bucket, mut below) = (0usize, 0usize);
+    for &r in &wanted {
+        while below + hist[bucket] as usize <= r {
+            below += hist[bucket] as usize;
+            bucket += 1;
+        }
+        located.push((bucket, below));
+    }
+    let mut slot = vec![u32::MAX; 1 << BUCKET_BITS];
+    let mut members: Vec<Vec<u32>> = Vec::new();
+    for &(b, _) in &located {
+        if slot[b] == u32::MAX {
+            slot[b] = members.len() as u32;
+            members.push(Vec::with_capacity(hist[b] as usize));
+        }
+    }
+    for &x in v {
+        let k = order_key(x);
+        let s = slot[(k >> shift) as usize];
+        if s != u32::MAX {
+            members[s as usize].push(k);
+        }
+    }
+    // Selection reorders a bucket but not its contents, so neighbouring ranks can share it.
+    let mut values = Vec::with_capacity(wanted.len());
+    for (&r, &(b, below)) in wanted.iter().zip(&located) {
+        let m = &mut members[slot[b] as usize];
+        let (_, k, _) = m.select_nth_unstable(r - below);
+        values.push(f64::from(from_order_key(*k)));
+    }
+    let value = |r: usize| values[wanted.binary_search(&r).expect("invariant: a wanted rank")];
+    for (o, &j) in out.iter_mut().zip(ranks) {
+        *o = (value(j), (j + 1 < v.len()).then(|| value(j + 1)));
+    }
 }
 
 /// Type-7 interpolation between the order statistics `lo` = x(j) and `hi` = x(j+1) (absent
@@ -199,6 +285,67 @@ mod tests {
         let q = quantiles(&mut v, &[-0.1, 1.1, f64::NAN]);
         assert!(q.iter().all(|q| q.is_nan()), "levels outside [0, 1]");
         assert!(quantiles(&mut v, &[]).is_empty(), "no level");
+    }
+
+    #[test]
+    fn radix_selection_matches_total_cmp_selection() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let specials = [
+            0.0,
+            -0.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            -1e-40,
+        ];
+        let cases: Vec<Vec<f32>> = vec![
+            // Concentrated values (one binade: few buckets hold everything), with ties.
+            (0..20_000)
+                .map(|_| 1.0 + (next() % 3000) as f32 * 1e-6)
+                .collect(),
+            // Every sign and magnitude, specials mixed in.
+            (0..5_000)
+                .map(|i| {
+                    if i % 50 == 0 {
+                        specials[i / 50 % specials.len()]
+                    } else {
+                        f32::from_bits(next() as u32 & 0xFF7F_FFFF)
+                    }
+                })
+                .collect(),
+            vec![3.5; 1000],
+            vec![2.0],
+            vec![-0.0, 0.0],
+        ];
+        let probs = [0.00135, 0.025, 0.5, 0.975, 0.99865, 0.0, 1.0, 0.3];
+        for (c, v) in cases.iter().enumerate() {
+            let v: Vec<f32> = v.iter().copied().filter(|x| !x.is_nan()).collect();
+            let mut a = v.clone();
+            let mut ranks: Vec<usize> = probs
+                .iter()
+                .map(|p| ((v.len() - 1) as f64 * p).floor() as usize)
+                .collect();
+            ranks.sort_unstable();
+            ranks.dedup();
+            let mut want = vec![(f64::NAN, None); ranks.len()];
+            order_stats(&mut a, &ranks, None, &mut want);
+            let mut got = vec![(f64::NAN, None); ranks.len()];
+            radix_order_stats(&v, &ranks, &mut got);
+            for ((w, g), r) in want.iter().zip(&got).zip(&ranks) {
+                assert_eq!(w.0.to_bits(), g.0.to_bits(), "case {c}, rank {r}: x(j)");
+                assert_eq!(
+                    w.1.map(f64::to_bits),
+                    g.1.map(f64::to_bits),
+                    "case {c}, rank {r}: x(j+1)"
+                );
+            }
+        }
     }
 
     #[test]
