@@ -88,7 +88,7 @@ fn model_inputs(x: &[f64]) -> model::Inputs {
 }
 
 /// The f32 model on slot values rounded to f32.
-fn f32_model(o: &Options, x: &[f64]) -> pen::Outputs32 {
+fn f32_model(o: &Options, x: &[f64]) -> pen::Outputs {
     let pc = PenetrationConsts::new(o, &LimitState::default()).expect("valid options");
     let mut xs = [0.0f32; MAX_INPUTS];
     for (d, s) in xs.iter_mut().zip(x) {
@@ -780,6 +780,42 @@ fn every_option_cpu_gpu_identical() {
                 "{o:?} G={with_g}: identical; shallow {}, invalid {}",
                 c[3], c[4]
             );
+            assert!(
+                c[3] > 0 && c[4] > 0,
+                "{o:?}: the wide study exercises shallow stops and invalid samples"
+            );
+        }
+    }
+}
+
+/// The vectorized CPU path (lanes) equals the scalar twin for every option on the wide inputs:
+/// shallow stops (patched lane by lane), both `p_s` branches and invalid samples.
+#[test]
+fn lanes_equal_the_scalar_twin_for_every_option() {
+    use AddedMass::{Included as Am, Neglected as NoAm};
+    use ForceModel::{Cosine, Projected};
+    use LockingMode::*;
+    let cases = [
+        opts(Impedance, Projected, Am),
+        opts(Rigid, Projected, NoAm),
+        opts(Sphere, Cosine, Am),
+        opts(Incompressible, Projected, Am),
+        opts(Given(0.003), Cosine, NoAm),
+    ];
+    for o in &cases {
+        for with_g in [false, true] {
+            let k = study_kernel(o, wide_dists(with_g));
+            let w = k.record_words();
+            // 1000 samples: 15 full lane blocks and a partial one.
+            let lanes = cpu_records(&k, 77, 1000, Some(1));
+            let mut scalar = vec![0u32; lanes.len()];
+            for (i, r) in scalar.chunks_mut(w).enumerate() {
+                k.eval_cpu(77 + i as u64, r);
+            }
+            if let Some(d) = common::first_difference(&lanes, &scalar, w) {
+                panic!("{o:?} G={with_g}: lanes vs scalar: {d}");
+            }
+            let c = flag_counts(&lanes, w);
             assert!(
                 c[3] > 0 && c[4] > 0,
                 "{o:?}: the wide study exercises shallow stops and invalid samples"

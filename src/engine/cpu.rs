@@ -40,7 +40,7 @@ impl CpuBackend {
             .map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
     }
 
-    /// Evaluate `count` samples from `start` into `out`.
+    /// Evaluate `count` samples from `start` into `out` (records, sample-major).
     pub fn eval(&self, kernel: &dyn Kernel, start: u64, count: u64, out: &mut [u32]) {
         let w = kernel.record_words();
         let out = &mut out[..count as usize * w];
@@ -48,12 +48,83 @@ impl CpuBackend {
             out.par_chunks_mut(TASK_SAMPLES * w)
                 .enumerate()
                 .for_each(|(t, chunk)| {
-                    kernel.eval_cpu_block(start + (t * TASK_SAMPLES) as u64, chunk);
+                    with_scratch(chunk.len(), |cols| {
+                        kernel.eval_cpu_columns(start + (t * TASK_SAMPLES) as u64, cols);
+                        columns_to_records(cols, w, chunk);
+                    });
                 });
         };
         match &self.pool {
             Some(p) => p.install(run),
             None => run(),
+        }
+    }
+}
+
+thread_local! {
+    static SCRATCH: std::cell::Cell<Vec<u32>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
+/// Run `f` on a buffer of `len` words that this thread reuses: a fresh allocation per task would
+/// page-fault on every sub-block, and zeroing would cost a pass. Its contents are left over from
+/// the last use: `f` must write every word before it reads one (the kernels' lane paths write
+/// whole records).
+pub fn with_scratch<R>(len: usize, f: impl FnOnce(&mut [u32]) -> R) -> R {
+    let mut buf = SCRATCH.take();
+    if buf.len() < len {
+        buf.resize(len, 0);
+    }
+    let r = f(&mut buf[..len]);
+    SCRATCH.set(buf);
+    r
+}
+
+/// Sample-major records from columns: `cols[w * n + j]` is word `w` of record `j`.
+pub fn columns_to_records(cols: &[u32], words: usize, recs: &mut [u32]) {
+    let n = recs.len() / words;
+    for (j, rec) in recs.chunks_exact_mut(words).enumerate() {
+        for (w, o) in rec.iter_mut().enumerate() {
+            *o = cols[w * n + j];
+        }
+    }
+}
+
+/// Columns from sample-major records, the inverse of [`columns_to_records`].
+pub fn records_to_columns(recs: &[u32], words: usize, cols: &mut [u32]) {
+    let n = recs.len() / words;
+    for (j, rec) in recs.chunks_exact(words).enumerate() {
+        for (w, &v) in rec.iter().enumerate() {
+            cols[w * n + j] = v;
+        }
+    }
+}
+
+/// The column-major destination of one block of `LANES` samples: word `w` of lane `l` is
+/// `cols[w * stride + l]`.
+pub struct LaneColumns<'a> {
+    cols: &'a mut [u32],
+    stride: usize,
+}
+
+impl LaneColumns<'_> {
+    /// The `LANES` words `w` of the block.
+    #[inline(always)]
+    pub fn column(&mut self, w: usize) -> &mut [u32; LANES] {
+        let at = w * self.stride;
+        (&mut self.cols[at..at + LANES])
+            .try_into()
+            .expect("invariant: a lane column holds LANES words")
+    }
+
+    /// Words `from..from + N` of every lane, from one array per lane: a transpose whose stores
+    /// run along the columns.
+    #[inline(always)]
+    pub fn put_lanes<const N: usize>(&mut self, from: usize, lanes: &[[u32; N]; LANES]) {
+        for w in 0..N {
+            let col = self.column(from + w);
+            for (c, lane) in col.iter_mut().zip(lanes) {
+                *c = lane[w];
+            }
         }
     }
 }
@@ -66,42 +137,67 @@ pub trait LaneBlock {
     fn words(&self) -> usize;
     /// The record of sample `index` (the scalar twin; it serves a partial last block).
     fn one(&self, index: u64, rec: &mut [u32]);
-    /// The records of the `LANES` samples from `base` (`recs.len() == LANES * words`).
-    fn lanes(&self, base: u64, recs: &mut [u32]);
+    /// The records of the `LANES` samples from `base`, into columns.
+    fn lanes(&self, base: u64, cols: LaneColumns<'_>);
 }
 
-/// Records of consecutive samples from `first` by `k`, compiled for the widest vector unit this
-/// CPU has. The operations are the same IEEE-754 operations at any width (Rust never fuses or
-/// reassociates), so every path gives the same bits.
-pub fn with_simd<K: LaneBlock>(k: &K, first: u64, out: &mut [u32]) {
+/// Records of consecutive samples from `first` by `k`, column-major (`cols[w * n + j]` is word
+/// `w` of sample `first + j`), compiled for the widest vector unit this CPU has. The operations
+/// are the same IEEE-754 operations at any width (Rust never fuses or reassociates), so every
+/// path gives the same bits.
+pub fn with_simd<K: LaneBlock>(k: &K, first: u64, cols: &mut [u32]) {
     struct Block<'a, K>(&'a K, u64, &'a mut [u32]);
     impl<K: LaneBlock> SimdTask for Block<'_, K> {
         type Output = ();
         #[inline(always)]
         fn run(self) {
-            let Block(k, first, out) = self;
+            let Block(k, first, cols) = self;
             let words = k.words();
-            for (c, chunk) in out.chunks_mut(words * LANES).enumerate() {
-                let base = first + (c * LANES) as u64;
-                if chunk.len() == words * LANES {
-                    k.lanes(base, chunk);
-                } else {
-                    for (j, rec) in chunk.chunks_exact_mut(words).enumerate() {
-                        k.one(base + j as u64, rec);
-                    }
+            let n = cols.len() / words;
+            let full = n - n % LANES;
+            for at in (0..full).step_by(LANES) {
+                let block = LaneColumns {
+                    cols: &mut cols[at..],
+                    stride: n,
+                };
+                k.lanes(first + at as u64, block);
+            }
+            scalar(k, first, full, cols);
+        }
+        fn fallback(self) {
+            let Block(k, first, cols) = self;
+            scalar(k, first, 0, cols);
+        }
+    }
+    /// Samples `from..` of the columns by the scalar twin.
+    fn scalar<K: LaneBlock>(k: &K, first: u64, from: usize, cols: &mut [u32]) {
+        let words = k.words();
+        let n = cols.len() / words;
+        if from < n {
+            let mut rec = vec![0u32; words];
+            for j in from..n {
+                k.one(first + j as u64, &mut rec);
+                for (w, &v) in rec.iter().enumerate() {
+                    cols[w * n + j] = v;
                 }
             }
         }
     }
-    simd(Block(k, first, out));
+    simd(Block(k, first, cols));
 }
 
 /// Work that is compiled for several vector widths; `run` must be `#[inline(always)]` (and
 /// what it calls, down to the loops that should vectorize) so that it is compiled inside the
 /// target-feature functions below.
-pub trait SimdTask {
+pub trait SimdTask: Sized {
     type Output;
     fn run(self) -> Self::Output;
+    /// What an x86-64 CPU without AVX2 runs: `run` compiled for the baseline unless a task
+    /// has a cheaper way (the lane kernels run their scalar twin there, which spares the build
+    /// a third copy of their code).
+    fn fallback(self) -> Self::Output {
+        self.run()
+    }
 }
 
 /// Run `t` compiled for the widest vector unit this CPU has.
@@ -128,7 +224,9 @@ pub fn simd<T: SimdTask>(t: T) -> T::Output {
             // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             return unsafe { simd_avx2(t) };
         }
+        t.fallback()
     }
+    #[cfg(not(target_arch = "x86_64"))]
     t.run()
 }
 

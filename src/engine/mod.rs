@@ -29,13 +29,11 @@ pub trait Kernel: Sync {
     }
     /// The CPU twin: the record of sample `index`.
     fn eval_cpu(&self, index: u64, out: &mut [u32]);
-    /// Records of consecutive samples from `first` (`out.len() / record_words()` of them). A
-    /// kernel may override it with a vectorized arrangement of the same operations.
-    fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
-        for (j, rec) in out.chunks_exact_mut(self.record_words()).enumerate() {
-            self.eval_cpu(first + j as u64, rec);
-        }
-    }
+    /// Records of consecutive samples from `first`, column-major: `cols[w * n + j]` is word `w`
+    /// of sample `first + j`, with `n = cols.len() / record_words()`. The CPU fast path: the
+    /// operations of [`Kernel::eval_cpu`] arranged across samples, and columns that the
+    /// statistics read without a gather.
+    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]);
 }
 
 /// Which backend the user asked for.

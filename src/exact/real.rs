@@ -18,9 +18,23 @@
 use std::ops::{Add, BitAnd, BitOr, Mul, Neg, Not, Sub};
 
 /// A comparison result: `bool` for a scalar, a `u32` mask per lane for [`Lanes`].
-pub trait Mask: Copy + BitOr<Output = Self> + BitAnd<Output = Self> + Not<Output = Self> {}
+pub trait Mask: Copy + BitOr<Output = Self> + BitAnd<Output = Self> + Not<Output = Self> {
+    /// Every lane `b`.
+    fn splat(b: bool) -> Self;
+    /// Whether every lane is true (loops that run until every lane is done).
+    fn all(self) -> bool;
+}
 
-impl Mask for bool {}
+impl Mask for bool {
+    #[inline(always)]
+    fn splat(b: bool) -> Self {
+        b
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self
+    }
+}
 
 /// What the op set needs of a number: `+ - *`, comparisons, selects, and lane-wise scalar
 /// functions for the bit-level steps (seeds, exponent extraction).
@@ -44,6 +58,11 @@ pub trait Real:
     fn select(m: Self::Mask, t: Self, f: Self) -> Self;
     /// `f` applied lane by lane (bit-level steps written once, as scalar code).
     fn map(self, f: impl Fn(f32) -> f32) -> Self;
+    /// The value of lane `i` (the scalar itself for `f32`).
+    fn lane(self, i: usize) -> f32;
+    /// `self` with each lane `i` where `m` replaced by `f(i)`: rare per-sample work (a
+    /// bisection) done by the scalar twin, and only where it is needed.
+    fn patch(self, m: Self::Mask, f: impl Fn(usize) -> f32) -> Self;
     /// NaN lanes.
     #[inline(always)]
     fn is_nan(self) -> Self::Mask {
@@ -106,6 +125,14 @@ impl Real for f32 {
     #[inline(always)]
     fn map(self, f: impl Fn(f32) -> f32) -> Self {
         f(self)
+    }
+    #[inline(always)]
+    fn lane(self, _: usize) -> f32 {
+        self
+    }
+    #[inline(always)]
+    fn patch(self, m: bool, f: impl Fn(usize) -> f32) -> Self {
+        if m { f(0) } else { self }
     }
 }
 
@@ -194,7 +221,16 @@ impl<const N: usize> Not for LaneMask<N> {
     }
 }
 
-impl<const N: usize> Mask for LaneMask<N> {}
+impl<const N: usize> Mask for LaneMask<N> {
+    #[inline(always)]
+    fn splat(b: bool) -> Self {
+        LaneMask([if b { u32::MAX } else { 0 }; N])
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.0.iter().all(|&m| m != 0)
+    }
+}
 
 impl<const N: usize> Real for Lanes<N> {
     type Mask = LaneMask<N>;
@@ -232,6 +268,20 @@ impl<const N: usize> Real for Lanes<N> {
         let mut r = [0.0; N];
         for i in 0..N {
             r[i] = f(self.0[i]);
+        }
+        Lanes(r)
+    }
+    #[inline(always)]
+    fn lane(self, i: usize) -> f32 {
+        self.0[i]
+    }
+    #[inline(always)]
+    fn patch(self, m: LaneMask<N>, f: impl Fn(usize) -> f32) -> Self {
+        let mut r = self.0;
+        for i in 0..N {
+            if m.0[i] != 0 {
+                r[i] = f(i);
+            }
         }
         Lanes(r)
     }

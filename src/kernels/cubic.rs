@@ -61,6 +61,7 @@
 //! Loop budget (Mesa lavapipe exits loops after 65 535 iterations per invocation): the input
 //! loop, [`ABERTH_STEPS`] sweeps, [`POLISH_STEPS`] and the record loop.
 
+use crate::engine::cpu::LaneColumns;
 use crate::exact::consts::TAU;
 use crate::exact::{bit, canonical, div, exp, hex_f32, ln, mad, mul, rcp, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
@@ -512,7 +513,7 @@ pub fn eval(
     out[n..n + N_OUTPUTS].copy_from_slice(&r);
 }
 
-/// Evaluate the `LANES` samples from `base` into `recs` (CPU fast path): inputs drawn together,
+/// Evaluate the `LANES` samples from `base` into columns (CPU fast path): inputs drawn together,
 /// the groups and sink words per lane, then the Aberth sweeps with the lanes innermost
 /// (structure of arrays), so the compiler vectorizes across samples. The same operations as
 /// [`eval`] for every sample.
@@ -523,10 +524,9 @@ pub fn eval_lanes(
     dists: &[Descriptor],
     given: &[f32],
     base: u64,
-    recs: &mut [u32],
+    mut cols: LaneColumns<'_>,
 ) {
     let n = dists.len();
-    let words = n + N_OUTPUTS;
     let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
     sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
     let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
@@ -558,15 +558,15 @@ pub fn eval_lanes(
         z[l] = start_values(&ks[l]);
     }
     aberth_lanes(&ks, &mut z);
-    for (l, rec) in recs.chunks_exact_mut(words).enumerate() {
-        for (o, col) in rec.iter_mut().zip(&xs[..n]) {
-            *o = col[l].to_bits();
-        }
-        let m = dominant(&ks[l], &kss[l], &z[l], lam[l]);
-        let cw = cubic_words(&m, rws[l], sw[l][es::N_OUTPUTS - 1]);
-        rec[n..n + es::N_OUTPUTS].copy_from_slice(&sw[l]);
-        rec[n + es::N_OUTPUTS..].copy_from_slice(&cw);
+    for (w, x) in xs[..n].iter().enumerate() {
+        *cols.column(w) = x.map(f32::to_bits);
     }
+    let cw: [[u32; 7]; LANES] = std::array::from_fn(|l| {
+        let m = dominant(&ks[l], &kss[l], &z[l], lam[l]);
+        cubic_words(&m, rws[l], sw[l][es::N_OUTPUTS - 1])
+    });
+    cols.put_lanes(n, &sw);
+    cols.put_lanes(n + es::N_OUTPUTS, &cw);
 }
 
 /// [`roots`]' sweeps for `LANES` samples, lanes innermost.
@@ -631,8 +631,8 @@ impl crate::engine::Kernel for CubicKernel {
         let k = &self.sink;
         eval(&k.kp, &k.ec, &k.dists, &k.given, index, out);
     }
-    fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
-        crate::engine::cpu::with_simd(self, first, out);
+    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
+        crate::engine::cpu::with_simd(self, first, cols);
     }
 }
 
@@ -647,8 +647,8 @@ impl crate::engine::cpu::LaneBlock for CubicKernel {
         eval(&k.kp, &k.ec, &k.dists, &k.given, index, rec);
     }
     #[inline(always)]
-    fn lanes(&self, base: u64, recs: &mut [u32]) {
+    fn lanes(&self, base: u64, cols: LaneColumns<'_>) {
         let k = &self.sink;
-        eval_lanes(&k.kp, &k.ec, &k.dists, &k.given, base, recs);
+        eval_lanes(&k.kp, &k.ec, &k.dists, &k.given, base, cols);
     }
 }

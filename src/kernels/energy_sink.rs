@@ -7,6 +7,7 @@
 //! T is infinite, signed by Eq. 6 (+inf when Eq. 6 is exactly 0, "neutral"); P is infinite for
 //! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
 
+use crate::engine::cpu::LaneColumns;
 use crate::exact::{Lanes, Real, div, mad, mul, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::sampling::dist::Descriptor;
@@ -287,8 +288,8 @@ pub fn eval(
     out[n..n + N_OUTPUTS].copy_from_slice(&r);
 }
 
-/// Evaluate the `LANES` samples from `base` into `recs` (CPU fast path): the same operations as
-/// [`eval`], on [`Lanes`].
+/// Evaluate the `LANES` samples from `base` into columns (CPU fast path): the same operations
+/// as [`eval`], on [`Lanes`].
 #[inline(always)]
 pub fn eval_lanes(
     kp: &KernelParams,
@@ -296,23 +297,19 @@ pub fn eval_lanes(
     dists: &[Descriptor],
     given: &[f32],
     base: u64,
-    recs: &mut [u32],
+    mut cols: LaneColumns<'_>,
 ) {
     let n = dists.len();
-    let words = n + N_OUTPUTS;
     let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
     sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
     let (vals, fl, _, _) = sink_values(ec, groups_of(ec, &xs.map(Lanes)));
-    let vals = vals.map(|v| crate::exact::canonical(v).0);
-    for (l, rec) in recs.chunks_exact_mut(words).enumerate() {
-        for (o, col) in rec.iter_mut().zip(&xs[..n]) {
-            *o = col[l].to_bits();
-        }
-        for (o, col) in rec[n..].iter_mut().zip(&vals) {
-            *o = col[l].to_bits();
-        }
-        rec[words - 1] = fl.0[l];
+    for (w, x) in xs[..n].iter().enumerate() {
+        *cols.column(w) = x.map(f32::to_bits);
     }
+    for (w, v) in vals.iter().enumerate() {
+        *cols.column(n + w) = crate::exact::canonical(*v).0.map(f32::to_bits);
+    }
+    *cols.column(n + N_OUTPUTS - 1) = fl.0;
 }
 
 /// The groups and invalid-input bits of the study's input form.
@@ -479,8 +476,8 @@ impl crate::engine::Kernel for EnergySinkKernel {
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
     }
-    fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
-        crate::engine::cpu::with_simd(self, first, out);
+    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
+        crate::engine::cpu::with_simd(self, first, cols);
     }
 }
 
@@ -494,7 +491,7 @@ impl crate::engine::cpu::LaneBlock for EnergySinkKernel {
         eval(&self.kp, &self.ec, &self.dists, &self.given, index, rec);
     }
     #[inline(always)]
-    fn lanes(&self, base: u64, recs: &mut [u32]) {
-        eval_lanes(&self.kp, &self.ec, &self.dists, &self.given, base, recs);
+    fn lanes(&self, base: u64, cols: LaneColumns<'_>) {
+        eval_lanes(&self.kp, &self.ec, &self.dists, &self.given, base, cols);
     }
 }

@@ -32,7 +32,7 @@
 //! at most 4 + 8 + 64 (projected shallow stop) or 256 + 64 (cosine) loop iterations.
 
 use crate::exact::consts::{EXP_P3, EXP_P4, EXP_P5, EXP_P6, EXP_P7};
-use crate::exact::{bit, div, exp, hex_f32, ln, mad, mul, select, sqrt};
+use crate::exact::{Lanes, Mask, Real, div, exp, hex_f32, ln, mad, mul, select, sqrt};
 use crate::kernels::common::{KernelParams, sample_inputs};
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
 use crate::sampling::dist::Descriptor;
@@ -268,84 +268,82 @@ pub fn wgsl_constants() -> String {
 // ---------------------------------------------------------------------------------------------
 // Functions the exact op set lacks.
 
-/// Finite (neither inf nor NaN), by the exponent bits: no float comparison a compiler could
-/// assume away.
+/// Finite (neither inf nor NaN): `|x| < inf`, false for NaN.
 #[inline(always)]
-pub fn is_finite(x: f32) -> bool {
-    (x.to_bits() & 0x7F80_0000) != 0x7F80_0000
+pub fn finite<R: Real>(x: R) -> R::Mask {
+    x.abs().lt(R::splat(f32::INFINITY))
 }
 
 /// `x > 0` and finite.
 #[inline(always)]
-fn positive(x: f32) -> bool {
-    x > 0.0 && is_finite(x)
+fn positive<R: Real>(x: R) -> R::Mask {
+    x.gt(R::splat(0.0)) & finite(x)
 }
 
 /// `x >= 0` and finite.
 #[inline(always)]
-fn non_negative(x: f32) -> bool {
-    x >= 0.0 && is_finite(x)
+fn non_negative<R: Real>(x: R) -> R::Mask {
+    x.ge(R::splat(0.0)) & finite(x)
 }
 
 /// `exp(x) - 1`: Taylor series to x^9/9! for |x| <= 1/2 (truncation below 1e-9 relative),
 /// `exp(x) - 1` beyond (where it cancels by at most 1.6x).
 #[inline(always)]
-pub fn expm1(x: f32) -> f32 {
-    let mut p = PEN_INV_FACT9;
-    p = mad(p, x, PEN_INV_FACT8);
-    p = mad(p, x, EXP_P7);
-    p = mad(p, x, EXP_P6);
-    p = mad(p, x, EXP_P5);
-    p = mad(p, x, EXP_P4);
-    p = mad(p, x, EXP_P3);
-    p = mad(p, x, 0.5);
+pub fn expm1<R: Real>(x: R) -> R {
+    let c = R::splat;
+    let mut p = c(PEN_INV_FACT9);
+    for k in [PEN_INV_FACT8, EXP_P7, EXP_P6, EXP_P5, EXP_P4, EXP_P3, 0.5] {
+        p = mad(p, x, c(k));
+    }
     let small = mad(mul(p, x), x, x);
-    let large = exp(x) - 1.0;
-    select(x.abs() <= 0.5, small, large)
+    let large = exp(x) - c(1.0);
+    select(x.abs().le(c(0.5)), small, large)
 }
 
 /// An opaque copy (the WGSL twin XORs the bits with the runtime zero), so that no GPU compiler
 /// can simplify `(1 + x) - 1` to `x` or `(1 + x) == 1` to `x == 0`; Rust never does.
 #[inline(always)]
-pub fn keep(x: f32) -> f32 {
+pub fn keep<R: Real>(x: R) -> R {
     x
 }
 
 /// `ln(1 + x)` for `x > -1`: `u = 1 + x`, then `ln(u) * x/(u - 1)`, which corrects the rounding
 /// of `u` (Goldberg); `x` itself where `u` rounds to 1. `u` goes through [`keep`].
 #[inline(always)]
-pub fn log1p(x: f32) -> f32 {
-    let u = keep(1.0 + x);
-    let corrected = mul(ln(u), div(x, u - 1.0));
-    select(u == 1.0, x, corrected)
+pub fn log1p<R: Real>(x: R) -> R {
+    let one = R::splat(1.0);
+    let u = keep(one + x);
+    let corrected = mul(ln(u), div(x, u - one));
+    select(u.eq(one), x, corrected)
 }
 
 /// Cube root of `x >= 0`: `x^(-1/3)` from a bit-trick seed and four division-free Newton steps,
 /// then `c = x y^2` and one correction `c + (x - c^3) y^2/3`. Arguments below 2^-90 are scaled
 /// by 2^90 (exact) so the seed stays in range; `cbrt(0) = 0`.
 #[inline(always)]
-pub fn cbrt(x: f32) -> f32 {
-    let tiny = x < PEN_TWO_M90;
-    let xs = select(tiny, mul(x, PEN_TWO_P90), x);
-    let mut y = f32::from_bits(0x54A2_1D2Au32.wrapping_sub(xs.to_bits() / 3));
+pub fn cbrt<R: Real>(x: R) -> R {
+    let k = R::splat;
+    let tiny = x.lt(k(PEN_TWO_M90));
+    let xs = select(tiny, mul(x, k(PEN_TWO_P90)), x);
+    let mut y = xs.map(|v| f32::from_bits(0x54A2_1D2Au32.wrapping_sub(v.to_bits() / 3)));
     for _ in 0..4 {
         let y3 = mul(mul(y, y), y);
-        y = mul(y, mul(mad(-xs, y3, 4.0), PEN_THIRD));
+        y = mul(y, mul(mad(-xs, y3, k(4.0)), k(PEN_THIRD)));
     }
     let y2 = mul(y, y);
     let c = mul(xs, y2);
     let r = mad(-mul(c, c), c, xs);
-    let c = mad(mul(r, y2), PEN_THIRD, c);
-    let c = select(tiny, mul(c, PEN_TWO_M30), c);
-    select(x == 0.0, 0.0, c)
+    let c = mad(mul(r, y2), k(PEN_THIRD), c);
+    let c = select(tiny, mul(c, k(PEN_TWO_M30)), c);
+    select(x.eq(k(0.0)), k(0.0), c)
 }
 
 /// `sum_{n=1}^{20} x^n/n^2` by Horner's rule from the smallest term up (x in [0, 1/2]).
 #[inline(always)]
-pub fn li2_series(x: f32) -> f32 {
-    let mut acc = PEN_LI2_C[19];
+pub fn li2_series<R: Real>(x: R) -> R {
+    let mut acc = R::splat(PEN_LI2_C[19]);
     for n in (0..19).rev() {
-        acc = mad(acc, x, PEN_LI2_C[n]);
+        acc = mad(acc, x, R::splat(PEN_LI2_C[n]));
     }
     mul(acc, x)
 }
@@ -353,62 +351,62 @@ pub fn li2_series(x: f32) -> f32 {
 /// `pi^2/6 - Li2(x) = ln(x) ln(1-x) + Li2(1-x)` for x in (1/2, 1): the reflection without its
 /// cancelling `pi^2/6`; `1 - x` is exact there (Sterbenz).
 #[inline(always)]
-pub fn li2_reflected(x: f32) -> f32 {
-    let y = 1.0 - x;
+pub fn li2_reflected<R: Real>(x: R) -> R {
+    let y = R::splat(1.0) - x;
     mad(ln(x), ln(y), li2_series(y))
 }
 
-/// Dilogarithm `Li2(x)` for x in [0, 1).
+/// Dilogarithm `Li2(x)` for x in [0, 1): the series up to 1/2, the reflection above. Both are
+/// evaluated and one is selected (a branch per lane would not vectorize).
 #[inline(always)]
-pub fn li2(x: f32) -> f32 {
-    if x <= 0.5 {
-        li2_series(x)
-    } else {
-        PEN_PI2_6 - li2_reflected(x)
-    }
+pub fn li2<R: Real>(x: R) -> R {
+    let c = R::splat;
+    select(x.le(c(0.5)), li2_series(x), c(PEN_PI2_6) - li2_reflected(x))
 }
 
 /// `pi^2/6 - Li2(x)` for x in [0, 1): the hardening integral of `p_s`, accurate near 1 too.
 #[inline(always)]
-pub fn li2_complement(x: f32) -> f32 {
-    if x <= 0.5 {
-        PEN_PI2_6 - li2_series(x)
-    } else {
-        li2_reflected(x)
-    }
+pub fn li2_complement<R: Real>(x: R) -> R {
+    let c = R::splat;
+    select(x.le(c(0.5)), c(PEN_PI2_6) - li2_series(x), li2_reflected(x))
 }
 
 // ---------------------------------------------------------------------------------------------
-// Model steps (design §0, in the order of §6).
+// Model steps (design §0, in the order of §6), written once over [`Real`]: `f32` is the twin of
+// one WGSL invocation, [`Lanes`] the CPU fast path. Where the WGSL twin branches on a value, both
+// sides are computed and one is selected; the rare stop of a shallow sphere is located by the
+// scalar bisection, lane by lane ([`Real::patch`]).
 
 /// Planar impedance match of the projectile on the target (design §3):
 /// `u = 2c/(b + sqrt(b^2 + 4ac))`, `a = rho S - rho_p Sp`, `b = rho C0 + rho_p C0p + 2 rho_p Sp V`,
 /// `c = rho_p V (C0p + Sp V)`.
 #[inline(always)]
-pub fn impedance_match(rho: f32, c0: f32, s: f32, rho_p: f32, c0p: f32, sp: f32, v: f32) -> f32 {
+pub fn impedance_match<R: Real>(rho: R, c0: R, s: R, rho_p: R, c0p: R, sp: R, v: R) -> R {
+    let k = R::splat;
     let rps = mul(rho_p, sp);
     let a = mad(rho, s, -rps);
     let b = mad(rps + rps, v, mad(rho, c0, mul(rho_p, c0p)));
     let c = mul(mul(rho_p, v), mad(sp, v, c0p));
-    let disc = mad(b, b, mul(4.0 * a, c));
+    let disc = mad(b, b, mul(k(4.0) * a, c));
     // >= 0 in exact arithmetic; the select guards rounding and lets NaN through.
-    let disc = select(disc < 0.0, 0.0, disc);
-    div(2.0 * c, b + sqrt(disc))
+    let disc = select(disc.lt(k(0.0)), k(0.0), disc);
+    div(k(2.0) * c, b + sqrt(disc))
 }
 
 /// Particle velocity behind the spherical locking shock of a wall at `V` (design §3, `sphere`):
 /// `lam` solves `S lam^3 + (C0/V) lam - 1 = 0`, which is increasing and convex for `lam > 0`, so
 /// Newton from `min(V/C0, 1)` converges; `u_p = lam^2 V`.
 #[inline(always)]
-pub fn sphere_particle_velocity(c0: f32, s: f32, v: f32) -> f32 {
+pub fn sphere_particle_velocity<R: Real>(c0: R, s: R, v: R) -> R {
+    let k = R::splat;
     let q = div(c0, v);
     let start = div(v, c0);
-    let mut lam = select(start < 1.0, start, 1.0);
+    let mut lam = select(start.lt(k(1.0)), start, k(1.0));
     for _ in 0..SPHERE_NEWTON_STEPS {
         let l2 = mul(lam, lam);
-        let g = mad(mul(s, l2), lam, mad(q, lam, -1.0));
-        let dg = mad(3.0 * s, l2, q);
-        lam -= div(g, dg);
+        let g = mad(mul(s, l2), lam, mad(q, lam, k(-1.0)));
+        let dg = mad(k(3.0) * s, l2, q);
+        lam = lam - div(g, dg);
     }
     mul(mul(lam, lam), v)
 }
@@ -416,10 +414,10 @@ pub fn sphere_particle_velocity(c0: f32, s: f32, v: f32) -> f32 {
 /// Locking state `(u_p, eps_l)` for a locking-mode code (design §3); `u_p` is NaN for the modes
 /// that do not use the Hugoniot.
 #[inline(always)]
-pub fn locking_state(pc: &PenetrationConsts, x: &Inputs32) -> (f32, f32) {
+pub fn locking_state<R: Real>(pc: &PenetrationConsts, x: &Inputs<R>) -> (R, R) {
     let mode = pc.locking;
-    let mut u_p = f32::NAN;
-    let mut eps = 0.0f32;
+    let mut u_p = R::splat(f32::NAN);
+    let mut eps = R::splat(0.0);
     if mode == LOCK_IMPEDANCE || mode == LOCK_RIGID || mode == LOCK_SPHERE {
         u_p = x.v;
         if mode == LOCK_IMPEDANCE {
@@ -431,60 +429,59 @@ pub fn locking_state(pc: &PenetrationConsts, x: &Inputs32) -> (f32, f32) {
         eps = div(u_p, mad(x.s, u_p, x.c0));
     }
     if mode == LOCK_GIVEN {
-        eps = pc.eps_given;
+        eps = R::splat(pc.eps_given);
     }
     (u_p, eps)
 }
 
 /// Cavity-expansion coefficients (design §4.5).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Cavity32 {
+pub struct Cavity<R = f32> {
     /// `lam = eps^(1/3)` (-).
-    pub lam: f32,
+    pub lam: R,
     /// `B1 = 1/(1 + lam + lam^2)` (-).
-    pub b1: f32,
+    pub b1: R,
     /// `B2 = 1.5 B1 + lam/2` (-).
-    pub b2: f32,
+    pub b2: R,
     /// `x_b = -expm1(-Y/(2G))` (-).
-    pub x_b: f32,
+    pub x_b: R,
     /// Static pressure (Pa).
-    pub p_s: f32,
+    pub p_s: R,
 }
 
 /// `(2Y/3) ln(1/x) + (4Et/9)(pi^2/6 - Li2(x))`: the strength integral over a plastic shell.
 #[inline(always)]
-pub fn plastic_shell(x: f32, y: f32, et: f32) -> f32 {
+pub fn plastic_shell<R: Real>(x: R, y: R, et: R) -> R {
+    let c = R::splat;
     mad(
-        mul(y, PEN_TWO_THIRDS),
+        mul(y, c(PEN_TWO_THIRDS)),
         -ln(x),
-        mul(mul(et, PEN_FOUR_NINTHS), li2_complement(x)),
+        mul(mul(et, c(PEN_FOUR_NINTHS)), li2_complement(x)),
     )
 }
 
 /// `p_s` on both branches (design §4.5): plastic shell only when `eps >= x_b`, otherwise with a
 /// locked-elastic zone `(4G/3)[Li2(x_b) - Li2(eps)]`.
 #[inline(always)]
-pub fn static_pressure(eps: f32, x_b: f32, y: f32, g: f32, et: f32) -> f32 {
-    if eps >= x_b {
-        plastic_shell(eps, y, et)
-    } else {
-        mad(
-            mul(g, PEN_FOUR_THIRDS),
-            li2(x_b) - li2(eps),
-            plastic_shell(x_b, y, et),
-        )
-    }
+pub fn static_pressure<R: Real>(eps: R, x_b: R, y: R, g: R, et: R) -> R {
+    let locked = mad(
+        mul(g, R::splat(PEN_FOUR_THIRDS)),
+        li2(x_b) - li2(eps),
+        plastic_shell(x_b, y, et),
+    );
+    select(eps.ge(x_b), plastic_shell(eps, y, et), locked)
 }
 
 /// `lam`, `B1`, `B2`, `x_b`, `p_s` for locking strain `eps` (design §0 steps 3-4).
 #[inline(always)]
-pub fn cavity(eps: f32, y: f32, g: f32, et: f32) -> Cavity32 {
+pub fn cavity<R: Real>(eps: R, y: R, g: R, et: R) -> Cavity<R> {
+    let c = R::splat;
     let lam = cbrt(eps);
-    let b1 = div(1.0, mad(lam, lam, 1.0 + lam));
-    let b2 = mad(1.5, b1, 0.5 * lam);
-    let x_b = -expm1(-div(y, 2.0 * g));
+    let b1 = div(c(1.0), mad(lam, lam, c(1.0) + lam));
+    let b2 = mad(c(1.5), b1, c(0.5) * lam);
+    let x_b = -expm1(-div(y, c(2.0) * g));
     let p_s = static_pressure(eps, x_b, y, g, et);
-    Cavity32 {
+    Cavity {
         lam,
         b1,
         b2,
@@ -496,13 +493,14 @@ pub fn cavity(eps: f32, y: f32, g: f32, et: f32) -> Cavity32 {
 /// `j(zeta; mu) = int_0^zeta s/(1 + mu s) dz`, `s = z(2 - z)`, by 16-point Gauss-Legendre on
 /// `[0, zeta]`: a sum of positive terms, nothing cancels.
 #[inline(always)]
-pub fn j_integral(zeta: f32, mu: f32) -> f32 {
-    let mut acc = 0.0f32;
+pub fn j_integral<R: Real>(zeta: R, mu: R) -> R {
+    let c = R::splat;
+    let mut acc = c(0.0);
     for k in 0..16 {
-        let z = mul(zeta, PEN_GL_X[k]);
-        let s = mul(z, 2.0 - z);
+        let z = mul(zeta, c(PEN_GL_X[k]));
+        let s = mul(z, c(2.0) - z);
         let w = PEN_GL_W[if k < 8 { k } else { 15 - k }];
-        acc = mad(w, div(s, mad(mu, s, 1.0)), acc);
+        acc = mad(c(w), div(s, mad(mu, s, c(1.0))), acc);
     }
     mul(zeta, acc)
 }
@@ -528,38 +526,33 @@ pub fn bisect_j(goal: f32, mu: f32) -> f32 {
 
 /// How the sphere ends up.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Penetration32 {
+pub struct Penetration<R: Real = f32> {
     /// Speed at `q = D/2` (m/s); 0 if it stops before.
-    pub v0: f32,
+    pub v0: R,
     /// `q_t/D` (-).
-    pub q_over_d: f32,
+    pub q_over_d: R,
     /// Whether it stops within the shallow phase.
-    pub shallow: bool,
+    pub shallow: R::Mask,
 }
 
 /// Projected force model, closed form (design §5.1): `L = log1p(K V^2/p_s)`,
 /// `E_R = (3K/(2 rho_p)) j(1; mu)`; deep if `L > E_R`, else the stop root of the j-equation.
 #[inline(always)]
-pub fn projected(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration32 {
-    let rate = mul(1.5, div(k, rho_p));
+pub fn projected<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
+    let c = R::splat;
+    let rate = mul(c(1.5), div(k, rho_p));
     let l = log1p(div(mul(k, mul(v, v)), p_s));
-    let e_r = mul(rate, j_integral(1.0, mu));
-    if l > e_r {
-        let deep = l - e_r;
-        let v0 = sqrt(mul(div(p_s, k), expm1(deep)));
-        let q_over_d = mad(div(mul(rho_p, 1.0 + mu), 3.0 * k), deep, 0.5);
-        Penetration32 {
-            v0,
-            q_over_d,
-            shallow: false,
-        }
-    } else {
-        let zeta = bisect_j(div(l, rate), mu);
-        Penetration32 {
-            v0: 0.0,
-            q_over_d: 0.5 * zeta,
-            shallow: true,
-        }
+    let e_r = mul(rate, j_integral(c(1.0), mu));
+    let deep = l.gt(e_r);
+    let excess = l - e_r;
+    let v0 = sqrt(mul(div(p_s, k), expm1(excess)));
+    let q_deep = mad(div(mul(rho_p, c(1.0) + mu), c(3.0) * k), excess, c(0.5));
+    let goal = div(l, rate);
+    let zeta = c(0.0).patch(!deep, |i| bisect_j(goal.lane(i), mu.lane(i)));
+    Penetration {
+        v0: select(deep, v0, c(0.0)),
+        q_over_d: select(deep, q_deep, c(0.5) * zeta),
+        shallow: !deep,
     }
 }
 
@@ -567,23 +560,25 @@ pub fn projected(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration32
 /// written cancellation-free in `z`: `1-c^2 = z(2-z)`, `1-c^3 = z(3 + z(z-3))`,
 /// `1-c^4 = (1-c^2)(1+c^2)`; `sr = (3/(2 rho_p)) p_s/V^2`, `dr = (3/(2 rho_p)) K/2`.
 #[inline(always)]
-pub fn cosine_slope(z: f32, w: f32, sr: f32, dr: f32, mu: f32) -> f32 {
-    let c = 1.0 - z;
-    let cap2 = mul(z, 2.0 - z);
-    let cap3 = mul(z, mad(z, z - 3.0, 3.0));
-    let cap4 = mul(cap2, mad(c, c, 1.0));
-    -div(mad(sr, cap2, mul(mul(dr, cap4), w)), mad(mu, cap3, 1.0))
+pub fn cosine_slope<R: Real>(z: R, w: R, sr: R, dr: R, mu: R) -> R {
+    let k = R::splat;
+    let c = k(1.0) - z;
+    let cap2 = mul(z, k(2.0) - z);
+    let cap3 = mul(z, mad(z, z - k(3.0), k(3.0)));
+    let cap4 = mul(cap2, mad(c, c, k(1.0)));
+    -div(mad(sr, cap2, mul(mul(dr, cap4), w)), mad(mu, cap3, k(1.0)))
 }
 
 /// One classical RK4 step of length `h` from `(z, w)`.
 #[inline(always)]
-pub fn cosine_rk4(z: f32, w: f32, h: f32, sr: f32, dr: f32, mu: f32) -> f32 {
-    let hh = 0.5 * h;
+pub fn cosine_rk4<R: Real>(z: R, w: R, h: R, sr: R, dr: R, mu: R) -> R {
+    let c = R::splat;
+    let hh = c(0.5) * h;
     let k1 = cosine_slope(z, w, sr, dr, mu);
     let k2 = cosine_slope(z + hh, mad(hh, k1, w), sr, dr, mu);
     let k3 = cosine_slope(z + hh, mad(hh, k2, w), sr, dr, mu);
     let k4 = cosine_slope(z + h, mad(h, k3, w), sr, dr, mu);
-    mad(mul(h, PEN_SIXTH), k1 + 2.0 * k2 + 2.0 * k3 + k4, w)
+    mad(mul(h, c(PEN_SIXTH)), k1 + c(2.0) * k2 + c(2.0) * k3 + k4, w)
 }
 
 /// Fraction in [0, 1] of the step from `(z, w)` at which `w` reaches 0, by bisection on
@@ -608,64 +603,80 @@ pub fn bisect_step(z: f32, w: f32, h: f32, sr: f32, dr: f32, mu: f32) -> f32 {
 
 /// Cosine force model (design §5.3): RK4 over the shallow phase in [`COSINE_RK4_STEPS`] steps
 /// (stop located inside its step by bisection), then the closed-form deep phase
-/// `q_t/D = 1/2 + (2 rho_p (1+mu_c)/(3K)) log1p(K v0^2/(2 p_s))`.
+/// `q_t/D = 1/2 + (2 rho_p (1+mu_c)/(3K)) log1p(K v0^2/(2 p_s))`. A lane that stops keeps the
+/// state of its last step; the loop ends when every lane has stopped.
 #[inline(always)]
-pub fn cosine(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration32 {
+pub fn cosine<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
+    let c = R::splat;
     let v2 = mul(v, v);
-    let sr = div(mul(1.5, p_s), mul(rho_p, v2));
-    let dr = mul(0.75, div(k, rho_p));
+    let sr = div(mul(c(1.5), p_s), mul(rho_p, v2));
+    let dr = mul(c(0.75), div(k, rho_p));
     let h = PEN_COSINE_H;
-    let mut w = 1.0f32;
+    let mut w = c(1.0);
+    let mut stopped = <R::Mask as Mask>::splat(false);
+    let (mut z_stop, mut w_stop) = (c(0.0), c(0.0));
     for step in 0..COSINE_RK4_STEPS {
-        let z = mul(h, step as f32);
-        let next = cosine_rk4(z, w, h, sr, dr, mu);
-        if next <= 0.0 {
-            let zeta = mad(h, bisect_step(z, w, h, sr, dr, mu), z);
-            return Penetration32 {
-                v0: 0.0,
-                q_over_d: 0.5 * zeta,
-                shallow: true,
-            };
+        let z = c(h * step as f32);
+        let next = cosine_rk4(z, w, c(h), sr, dr, mu);
+        let stops = !stopped & next.le(c(0.0));
+        z_stop = select(stops, z, z_stop);
+        w_stop = select(stops, w, w_stop);
+        stopped = stopped | stops;
+        w = select(stopped, w, next);
+        if stopped.all() {
+            break;
         }
-        w = next;
     }
     let v0_sq = mul(w, v2);
-    let coef = div(mul(2.0 * rho_p, 1.0 + mu), 3.0 * k);
-    let deep = mul(coef, log1p(div(mul(k, v0_sq), 2.0 * p_s)));
-    Penetration32 {
-        v0: sqrt(v0_sq),
-        q_over_d: 0.5 + deep,
-        shallow: false,
+    let coef = div(mul(c(2.0) * rho_p, c(1.0) + mu), c(3.0) * k);
+    let deep = mul(coef, log1p(div(mul(k, v0_sq), c(2.0) * p_s)));
+    let zeta = c(0.0).patch(stopped, |i| {
+        let (z, w) = (z_stop.lane(i), w_stop.lane(i));
+        mad(
+            h,
+            bisect_step(z, w, h, sr.lane(i), dr.lane(i), mu.lane(i)),
+            z,
+        )
+    });
+    Penetration {
+        v0: select(stopped, c(0.0), sqrt(v0_sq)),
+        q_over_d: select(stopped, c(0.5) * zeta, c(0.5) + deep),
+        shallow: stopped,
     }
 }
 
 // ---------------------------------------------------------------------------------------------
 // One sample.
 
-/// The sampled inputs by name (f32, SI units).
+/// The sampled inputs by name (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Inputs32 {
-    pub d: f32,
-    pub rho_p: f32,
-    pub rho: f32,
-    pub y: f32,
-    pub e: f32,
-    pub et: f32,
-    pub c0: f32,
-    pub s: f32,
-    pub c0p: f32,
-    pub sp: f32,
-    pub v: f32,
+pub struct Inputs<R = f32> {
+    pub d: R,
+    pub rho_p: R,
+    pub rho: R,
+    pub y: R,
+    pub e: R,
+    pub et: R,
+    pub c0: R,
+    pub s: R,
+    pub c0p: R,
+    pub sp: R,
+    pub v: R,
     /// Shear modulus: slot 11 if given, else `E/3`.
-    pub g: f32,
+    pub g: R,
 }
 
-/// The inputs of slot values `x` (11 or 12 of them), with the invalid-input bits of the slots.
+/// The inputs of slot values `x` (11 or 12 of them), with the invalid-input bits of the slots
+/// and the mask of the samples that break none of them.
 #[inline(always)]
-pub fn inputs(x: &[f32; MAX_INPUTS], n_inputs: usize) -> (Inputs32, u32) {
+pub fn inputs<R: Real>(x: &[R; MAX_INPUTS], n_inputs: usize) -> (Inputs<R>, R::Bits, R::Mask) {
     let has_g = n_inputs > N_BASE_INPUTS;
-    let g = if has_g { x[11] } else { div(x[4], 3.0) };
-    let inp = Inputs32 {
+    let g = if has_g {
+        x[11]
+    } else {
+        div(x[4], R::splat(3.0))
+    };
+    let inp = Inputs {
         d: x[0],
         rho_p: x[1],
         rho: x[2],
@@ -680,44 +691,56 @@ pub fn inputs(x: &[f32; MAX_INPUTS], n_inputs: usize) -> (Inputs32, u32) {
         g,
     };
     let sh = flags::INVALID_SHIFT;
-    let mut bad = 0u32;
-    for (i, xi) in x.iter().enumerate().take(N_BASE_INPUTS) {
-        let ok = if i == 5 {
-            non_negative(*xi)
+    let mut ok = <R::Mask as Mask>::splat(true);
+    let mut bad = R::bit(!ok, 0);
+    for (i, &xi) in x.iter().enumerate().take(N_BASE_INPUTS) {
+        let o = if i == 5 {
+            non_negative(xi)
         } else {
-            positive(*xi)
+            positive(xi)
         };
-        bad |= bit(!ok, sh + i as u32);
+        bad = bad | R::bit(!o, sh + i as u32);
+        ok = ok & o;
     }
-    bad |= bit(has_g && !positive(x[11]), sh + 11);
-    (inp, bad)
+    if has_g {
+        let o = positive(x[11]);
+        bad = bad | R::bit(!o, sh + 11);
+        ok = ok & o;
+    }
+    (inp, bad, ok)
 }
 
 /// All outputs of one sample plus the flag word.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outputs32 {
+pub struct Outputs<R: Real = f32> {
     /// In [`OUTPUT_NAMES`] order.
-    pub values: [f32; 11],
+    pub values: [R; 11],
     /// [`flags`] bits.
-    pub flags: u32,
+    pub flags: R::Bits,
 }
 
 /// The model for one sample of slot values `x` (design §0): validation, locking state,
 /// cavity, added mass, penetration and limit states.
 #[inline(always)]
-pub fn model(pc: &PenetrationConsts, x: &[f32; MAX_INPUTS], n_inputs: usize) -> Outputs32 {
-    let (inp, mut bad) = inputs(x, n_inputs);
+pub fn model<R: Real>(pc: &PenetrationConsts, x: &[R; MAX_INPUTS], n_inputs: usize) -> Outputs<R> {
+    let c = R::splat;
+    let (inp, mut bad, mut ok) = inputs(x, n_inputs);
     let sh = flags::INVALID_SHIFT;
     let (u_p, eps) = locking_state(pc, &inp);
     // Rules 12 and 13 are checked only for valid inputs: on invalid inputs they would depend on
     // arithmetic with NaN and inf, which GPU compilers may treat differently.
-    bad |= bit(bad == 0 && !(0.0..1.0).contains(&eps), sh + RULE_EPS);
-    let rho_l = div(inp.rho, 1.0 - eps);
+    let eps_ok = eps.ge(c(0.0)) & eps.lt(c(1.0));
+    bad = bad | R::bit(ok & !eps_ok, sh + RULE_EPS);
+    ok = ok & eps_ok;
+    let rho_l = div(inp.rho, c(1.0) - eps);
     let cav = cavity(eps, inp.y, inp.g, inp.et);
     let ratio = div(inp.rho, inp.rho_p);
-    let am = pc.added_mass != 0;
-    let coef = select(pc.force == FORCE_COSINE, 0.5, 0.75);
-    let mu = select(am, mul(mul(coef, cav.b1), ratio), 0.0);
+    let coef = if pc.force == FORCE_COSINE { 0.5 } else { 0.75 };
+    let mu = if pc.added_mass != 0 {
+        mul(mul(c(coef), cav.b1), ratio)
+    } else {
+        c(0.0)
+    };
     let k = mul(inp.rho, cav.b2);
     let pen = if pc.force == FORCE_COSINE {
         cosine(cav.p_s, k, inp.rho_p, mu, inp.v)
@@ -726,20 +749,22 @@ pub fn model(pc: &PenetrationConsts, x: &[f32; MAX_INPUTS], n_inputs: usize) -> 
     };
     let q_t = mul(pen.q_over_d, inp.d);
     let hugoniot = pc.locking <= LOCK_SPHERE;
-    let finite = (!hugoniot || is_finite(u_p))
-        && is_finite(eps)
-        && is_finite(rho_l)
-        && is_finite(cav.b1)
-        && is_finite(cav.b2)
-        && is_finite(cav.p_s)
-        && is_finite(mu)
-        && is_finite(pen.v0)
-        && is_finite(q_t)
-        && is_finite(pen.q_over_d);
-    bad |= bit(bad == 0 && !finite, sh + RULE_FINITE);
-    let ok = bad == 0;
-    let nan = f32::NAN;
-    let u_p = select(ok && hugoniot, u_p, nan);
+    let mut all_finite = finite(eps)
+        & finite(rho_l)
+        & finite(cav.b1)
+        & finite(cav.b2)
+        & finite(cav.p_s)
+        & finite(mu)
+        & finite(pen.v0)
+        & finite(q_t)
+        & finite(pen.q_over_d);
+    if hugoniot {
+        all_finite = all_finite & finite(u_p);
+    }
+    bad = bad | R::bit(ok & !all_finite, sh + RULE_FINITE);
+    ok = ok & all_finite;
+    let nan = c(f32::NAN);
+    let u_p = if hugoniot { select(ok, u_p, nan) } else { nan };
     let values = [
         u_p,
         select(ok, eps, nan),
@@ -751,15 +776,16 @@ pub fn model(pc: &PenetrationConsts, x: &[f32; MAX_INPUTS], n_inputs: usize) -> 
         select(ok, pen.v0, nan),
         select(ok, q_t, nan),
         select(ok, pen.q_over_d, nan),
-        select(ok, select(pen.shallow, 1.0, 0.0), nan),
+        select(ok, select(pen.shallow, c(1.0), c(0.0)), nan),
     ];
     let q = values[8];
-    let fl = bad
-        | bit(ok && pc.h > 0.0 && q > pc.h, 0)
-        | bit(ok && pc.h_perforation > 0.0 && q > pc.h_perforation, 1)
-        | bit(ok && pc.h_spall > 0.0 && q > pc.h_spall, 2)
-        | bit(ok && pen.shallow, 3);
-    Outputs32 { values, flags: fl }
+    let mut fl = bad | R::bit(ok & pen.shallow, 3);
+    for (bit, h) in [(0, pc.h), (1, pc.h_perforation), (2, pc.h_spall)] {
+        if h > 0.0 {
+            fl = fl | R::bit(ok & q.gt(c(h)), bit);
+        }
+    }
+    Outputs { values, flags: fl }
 }
 
 /// Evaluate sample `index` into `out` (`n_inputs + N_OUTPUTS` words: inputs, outputs, flags).
@@ -784,35 +810,28 @@ pub fn eval(
     out[n + o.values.len()] = o.flags;
 }
 
-/// [`eval`] for the `LANES` samples from `base` (CPU fast path): inputs drawn together
-/// (vectorized), then the same per-sample model.
+/// [`eval`] for the `LANES` samples from `base` (CPU fast path): the same operations on
+/// [`Lanes`].
 #[inline(always)]
 pub fn eval_lanes(
     kp: &KernelParams,
     pc: &PenetrationConsts,
     dists: &[Descriptor],
     base: u64,
-    recs: &mut [u32],
+    mut cols: crate::engine::cpu::LaneColumns<'_>,
 ) {
     use crate::kernels::common::{LANES, sample_inputs_lanes};
     let n = dists.len().min(MAX_INPUTS);
-    let words = n + N_OUTPUTS;
     let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
     sample_inputs_lanes(kp, &dists[..n], &[], base, &mut xs[..n]);
-    for (l, rec) in recs.chunks_exact_mut(words).enumerate() {
-        let mut x = [0.0f32; MAX_INPUTS];
-        for (xp, col) in x.iter_mut().zip(&xs[..n]) {
-            *xp = col[l];
-        }
-        let o = model(pc, &x, n);
-        for (w, xi) in rec.iter_mut().zip(x[..n].iter()) {
-            *w = xi.to_bits();
-        }
-        for (w, v) in rec[n..].iter_mut().zip(o.values.iter()) {
-            *w = v.to_bits();
-        }
-        rec[n + o.values.len()] = o.flags;
+    let o = model(pc, &xs.map(Lanes), n);
+    for (w, x) in xs[..n].iter().enumerate() {
+        *cols.column(w) = x.map(f32::to_bits);
     }
+    for (w, v) in o.values.iter().enumerate() {
+        *cols.column(n + w) = v.0.map(f32::to_bits);
+    }
+    *cols.column(n + N_OUTPUTS - 1) = o.flags.0;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1034,8 +1053,8 @@ impl crate::engine::Kernel for PenetrationKernel {
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         eval(&self.kp, &self.pc, &self.dists, index, out);
     }
-    fn eval_cpu_block(&self, first: u64, out: &mut [u32]) {
-        crate::engine::cpu::with_simd(self, first, out);
+    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
+        crate::engine::cpu::with_simd(self, first, cols);
     }
 }
 
@@ -1049,7 +1068,7 @@ impl crate::engine::cpu::LaneBlock for PenetrationKernel {
         eval(&self.kp, &self.pc, &self.dists, index, rec);
     }
     #[inline(always)]
-    fn lanes(&self, base: u64, recs: &mut [u32]) {
-        eval_lanes(&self.kp, &self.pc, &self.dists, base, recs);
+    fn lanes(&self, base: u64, cols: crate::engine::cpu::LaneColumns<'_>) {
+        eval_lanes(&self.kp, &self.pc, &self.dists, base, cols);
     }
 }

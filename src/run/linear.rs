@@ -45,22 +45,42 @@ impl Evaluator for LinearEval {
         let w = self.kernel.record_words();
         let n = self.kernel.sink.dists.len();
         for r in out.chunks_exact_mut(w) {
-            let sink = r[n + rec::SINK_FLAGS];
-            let fl = r[w - 1];
-            let t_lin = f32::from_bits(r[n + rec::T_LIN]);
-            let set = |c: bool, b: u32| if c { b } else { 0 };
-            r[w - 1] =
-                fl | set(
-                    fl & (cubic::flags::STABLE | cubic::flags::DEGENERATE) == 0,
-                    flags::LIN_UNSTABLE,
-                ) | set(sink & es::flags::FAIL_UNSTABLE != 0, flags::EQ6_UNSTABLE)
-                    | set(sink & es::flags::NEUTRAL != 0, flags::EQ6_NEUTRAL)
-                    | set(
-                        self.t_max > 0.0 && !(t_lin > 0.0 && t_lin < self.t_max),
-                        flags::FAIL_T_LIN,
-                    );
+            r[w - 1] = self.host_flags(r[n + rec::SINK_FLAGS], r[w - 1], r[n + rec::T_LIN]);
         }
         Ok(())
+    }
+    fn closed_form(&self) -> Option<&dyn Kernel> {
+        Some(&self.kernel)
+    }
+    fn finish_columns(&self, cols: &mut [u32]) {
+        let w = self.kernel.record_words();
+        let n = self.kernel.sink.dists.len();
+        let rows = cols.len() / w;
+        let (head, flags) = cols.split_at_mut((w - 1) * rows);
+        let sink = &head[(n + rec::SINK_FLAGS) * rows..][..rows];
+        let t_lin = &head[(n + rec::T_LIN) * rows..][..rows];
+        for ((f, &s), &t) in flags.iter_mut().zip(sink).zip(t_lin) {
+            *f = self.host_flags(s, *f, t);
+        }
+    }
+}
+
+impl LinearEval {
+    /// The cubic flag word `fl` with the host's bits, from the energy-sink flag word `sink`
+    /// and the bits of `T_lin`.
+    #[inline(always)]
+    fn host_flags(&self, sink: u32, fl: u32, t_lin: u32) -> u32 {
+        let t_lin = f32::from_bits(t_lin);
+        let set = |c: bool, b: u32| if c { b } else { 0 };
+        fl | set(
+            fl & (cubic::flags::STABLE | cubic::flags::DEGENERATE) == 0,
+            flags::LIN_UNSTABLE,
+        ) | set(sink & es::flags::FAIL_UNSTABLE != 0, flags::EQ6_UNSTABLE)
+            | set(sink & es::flags::NEUTRAL != 0, flags::EQ6_NEUTRAL)
+            | set(
+                self.t_max > 0.0 && !(t_lin > 0.0 && t_lin < self.t_max),
+                flags::FAIL_T_LIN,
+            )
     }
 }
 

@@ -73,11 +73,15 @@ pub trait Evaluator: Sync {
     fn block_samples(&self) -> u64 {
         BLOCK_SAMPLES
     }
-    /// The closed-form kernel, if this evaluator is one: on the CPU each statistics sub-block
-    /// is then evaluated and scanned by one task, while its records are still in cache.
+    /// The closed-form kernel whose records this evaluator builds on, if any: on the CPU each
+    /// statistics sub-block is then evaluated in columns and scanned by one task, while its
+    /// records are still in cache.
     fn closed_form(&self) -> Option<&dyn Kernel> {
         None
     }
+    /// What `eval` does to the kernel's records beyond the kernel, on columns (`cols[w * n + j]`
+    /// is word `w` of sample `j`); only with a [`Evaluator::closed_form`].
+    fn finish_columns(&self, _cols: &mut [u32]) {}
 }
 
 /// A closed-form kernel is its own evaluator.
@@ -261,7 +265,9 @@ pub fn run(
         flagged: vec![0; spec.flagged_rules.len()],
         flagged_any: 0,
         moments: vec![Moments::new(); stat_cols.len()],
-        values: vec![Vec::new(); stat_cols.len()],
+        values: (0..stat_cols.len())
+            .map(|_| Vec::with_capacity(QUANTILE_CAP.min(study.samples as usize)))
+            .collect(),
     };
     let mut records = vec![0u32; block as usize * words];
     let mut start = 0u64;
@@ -281,8 +287,9 @@ pub fn run(
             spec.eval.eval(&mut backend, start, count, recs)?;
         }
         // Host statistics run on the backend's threads too (`--threads` bounds the whole run).
+        let records = sink.is_some();
         in_pool(&backend, || {
-            accumulate(&mut acc, spec, start, recs, fused, &stat_cols)
+            accumulate(&mut acc, spec, start, recs, fused, records, &stat_cols)
         });
         let recs = &*recs;
         if let Some(s) = sink.as_deref_mut() {
@@ -345,13 +352,14 @@ struct Part {
     xs: Vec<Vec<f32>>,
 }
 
-/// [`scan`] as a task compiled for the CPU's vector width (the moments loops vectorize).
+/// [`scan`] as a task compiled for the CPU's vector width (the counting and moments loops
+/// vectorize).
 struct Scan<'a> {
     spec: &'a RunSpec,
     start: u64,
-    recs: &'a [u32],
+    cols: &'a [u32],
     words: usize,
-    cols: &'a [(usize, String)],
+    stat_cols: &'a [(usize, String)],
     keep: bool,
 }
 
@@ -360,74 +368,86 @@ impl crate::engine::cpu::SimdTask for Scan<'_> {
     #[inline(always)]
     fn run(self) -> Part {
         scan(
-            self.spec, self.start, self.recs, self.words, self.cols, self.keep,
+            self.spec,
+            self.start,
+            self.cols,
+            self.words,
+            self.stat_cols,
+            self.keep,
         )
     }
 }
 
-/// Counts and moments of one sub-block; `keep` also returns its values for the quantiles.
+/// Counts and moments of one sub-block, from its records in columns (`cols[w * n + j]` is word
+/// `w` of sample `start + j`); `keep` also returns its values for the quantiles. Each count is
+/// its own pass over the flag words.
 #[inline(always)]
 fn scan(
     spec: &RunSpec,
     start: u64,
-    recs: &[u32],
+    cols: &[u32],
     words: usize,
-    cols: &[(usize, String)],
+    stat_cols: &[(usize, String)],
     keep: bool,
 ) -> Part {
-    let inv_mask = rule_mask(spec.invalid_rules.len());
-    let flag_mask = rule_mask(spec.flagged_rules.len());
-    let rows = recs.len() / words;
+    let n = cols.len() / words;
+    let flags = &cols[(words - 1) * n..];
+    let (inv_shift, inv_mask) = (spec.invalid_shift, rule_mask(spec.invalid_rules.len()));
+    let (flag_shift, flag_mask) = (spec.flagged_shift, rule_mask(spec.flagged_rules.len()));
+    let valid = |f: u32| (f >> inv_shift) & inv_mask == 0;
+    let n_valid = count_where(flags, valid) as usize;
+    let per_rule = |shift: u32, mask: u32, rules: usize| -> Vec<u64> {
+        (0..rules)
+            .map(|r| count_where(flags, |f| (((f >> shift) & mask) >> r) & 1 != 0))
+            .collect()
+    };
+    let flagged_any = count_where(flags, |f| (f >> flag_shift) & flag_mask != 0);
+    let limit_count = |bit: u32| count_where(flags, |f| valid(f) && f & bit != 0);
     let mut p = Part {
-        n: rows as u64,
-        valid: 0,
-        limit: vec![0; spec.limit_states.len()],
-        counters: vec![0; spec.counters.len()],
-        invalid: vec![0; spec.invalid_rules.len()],
-        flagged: vec![0; spec.flagged_rules.len()],
-        flagged_any: 0,
-        moments: Vec::with_capacity(cols.len()),
+        n: n as u64,
+        valid: n_valid as u64,
+        limit: spec.limit_states.iter().map(|l| limit_count(l.1)).collect(),
+        counters: spec.counters.iter().map(|c| limit_count(c.1)).collect(),
+        invalid: if n_valid < n {
+            per_rule(inv_shift, inv_mask, spec.invalid_rules.len())
+        } else {
+            vec![0; spec.invalid_rules.len()]
+        },
+        flagged: if flagged_any > 0 {
+            per_rule(flag_shift, flag_mask, spec.flagged_rules.len())
+        } else {
+            vec![0; spec.flagged_rules.len()]
+        },
+        flagged_any,
+        moments: Vec::with_capacity(stat_cols.len()),
         xs: Vec::new(),
     };
-    // Record offsets and sample indices of the valid rows.
-    let mut at: Vec<usize> = Vec::with_capacity(rows);
-    let mut idx: Vec<u64> = Vec::with_capacity(rows);
-    for (j, rec) in recs.chunks_exact(words).enumerate() {
-        let fl = rec[words - 1];
-        let inv = (fl >> spec.invalid_shift) & inv_mask;
-        let flagged = (fl >> spec.flagged_shift) & flag_mask;
-        if flagged != 0 && !spec.flagged_rules.is_empty() {
-            for (r, c) in p.flagged.iter_mut().enumerate() {
-                *c += u64::from((flagged >> r) & 1);
-            }
-            p.flagged_any += 1;
-        }
-        if inv != 0 {
-            for (r, c) in p.invalid.iter_mut().enumerate() {
-                *c += u64::from((inv >> r) & 1);
-            }
-            continue;
-        }
-        for (c, (_, bit)) in p.limit.iter_mut().zip(&spec.limit_states) {
-            *c += u64::from(fl & bit != 0);
-        }
-        for (c, (_, bit)) in p.counters.iter_mut().zip(&spec.counters) {
-            *c += u64::from(fl & bit != 0);
-        }
-        at.push(j * words);
-        idx.push(start + j as u64);
-    }
-    p.valid = idx.len() as u64;
-    let mut x: Vec<f32> = Vec::with_capacity(idx.len());
-    for (w, _) in cols {
-        x.clear();
-        x.extend(at.iter().map(|a| f32::from_bits(recs[a + w])));
-        p.moments.push(Moments::from_block(&idx, &x));
+    // Positions and sample indices of the valid samples; every column's values are gathered
+    // from those positions, unless all are valid.
+    let at: Vec<usize> = (0..n).filter(|&j| valid(flags[j])).collect();
+    let idx: Vec<u64> = at.iter().map(|&j| start + j as u64).collect();
+    let mut gathered: Vec<f32> = Vec::with_capacity(if n_valid < n { n_valid } else { 0 });
+    for (w, _) in stat_cols {
+        let column: &[f32] = bytemuck::cast_slice(&cols[w * n..(w + 1) * n]);
+        let x = if n_valid == n {
+            column
+        } else {
+            gathered.clear();
+            gathered.extend(at.iter().map(|&j| column[j]));
+            &gathered[..]
+        };
+        p.moments.push(Moments::from_block(&idx, x));
         if keep {
-            p.xs.push(x.clone());
+            p.xs.push(x.to_vec());
         }
     }
     p
+}
+
+/// How many flag words satisfy `pred` (a loop that vectorizes).
+#[inline(always)]
+fn count_where(flags: &[u32], pred: impl Fn(u32) -> bool) -> u64 {
+    flags.iter().filter(|&&f| pred(f)).count() as u64
 }
 
 fn add(into: &mut [u64], from: &[u64]) {
@@ -436,16 +456,19 @@ fn add(into: &mut [u64], from: &[u64]) {
     }
 }
 
-/// Fold the records of the block from `start` into `acc`; with `fused`, each sub-block's
-/// records are first computed by that kernel in the same task.
+/// Fold the records of the block from `start` into `acc`. With `fused`, each sub-block is first
+/// computed by that kernel in the same task, in columns, and written to `recs` only when
+/// `records` (a sink needs them); otherwise `recs` holds the records.
 fn accumulate(
     acc: &mut Accum,
     spec: &RunSpec,
     start: u64,
     recs: &mut [u32],
     fused: Option<&dyn Kernel>,
-    cols: &[(usize, String)],
+    records: bool,
+    stat_cols: &[(usize, String)],
 ) {
+    use crate::engine::cpu::{columns_to_records, records_to_columns, simd, with_scratch};
     use rayon::prelude::*;
     let words = spec.eval.record_words();
     // Every column keeps the same number of values; a sub-block's values are needed only if
@@ -456,17 +479,25 @@ fn accumulate(
         .enumerate()
         .map(|(c, r)| {
             let first = start + (c * SUB_BLOCK) as u64;
-            if let Some(k) = fused {
-                k.eval_cpu_block(first, r);
-            }
-            let keep = c * SUB_BLOCK < room;
-            crate::engine::cpu::simd(Scan {
-                spec,
-                start: first,
-                recs: r,
-                words,
-                cols,
-                keep,
+            with_scratch(r.len(), |cols| {
+                match fused {
+                    Some(k) => {
+                        k.eval_cpu_columns(first, cols);
+                        spec.eval.finish_columns(cols);
+                        if records {
+                            columns_to_records(cols, words, r);
+                        }
+                    }
+                    None => records_to_columns(r, words, cols),
+                }
+                simd(Scan {
+                    spec,
+                    start: first,
+                    cols,
+                    words,
+                    stat_cols,
+                    keep: c * SUB_BLOCK < room,
+                })
             })
         })
         .collect();
