@@ -754,12 +754,12 @@ fn wide_dists(with_g: bool) -> Vec<Descriptor> {
         .collect()
 }
 
-#[test]
-fn every_option_cpu_gpu_identical() {
+/// Every locking mode and force model, with and without added mass.
+fn every_option() -> [Options; 8] {
     use AddedMass::{Included as Am, Neglected as NoAm};
     use ForceModel::{Cosine, Projected};
     use LockingMode::*;
-    let cases = [
+    [
         opts(Impedance, Projected, Am),
         opts(Rigid, Projected, Am),
         opts(Sphere, Projected, Am),
@@ -768,8 +768,12 @@ fn every_option_cpu_gpu_identical() {
         opts(Impedance, Projected, NoAm),
         opts(Impedance, Cosine, Am),
         opts(Sphere, Cosine, NoAm),
-    ];
-    for (i, o) in cases.iter().enumerate() {
+    ]
+}
+
+#[test]
+fn every_option_cpu_gpu_identical() {
+    for (i, o) in every_option().iter().enumerate() {
         for with_g in [false, true] {
             let k = study_kernel(o, wide_dists(with_g));
             let Some(rec) = gpu_parity(&k, 1000 * i as u64, 4000) else {
@@ -792,17 +796,7 @@ fn every_option_cpu_gpu_identical() {
 /// shallow stops (patched lane by lane), both `p_s` branches and invalid samples.
 #[test]
 fn lanes_equal_the_scalar_twin_for_every_option() {
-    use AddedMass::{Included as Am, Neglected as NoAm};
-    use ForceModel::{Cosine, Projected};
-    use LockingMode::*;
-    let cases = [
-        opts(Impedance, Projected, Am),
-        opts(Rigid, Projected, NoAm),
-        opts(Sphere, Cosine, Am),
-        opts(Incompressible, Projected, Am),
-        opts(Given(0.003), Cosine, NoAm),
-    ];
-    for o in &cases {
+    for o in &every_option() {
         for with_g in [false, true] {
             let k = study_kernel(o, wide_dists(with_g));
             let w = k.record_words();
