@@ -1,8 +1,9 @@
 //! Kernel `penetration`: the f32 twin of the rigid-sphere penetration model of
-//! `design/penetration.md` (f64 reference: [`crate::model::penetration`]) for one sample:
-//! sampling, locking state, cavity-expansion coefficients, shallow and deep phases, terminal
-//! depth and the limit states. Twin of `shaders/penetration.wgsl`: the same functions in the
-//! same order, built only from [`crate::exact`].
+//! `design/penetration.md` (f64 reference: [`crate::model::penetration`]): sampling, locking
+//! state, cavity-expansion coefficients, shallow and deep phases, terminal depth and the limit
+//! states. Twin of `shaders/penetration.wgsl`: the same functions in the same order, built only
+//! from [`crate::exact`] and written once over [`Real`] (`f32` for one sample, [`Lanes`] for the
+//! CPU fast path).
 //!
 //! Inputs, in slot order (SI units): `D` (m), `rho_p`, `rho` (kg/m^3), `Y`, `E`, `Et` (Pa),
 //! `C0` (m/s), `S` (-), `C0p` (m/s), `Sp` (-), `V` (m/s) and, optionally, `G` (Pa) as the twelfth
@@ -268,7 +269,9 @@ pub fn wgsl_constants() -> String {
 // ---------------------------------------------------------------------------------------------
 // Functions the exact op set lacks.
 
-/// Finite (neither inf nor NaN): `|x| < inf`, false for NaN.
+/// Finite (neither inf nor NaN): `|x| < inf`, false for NaN. The WGSL twin tests the exponent
+/// bits instead (no float comparison a GPU compiler could assume away); both agree on every
+/// input.
 #[inline(always)]
 pub fn finite<R: Real>(x: R) -> R::Mask {
     x.abs().lt(R::splat(f32::INFINITY))
