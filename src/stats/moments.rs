@@ -59,45 +59,54 @@ impl Moments {
     /// The moments of one block in a single call: `values[i]` is the value of sample
     /// `indices[i]` (ascending). One pass over the values shifted by the first finite one (so
     /// the sum of squares does not cancel), in eight fixed partial accumulators combined in a
-    /// fixed order: deterministic for the block, and the loop vectorizes. The counts and the
-    /// positions of the extremes (the first occurrence) are separate passes. Entries beyond the
-    /// shorter of the two slices are ignored.
+    /// fixed order: deterministic for the block, and the loop vectorizes. Each lane also keeps
+    /// its counts of NaN and infinities and the position of the first occurrence of its
+    /// extremes; the block's extreme is the one at the smallest position among the lanes that
+    /// hold it (the first occurrence, as pushes give). Entries beyond the shorter of the two
+    /// slices are ignored.
     #[inline(always)]
     pub fn from_block<T: Copy + Into<f64>>(indices: &[u64], values: &[T]) -> Self {
         let values = &values[..values.len().min(indices.len())];
         let mut m = Self::new();
         let f = |x: &T| -> f64 { (*x).into() };
-        m.nan_count = values.iter().filter(|x| f(x).is_nan()).count() as u64;
-        m.inf_count = values.iter().filter(|x| f(x).is_infinite()).count() as u64;
-        let count = values.len() as u64 - m.nan_count - m.inf_count;
-        if count == 0 {
-            return m;
-        }
         let shift = values.iter().map(f).find(|x| x.is_finite()).unwrap_or(0.0);
         let mut a = Lanes8::new();
         let chunks = values.chunks_exact(L);
         let tail = chunks.remainder();
-        for chunk in chunks {
-            a.visit(&std::array::from_fn(|k| f(&chunk[k])), shift);
+        for (c, chunk) in chunks.enumerate() {
+            a.visit(
+                &std::array::from_fn(|k| f(&chunk[k])),
+                shift,
+                (c * L) as f64,
+            );
         }
-        // The tail padded with NaN, which the accumulators skip.
+        // The tail padded with NaN, which the accumulators skip (and count: taken off below).
         a.visit(
             &std::array::from_fn(|k| tail.get(k).map_or(f64::NAN, f)),
             shift,
+            (values.len() - tail.len()) as f64,
         );
-        let lo = a.lo.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = a.hi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        // The first position holding each extreme (smallest index on ties, as pushes give).
-        let first = |v: f64| {
-            let j = values
-                .iter()
-                .position(|x| f(x) == v)
-                .expect("invariant: the extreme is one of the values");
+        let sum = |x: &[f64; L]| x.iter().sum::<f64>() as u64;
+        m.nan_count = sum(&a.nan) - (L - tail.len()) as u64;
+        m.inf_count = sum(&a.inf);
+        let count = values.len() as u64 - m.nan_count - m.inf_count;
+        if count == 0 {
+            return m;
+        }
+        // Lanes without a finite value keep their infinite start and never hold the extreme.
+        let first = |ext: &[f64; L], at: &[f64; L], v: f64| {
+            let j = (0..L)
+                .filter(|&k| ext[k] == v)
+                .map(|k| at[k] as usize)
+                .min()
+                .expect("invariant: some lane holds the extreme");
             (f(&values[j]), indices[j])
         };
+        let lo = a.lo.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = a.hi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         m.n = count;
-        m.min = Some(first(lo));
-        m.max = Some(first(hi));
+        m.min = Some(first(&a.lo, &a.lo_at, lo));
+        m.max = Some(first(&a.hi, &a.hi_at, hi));
         let (s1, s2): (f64, f64) = (a.s1.iter().sum(), a.s2.iter().sum());
         let nf = count as f64;
         m.mean = shift + s1 / nf;
@@ -185,13 +194,18 @@ impl Moments {
 /// Width of the partial accumulators of [`Moments::from_block`].
 const L: usize = 8;
 
-/// The eight partial accumulators of [`Moments::from_block`]: shifted sums and extremes of the
-/// finite values, f64 only so that each statement is one vector operation.
+/// The eight partial accumulators of [`Moments::from_block`]: shifted sums, extremes and
+/// their positions, and counts of the non-finite values, all f64 (counts and positions are
+/// exact far beyond any block) so that each statement is one vector operation.
 struct Lanes8 {
     s1: [f64; L],
     s2: [f64; L],
     lo: [f64; L],
     hi: [f64; L],
+    lo_at: [f64; L],
+    hi_at: [f64; L],
+    nan: [f64; L],
+    inf: [f64; L],
 }
 
 impl Lanes8 {
@@ -202,27 +216,35 @@ impl Lanes8 {
             s2: [0.0; L],
             lo: [f64::INFINITY; L],
             hi: [f64::NEG_INFINITY; L],
+            lo_at: [0.0; L],
+            hi_at: [0.0; L],
+            nan: [0.0; L],
+            inf: [0.0; L],
         }
     }
 
-    /// Eight consecutive values, one per lane.
+    /// Eight consecutive values from position `at`, one per lane. Branch-free: a non-finite
+    /// value adds zero to the sums and enters the extremes as the start value, which never
+    /// replaces anything (the comparisons are strict).
     #[inline(always)]
-    fn visit(&mut self, x: &[f64; L], shift: f64) {
+    fn visit(&mut self, x: &[f64; L], shift: f64, at: f64) {
         for (k, &v) in x.iter().enumerate() {
             let finite = v.abs() < f64::INFINITY;
+            let nan = v.is_nan();
+            self.nan[k] += if nan { 1.0 } else { 0.0 };
+            self.inf[k] += if finite | nan { 0.0 } else { 1.0 };
             let d = if finite { v - shift } else { 0.0 };
             self.s1[k] += d;
             self.s2[k] += d * d;
-            self.lo[k] = if finite && v < self.lo[k] {
-                v
-            } else {
-                self.lo[k]
-            };
-            self.hi[k] = if finite && v > self.hi[k] {
-                v
-            } else {
-                self.hi[k]
-            };
+            let pos = at + k as f64;
+            let vlo = if finite { v } else { f64::INFINITY };
+            let below = vlo < self.lo[k];
+            self.lo[k] = if below { vlo } else { self.lo[k] };
+            self.lo_at[k] = if below { pos } else { self.lo_at[k] };
+            let vhi = if finite { v } else { f64::NEG_INFINITY };
+            let above = vhi > self.hi[k];
+            self.hi[k] = if above { vhi } else { self.hi[k] };
+            self.hi_at[k] = if above { pos } else { self.hi_at[k] };
         }
     }
 }
@@ -369,6 +391,51 @@ mod tests {
         let empty = Moments::from_block(&[1, 2], &[f64::NAN, f64::NAN]);
         assert!(empty.mean().is_nan() && empty.min().is_none(), "all NaN");
         assert_eq!(empty.nan_count(), 2, "all NaN count");
+    }
+
+    /// Ties in different lanes and at different depths, signed zeros, non-finite values at
+    /// every lane, and every tail length: the block form gives the pushes' counts, extremes
+    /// and extreme positions exactly.
+    #[test]
+    fn from_block_extremes_and_counts_match_push_for_every_layout() {
+        let pattern = [
+            3.0,
+            0.0,
+            -0.0,
+            f64::NAN,
+            7.0,
+            f64::NEG_INFINITY,
+            -0.0,
+            7.0,
+            f64::INFINITY,
+            0.0,
+            7.0,
+            -2.5,
+            -2.5,
+            f64::NAN,
+        ];
+        for len in 1..=3 * pattern.len() {
+            for rot in [0, 5, 11] {
+                let xs: Vec<f64> = (0..len)
+                    .map(|i| pattern[(i + rot) % pattern.len()])
+                    .collect();
+                let idx: Vec<u64> = (0..len as u64).map(|i| 1000 + 3 * i).collect();
+                let block = Moments::from_block(&idx, &xs);
+                let mut pushed = Moments::new();
+                for (&i, &x) in idx.iter().zip(&xs) {
+                    pushed.push(i, x);
+                }
+                let what = format!("len {len} rotation {rot}");
+                assert_eq!(
+                    (block.n(), block.nan_count(), block.inf_count()),
+                    (pushed.n(), pushed.nan_count(), pushed.inf_count()),
+                    "counts, {what}"
+                );
+                let bits = |e: Option<(f64, u64)>| e.map(|(v, i)| (v.to_bits(), i));
+                assert_eq!(bits(block.min()), bits(pushed.min()), "min, {what}");
+                assert_eq!(bits(block.max()), bits(pushed.max()), "max, {what}");
+            }
+        }
     }
 
     #[test]
