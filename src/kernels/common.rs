@@ -57,7 +57,9 @@ pub fn sample_inputs_lanes(
     x: &mut [[f32; LANES]],
 ) {
     let n = dists.len();
-    let mut words = [[0u32; 4]; LANES];
+    // Word-major (one array per Philox output word), so that the vectorized draws store and
+    // the transforms load whole vectors.
+    let mut words = [[0u32; LANES]; 4];
     let mut block = u32::MAX;
     for (xp, d) in x.iter_mut().zip(dists) {
         if d.kind == KIND_GIVEN {
@@ -68,16 +70,19 @@ pub fn sample_inputs_lanes(
         }
         let b = d.slot / 4;
         if b != block {
-            for (l, w) in words.iter_mut().enumerate() {
-                *w = draw(kp.key, first + l as u64, b, kp.stream);
+            #[allow(
+                clippy::needless_range_loop,
+                reason = "the lane also numbers the sample, and one draw fills four arrays"
+            )]
+            for l in 0..LANES {
+                let w = draw(kp.key, first + l as u64, b, kp.stream);
+                for (k, wk) in w.into_iter().enumerate() {
+                    words[k][l] = wk;
+                }
             }
             block = b;
         }
-        let wi = (d.slot % 4) as usize;
-        let mut u = [0.0f32; LANES];
-        for (ul, w) in u.iter_mut().zip(&words) {
-            *ul = u01(w[wi]);
-        }
+        let u = words[(d.slot % 4) as usize].map(u01);
         crate::sampling::dist::sample_lanes(d, &u, xp);
     }
 }
