@@ -792,13 +792,21 @@ fn every_option_cpu_gpu_identical() {
     }
 }
 
-/// The vectorized CPU path (lanes) equals the scalar twin for every option on the wide inputs:
-/// shallow stops (patched lane by lane), both `p_s` branches and invalid samples.
+/// The vectorized CPU path (lanes) equals the scalar twin for every option on the wide inputs
+/// (shallow stops patched lane by lane, blocks that mix both `p_s` branches and both sides of
+/// each dilogarithm, invalid samples) and on the steel-on-2024 study, whose blocks take one
+/// side only (the lanes skip the other).
 #[test]
 fn lanes_equal_the_scalar_twin_for_every_option() {
     for o in &every_option() {
-        for with_g in [false, true] {
-            let k = study_kernel(o, wide_dists(with_g));
+        let studies = [
+            ("wide", wide_dists(false)),
+            ("wide with G", wide_dists(true)),
+            ("steel on 2024", steel_on_2024_dists()),
+        ];
+        for (name, dists) in studies {
+            let wide = name.starts_with("wide");
+            let k = study_kernel(o, dists);
             let w = k.record_words();
             // 1000 samples: 15 full lane blocks and a partial one.
             let lanes = cpu_records(&k, 77, 1000, Some(1));
@@ -807,11 +815,11 @@ fn lanes_equal_the_scalar_twin_for_every_option() {
                 k.eval_cpu(77 + i as u64, r);
             }
             if let Some(d) = common::first_difference(&lanes, &scalar, w) {
-                panic!("{o:?} G={with_g}: lanes vs scalar: {d}");
+                panic!("{o:?} {name}: lanes vs scalar: {d}");
             }
             let c = flag_counts(&lanes, w);
             assert!(
-                c[3] > 0 && c[4] > 0,
+                !wide || (c[3] > 0 && c[4] > 0),
                 "{o:?}: the wide study exercises shallow stops and invalid samples"
             );
         }

@@ -38,6 +38,33 @@ pub fn select<R: Real>(cond: R::Mask, t: R, f: R) -> R {
     R::select(cond, t, f)
 }
 
+/// `select(cond, t, f)` that evaluates only the sides some lane takes: lanes skip a branch that
+/// none of them selects, and a scalar evaluates one side, as an `if` in the WGSL twin does.
+/// Each lane's result has the same bits either way. A macro, not a function of two closures:
+/// a closure is compiled as a function of its own, outside the vector-width code of the lane
+/// kernels ([`crate::engine::cpu::simd`]).
+#[macro_export]
+macro_rules! select_lazy {
+    ($cond:expr, $t:expr, $f:expr $(,)?) => {{
+        let cond = $cond;
+        let t = if $crate::exact::Mask::all(!cond) {
+            None
+        } else {
+            Some($t)
+        };
+        let f = if $crate::exact::Mask::all(cond) {
+            None
+        } else {
+            Some($f)
+        };
+        match (t, f) {
+            (Some(t), Some(f)) => $crate::exact::select(cond, t, f),
+            (Some(v), None) | (None, Some(v)) => v,
+            (None, None) => unreachable!("invariant: no mask is both all true and all false"),
+        }
+    }};
+}
+
 /// Reciprocal: magic-constant seed, three Newton steps (about 1 ulp). `rcp(0)` is NaN:
 /// callers that can meet a zero divisor select their own defined result.
 #[inline(always)]

@@ -222,3 +222,39 @@ fn lanes_match_the_scalar_functions_bit_for_bit() {
         }
     }
 }
+
+/// `select_lazy!` gives `select`'s bits on every lane and skips a side no lane takes.
+#[test]
+fn select_lazy_matches_select_and_skips_unused_sides() {
+    use std::cell::Cell;
+    let x = Lanes([0.25f32, 2.0, 7.5, -1.0]);
+    let t = |c: &Cell<u32>| {
+        c.set(c.get() + 1);
+        mul(x, x)
+    };
+    let f = |c: &Cell<u32>| {
+        c.set(c.get() + 1);
+        -x
+    };
+    for (name, cond, sides) in [
+        ("all true", x.gt(Lanes::splat(-5.0)), 1),
+        ("all false", x.gt(Lanes::splat(50.0)), 1),
+        ("mixed", x.gt(Lanes::splat(1.0)), 2),
+    ] {
+        let calls = Cell::new(0);
+        let got = crate::select_lazy!(cond, t(&calls), f(&calls));
+        assert_eq!(
+            got,
+            select(cond, mul(x, x), -x),
+            "{name}: same lanes as select"
+        );
+        assert_eq!(calls.get(), sides, "{name}: sides evaluated");
+    }
+    let calls = Cell::new(0);
+    let one = crate::select_lazy!(false, t(&calls).0[0], f(&calls).0[0]);
+    assert_eq!(
+        (one, calls.get()),
+        (-0.25, 1),
+        "a scalar evaluates one side"
+    );
+}

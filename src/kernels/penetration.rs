@@ -298,9 +298,7 @@ pub fn expm1<R: Real>(x: R) -> R {
     for k in [PEN_INV_FACT8, EXP_P7, EXP_P6, EXP_P5, EXP_P4, EXP_P3, 0.5] {
         p = mad(p, x, c(k));
     }
-    let small = mad(mul(p, x), x, x);
-    let large = exp(x) - c(1.0);
-    select(x.abs().le(c(0.5)), small, large)
+    crate::select_lazy!(x.abs().le(c(0.5)), mad(mul(p, x), x, x), exp(x) - c(1.0))
 }
 
 /// An opaque copy (the WGSL twin XORs the bits with the runtime zero), so that no GPU compiler
@@ -364,21 +362,21 @@ pub fn li2_reflected<R: Real>(x: R) -> R {
 #[inline(always)]
 pub fn li2<R: Real>(x: R) -> R {
     let c = R::splat;
-    select(x.le(c(0.5)), li2_series(x), c(PEN_PI2_6) - li2_reflected(x))
+    crate::select_lazy!(x.le(c(0.5)), li2_series(x), c(PEN_PI2_6) - li2_reflected(x))
 }
 
 /// `pi^2/6 - Li2(x)` for x in [0, 1): the hardening integral of `p_s`, accurate near 1 too.
 #[inline(always)]
 pub fn li2_complement<R: Real>(x: R) -> R {
     let c = R::splat;
-    select(x.le(c(0.5)), c(PEN_PI2_6) - li2_series(x), li2_reflected(x))
+    crate::select_lazy!(x.le(c(0.5)), c(PEN_PI2_6) - li2_series(x), li2_reflected(x))
 }
 
 // ---------------------------------------------------------------------------------------------
 // Model steps (design §0, in the order of §6), written once over [`Real`]: `f32` is the twin of
-// one WGSL invocation, [`Lanes`] the CPU fast path. Where the WGSL twin branches on a value, both
-// sides are computed and one is selected; the rare stop of a shallow sphere is located by the
-// scalar bisection, lane by lane ([`Real::patch`]).
+// one WGSL invocation, [`Lanes`] the CPU fast path. Where the WGSL twin branches on a value, the
+// lanes compute each side that some lane takes and select ([`crate::select_lazy`]); the rare
+// stop of a shallow sphere is located by the scalar bisection, lane by lane ([`Real::patch`]).
 
 /// Planar impedance match of the projectile on the target (design §3):
 /// `u = 2c/(b + sqrt(b^2 + 4ac))`, `a = rho S - rho_p Sp`, `b = rho C0 + rho_p C0p + 2 rho_p Sp V`,
@@ -467,12 +465,13 @@ pub fn plastic_shell<R: Real>(x: R, y: R, et: R) -> R {
 /// locked-elastic zone `(4G/3)[Li2(x_b) - Li2(eps)]`.
 #[inline(always)]
 pub fn static_pressure<R: Real>(eps: R, x_b: R, y: R, g: R, et: R) -> R {
-    let locked = mad(
-        mul(g, R::splat(PEN_FOUR_THIRDS)),
-        li2(x_b) - li2(eps),
-        plastic_shell(x_b, y, et),
-    );
-    select(eps.ge(x_b), plastic_shell(eps, y, et), locked)
+    crate::select_lazy!(eps.ge(x_b), plastic_shell(eps, y, et), {
+        mad(
+            mul(g, R::splat(PEN_FOUR_THIRDS)),
+            li2(x_b) - li2(eps),
+            plastic_shell(x_b, y, et),
+        )
+    })
 }
 
 /// `lam`, `B1`, `B2`, `x_b`, `p_s` for locking strain `eps` (design §0 steps 3-4).
