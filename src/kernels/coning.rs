@@ -603,6 +603,10 @@ fn kahan<R: Real>(y: R, d: R, c: R) -> (R, R) {
 /// One classical RK4 step, `y + h/6 (((k1 + 2 k2) + 2 k3) + k4)`, the update compensated (Kahan):
 /// an increment far below the ulp of its component (the slow drift of du1, the amplitude change
 /// of a nearly neutral coning mode) is then not lost step after step. Returns `(y, c)`.
+///
+/// The four stages are one loop, so that the right-hand side is compiled once, not four times:
+/// four inlined copies made the lane runner's step about 77 KB of code, more than the core's
+/// instruction cache holds.
 #[inline(always)]
 pub fn rk4_step<R: Real>(
     md: &Model<R>,
@@ -612,10 +616,17 @@ pub fn rk4_step<R: Real>(
     h: R,
     h6: R,
 ) -> ([R; 7], [R; 7]) {
-    let k1 = rhs(md, y);
-    let k2 = rhs(md, &axpy7(h2, &k1, y));
-    let k3 = rhs(md, &axpy7(h2, &k2, y));
-    let k4 = rhs(md, &axpy7(h, &k3, y));
+    // Stage s evaluates the right-hand side at `y + a[s] k[s - 1]` (stage 0 at `y`).
+    let a = [h2, h2, h];
+    let mut k = [[R::splat(0.0); 7]; 4];
+    let mut at = *y;
+    for s in 0..4 {
+        k[s] = rhs(md, &at);
+        if s < 3 {
+            at = axpy7(a[s], &k[s], y);
+        }
+    }
+    let [k1, k2, k3, k4] = k;
     let two = R::splat(2.0);
     let mut yn = *y;
     let mut cn = *c;
