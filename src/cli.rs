@@ -52,11 +52,11 @@ pub struct RunArgs {
     /// Backend: auto (a real GPU if present, else CPU), cpu, gpu (any adapter).
     #[arg(long)]
     pub backend: Option<BackendChoice>,
-    /// Override the number of samples.
-    #[arg(long)]
+    /// Override the number of samples (an integer; 1e5 and 100_000 are accepted).
+    #[arg(long, value_parser = parse_count)]
     pub samples: Option<u64>,
-    /// Override the seed.
-    #[arg(long)]
+    /// Override the seed, in 0..=9223372036854775807 (the range a study file can hold).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
     pub seed: Option<u64>,
     /// CPU threads (default: all cores).
     #[arg(long)]
@@ -140,11 +140,11 @@ pub struct ChartArgs {
     /// beta1 = B1/J of the chart, in (0, 2).
     #[arg(long)]
     pub beta1: f64,
-    /// alpha range lo..hi (default: beta1..2).
-    #[arg(long)]
+    /// alpha range lo..hi within (beta1, 2] (default: beta1..2).
+    #[arg(long, allow_hyphen_values = true)]
     pub alpha_range: Option<String>,
     /// rho range lo..hi (default: -4..4).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub rho_range: Option<String>,
     /// Grid points along alpha and rho (NxM or N).
     #[arg(long, default_value = "200")]
@@ -160,13 +160,13 @@ pub struct ChartArgs {
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
     /// Samples per measurement.
-    #[arg(long, default_value_t = 4_000_000)]
+    #[arg(long, default_value_t = 4_000_000, value_parser = parse_count)]
     pub samples: u64,
     /// Also time the GPU backend on the software driver (slow; real GPUs always run).
     #[arg(long)]
     pub software_gpu: bool,
     /// Trajectories of the simulated default study per measurement (0 = skip).
-    #[arg(long, default_value_t = 512)]
+    #[arg(long, default_value_t = 512, value_parser = parse_count)]
     pub trajectories: u64,
     /// Timings per closed-form measurement; the table shows the fastest (the least disturbed
     /// by other load on the machine).
@@ -210,8 +210,8 @@ pub struct SimulateArgs {
     /// Omega (rad/s): times are then printed in seconds instead of units of 1/Omega.
     #[arg(long, allow_negative_numbers = true)]
     pub omega: Option<f64>,
-    /// Most RK4 steps per trajectory; a longer run is cut and flagged `capped`.
-    #[arg(long, default_value_t = 200_000)]
+    /// Most RK4 steps per trajectory (at least 1); a longer run is cut and flagged `capped`.
+    #[arg(long, default_value_t = 200_000, value_parser = parse_count)]
     pub step_cap: u64,
     /// Folder for history.csv and history.svg (one case only).
     #[arg(long)]
@@ -233,4 +233,35 @@ pub struct Table1Args {
     /// Also write the Markdown table to this file.
     #[arg(long)]
     pub markdown: Option<PathBuf>,
+}
+
+/// A count: a non-negative integer, also written with `_` separators or in scientific notation
+/// (`1e5`, `2.5e6`) when that is a whole number.
+fn parse_count(text: &str) -> Result<u64, String> {
+    let t = text.replace('_', "");
+    if let Ok(n) = t.parse::<u64>() {
+        return Ok(n);
+    }
+    match t.parse::<f64>() {
+        Ok(x) if x >= 0.0 && x.fract() == 0.0 && x < 2f64.powi(64) => Ok(x as u64),
+        _ => Err(format!(
+            "'{text}' is not a whole number of at least 0 (e.g. 100000, 100_000 or 1e5)"
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_count;
+
+    #[test]
+    fn counts_accept_integers_separators_and_whole_scientific_notation() {
+        assert_eq!(parse_count("100000"), Ok(100_000));
+        assert_eq!(parse_count("100_000"), Ok(100_000));
+        assert_eq!(parse_count("1e5"), Ok(100_000));
+        assert_eq!(parse_count("2.5E6"), Ok(2_500_000));
+        for bad in ["-1", "1.5", "1e-3", "abc", "", "inf", "NaN", "1e30"] {
+            assert!(parse_count(bad).is_err(), "'{bad}' must be refused");
+        }
+    }
 }

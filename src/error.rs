@@ -16,7 +16,12 @@ pub struct InputProblem {
 
 impl fmt::Display for InputProblem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {}: {}", self.field, self.value, self.allowed)
+        // A problem without a single offending value (a syntax error) reads "field: rule".
+        if self.value.is_empty() {
+            write!(f, "{}: {}", self.field, self.allowed)
+        } else {
+            write!(f, "{} = {}: {}", self.field, self.value, self.allowed)
+        }
     }
 }
 
@@ -59,6 +64,15 @@ impl fmt::Display for InputError {
         }
         Ok(())
     }
+}
+
+/// What a number fed to the f32 kernels may be: beyond this it would become infinite.
+pub const F32_RANGE_RULE: &str =
+    "must be within the f32 range of the kernels, |x| <= 3.4028235e38 (check the units)";
+
+/// Whether `x` is finite and stays finite as an f32.
+pub fn within_f32(x: f64) -> bool {
+    x.abs() <= f64::from(f32::MAX)
 }
 
 impl InputError {

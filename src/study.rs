@@ -6,7 +6,7 @@
 //! the user wrote.
 
 use crate::engine::BackendChoice;
-use crate::error::{InputError, InputProblem};
+use crate::error::{F32_RANGE_RULE, InputError, InputProblem, within_f32};
 use crate::model::dualspin::inputs::{self as ds, InputSpec};
 use crate::sampling::dist::Distribution;
 
@@ -226,18 +226,19 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         Some(s) => s,
         None => int_field(&mut cx, &table, "seed", 0, i64::MAX, Some(1)) as u64,
     };
-    let backend = match (ov.backend, table.get("backend")) {
-        (Some(b), _) => b,
-        (None, None) => BackendChoice::Auto,
-        (None, Some(toml::Value::String(s))) => s.parse().unwrap_or_else(|_| {
+    // The file's value is checked even when --backend overrides it.
+    let written = match table.get("backend") {
+        None => BackendChoice::Auto,
+        Some(toml::Value::String(s)) => s.parse().unwrap_or_else(|_| {
             cx.push("backend", s, "must be one of auto, cpu, gpu");
             BackendChoice::Auto
         }),
-        (None, Some(v)) => {
+        Some(v) => {
             cx.push("backend", v, "must be one of auto, cpu, gpu");
             BackendChoice::Auto
         }
     };
+    let backend = ov.backend.unwrap_or(written);
     let (form, inputs) = match table.get("inputs") {
         Some(toml::Value::Table(t)) if model == ModelKind::Penetration => {
             (ds::Form::Groups, parse_penetration_inputs(&mut cx, t))
@@ -294,12 +295,10 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         );
     }
     if cx.problems.is_empty() && !inputs.is_empty() && penetration.is_none() {
-        ds::check_nominal(
-            form,
-            &inputs,
-            limit_state.allow_r_outside_unit,
-            &mut cx.problems,
+        let r_rule = (!limit_state.allow_r_outside_unit).then_some(
+            "must be in [0, 1] (set limit_state.allow_r_outside_unit = true to explore beyond)",
         );
+        ds::check_nominal(form, &inputs, r_rule, &mut cx.problems);
     }
     if cx.problems.is_empty() {
         Ok(Study {
@@ -470,7 +469,11 @@ fn finite(cx: &mut Ctx, field: &str, key: &str, t: &toml::Table) -> Option<f64> 
             None
         }
         Some(v) => match number(v) {
-            Some(x) if x.is_finite() => Some(x),
+            Some(x) if within_f32(x) => Some(x),
+            Some(x) if x.is_finite() => {
+                cx.push(f, x, F32_RANGE_RULE);
+                None
+            }
             Some(x) => {
                 cx.push(f, x, "must be finite");
                 None
@@ -508,10 +511,15 @@ pub fn parse_distribution_value(
 
 fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Distribution> {
     if let Some(x) = number(v) {
-        if x.is_finite() {
+        if within_f32(x) {
             return Some(Distribution::Fixed(x));
         }
-        cx.push(field, x, "must be finite");
+        let rule = if x.is_finite() {
+            F32_RANGE_RULE
+        } else {
+            "must be finite"
+        };
+        cx.push(field, x, rule);
         return None;
     }
     let toml::Value::Table(t) = v else {
@@ -601,7 +609,13 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
             let (mean, sd) = (finite(cx, field, "mean", t)?, finite(cx, field, "sd", t)?);
             let min = bound(cx, field, "min", t, f64::NEG_INFINITY)?;
             let max = bound(cx, field, "max", t, f64::INFINITY)?;
-            if !(sd > 0.0) {
+            if !t.contains_key("min") && !t.contains_key("max") {
+                cx.push(
+                    format!("{field}.min"),
+                    "(missing)",
+                    "a truncated normal needs min and/or max (without either, use dist = \"normal\")",
+                );
+            } else if !(sd > 0.0) {
                 cx.push(
                     format!("{field}.sd"),
                     sd,
@@ -643,6 +657,14 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
             Distribution::Triangular { min, mode, max }
         }
     };
+    // A lognormal's mu near the f32 limit of ln X, say, would give infinite samples.
+    if cx.problems.len() == n0 && !within_f32(d.mean()) {
+        cx.push(
+            field,
+            d.mean(),
+            &format!("the mean of this distribution {F32_RANGE_RULE}"),
+        );
+    }
     (cx.problems.len() == n0).then_some(d)
 }
 
@@ -884,8 +906,11 @@ impl Study {
         out.insert("statistics".into(), stats.into());
         root.insert("outputs".into(), out.into());
         let body = toml::to_string(&root).unwrap_or_default();
+        // [inputs] is written in key order; the slots are the model's fixed order.
+        let slots: Vec<&str> = self.inputs.iter().map(|i| i.name).collect();
         format!(
-            "# Resolved study: every default filled in. Input slots (Philox words) follow the\n# order of [inputs] below.\n{body}"
+            "# Resolved study: every default filled in. Input slots (Philox words) are fixed by the\n# model, whatever the order in the file: {}.\n{body}",
+            slots.join(", ")
         )
     }
 

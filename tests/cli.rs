@@ -326,6 +326,232 @@ fn bad_inputs_exit_2_and_name_the_field() {
     );
 }
 
+/// The defects a user review found: each input is refused with its rule, and nothing is
+/// silently ignored or reported twice.
+#[test]
+fn reviewed_bad_inputs_exit_2_with_their_rule() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let x = dir.path().join("x");
+    let x = x.to_str().expect("utf8");
+    let run_study = |name: &str, text: &str, needle: &str| {
+        let s = write(dir.path(), name, text);
+        assert_bad(&["run", &s, "--backend", "cpu", "--out", x], needle);
+    };
+    assert_bad(
+        &["run", "--seed", "18446744073709551615", "--backend", "cpu"],
+        "--seed",
+    );
+    assert_bad(
+        &["run", "--samples", "1.5", "--backend", "cpu"],
+        "whole number",
+    );
+    run_study(
+        "f32.toml",
+        &SMALL.replace("eta = 3.75", "eta = 1e39"),
+        "inputs.eta = 1000000000000000000000000000000000000000: must be within the f32 range",
+    );
+    run_study(
+        "f32d.toml",
+        &SMALL.replace(
+            "eta = 3.75",
+            "eta = { dist = \"normal\", mean = 3e39, sd = 1.0 }",
+        ),
+        "inputs.eta.mean",
+    );
+    run_study(
+        "tn.toml",
+        &SMALL.replace(
+            "eta = 3.75",
+            "eta = { dist = \"truncated_normal\", mean = 3.0, sd = 1.0 }",
+        ),
+        "needs min and/or max",
+    );
+    run_study(
+        "be.toml",
+        &format!("backend = \"foo\"\n{SMALL}"),
+        "backend = foo: must be one of auto, cpu, gpu",
+    );
+    let pen = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/penetration_steel_2024.toml"
+    ))
+    .expect("penetration study");
+    let eps = pen.replace(
+        "locking = \"impedance\"",
+        "locking = \"given\"\neps_l = 1.5",
+    );
+    let s = write(dir.path(), "eps.toml", &eps);
+    let o = run(&["run", &s, "--backend", "cpu", "--out", x]);
+    assert_eq!(o.status.code(), Some(2), "eps_l = 1.5: {}", stderr(&o));
+    assert!(
+        stderr(&o).contains("options.eps_l = 1.5: must be a number in [0, 1)")
+            && !stderr(&o).contains("(missing)"),
+        "one problem for eps_l: {}",
+        stderr(&o)
+    );
+    assert_bad(
+        &[
+            "chart",
+            "--beta1",
+            "0.75",
+            "--alpha-range",
+            "0.5..2",
+            "--csv",
+            "/tmp/never.csv",
+        ],
+        "--alpha-range = 0.5..2: must start at beta1 = 0.75 or above",
+    );
+    assert_bad(
+        &[
+            "simulate",
+            "dualspin",
+            "--alpha",
+            "0.9",
+            "--beta1",
+            "0.8",
+            "--beta2",
+            "0.6",
+            "--rho",
+            "0",
+            "--r",
+            "0",
+            "--sigma",
+            "0.3",
+            "--eta",
+            "0.375",
+            "--step-cap",
+            "0",
+        ],
+        "--step-cap = 0: must be an integer in 1..=",
+    );
+    let dup = write(
+        dir.path(),
+        "dup.csv",
+        "alpha,beta1,beta2,rho,sigma,eta,r,alpha\n0.9,0.8,0.6,0,0.3,0.375,0,1.5\n",
+    );
+    assert_bad(
+        &["eval", "dualspin", "--input", &dup],
+        "column 'alpha' = alpha: duplicate column",
+    );
+    let big = write(
+        dir.path(),
+        "big.csv",
+        "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,1e39,0\n",
+    );
+    assert_bad(
+        &["eval", "dualspin", "--input", &big],
+        "line 2 column eta = 1e39: must be within the f32 range",
+    );
+    let r = write(
+        dir.path(),
+        "r.csv",
+        "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,1.5\n",
+    );
+    assert_bad(
+        &["eval", "dualspin", "--input", &r],
+        "pass --allow-r-outside-unit",
+    );
+    // A failed write leaves no temporary file: the output names a folder that cannot exist.
+    let ok = write(
+        dir.path(),
+        "ok.csv",
+        "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,0\n",
+    );
+    let o = run(&[
+        "eval",
+        "dualspin",
+        "--input",
+        &ok,
+        "--output",
+        &format!("{ok}/o.csv"),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "unwritable output: {}",
+        stderr(&o)
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .expect("dir")
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".partial"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}
+
+/// What a second run into the same folder, counts in scientific notation, negative chart
+/// ranges and a set omega do.
+#[test]
+fn reruns_counts_ranges_and_units() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("o");
+    let o_str = out.to_str().expect("utf8");
+    let study = write(dir.path(), "s.toml", SMALL);
+    let o = run(&[
+        "run",
+        &study,
+        "--backend",
+        "cpu",
+        "--out",
+        o_str,
+        "--samples",
+        "2e3",
+        "--samples-csv",
+        "true",
+    ]);
+    assert!(o.status.success(), "--samples 2e3: {}", stderr(&o));
+    assert_eq!(summary_of(&out)["samples"], 2000, "2e3 samples");
+    assert!(out.join("samples.csv").exists(), "samples.csv written");
+    let o = run(&[
+        "run",
+        &study,
+        "--backend",
+        "cpu",
+        "--out",
+        o_str,
+        "--samples",
+        "1000",
+        "--samples-csv",
+        "false",
+    ]);
+    assert!(o.status.success(), "second run: {}", stderr(&o));
+    assert!(
+        !out.join("samples.csv").exists(),
+        "the first run's samples.csv does not stay beside the second summary"
+    );
+    let stdout = |o: &Output| String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        stdout(&o).contains("T < 100 1/Omega"),
+        "omega at its default: {}",
+        stdout(&o)
+    );
+    let with_omega = write(
+        dir.path(),
+        "w.toml",
+        &SMALL.replace("eta = 3.75", "eta = 3.75\nomega = 6.28"),
+    );
+    let o = run(&["run", &with_omega, "--backend", "cpu", "--out", o_str]);
+    assert!(o.status.success(), "omega set: {}", stderr(&o));
+    assert!(
+        stdout(&o).contains("T < 100 s"),
+        "T = T_tau/omega is in seconds: {}",
+        stdout(&o)
+    );
+    let csv = dir.path().join("c.csv");
+    let o = run(&[
+        "chart",
+        "--beta1",
+        "0.75",
+        "--rho-range",
+        "-4..4",
+        "--grid",
+        "4",
+        "--csv",
+        csv.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "--rho-range -4..4: {}", stderr(&o));
+}
+
 #[test]
 fn chart_writes_svg_and_csv() {
     let dir = tempfile::tempdir().expect("tempdir");

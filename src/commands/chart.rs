@@ -45,7 +45,19 @@ pub fn parse_grid(s: &str) -> Result<(usize, usize), InputProblem> {
 pub fn chart_command(a: &ChartArgs) -> anyhow::Result<()> {
     let cl = |p: InputProblem| InputError::one("command line", p);
     let alpha = match &a.alpha_range {
-        Some(s) => parse_range("--alpha-range", s).map_err(cl)?,
+        Some(s) => {
+            let r = parse_range("--alpha-range", s).map_err(cl)?;
+            // The geometry extends below beta1, but the model does not (alpha > beta1).
+            if r.0 < a.beta1 {
+                return Err(cl(InputProblem::new(
+                    "--alpha-range",
+                    s,
+                    format!("must start at beta1 = {} or above (alpha > beta1)", a.beta1),
+                ))
+                .into());
+            }
+            r
+        }
         None => charts::default_alpha_range(a.beta1),
     };
     let rho = match &a.rho_range {
@@ -53,7 +65,18 @@ pub fn chart_command(a: &ChartArgs) -> anyhow::Result<()> {
         None => charts::DEFAULT_RHO_RANGE,
     };
     let (na, nr) = parse_grid(&a.grid).map_err(cl)?;
-    let as_input = |e: charts::ChartError| cl(InputProblem::new("chart", "", e.to_string()));
+    // Each chart error names the flag that carries the bad value.
+    let as_input = |e: charts::ChartError| {
+        use charts::ChartError as E;
+        let flag = match &e {
+            E::Beta1(_) => "--beta1",
+            E::Range { field, .. } if *field == "rho_range" => "--rho-range",
+            E::Range { .. } => "--alpha-range",
+            E::GridSize { .. } => "--grid",
+            E::Plot(_) => "chart",
+        };
+        cl(InputProblem::new(flag, "", e.to_string()))
+    };
     let grid = charts::grid(a.beta1, alpha, rho, na, nr).map_err(as_input)?;
     if a.svg.is_none() && a.csv.is_none() {
         return Err(cl(InputProblem::new(

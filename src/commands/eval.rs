@@ -20,8 +20,23 @@ pub struct Cases {
     pub values: Vec<f32>,
 }
 
-/// Parse and validate the case file text. Every bad cell is reported with line and column.
-pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, InputError> {
+/// A problem for every header name seen before in the header (a second value of one input
+/// would be silently ignored).
+pub fn duplicate_columns(source: &str, header: &[String], problems: &mut Vec<InputProblem>) {
+    for (i, h) in header.iter().enumerate() {
+        if header[..i].contains(h) {
+            problems.push(InputProblem::new(
+                format!("{source} line 1 column '{h}'"),
+                h,
+                "duplicate column: each input may appear once",
+            ));
+        }
+    }
+}
+
+/// Parse and validate the case file text. Every bad cell is reported with line and column;
+/// `r_rule` as for [`ds::check_nominal`].
+pub fn parse_cases(text: &str, source: &str, r_rule: Option<&str>) -> Result<Cases, InputError> {
     let err = |p: InputProblem| InputError::one(source, p);
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -55,6 +70,7 @@ pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, Inp
             ));
         }
     }
+    duplicate_columns(source, &header, &mut problems);
     let col_of: Vec<Option<usize>> = specs
         .iter()
         .map(|s| header.iter().position(|h| h == s.name))
@@ -103,12 +119,17 @@ pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, Inp
             let x = match c {
                 None => s.default.unwrap_or(0.0),
                 Some(c) => match rec[*c].parse::<f64>() {
-                    Ok(x) if x.is_finite() => x,
-                    _ => {
+                    Ok(x) if crate::error::within_f32(x) => x,
+                    parsed => {
+                        let rule = if parsed.is_ok_and(f64::is_finite) {
+                            crate::error::F32_RANGE_RULE
+                        } else {
+                            "must be a finite number"
+                        };
                         problems.push(InputProblem::new(
                             format!("{source} line {line} column {}", s.name),
                             &rec[*c],
-                            "must be a finite number",
+                            rule,
                         ));
                         continue;
                     }
@@ -129,7 +150,7 @@ pub fn parse_cases(text: &str, source: &str, allow_r: bool) -> Result<Cases, Inp
         }
         if problems.len() == n_before {
             let mut row_problems = Vec::new();
-            ds::check_nominal(form, &inputs, allow_r, &mut row_problems);
+            ds::check_nominal(form, &inputs, r_rule, &mut row_problems);
             for p in row_problems {
                 problems.push(InputProblem::new(
                     format!("{source} line {line}: {}", p.field),
@@ -189,11 +210,9 @@ pub fn render(cases: &Cases, records: &[u32], words: usize) -> String {
 /// `eval dualspin`.
 pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
     let text = super::read_input(&args.input)?;
-    let cases = parse_cases(
-        &text,
-        &args.input.display().to_string(),
-        args.allow_r_outside_unit,
-    )?;
+    let r_rule = (!args.allow_r_outside_unit)
+        .then_some("must be in [0, 1] (pass --allow-r-outside-unit to explore beyond)");
+    let cases = parse_cases(&text, &args.input.display().to_string(), r_rule)?;
     let n = ds::specs(cases.form).len();
     let ec = EnergySinkConsts {
         form: cases.form.code(),

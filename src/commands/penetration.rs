@@ -97,6 +97,7 @@ pub fn eval_text(text: &str, source: &str, opts: &Options) -> Result<String, Inp
             ));
         }
     }
+    super::eval::duplicate_columns(source, &header, &mut problems);
     let col: Vec<Option<usize>> = SPECS
         .iter()
         .map(|s| header.iter().position(|h| h == s.name))

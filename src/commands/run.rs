@@ -41,13 +41,35 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         study.resolved_toml().as_bytes(),
     )?;
 
+    let spec = spec_of(&study)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
+    let block = spec.eval.block_samples().min(study.samples);
     // A second handler cannot be installed in one process (tests); running without is fine.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let _ = ctrlc::set_handler(move || {
+        if !flag.swap(true, Ordering::Relaxed) {
+            eprintln!(
+                "interrupt: stopping after the current block of up to {block} samples; \
+                 the outputs will cover every block finished"
+            );
+        }
+    });
 
-    let spec = spec_of(&study)?;
     let csv_path = out.join("samples.csv");
+    if !study.samples_csv {
+        // A samples.csv left by an earlier run would sit beside a summary it does not match.
+        match std::fs::remove_file(&csv_path) {
+            Ok(()) => eprintln!(
+                "note: removed the samples.csv of an earlier run from '{}'",
+                out.display()
+            ),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => {
+                return Err(anyhow::Error::new(e)
+                    .context(format!("removing the stale '{}'", csv_path.display())));
+            }
+        }
+    }
     let mut csv = if study.samples_csv {
         let f = std::fs::File::create(&csv_path)
             .with_context(|| format!("creating '{}'", csv_path.display()))?;

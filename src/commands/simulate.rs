@@ -128,6 +128,18 @@ pub fn status_name(s: Status) -> &'static str {
 
 /// `simulate dualspin`: one case from flags, or a CSV of cases.
 pub fn simulate_command(a: &SimulateArgs) -> anyhow::Result<()> {
+    // The rule of a study's `options.step_cap`.
+    if !(1..=1_000_000_000).contains(&a.step_cap) {
+        return Err(InputError::one(
+            "command line",
+            InputProblem::new(
+                "--step-cap",
+                a.step_cap,
+                "must be an integer in 1..=1000000000",
+            ),
+        )
+        .into());
+    }
     let opts = SimOptions {
         step_cap: a.step_cap,
         ..SimOptions::default()
@@ -181,7 +193,7 @@ fn groups_from_flags(a: &SimulateArgs) -> Result<(Groups, f64), InputError> {
             })
             .collect();
         let mut nominal = Vec::new();
-        ds::check_nominal(Form::Groups, &inputs, true, &mut nominal);
+        ds::check_nominal(Form::Groups, &inputs, None, &mut nominal);
         // Its fields read `inputs.alpha (value)`; on the command line they are flags.
         problems.extend(nominal.into_iter().map(|p| InputProblem {
             field: p.field.replace("inputs.", "--").replace(" (value)", ""),
@@ -372,7 +384,11 @@ fn simulate_batch(
     opts: &SimOptions,
 ) -> anyhow::Result<()> {
     let text = super::read_input(path)?;
-    let cases = parse_cases(&text, &path.display().to_string(), false)?;
+    let cases = parse_cases(
+        &text,
+        &path.display().to_string(),
+        Some("must be in [0, 1]"),
+    )?;
     let rows = rows_f64(&cases);
     let groups: Vec<Groups> = rows.iter().map(|x| groups_of(cases.form, x)).collect();
     let outcomes = simulate_cases(&groups, opts, a.backend)?;

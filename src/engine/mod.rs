@@ -129,7 +129,10 @@ impl Backend {
     pub fn description(&self) -> AdapterDescription {
         match self {
             Backend::Cpu(c) => AdapterDescription {
-                name: format!("rayon, {} threads", c.threads()),
+                name: match c.threads() {
+                    1 => "rayon, 1 thread".to_string(),
+                    n => format!("rayon, {n} threads"),
+                },
                 device_type: "Cpu".into(),
                 backend: "cpu".into(),
                 driver: format!("dispersion {}", env!("CARGO_PKG_VERSION")),

@@ -52,7 +52,12 @@ fn columns(study: &Study) -> Vec<(usize, &'static str)> {
 
 /// The spec of a dual-spin study.
 pub fn spec(study: &Study) -> RunSpec {
-    let unit = if study.form.is_physical() {
+    // Groups give T = T_tau / omega: seconds once omega (rad/s) is anything but its default 1.
+    let omega_set = study
+        .inputs
+        .iter()
+        .any(|x| x.name == "omega" && x.dist != crate::sampling::dist::Distribution::Fixed(1.0));
+    let unit = if study.form.is_physical() || omega_set {
         "s"
     } else {
         "1/Omega"

@@ -205,21 +205,24 @@ pub fn derive(form: Form, x: &[f64]) -> PhysicalDerived {
 /// Check the nominal design (every input at its mean): the physical rules that involve several
 /// inputs (derived A1, A2 > 0; axial at most twice transverse; r in [0, 1]) and, for the groups,
 /// alpha > beta1 and gamma admissible.
+///
+/// `r_rule` is the message for an r outside [0, 1], naming the caller's way to allow it; `None`
+/// allows any r.
 pub fn check_nominal(
     form: Form,
     inputs: &[Input],
-    allow_r: bool,
+    r_rule: Option<&str>,
     problems: &mut Vec<InputProblem>,
 ) {
     let x: Vec<f64> = inputs.iter().map(|i| i.dist.mean()).collect();
     let dispersed = |i: usize| !inputs[i].dist.is_fixed();
     let what = |i: usize| if dispersed(i) { "mean of " } else { "" };
     let r_slot = if form == Form::Groups { 6 } else { 12 };
-    if !allow_r && !(0.0..=1.0).contains(&x[r_slot]) {
+    if let Some(rule) = r_rule.filter(|_| !(0.0..=1.0).contains(&x[r_slot])) {
         problems.push(InputProblem::new(
             format!("inputs.r ({}value)", what(r_slot)),
             x[r_slot],
-            "must be in [0, 1] (set limit_state.allow_r_outside_unit = true to explore beyond)",
+            rule,
         ));
     }
     if form == Form::Groups {

@@ -32,6 +32,8 @@ pub fn parse(
 ) -> PenetrationSetup {
     let mut o = Options::default();
     let mut eps_l = None;
+    // Present but rejected: reported once, not again as missing.
+    let mut eps_l_written = false;
     let mut locking_given = false;
     if let Some(v) = options {
         match v {
@@ -64,10 +66,13 @@ pub fn parse(
                                 AddedMass::Neglected
                             }
                         }
-                        ("eps_l", v) => match num(v) {
-                            Some(x) if (0.0..1.0).contains(&x) => eps_l = Some(x),
-                            _ => problem(ps, f, v, "must be a number in [0, 1)"),
-                        },
+                        ("eps_l", v) => {
+                            eps_l_written = true;
+                            match num(v) {
+                                Some(x) if (0.0..1.0).contains(&x) => eps_l = Some(x),
+                                _ => problem(ps, f, v, "must be a number in [0, 1)"),
+                            }
+                        }
                         ("locking" | "force", v) => problem(ps, f, v, "must be a string"),
                         ("added_mass", v) => problem(ps, f, v, "must be true or false"),
                         _ => problem(
@@ -84,16 +89,17 @@ pub fn parse(
     }
     match (locking_given, eps_l) {
         (true, Some(e)) => o.locking = LockingMode::Given(e),
-        (true, None) => problem(
+        (true, None) if !eps_l_written => problem(
             ps,
             "options.eps_l",
             "(missing)",
             "required with locking = \"given\"",
         ),
         (false, Some(e)) => problem(ps, "options.eps_l", e, "only used with locking = \"given\""),
-        (false, None) => {}
+        (_, None) => {}
     }
     let mut l = LimitState::default();
+    let mut h_rejected = false;
     if let Some(v) = limit {
         match v {
             toml::Value::Table(t) => {
@@ -115,14 +121,17 @@ pub fn parse(
                     };
                     match num(v) {
                         Some(x) if x.is_finite() && x >= 0.0 => *slot = x,
-                        _ => problem(ps, f, v, "must be a finite number >= 0 (m for h; 0 = off)"),
+                        _ => {
+                            h_rejected |= k == "h";
+                            problem(ps, f, v, "must be a finite number >= 0 (m for h; 0 = off)");
+                        }
                     }
                 }
             }
             _ => problem(ps, "limit_state", v, "must be a table"),
         }
     }
-    if l.h == 0.0 && (l.perforation_factor > 0.0 || l.spall_factor > 0.0) {
+    if !h_rejected && l.h == 0.0 && (l.perforation_factor > 0.0 || l.spall_factor > 0.0) {
         problem(
             ps,
             "limit_state.h",
