@@ -401,56 +401,24 @@ fn reviewed_bad_inputs_exit_2_with_their_rule() {
         ],
         "--alpha-range = 0.5..2: must start at beta1 = 0.75 or above",
     );
-    assert_bad(
-        &[
-            "simulate",
-            "dualspin",
-            "--alpha",
-            "0.9",
-            "--beta1",
-            "0.8",
-            "--beta2",
-            "0.6",
-            "--rho",
-            "0",
-            "--r",
-            "0",
-            "--sigma",
-            "0.3",
-            "--eta",
-            "0.375",
-            "--step-cap",
-            "0",
-        ],
-        "--step-cap = 0: must be an integer in 1..=",
-    );
-    let dup = write(
-        dir.path(),
-        "dup.csv",
-        "alpha,beta1,beta2,rho,sigma,eta,r,alpha\n0.9,0.8,0.6,0,0.3,0.375,0,1.5\n",
-    );
-    assert_bad(
-        &["eval", "dualspin", "--input", &dup],
-        "column 'alpha' = alpha: duplicate column",
-    );
-    let big = write(
-        dir.path(),
-        "big.csv",
-        "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,1e39,0\n",
-    );
-    assert_bad(
-        &["eval", "dualspin", "--input", &big],
-        "line 2 column eta = 1e39: must be within the f32 range",
-    );
-    let r = write(
-        dir.path(),
-        "r.csv",
-        "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,1.5\n",
-    );
-    assert_bad(
-        &["eval", "dualspin", "--input", &r],
-        "pass --allow-r-outside-unit",
-    );
+    let csvs = [
+        (
+            "alpha,beta1,beta2,rho,sigma,eta,r,alpha\n0.9,0.8,0.6,0,0.3,0.375,0,1.5\n",
+            "column 'alpha' = alpha: duplicate column",
+        ),
+        (
+            "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,1e39,0\n",
+            "line 2 column eta = 1e39: must be within the f32 range",
+        ),
+        (
+            "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,1.5\n",
+            "pass --allow-r-outside-unit",
+        ),
+    ];
+    for (i, (text, needle)) in csvs.iter().enumerate() {
+        let c = write(dir.path(), &format!("bad{i}.csv"), text);
+        assert_bad(&["eval", "dualspin", "--input", &c], needle);
+    }
     // A failed write leaves no temporary file: the output names a folder that cannot exist.
     let ok = write(
         dir.path(),

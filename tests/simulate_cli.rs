@@ -257,6 +257,15 @@ fn bad_flags_exit_2_naming_the_field() {
     let alpha = args.iter().position(|a| *a == "--alpha").expect("alpha") + 1;
     args[alpha] = "0.7";
     assert_bad_input(&run(&args), &["--alpha = 0.7", "must exceed beta1"]);
+
+    // As a study's options.step_cap.
+    let mut args = vec!["simulate", "dualspin"];
+    args.extend(CFG1);
+    args.extend(["--step-cap", "0"]);
+    assert_bad_input(
+        &run(&args),
+        &["--step-cap = 0", "must be an integer in 1..="],
+    );
 }
 
 #[test]
