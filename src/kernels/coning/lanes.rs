@@ -8,13 +8,14 @@
 //! one lane at a time on its own [`Slot`] whenever that lane reaches a grid sample; the lane's
 //! state is copied into its slot before and back after, since a restart resets it. A lane whose
 //! trajectory is done takes the next one from the queue at once, so lanes stay busy while
-//! trajectories of very different lengths finish.
+//! trajectories of very different lengths finish; once the queue is empty, the last few are
+//! finished one by one by the scalar twin ([`SCALAR_TAIL`]).
 //!
 //! `budget` plays the part it has for [`super::advance`]: after every `budget` steps of a
 //! trajectory its record is stored to words and loaded back, as between two calls, so that runs
 //! with any budget can be compared with the GPU's chunked dispatches.
 
-use super::{Input, Slot, flags, init, model, observe, rec, rk4_step, sample};
+use super::{Input, Slot, advance, flags, init, model, observe, rec, rk4_step, sample};
 use crate::engine::cpu::{SimdTask, simd};
 use crate::exact::{LaneMask, Lanes, Real};
 
@@ -23,6 +24,11 @@ use crate::exact::{LaneMask, Lanes, Real};
 pub const WIDTH: usize = 32;
 
 type V = Lanes<WIDTH>;
+
+/// When the queue is empty and at most this many lanes still run, they are finished one at a
+/// time by the scalar twin: a vector step costs the same for one busy lane as for 32, so a long
+/// last trajectory would otherwise hold the thread for many times its own work.
+const SCALAR_TAIL: usize = 4;
 
 /// One lane's trajectory: its sample index, input, scalar record and step counters.
 #[derive(Clone, Copy)]
@@ -74,6 +80,25 @@ impl Vectors {
         self.h.0[i] = inp.h;
         self.h6.0[i] = inp.h6;
         self.y0.0[i] = inp.y0;
+    }
+}
+
+/// Run `l` to its end by the scalar [`advance`]: the same steps as the lane loop below, with its
+/// call boundaries every `budget` steps and its step bound, in the same order (boundary, then
+/// bound), so the record has the same bits.
+#[inline(always)]
+fn finish_scalar(l: &mut Lane, budget: u32) {
+    while l.s.flags & flags::DONE == 0 && u64::from(l.s.steps) <= l.bound {
+        // Steps to the next call boundary, or to the first step past the bound.
+        let to_bound = l.bound + 1 - u64::from(l.s.steps);
+        let n = u64::from(budget - l.since).min(to_bound) as u32;
+        let before = l.s.steps;
+        advance(&l.inp, &mut l.s, n);
+        l.since += l.s.steps - before;
+        if l.since >= budget && l.s.flags & flags::DONE == 0 {
+            l.s = Slot::load(&words(l));
+            l.since = 0;
+        }
     }
 }
 
@@ -173,7 +198,18 @@ fn run_lanes(
                 done(l.id, &words(&l));
             }
         }
-        if lanes.iter().all(Option::is_none) {
+        let running = lanes.iter().flatten().count();
+        if running == 0 {
+            return;
+        }
+        if queue_empty && running <= SCALAR_TAIL {
+            for (i, slot) in lanes.iter_mut().enumerate() {
+                if let Some(mut l) = slot.take() {
+                    v.take_state(i, &mut l.s);
+                    finish_scalar(&mut l, budget);
+                    done(l.id, &words(&l));
+                }
+            }
             return;
         }
         if refilled {
