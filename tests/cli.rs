@@ -701,7 +701,20 @@ fn simulated_study_cpu_and_gpu_records_are_byte_identical() {
             out.to_str().expect("utf8"),
         ]);
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
-        files.push(std::fs::read(out.join("samples.csv")).expect("samples.csv"));
+        let text = std::fs::read_to_string(out.join("samples.csv")).expect("samples.csv");
+        let header: Vec<&str> = text.lines().next().expect("header").split(',').collect();
+        let steps = header
+            .iter()
+            .position(|h| *h == "steps")
+            .expect("steps column");
+        for line in text.lines().skip(1) {
+            let cell = line.split(',').nth(steps).expect("steps cell");
+            assert!(
+                cell == "NaN" || cell.parse::<u64>().is_ok(),
+                "steps is written as an integer: {cell}"
+            );
+        }
+        files.push(text.into_bytes());
         let summary: serde_json::Value = summary_of(&out);
         let counts = summary["counts"].as_array().expect("counts");
         let count = |name: &str| {

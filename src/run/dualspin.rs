@@ -75,6 +75,7 @@ pub fn spec(study: &Study) -> RunSpec {
     RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)))),
         columns: columns(study),
+        integer_columns: Vec::new(),
         flag_columns: vec![
             FlagColumn::bit("stable", flags::STABLE),
             FlagColumn::bit("neutral", flags::NEUTRAL),

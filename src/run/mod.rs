@@ -114,6 +114,9 @@ pub struct RunSpec {
     pub eval: Box<dyn Evaluator>,
     /// Float columns of samples.csv: (record word, name).
     pub columns: Vec<(usize, &'static str)>,
+    /// Float columns whose values are whole numbers (counts, codes): samples.csv writes them
+    /// without a fraction (`12004`, not `12004.0`).
+    pub integer_columns: Vec<&'static str>,
     /// Flag columns of samples.csv, after the floats.
     pub flag_columns: Vec<FlagColumn>,
     /// Limit states: (description, flag bit), counted over the valid samples.
@@ -152,7 +155,8 @@ pub trait SampleSink: Send {
 /// identical text.
 pub struct CsvSink<W: Write> {
     out: W,
-    words: Vec<usize>,
+    /// Record word of each float column, and whether it is written as an integer.
+    words: Vec<(usize, bool)>,
     flags: Vec<FlagColumn>,
 }
 
@@ -168,7 +172,11 @@ impl<W: Write> CsvSink<W> {
         writeln!(out, "index,{}", names.join(","))?;
         Ok(Self {
             out,
-            words: spec.columns.iter().map(|c| c.0).collect(),
+            words: spec
+                .columns
+                .iter()
+                .map(|c| (c.0, spec.integer_columns.contains(&c.1)))
+                .collect(),
             flags: spec.flag_columns.clone(),
         })
     }
@@ -192,9 +200,14 @@ impl<W: Write + Send> SampleSink for CsvSink<W> {
                 let first = start + (c * SUB_BLOCK) as u64;
                 for (j, rec) in recs.chunks_exact(words).enumerate() {
                     let _ = write!(text, "{}", first + j as u64);
-                    for &w in &self.words {
+                    for &(w, integer) in &self.words {
                         text.push(',');
-                        crate::report::push_f32(&mut text, f32::from_bits(rec[w]));
+                        let v = f32::from_bits(rec[w]);
+                        if integer && v.is_finite() && v.fract() == 0.0 {
+                            let _ = write!(text, "{}", v as i64);
+                        } else {
+                            crate::report::push_f32(&mut text, v);
+                        }
                     }
                     let fl = rec[words - 1];
                     for f in &self.flags {

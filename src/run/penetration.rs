@@ -83,6 +83,7 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
     Ok(RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)?))),
         columns,
+        integer_columns: vec!["shallow_stop"],
         flag_columns: vec![
             FlagColumn::bit("fail_depth", flags::DEPTH_EXCEEDS_H),
             FlagColumn::bit("fail_perforation", flags::PERFORATION),

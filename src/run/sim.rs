@@ -225,6 +225,7 @@ pub fn spec(study: &Study) -> RunSpec {
     };
     base.columns
         .extend(SIM_COLUMNS.iter().enumerate().map(|(k, c)| (ew + k, *c)));
+    base.integer_columns = vec!["steps", "status"];
     base.eval = Box::new(eval);
     base.flag_columns.retain(|f| f.name != "fail_t_max");
     base.flag_columns.splice(
