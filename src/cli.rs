@@ -7,7 +7,13 @@ use std::path::PathBuf;
 /// Monte Carlo dispersion analyses of dual-spin coning stability, on GPU or CPU with identical
 /// results.
 #[derive(Debug, Parser)]
-#[command(name = "dispersion", version, about, propagate_version = true)]
+#[command(
+    name = "dispersion",
+    version,
+    about,
+    propagate_version = true,
+    after_help = "Without a command, runs the embedded default study, as `dispersion run` does."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -49,7 +55,8 @@ pub struct RunArgs {
     /// Output folder for summary.json, samples.csv and study.resolved.toml.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// Backend: auto (a real GPU if present, else CPU), cpu, gpu (any adapter).
+    /// Backend: auto (a real GPU if present, else CPU), cpu, gpu (any adapter); overrides the
+    /// study's `backend` (default auto).
     #[arg(long)]
     pub backend: Option<BackendChoice>,
     /// Override the number of samples (an integer; 1e5 and 100_000 are accepted).
@@ -105,7 +112,7 @@ pub enum CurvesModel {
 
 #[derive(Debug, clap::Args)]
 pub struct CurvesArgs {
-    /// CSV of all curves (both alloys).
+    /// CSV of all curves (both alloys; give --csv, --svg or both).
     #[arg(long)]
     pub csv: Option<PathBuf>,
     /// SVG file prefix: writes PREFIX_2024-T3.svg and PREFIX_6061-T6.svg.
@@ -128,6 +135,7 @@ pub struct EvalArgs {
     /// Output CSV (standard output when omitted).
     #[arg(long)]
     pub output: Option<PathBuf>,
+    /// Backend: cpu, gpu (any adapter) or auto (a real GPU if present, else CPU).
     #[arg(long, default_value = "cpu")]
     pub backend: BackendChoice,
     /// Accept r outside [0, 1].
@@ -149,7 +157,7 @@ pub struct ChartArgs {
     /// Grid points along alpha and rho (NxM or N).
     #[arg(long, default_value = "200")]
     pub grid: String,
-    /// SVG chart file.
+    /// SVG chart file (give --svg, --csv or both).
     #[arg(long)]
     pub svg: Option<PathBuf>,
     /// CSV grid file (alpha,rho,type).

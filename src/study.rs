@@ -807,15 +807,27 @@ fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> (bool, Option<Vec<Str
 }
 
 /// The columns a form's records have, by name (inputs first).
-pub fn column_names(form: ds::Form, inputs: &[Input]) -> Vec<&'static str> {
+pub fn column_names(form: ds::Form, inputs: &[Input], t0_set: bool) -> Vec<&'static str> {
     let mut v: Vec<&'static str> = inputs.iter().map(|i| i.name).collect();
     let first = if form.is_physical() { 0 } else { 8 };
     v.extend(
         crate::kernels::energy_sink::OUTPUT_NAMES[first..]
             .iter()
-            .copied(),
+            .copied()
+            .filter(|n| sink_output_meaningful(n, form, t0_set)),
     );
     v
+}
+
+/// Whether an energy-sink output means something in a study: `sigma_min` and `k_min` answer
+/// "for |T| >= t0" and need `t0`; `k_min` is a stiffness (N m/rad) and needs the physical
+/// form. The kernel computes them regardless; outputs and statistics leave them out.
+pub fn sink_output_meaningful(name: &str, form: ds::Form, t0_set: bool) -> bool {
+    match name {
+        "sigma_min" => t0_set,
+        "k_min" => t0_set && form.is_physical(),
+        _ => true,
+    }
 }
 
 /// Outputs with statistics of a simulated study, added to [`DEFAULT_STATISTICS`].
@@ -830,7 +842,7 @@ fn resolve_statistics(
     ls: &LimitState,
     asked: Option<Vec<String>>,
 ) -> Vec<String> {
-    let mut names = column_names(form, inputs);
+    let mut names = column_names(form, inputs, ls.t0.is_some());
     let sim = model == ModelKind::DualSpinSim;
     if sim {
         names.extend(crate::run::SIM_COLUMNS);
@@ -852,8 +864,7 @@ fn resolve_statistics(
             } else {
                 &[]
             })
-            .filter(|n| !((**n == "sigma_min" || **n == "k_min") && ls.t0.is_none()))
-            .filter(|n| **n != "k_min" || form.is_physical())
+            .filter(|n| sink_output_meaningful(n, form, ls.t0.is_some()))
             .map(|n| n.to_string())
             .collect(),
         Some(list) => {
@@ -899,6 +910,12 @@ impl Study {
                 "limit_state".into(),
                 self.dualspin_limit_state_toml().into(),
             );
+        }
+        if let Some(o) = &self.sim {
+            let mut opts = toml::Table::new();
+            opts.insert("step_cap".into(), (o.step_cap as i64).into());
+            opts.insert("xi0".into(), o.xi0.into());
+            root.insert("options".into(), opts.into());
         }
         let mut out = toml::Table::new();
         out.insert("samples_csv".into(), self.samples_csv.into());

@@ -201,6 +201,12 @@ impl Summary {
                 .collect();
             s.push_str(&format!("  counts of valid samples: {}\n", c.join(", ")));
         }
+        if self.quantile_samples < self.valid {
+            s.push_str(&format!(
+                "  (quantiles below are those of the first {} valid samples)\n",
+                self.quantile_samples
+            ));
+        }
         for o in self
             .outputs
             .iter()
@@ -213,10 +219,13 @@ impl Summary {
                 }
                 "q_t" => " m".to_string(),
                 "v0" => " m/s".to_string(),
+                "k_min" => " N m/rad".to_string(),
                 _ => String::new(),
             };
+            // The sample quantiles at 2.5% and 97.5%: where 95% of the samples fall, not a
+            // confidence interval.
             s.push_str(&format!(
-                "  {:<10} median {}{unit}, 95% range [{}, {}]\n",
+                "  {:<10} median {}{unit}, 2.5-97.5% quantiles [{}, {}]\n",
                 o.name,
                 sig(med),
                 sig(o.quantiles.get(1).map_or(f64::NAN, |q| q.1)),

@@ -32,7 +32,7 @@ pub fn kernel(study: &Study) -> EnergySinkKernel {
 }
 
 /// Float columns: the inputs, the derived groups (physical inputs only, without a second `r`),
-/// then the energy-sink results.
+/// then the energy-sink results that mean something in this study.
 fn columns(study: &Study) -> Vec<(usize, &'static str)> {
     let n = study.inputs.len();
     let mut v: Vec<(usize, &'static str)> = study
@@ -42,8 +42,11 @@ fn columns(study: &Study) -> Vec<(usize, &'static str)> {
         .map(|(i, x)| (i, x.name))
         .collect();
     let first = if study.form.is_physical() { 0 } else { 8 };
+    let t0_set = study.limit_state.t0.is_some();
     for (j, name) in OUTPUT_NAMES.iter().enumerate().skip(first) {
-        if !(study.form.is_physical() && *name == "r") {
+        if !(study.form.is_physical() && *name == "r")
+            && crate::study::sink_output_meaningful(name, study.form, t0_set)
+        {
             v.push((n + j, name));
         }
     }
@@ -99,6 +102,15 @@ pub fn spec(study: &Study) -> RunSpec {
         flagged_shift: flags::UNREALIZABLE_SHIFT,
         flagged_rules: UNREALIZABLE_RULES.to_vec(),
         t_unit: unit,
-        headline: vec!["lambda", "T", "T_abs_min", "P"],
+        headline: {
+            let mut h = vec!["lambda", "T", "T_abs_min", "P"];
+            if study.limit_state.t0.is_some() {
+                h.push("sigma_min");
+                if study.form.is_physical() {
+                    h.push("k_min");
+                }
+            }
+            h
+        },
     }
 }

@@ -66,6 +66,17 @@ fn groups_study_fills_defaults_and_resolves() {
 }
 
 #[test]
+fn simulated_study_options_round_trip() {
+    let text =
+        format!("model = \"dualspin-sim\"\n{GROUPS}\n[options]\nstep_cap = 500\nxi0 = 0.02\n");
+    let s = parse_str(&text).expect("valid");
+    let o = s.sim.expect("simulation options");
+    assert_eq!((o.step_cap, o.xi0), (500, 0.02), "options read");
+    let again = parse_str(&s.resolved_toml()).expect("resolved study parses");
+    assert_eq!(again, s, "resolved study keeps the options");
+}
+
+#[test]
 fn overrides_replace_file_values() {
     let ov = Overrides {
         samples: Some(7),
