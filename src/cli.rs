@@ -148,7 +148,7 @@ pub struct ChartArgs {
     /// beta1 = B1/J of the chart, in (0, 2).
     #[arg(long)]
     pub beta1: f64,
-    /// alpha range lo..hi within (beta1, 2] (default: beta1..2).
+    /// alpha range lo..hi, lo at least beta1 (default: beta1..2).
     #[arg(long, allow_hyphen_values = true)]
     pub alpha_range: Option<String>,
     /// rho range lo..hi (default: -4..4).

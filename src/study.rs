@@ -657,7 +657,7 @@ fn parse_distribution(cx: &mut Ctx, field: &str, v: &toml::Value) -> Option<Dist
             Distribution::Triangular { min, mode, max }
         }
     };
-    // A lognormal's mu near the f32 limit of ln X, say, would give infinite samples.
+    // Finite parameters can still give infinite f32 samples (a lognormal with a large mu).
     if cx.problems.len() == n0 && !within_f32(d.mean()) {
         cx.push(
             field,

@@ -605,8 +605,8 @@ fn kahan<R: Real>(y: R, d: R, c: R) -> (R, R) {
 /// of a nearly neutral coning mode) is then not lost step after step. Returns `(y, c)`.
 ///
 /// The four stages are one loop, so that the right-hand side is compiled once, not four times:
-/// four inlined copies made the lane runner's step about 77 KB of code, more than the core's
-/// instruction cache holds.
+/// four inlined copies made the lane runner's step 77 KB of code (34 KB now) and its build
+/// slower, for no measured gain in speed.
 #[inline(always)]
 pub fn rk4_step<R: Real>(
     md: &Model<R>,
