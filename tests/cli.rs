@@ -419,7 +419,8 @@ fn reviewed_bad_inputs_exit_2_with_their_rule() {
         let c = write(dir.path(), &format!("bad{i}.csv"), text);
         assert_bad(&["eval", "dualspin", "--input", &c], needle);
     }
-    // A failed write leaves no temporary file: the output names a folder that cannot exist.
+    // A failed write leaves no temporary file: `sub/` names a folder, so the temporary
+    // `sub.partial` is written and the rename onto `sub/` fails.
     let ok = write(
         dir.path(),
         "ok.csv",
@@ -431,7 +432,7 @@ fn reviewed_bad_inputs_exit_2_with_their_rule() {
         "--input",
         &ok,
         "--output",
-        &format!("{ok}/o.csv"),
+        &format!("{}/sub/", dir.path().display()),
     ]);
     assert_eq!(
         o.status.code(),
