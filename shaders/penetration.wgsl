@@ -250,6 +250,42 @@ fn j_integral(zeta: f32, mu: f32) -> f32 {
     return mul(zeta, acc);
 }
 
+fn j_one_series(x: f32) -> f32 {
+    var acc = PEN_J1_C20;
+    acc = mad(acc, x, PEN_J1_C19);
+    acc = mad(acc, x, PEN_J1_C18);
+    acc = mad(acc, x, PEN_J1_C17);
+    acc = mad(acc, x, PEN_J1_C16);
+    acc = mad(acc, x, PEN_J1_C15);
+    acc = mad(acc, x, PEN_J1_C14);
+    acc = mad(acc, x, PEN_J1_C13);
+    acc = mad(acc, x, PEN_J1_C12);
+    acc = mad(acc, x, PEN_J1_C11);
+    acc = mad(acc, x, PEN_J1_C10);
+    acc = mad(acc, x, PEN_J1_C9);
+    acc = mad(acc, x, PEN_J1_C8);
+    acc = mad(acc, x, PEN_J1_C7);
+    acc = mad(acc, x, PEN_J1_C6);
+    acc = mad(acc, x, PEN_J1_C5);
+    acc = mad(acc, x, PEN_J1_C4);
+    acc = mad(acc, x, PEN_J1_C3);
+    acc = mad(acc, x, PEN_J1_C2);
+    acc = mad(acc, x, PEN_J1_C1);
+    return acc;
+}
+
+fn j_one(mu: f32) -> f32 {
+    let y = div(1.0, 1.0 + mu);
+    let x = mul(mu, y);
+    if x <= 0.5 {
+        return mul(y, j_one_series(x));
+    }
+    let b = sqrt_e(x);
+    let atanh = 0.5 * log1p_e(div(mul(2.0 * b, 1.0 + b), y));
+    let bracket = 1.0 - mul(y, div(atanh, b));
+    return mul(div(y, x), bracket);
+}
+
 fn bisect_j(goal: f32, mu: f32) -> f32 {
     var lo = 0.0;
     var hi = 1.0;
@@ -277,7 +313,7 @@ fn projected(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration {
     var o: Penetration;
     let rate = mul(1.5, div(k, rho_p));
     let l = log1p_e(div(mul(k, mul(v, v)), p_s));
-    let e_r = mul(rate, j_integral(1.0, mu));
+    let e_r = mul(rate, j_one(mu));
     if l > e_r {
         let deep = l - e_r;
         o.v0 = sqrt_e(mul(div(p_s, k), expm1_e(deep)));

@@ -540,6 +540,39 @@ fn f32_kernel_against_f64_model_over_random_inputs() {
 }
 
 /// Units of the study below: SI.
+/// `j(1; mu)` of the kernels (series in `mu/(1 + mu)` up to `mu = 1`, closed form above)
+/// against the f64 reference `j(zeta; mu)` (closed form, or its own series in `mu` below 1e-4),
+/// as scalar and as lanes, from no added mass to `mu = 1e4`, across the switch.
+#[test]
+fn j_of_one_against_the_f64_reference_on_both_branches() {
+    use dispersion::exact::Lanes;
+    let mut mus = vec![0.0, 1e-7, 1e-4, 0.999_999, 1.0, 1.000_001];
+    mus.extend((0..400).map(|i| 10f64.powf(-6.0 + 10.0 * f64::from(i) / 399.0)));
+    let mut worst = (0.0, 0.0);
+    for chunk in mus.chunks(16) {
+        let mut lanes = [0.0f32; 16];
+        for (l, &mu) in lanes.iter_mut().zip(chunk) {
+            *l = mu as f32;
+        }
+        let got_lanes = pen::j_one(Lanes(lanes)).0;
+        for (i, &mu) in chunk.iter().enumerate() {
+            let mu32 = mu as f32;
+            let got = pen::j_one(mu32);
+            assert_eq!(got.to_bits(), got_lanes[i].to_bits(), "lanes at mu = {mu}");
+            let want = model::depth::j_integral(1.0, f64::from(mu32));
+            let e = rel(f64::from(got), want);
+            if e > worst.0 {
+                worst = (e, mu);
+            }
+        }
+    }
+    eprintln!(
+        "j(1; mu): worst relative error {:.2e} at mu = {:.3e}",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 5e-7, "j(1; mu) worst error {worst:?}");
+}
+
 fn steel_on_2024_dists() -> Vec<Descriptor> {
     let lognormal = |mean: f64, cov: f64| {
         let s2 = (1.0 + cov * cov).ln();
@@ -707,13 +740,15 @@ fn wide_dists(with_g: bool) -> Vec<Descriptor> {
             min: 1e-3,
             max: 10e-3,
         },
+        // Wide enough for negative densities and for light spheres in dense targets, whose
+        // added-mass ratios above 1 take j(1; mu) from its series to the closed form.
         D::Normal {
             mean: 7850.0,
-            sd: 2500.0,
+            sd: 3500.0,
         },
         D::Normal {
-            mean: 2785.0,
-            sd: 900.0,
+            mean: 5000.0,
+            sd: 4000.0,
         },
         D::LogNormal {
             mu: (345e6f64).ln(),
@@ -779,14 +814,23 @@ fn every_option_cpu_gpu_identical() {
             let Some(rec) = gpu_parity(&k, 1000 * i as u64, 4000) else {
                 return;
             };
-            let c = flag_counts(&rec, k.record_words());
+            let w = k.record_words();
+            let c = flag_counts(&rec, w);
+            let mu_above_1 = rec
+                .chunks_exact(w)
+                .filter(|r| f32::from_bits(r[w - pen::N_OUTPUTS + MU]) > 1.0)
+                .count();
             eprintln!(
-                "{o:?} G={with_g}: identical; shallow {}, invalid {}",
+                "{o:?} G={with_g}: identical; shallow {}, invalid {}, mu > 1: {mu_above_1}",
                 c[3], c[4]
             );
             assert!(
                 c[3] > 0 && c[4] > 0,
                 "{o:?}: the wide study exercises shallow stops and invalid samples"
+            );
+            assert!(
+                o.added_mass == AddedMass::Neglected || mu_above_1 > 0,
+                "{o:?}: the wide study reaches the closed form of j(1; mu)"
             );
         }
     }

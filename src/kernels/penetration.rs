@@ -173,6 +173,20 @@ pub mod consts {
         c
     };
 
+    /// Coefficients `2/(4n^2 - 1)`, n = 1..=20, of the series of `j(1; mu)` in
+    /// `x = mu/(1 + mu)` ([`super::j_one`]); after 20 terms the tail is below 1e-8 of `j` for
+    /// `x <= 1/2`.
+    pub const PEN_J1_C: [f32; 20] = {
+        let mut c = [0.0f32; 20];
+        let mut n = 0;
+        while n < 20 {
+            let k = (n + 1) as f64;
+            c[n] = (2.0 / (4.0 * k * k - 1.0)) as f32;
+            n += 1;
+        }
+        c
+    };
+
     /// 16-point Gauss-Legendre rule on [0, 1], nodes in ascending order (computed in 50-digit
     /// arithmetic, rounded once to f64 here and once to f32).
     const GL_X64: [f64; 16] = [
@@ -245,6 +259,9 @@ pub mod consts {
         .collect();
         for (i, c) in PEN_LI2_C.iter().enumerate() {
             t.push((format!("PEN_LI2_C{}", i + 1), *c));
+        }
+        for (i, c) in PEN_J1_C.iter().enumerate() {
+            t.push((format!("PEN_J1_C{}", i + 1), *c));
         }
         for (i, x) in PEN_GL_X.iter().enumerate() {
             t.push((format!("PEN_GL_X{}", i + 1), *x));
@@ -507,6 +524,35 @@ pub fn j_integral<R: Real>(zeta: R, mu: R) -> R {
     mul(zeta, acc)
 }
 
+/// `j(1; mu)`, the shallow phase's whole energy integral, without quadrature. With `t = 1 - z`,
+/// `j(1; mu) = int_0^1 (1 - t^2)/(1 + mu (1 - t^2)) dt = [1 - (1 - x) atanh(b)/b]/mu`, where
+/// `x = b^2 = mu/(1 + mu)`; expanding `atanh(b)/b = sum x^n/(2n + 1)` gives
+/// `j = (1 - x) sum_{n>=1} 2 x^(n-1)/(4n^2 - 1)`, a sum of positive terms used for `x <= 1/2`
+/// (`mu <= 1`). Above, the closed form cancels by less than 3x. `1 - x = 1/(1 + mu)` and
+/// `1 - b = (1 - x)/(1 + b)` are formed without cancellation.
+#[inline(always)]
+pub fn j_one<R: Real>(mu: R) -> R {
+    let c = R::splat;
+    let y = div(c(1.0), c(1.0) + mu);
+    let x = mul(mu, y);
+    crate::select_lazy!(x.le(c(0.5)), mul(y, j_one_series(x)), {
+        let b = sqrt(x);
+        let atanh = c(0.5) * log1p(div(mul(c(2.0) * b, c(1.0) + b), y));
+        let bracket = c(1.0) - mul(y, div(atanh, b));
+        mul(div(y, x), bracket)
+    })
+}
+
+/// `sum_{n=1}^{20} 2 x^(n-1)/(4n^2 - 1)` by Horner's rule from the smallest term up.
+#[inline(always)]
+fn j_one_series<R: Real>(x: R) -> R {
+    let mut acc = R::splat(PEN_J1_C[19]);
+    for n in (0..19).rev() {
+        acc = mad(acc, x, R::splat(PEN_J1_C[n]));
+    }
+    acc
+}
+
 /// Root in [0, 1] of `j(zeta; mu) = goal` by bisection (j is increasing).
 #[inline(always)]
 pub fn bisect_j(goal: f32, mu: f32) -> f32 {
@@ -544,7 +590,7 @@ pub fn projected<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R>
     let c = R::splat;
     let rate = mul(c(1.5), div(k, rho_p));
     let l = log1p(div(mul(k, mul(v, v)), p_s));
-    let e_r = mul(rate, j_integral(c(1.0), mu));
+    let e_r = mul(rate, j_one(mu));
     let deep = l.gt(e_r);
     let excess = l - e_r;
     let v0 = sqrt(mul(div(p_s, k), expm1(excess)));
