@@ -12,12 +12,13 @@
 //!
 //! What the exact op set lacks is built here as Rust/WGSL twins: `expm1`, `log1p`, `cbrt`,
 //! `Li2` with its complement `pi^2/6 - Li2` (reflection above 1/2, so nothing cancels near 1),
-//! and `j(zeta; mu)`. `j` is integrated by 16-point Gauss-Legendre instead of the design's
-//! closed form/series switch: in f32 the closed form loses `log10(1/(mu zeta))` digits to
-//! cancellation (1e-5 and worse for small `zeta`), while the quadrature of the positive
-//! integrand `s/(1 + mu s)` has no cancellation and a truncation error below 1e-12 for
-//! `mu <= 2` (the nearest pole of the integrand is at `z = 1 - sqrt(1 + 1/mu) < 0`). So no
-//! `atanh` is needed.
+//! and `j(zeta; mu)`. The root search of the shallow stop integrates `j(zeta; mu)` by 16-point
+//! Gauss-Legendre instead of the design's closed form/series switch: in f32 the closed form loses
+//! `log10(1/(mu zeta))` digits to cancellation (1e-5 and worse for small `zeta`), while the
+//! quadrature of the positive integrand `s/(1 + mu s)` has no cancellation and a truncation
+//! error below 1e-12 for `mu <= 2` (the nearest pole of the integrand is at
+//! `z = 1 - sqrt(1 + 1/mu) < 0`). Every sample needs `j(1; mu)`, which has a cheaper exact form
+//! without cancellation ([`j_one`]).
 //!
 //! Samples that break a validation rule of the f64 model (a non-positive density from a wide
 //! normal, `eps_l >= 1`, results that overflow f32) get NaN outputs and an invalid bit
