@@ -227,24 +227,56 @@ fn u01(w: u32) -> f32 {
 // ---- Distributions (twin of src/sampling/dist.rs) ----
 
 fn inv_norm_cdf(p: f32) -> f32 {
-    let q = p - 0.5;
-    let rc = PPND7_CONST1 - mul(q, q);
-    let central = abs(q) <= PPND7_SPLIT1;
-    let pl = select(1.0 - p, p, q < 0.0);
-    let r = sqrt_e(-ln_e(pl));
-    let near = r <= 5.0;
-    let r1 = r - PPND7_SPLIT2;
-    let r2 = r - 5.0;
-    let num = select(
-        select(mad(mad(mad(PPND7_E3, r2, PPND7_E2), r2, PPND7_E1), r2, PPND7_E0), mad(mad(mad(PPND7_C3, r1, PPND7_C2), r1, PPND7_C1), r1, PPND7_C0), near),
-        mul(q, mad(mad(mad(PPND7_A3, rc, PPND7_A2), rc, PPND7_A1), rc, PPND7_A0)),
-        central);
-    let den = select(
-        select(mad(mad(PPND7_F1, r2, PPND7_F0), r2, 1.0), mad(mad(PPND7_D1, r1, PPND7_D0), r1, 1.0), near),
-        mad(mad(mad(PPND7_B2, rc, PPND7_B1), rc, PPND7_B0), rc, 1.0),
-        central);
-    let v = div(num, den);
-    return select(-v, v, central || q >= 0.0);
+    let neg = p < 0.5;
+    let pl = select(1.0 - p, p, neg);
+    let w = -ln_e(mul(4.0 * pl, 1.0 - pl));
+    let x = 1.0 - mul(2.0, pl);
+    var g: f32;
+    if w < NORM_W_SPLIT {
+        let u = w - NORM_W_MID;
+        var h = NORM_CENTRAL10;
+        h = mad(h, u, NORM_CENTRAL9);
+        h = mad(h, u, NORM_CENTRAL8);
+        h = mad(h, u, NORM_CENTRAL7);
+        h = mad(h, u, NORM_CENTRAL6);
+        h = mad(h, u, NORM_CENTRAL5);
+        h = mad(h, u, NORM_CENTRAL4);
+        h = mad(h, u, NORM_CENTRAL3);
+        h = mad(h, u, NORM_CENTRAL2);
+        h = mad(h, u, NORM_CENTRAL1);
+        h = mad(h, u, NORM_CENTRAL0);
+        g = h;
+    } else {
+        let s = sqrt_e(w);
+        if s < NORM_S_SPLIT {
+            let u = s - NORM_S_TAIL_MID;
+            var h = NORM_TAIL9;
+            h = mad(h, u, NORM_TAIL8);
+            h = mad(h, u, NORM_TAIL7);
+            h = mad(h, u, NORM_TAIL6);
+            h = mad(h, u, NORM_TAIL5);
+            h = mad(h, u, NORM_TAIL4);
+            h = mad(h, u, NORM_TAIL3);
+            h = mad(h, u, NORM_TAIL2);
+            h = mad(h, u, NORM_TAIL1);
+            h = mad(h, u, NORM_TAIL0);
+            g = h;
+        } else {
+            let u = s - NORM_S_FAR_MID;
+            var h = NORM_FAR_TAIL8;
+            h = mad(h, u, NORM_FAR_TAIL7);
+            h = mad(h, u, NORM_FAR_TAIL6);
+            h = mad(h, u, NORM_FAR_TAIL5);
+            h = mad(h, u, NORM_FAR_TAIL4);
+            h = mad(h, u, NORM_FAR_TAIL3);
+            h = mad(h, u, NORM_FAR_TAIL2);
+            h = mad(h, u, NORM_FAR_TAIL1);
+            h = mad(h, u, NORM_FAR_TAIL0);
+            g = h;
+        }
+    }
+    let z = mul(x, g);
+    return select(z, -z, neg);
 }
 
 fn dist_sample(d: Dist, u: f32) -> f32 {

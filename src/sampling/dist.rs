@@ -6,7 +6,7 @@
 //! distribution consumes exactly one 32-bit word of its parameter's slot, so adding a parameter
 //! never changes the draws of the others.
 
-use crate::exact::{Lanes, Real, div, ln, mad, mul, select, sqrt};
+use crate::exact::{Lanes, Real, ln, mad, mul, select, sqrt};
 use bytemuck::{Pod, Zeroable};
 
 /// A distribution of one input, as written in a study (f64, validated).
@@ -61,21 +61,51 @@ const _: () = assert!(
     "Descriptor must match WGSL"
 );
 
-/// Wichura's AS 241 PPND7 (single-precision) rational approximations of the inverse normal
-/// CDF, about 1e-7 relative: central region |p - 1/2| <= 0.425 in r = 0.180625 - q^2 ...
-const PPND7_A: [f32; 4] = [3.387_132_7, 50.434_27, 159.291_13, 59.109_375];
-const PPND7_B: [f32; 3] = [17.895_17, 78.757_76, 67.187_56];
-/// ... intermediate tail, r = sqrt(-ln p') - 1.6 for r <= 5 ...
-const PPND7_C: [f32; 4] = [1.423_437_2, 2.756_815_4, 1.306_728_5, 0.170_238_21];
-const PPND7_D: [f32; 2] = [0.737_001_6, 0.120_211_33];
-/// ... and the far tail, r = sqrt(-ln p') - 5.
-const PPND7_E: [f32; 4] = [6.657_905, 3.081_226_4, 0.428_480_54, 0.017_316_107];
-const PPND7_F: [f32; 2] = [0.241_978_94, 0.012_258_203];
-/// Central-region bound on |q| and its r offset.
-const PPND7_SPLIT1: f32 = 0.425;
-const PPND7_CONST1: f32 = 0.180_625;
-/// Offset of the intermediate tail variable (1.6 is not exact in binary: emitted as hex).
-const PPND7_SPLIT2: f32 = 1.6;
+/// `g(w)` for `w` in [0, 5), in powers of `w - 5/2`.
+const NORM_CENTRAL: [f32; 11] = [
+    2.1233134e0,
+    3.4880203e-1,
+    -5.9076226e-3,
+    -1.7716539e-3,
+    3.0866303e-4,
+    -7.0140636e-6,
+    -4.841439e-6,
+    6.581996e-7,
+    2.2605223e-8,
+    -1.2358828e-8,
+    6.60711e-10,
+];
+/// `g` for `s` in [sqrt(5), 17/4), in powers of `s - 13/4`.
+const NORM_TAIL: [f32; 10] = [
+    4.361273e0,
+    1.4216509e0,
+    7.6007666e-3,
+    -5.306523e-3,
+    3.4821506e-3,
+    -2.3793445e-3,
+    1.4662475e-3,
+    -5.219501e-4,
+    -1.0887353e-4,
+    1.21784375e-4,
+];
+/// `g` for `s` in [17/4, 8.3], in powers of `s - 25/4`.
+const NORM_FAR_TAIL: [f32; 9] = [
+    8.644075e0,
+    1.4274534e0,
+    -7.038737e-4,
+    -3.4716108e-5,
+    2.2379501e-5,
+    -5.364049e-6,
+    1.1053959e-6,
+    -2.7325544e-7,
+    4.5213728e-8,
+];
+/// Branch bounds and expansion points (exact in binary).
+const NORM_W_SPLIT: f32 = 5.0;
+const NORM_W_MID: f32 = 2.5;
+const NORM_S_SPLIT: f32 = 4.25;
+const NORM_S_TAIL_MID: f32 = 3.25;
+const NORM_S_FAR_MID: f32 = 6.25;
 /// Probability clamp of the truncated normal, keeping `ln` finite.
 pub const P_MIN: f32 = 1.0e-30;
 /// Largest f32 below 1.
@@ -85,57 +115,59 @@ pub const P_MAX: f32 = 0.999_999_94;
 pub fn wgsl_constants() -> Vec<(String, f32)> {
     let mut v = Vec::new();
     for (name, arr) in [
-        ("PPND7_A", &PPND7_A[..]),
-        ("PPND7_B", &PPND7_B[..]),
-        ("PPND7_C", &PPND7_C[..]),
-        ("PPND7_D", &PPND7_D[..]),
-        ("PPND7_E", &PPND7_E[..]),
-        ("PPND7_F", &PPND7_F[..]),
+        ("NORM_CENTRAL", &NORM_CENTRAL[..]),
+        ("NORM_TAIL", &NORM_TAIL[..]),
+        ("NORM_FAR_TAIL", &NORM_FAR_TAIL[..]),
     ] {
         for (i, c) in arr.iter().enumerate() {
             v.push((format!("{name}{i}"), *c));
         }
     }
-    v.push(("PPND7_SPLIT1".into(), PPND7_SPLIT1));
-    v.push(("PPND7_CONST1".into(), PPND7_CONST1));
-    v.push(("PPND7_SPLIT2".into(), PPND7_SPLIT2));
+    for (name, c) in [
+        ("NORM_W_SPLIT", NORM_W_SPLIT),
+        ("NORM_W_MID", NORM_W_MID),
+        ("NORM_S_SPLIT", NORM_S_SPLIT),
+        ("NORM_S_TAIL_MID", NORM_S_TAIL_MID),
+        ("NORM_S_FAR_MID", NORM_S_FAR_MID),
+    ] {
+        v.push((name.into(), c));
+    }
     v.push(("P_MIN".into(), P_MIN));
     v.push(("P_MAX".into(), P_MAX));
     v
 }
 
-/// Inverse standard normal CDF of p in (0, 1), branch-free: the numerators and denominators of
-/// all three of Wichura's branches are evaluated, one pair is selected and divided once, exactly
-/// as the WGSL twin does.
+/// Inverse standard normal CDF of p in (0, 1), in Giles' variable
+/// `w = -ln(1 - x^2) = -ln(4 p' (1 - p'))`, `x = 1 - 2 p'`, `p' = min(p, 1 - p)`: `z = x g(w)`
+/// with `g = sqrt(2) erfinv(x)/x` smooth in `w`, so one logarithm and one polynomial serve 99.7%
+/// of the draws (`w < 5`), with no division. The tails use `s = sqrt(w)`: `s < 17/4` holds every
+/// draw of a 24-bit uniform, the far tail down to `p' = 1e-30` serves truncated normals.
+///
+/// The polynomials are this project's Chebyshev fits of an f64 `erfinv`
+/// (`tools/fit_inv_normal.py`), rounded to f32; evaluated by Horner's rule in f32, `g` is within
+/// 1.5e-7 relative. Lanes evaluate a tail only when one of them needs it
+/// ([`crate::select_lazy`]), as the WGSL twin's `if` does.
 #[inline(always)]
 pub fn inv_norm_cdf<R: Real>(p: R) -> R {
     let c = R::splat;
-    let one = c(1.0);
-    let q = p - c(0.5);
-    let rc = c(PPND7_CONST1) - mul(q, q);
-    let central = q.abs().le(c(PPND7_SPLIT1));
-    let neg = q.lt(c(0.0));
-    let pl = select(neg, p, one - p);
-    let r = sqrt(-ln(pl));
-    let near = r.le(c(5.0));
-    let r1 = r - c(PPND7_SPLIT2);
-    let r2 = r - c(5.0);
-    let num = select(
-        central,
-        mul(q, horner(&PPND7_A, rc)),
-        select(near, horner(&PPND7_C, r1), horner(&PPND7_E, r2)),
+    let neg = p.lt(c(0.5));
+    let pl = select(neg, p, c(1.0) - p);
+    let w = -ln(mul(c(4.0) * pl, c(1.0) - pl));
+    let x = c(1.0) - mul(c(2.0), pl);
+    let g = crate::select_lazy!(
+        w.lt(c(NORM_W_SPLIT)),
+        horner(&NORM_CENTRAL, w - c(NORM_W_MID)),
+        {
+            let s = sqrt(w);
+            crate::select_lazy!(
+                s.lt(c(NORM_S_SPLIT)),
+                horner(&NORM_TAIL, s - c(NORM_S_TAIL_MID)),
+                horner(&NORM_FAR_TAIL, s - c(NORM_S_FAR_MID)),
+            )
+        },
     );
-    let den = select(
-        central,
-        mad(horner(&PPND7_B, rc), rc, one),
-        select(
-            near,
-            mad(horner(&PPND7_D, r1), r1, one),
-            mad(horner(&PPND7_F, r2), r2, one),
-        ),
-    );
-    let v = div(num, den);
-    select(central | !neg, v, -v)
+    let z = mul(x, g);
+    select(neg, -z, z)
 }
 
 /// Horner's rule for the coefficients `k` (lowest first). Constants are splatted where used: a

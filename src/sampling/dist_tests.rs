@@ -161,6 +161,45 @@ fn edges_of_the_unit_interval() {
     );
 }
 
+/// Both tails, down to the truncated normal's clamp: relative error of z against the f64
+/// inverse of `normal_cdf` (bisection), across the central/tail/far-tail switches.
+#[test]
+fn inverse_normal_cdf_tails() {
+    let inverse = |p: f64| {
+        let (mut lo, mut hi) = (-40.0f64, 40.0f64);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if normal_cdf(mid) < p {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let mut ps: Vec<f32> = (2..=24).map(|k| (2.0f32).powi(-k)).collect();
+    ps.extend((10..=30).map(|k| 10f32.powi(-k)));
+    ps.extend([1.7e-3, 1.68e-3, 1.69e-3, 1.4e-5, 1.5e-5, 0.075, 0.3]);
+    let mut worst = 0.0f64;
+    for &p in &ps {
+        let want = inverse(f64::from(p));
+        for (q, w) in [(p, want), (1.0 - p, -want)] {
+            if q == 1.0 || (q != p && f64::from(q) != 1.0 - f64::from(p)) {
+                continue; // 1 - p not exact in f32
+            }
+            let z = f64::from(inv_norm_cdf(q));
+            let e = ((z - w) / w).abs();
+            worst = worst.max(e);
+            assert!(
+                e < 3e-7,
+                "inv_norm_cdf({q:e}) = {z}, want {w}: relative error {e:.2e}"
+            );
+        }
+    }
+    eprintln!("inverse normal CDF tails: worst relative error {worst:.2e}");
+    assert!(worst > 0.0, "the comparison ran");
+}
+
 #[test]
 fn inverse_normal_cdf_accuracy() {
     for i in 1..2000 {

@@ -3,7 +3,7 @@
 //! A draw is a pure function of `(key, counter)`, so sample `i` gets the same numbers whatever
 //! thread, block or GPU invocation computes it. The WGSL twin (`shaders/prelude.wgsl`) has no
 //! 64-bit integers and multiplies by 16-bit halves; here `u64` multiplication gives the same
-//! bits. Counter layout (contract "philox4x32-10/v1"): `(i_lo, i_hi, dim_block, stream)`, and
+//! bits. Counter layout (contract [`RNG_CONTRACT`]): `(i_lo, i_hi, dim_block, stream)`, and
 //! the four output words of a call feed parameter slots `4 dim_block .. 4 dim_block + 3`.
 
 /// Round multiplier of the first lane pair.
@@ -15,8 +15,11 @@ pub const W0: u32 = 0x9E37_79B9;
 /// Weyl increment of key word 1 (sqrt 3 - 1).
 pub const W1: u32 = 0xBB67_AE85;
 
-/// Version string of the sampling contract, written into every output.
-pub const RNG_CONTRACT: &str = "philox4x32-10/v1";
+/// Version string of the sampling contract, written into every output: the generator, the
+/// counter layout and the transforms of `super::dist`. v2 changed the inverse normal CDF (v1:
+/// Wichura's PPND7 rational functions), so normal, lognormal and truncated normal draws differ
+/// from v1's in the last bits.
+pub const RNG_CONTRACT: &str = "philox4x32-10/v2";
 
 #[inline(always)]
 fn mulhilo(a: u32, b: u32) -> (u32, u32) {

@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""Fits the polynomials of the inverse normal CDF in src/sampling/dist.rs (NORM_CENTRAL,
+NORM_TAIL, NORM_FAR_TAIL) and prints them with their worst relative error when the f32
+coefficients are evaluated by Horner's rule in f32. Pure Python (math, struct), no packages.
+
+z = x g, x = 1 - 2 p', w = -ln(1 - x^2), g = sqrt(2) erfinv(x) / x; central g(w) for w in
+[0, 5) in powers of w - 5/2, tails g(s), s = sqrt(w), in powers of s - 13/4 and s - 25/4.
+"""
+import math
+import struct
+
+
+def f32(v):
+    return struct.unpack("f", struct.pack("f", v))[0]
+
+
+def erfinv(x, one_minus_x):
+    """erf(y) = x by Newton, on erfc when x is near 1 (1 - x given without cancellation)."""
+    d = lambda y: 2.0 / math.sqrt(math.pi) * math.exp(-y * y)
+    if x < 0.5:
+        y = x * math.sqrt(math.pi) / 2.0
+        for _ in range(60):
+            y -= (math.erf(y) - x) / d(y)
+        return y
+    y = math.sqrt(-math.log(one_minus_x))
+    for _ in range(200):
+        step = (math.erfc(y) - one_minus_x) / -d(y)
+        y -= step
+        if abs(step) < 1e-17 * y:
+            break
+    return y
+
+
+def g_of_w(w):
+    x = math.sqrt(-math.expm1(-w))
+    if x == 0.0:
+        return math.sqrt(math.pi / 2.0)
+    return math.sqrt(2.0) * erfinv(x, math.exp(-w) / (1.0 + x)) / x
+
+
+def fit(f, a, b, degree, mid):
+    """Chebyshev interpolant of f on [a, b], as powers of (v - mid)."""
+    n = degree + 1
+    t_nodes = [math.cos(math.pi * (k + 0.5) / n) for k in range(n)]
+    fv = [f((a + b) / 2 + (b - a) / 2 * t) for t in t_nodes]
+    cheb = [2.0 / n * sum(fv[k] * math.cos(math.pi * j * (k + 0.5) / n) for k in range(n))
+            for j in range(n)]
+    cheb[0] /= 2.0
+    # T_j(t) as powers of t, t = (v - c) / h.
+    powers = [[1.0], [0.0, 1.0]]
+    for j in range(2, n):
+        nxt = [0.0] * (j + 1)
+        for i, v in enumerate(powers[j - 1]):
+            nxt[i + 1] += 2.0 * v
+        for i, v in enumerate(powers[j - 2]):
+            nxt[i] -= v
+        powers.append(nxt)
+    c, h = (a + b) / 2.0, (b - a) / 2.0
+    mono = [0.0] * n
+    for j in range(n):
+        for i, v in enumerate(powers[j]):
+            mono[i] += cheb[j] * v / h**i
+    # Re-expand from powers of (v - c) to powers of (v - mid).
+    shift = mid - c
+    out = [0.0] * n
+    for i, ci in enumerate(mono):
+        for k in range(i + 1):
+            out[k] += ci * math.comb(i, k) * shift ** (i - k)
+    return [f32(v) for v in out]
+
+
+def horner_f32(cs, u):
+    acc = cs[-1]
+    for ci in reversed(cs[:-1]):
+        acc = f32(f32(acc * u) + ci)
+    return acc
+
+
+def report(name, f, a, b, degree, mid):
+    cs = fit(f, a, b, degree, mid)
+    worst = max(abs(horner_f32(cs, f32(v - mid)) / f(v) - 1.0)
+                for v in (a + (b - a) * i / 4000 for i in range(4001)))
+    print(f"{name} (degree {degree}, worst relative error {worst:.2e}):")
+    print("  " + ", ".join(repr(c) for c in cs))
+
+
+report("NORM_CENTRAL", g_of_w, 0.0, 5.0, 10, 2.5)
+report("NORM_TAIL", lambda s: g_of_w(s * s), math.sqrt(5.0), 4.25, 9, 3.25)
+report("NORM_FAR_TAIL", lambda s: g_of_w(s * s), 4.25, 8.3, 8, 6.25)
