@@ -180,6 +180,9 @@ pub struct BenchArgs {
     /// by other load on the machine).
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub repeat: u32,
+    /// Time only these closed-form studies (repeat the flag for several; default: all).
+    #[arg(long = "study", value_parser = ["dualspin", "dualspin-linear", "penetration"])]
+    pub studies: Vec<String>,
 }
 
 #[derive(Debug, Subcommand)]

@@ -211,7 +211,10 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
             None
         }
     };
-    for (study, text) in BENCH_STUDIES {
+    let chosen = BENCH_STUDIES
+        .iter()
+        .filter(|(name, _)| a.studies.is_empty() || a.studies.iter().any(|s| s == name));
+    for &(study, text) in chosen {
         let mut runs: Vec<(BackendChoice, Option<usize>, String, String)> =
             vec![(BackendChoice::Cpu, Some(1), "1".into(), cpu_model())];
         if all > 1 {

@@ -166,8 +166,9 @@ fn ln_exponent(x: f32) -> f32 {
     e + select(m_bits > SQRT2_BITS, 1.0, 0.0)
 }
 
-/// Natural logarithm: `x = 2^e m`, m folded into [sqrt(1/2), sqrt(2)), `s = (m-1)/(m+1)`,
-/// odd series `2 atanh(s)` to s^11. ln(0) = -inf, ln(x<0) = NaN, ln(inf) = inf.
+/// Natural logarithm: `x = 2^e m`, m folded into [sqrt(1/2), sqrt(2)), `f = m - 1` (exact),
+/// `ln m = f + f^2 Q(f)` with the polynomial `Q` of [`consts::LN_Q0`].. (no division).
+/// ln(0) = -inf, ln(x<0) = NaN, ln(inf) = inf.
 #[inline(always)]
 pub fn ln<R: Real>(x: R) -> R {
     let c = R::splat;
@@ -177,15 +178,11 @@ pub fn ln<R: Real>(x: R) -> R {
     let m = xs.map(ln_mantissa);
     let e = xs.map(ln_exponent) - select(tiny, c(24.0), c(0.0));
     let f = m - c(1.0);
-    let s = div(f, f + c(2.0));
-    let s2 = mul(s, s);
-    let mut p = c(LN_P11);
-    p = mad(p, s2, c(LN_P9));
-    p = mad(p, s2, c(LN_P7));
-    p = mad(p, s2, c(LN_P5));
-    p = mad(p, s2, c(LN_P3));
-    let t = mul(mul(p, s2), s);
-    let lnm = mad(c(2.0), t, c(2.0) * s);
+    let mut q = c(LN_Q8);
+    for k in [LN_Q7, LN_Q6, LN_Q5, LN_Q4, LN_Q3, LN_Q2, LN_Q1, LN_Q0] {
+        q = mad(q, f, c(k));
+    }
+    let lnm = mad(mul(f, f), q, f);
     let y = mad(e, c(LN2_HI), mad(e, c(LN2_LO), lnm));
     let y = select(x.eq(c(0.0)), c(f32::NEG_INFINITY), y);
     let y = select(x.eq(c(f32::INFINITY)), c(f32::INFINITY), y);

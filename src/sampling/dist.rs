@@ -144,7 +144,7 @@ pub fn wgsl_constants() -> Vec<(String, f32)> {
 /// draw of a 24-bit uniform, the far tail down to `p' = 1e-30` serves truncated normals.
 ///
 /// The polynomials are this project's Chebyshev fits of an f64 `erfinv`
-/// (`tools/fit_inv_normal.py`), rounded to f32; evaluated by Horner's rule in f32, `g` is within
+/// (`tools/fit_polynomials.py`), rounded to f32; evaluated by Horner's rule in f32, `g` is within
 /// 1.5e-7 relative. Lanes evaluate a tail only when one of them needs it
 /// ([`crate::select_lazy`]), as the WGSL twin's `if` does.
 #[inline(always)]

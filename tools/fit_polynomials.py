@@ -1,10 +1,14 @@
 #!/usr/bin/env python3
-"""Fits the polynomials of the inverse normal CDF in src/sampling/dist.rs (NORM_CENTRAL,
-NORM_TAIL, NORM_FAR_TAIL) and prints them with their worst relative error when the f32
-coefficients are evaluated by Horner's rule in f32. Pure Python (math, struct), no packages.
+"""Fits the polynomials of the exact op set's `ln` (LN_Q0.., src/exact/consts.rs) and of the
+inverse normal CDF (NORM_CENTRAL, NORM_TAIL, NORM_FAR_TAIL, src/sampling/dist.rs) and prints
+them with their worst error when the f32 coefficients are evaluated by Horner's rule in f32.
+Pure Python (math, struct), no packages.
 
-z = x g, x = 1 - 2 p', w = -ln(1 - x^2), g = sqrt(2) erfinv(x) / x; central g(w) for w in
-[0, 5) in powers of w - 5/2, tails g(s), s = sqrt(w), in powers of s - 13/4 and s - 25/4.
+ln(1 + f) = f + f^2 Q(f), f in [sqrt(1/2) - 1, sqrt(2) - 1], Q of degree 8 in powers of f.
+
+Inverse normal: z = x g, x = 1 - 2 p', w = -ln(1 - x^2), g = sqrt(2) erfinv(x) / x; central
+g(w) for w in [0, 5) in powers of w - 5/2, tails g(s), s = sqrt(w), in powers of s - 13/4 and
+s - 25/4.
 """
 import math
 import struct
@@ -84,6 +88,33 @@ def report(name, f, a, b, degree, mid):
     print("  " + ", ".join(repr(c) for c in cs))
 
 
+def ln_q(f):
+    if abs(f) < 1e-4:
+        return -0.5 + f / 3.0 - f * f / 4.0 + f**3 / 5.0
+    return (math.log1p(f) - f) / (f * f)
+
+
+def report_ln():
+    """Q, and the worst ulp error of the f32 ln built on it for several exponents."""
+    cs = fit(ln_q, math.sqrt(0.5) - 1.0, math.sqrt(2.0) - 1.0, 8, 0.0)
+    ln2_hi = struct.unpack("f", struct.pack("I", 0x3F317200))[0]
+    ln2_lo = f32(math.log(2.0) - ln2_hi)
+    worst = 0.0
+    for e in [0, 1, -1, 5, -20, 60, -126]:
+        for i in range(20001):
+            m = f32(math.sqrt(0.5) + (math.sqrt(2.0) - math.sqrt(0.5)) * i / 20000)
+            f = f32(m - 1.0)
+            lnm = f32(f32(f32(f * f) * horner_f32(cs, f)) + f)
+            y = f32(f32(e * ln2_hi) + f32(f32(e * ln2_lo) + lnm))
+            ref = e * math.log(2.0) + math.log(m)
+            if ref != 0.0:
+                ulp = 2.0 ** (math.frexp(abs(ref))[1] - 24)
+                worst = max(worst, abs(y - ref) / ulp)
+    print(f"LN_Q (degree 8, worst error of ln {worst:.2f} ulp):")
+    print("  " + ", ".join(repr(c) for c in cs))
+
+
+report_ln()
 report("NORM_CENTRAL", g_of_w, 0.0, 5.0, 10, 2.5)
 report("NORM_TAIL", lambda s: g_of_w(s * s), math.sqrt(5.0), 4.25, 9, 3.25)
 report("NORM_FAR_TAIL", lambda s: g_of_w(s * s), 4.25, 8.3, 8, 6.25)
