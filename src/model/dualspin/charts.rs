@@ -398,9 +398,10 @@ impl Domain {
 /// A validated classification grid over one chart.
 ///
 /// Samples are cell centres, `lo + (i + 1/2) (hi - lo) / n` computed from the index (never
-/// accumulated): the cells tile the chart, the ends of an open interval such as alpha = beta1
-/// are never sampled, and an odd count puts a sample at the middle of the range (rho = 0 for
-/// the default rho range).
+/// accumulated) as the weighted mean `(lo (2n - 2i - 1) + hi (2i + 1)) / 2n`: the cells tile
+/// the chart, the ends of an open interval such as alpha = beta1 are never sampled, and an odd
+/// count puts a sample at the middle of the range, exactly 0 for a symmetric range such as
+/// rho in -0.3..0.3 (`lo + ...` would leave 2^-56 there).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ChartGrid {
     domain: Domain,
@@ -409,7 +410,8 @@ pub struct ChartGrid {
 }
 
 fn cell_centre((lo, hi): (f64, f64), i: usize, n: usize) -> f64 {
-    lo + ((2 * i + 1) as f64 * (hi - lo)) / (2 * n) as f64
+    let (left, right) = ((2 * (n - i) - 1) as f64, (2 * i + 1) as f64);
+    (lo * left + hi * right) / (2 * n) as f64
 }
 
 impl ChartGrid {
@@ -767,9 +769,16 @@ mod tests {
         assert_eq!(alphas, [0.875, 1.125, 1.375, 1.625, 1.875], "cell centres");
         assert_eq!(
             [g.rho(0), g.rho(1), g.rho(2)],
-            [-4.0 + 8.0 / 6.0, 0.0, -4.0 + 40.0 / 6.0],
+            [-16.0 / 6.0, 0.0, 16.0 / 6.0],
             "rho"
         );
+        let narrow = ChartGrid::new(0.75, (0.75, 2.0), (-0.3, 0.3), 5, 7).expect("valid grid");
+        assert_eq!(
+            narrow.rho(3).to_bits(),
+            0,
+            "the middle of a symmetric range is +0"
+        );
+        assert_eq!(narrow.rho(0), -narrow.rho(6), "symmetric cells");
         let pts = g.points();
         assert_eq!(
             (pts[6].0, pts[6].1),
