@@ -44,11 +44,12 @@ fn groups_kernel() -> EnergySinkKernel {
         },
         D::Uniform { min: 0.0, max: 1.0 },
         D::Fixed(2.0),
+        // 6 to 8 sd above the mean: the far tail of the inverse normal CDF (p' < 1e-9).
         D::TruncatedNormal {
             mean: 0.0,
             sd: 0.01,
-            min: 0.02,
-            max: 0.03,
+            min: 0.06,
+            max: 0.08,
         },
     ];
     EnergySinkKernel::new(
