@@ -281,8 +281,8 @@ fn j_one(mu: f32) -> f32 {
         return mul(y, j_one_series(x));
     }
     let b = sqrt_e(x);
-    let atanh = 0.5 * log1p_e(div(mul(2.0 * b, 1.0 + b), y));
-    let bracket = 1.0 - mul(y, div(atanh, b));
+    let artanh_b = 0.5 * log1p_e(div(mul(2.0 * b, 1.0 + b), y));
+    let bracket = 1.0 - mul(y, div(artanh_b, b));
     return mul(div(y, x), bracket);
 }
 

@@ -539,7 +539,6 @@ fn f32_kernel_against_f64_model_over_random_inputs() {
     }
 }
 
-/// Units of the study below: SI.
 /// `j(1; mu)` of the kernels (series in `mu/(1 + mu)` up to `mu = 1`, closed form above)
 /// against the f64 reference `j(zeta; mu)` (closed form, or its own series in `mu` below 1e-4),
 /// as scalar and as lanes, from no added mass to `mu = 1e4`, across the switch.
@@ -573,6 +572,7 @@ fn j_of_one_against_the_f64_reference_on_both_branches() {
     assert!(worst.0 < 5e-7, "j(1; mu) worst error {worst:?}");
 }
 
+/// Units of the study below: SI.
 fn steel_on_2024_dists() -> Vec<Descriptor> {
     let lognormal = |mean: f64, cov: f64| {
         let s2 = (1.0 + cov * cov).ln();
@@ -830,7 +830,7 @@ fn every_option_cpu_gpu_identical() {
             );
             assert!(
                 o.added_mass == AddedMass::Neglected || mu_above_1 > 0,
-                "{o:?}: the wide study reaches the closed form of j(1; mu)"
+                "{o:?}: the wide study reaches mu > 1 (the closed form of j(1; mu) when projected)"
             );
         }
     }

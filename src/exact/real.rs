@@ -6,7 +6,7 @@
 //! Why lanes of 64 and not a loop over samples: one sample's chain of dependent operations is
 //! latency-bound, and a vectorized loop over samples still runs one chain (one 16-wide register)
 //! at a time. A `Lanes<64>` operation is four independent 16-wide operations issued back to
-//! back, which keeps the vector units busy (measured: the inverse normal CDF in 2.5 ns a value
+//! back, which keeps the vector units busy (measured for the v1 inverse normal CDF: 2.5 ns a value
 //! instead of 5.3 ns on this machine's AVX-512). Comparisons give all-ones/zero `u32` masks and
 //! selects are bit blends, which vectorize; `bool` arrays do not.
 

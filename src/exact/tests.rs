@@ -56,19 +56,19 @@ fn exp_within_2_ulp_and_edges() {
 }
 
 #[test]
-fn ln_within_2_5_ulp_and_edges() {
+fn ln_within_1_ulp_and_edges() {
     let worst = logspace(1e-37, 1e37, 400_000)
         .chain(logspace(0.5, 2.0, 100_000))
         .map(|x| ulps(ln(x), (x as f64).ln()))
         .fold(0.0, f64::max);
-    assert!(worst <= 2.5, "ln worst {worst} ulp");
+    assert!(worst <= 1.0, "ln worst {worst} ulp");
     assert_eq!(ln(1.0), 0.0, "ln(1)");
     assert_eq!(ln(0.0), f32::NEG_INFINITY, "ln(0)");
     assert!(ln(-1.0).is_nan(), "ln(-1)");
     assert_eq!(ln(f32::INFINITY), f32::INFINITY, "ln(inf)");
     let sub = 1.0e-40f32;
     assert!(
-        ulps(ln(sub), (sub as f64).ln()) <= 2.5,
+        ulps(ln(sub), (sub as f64).ln()) <= 1.0,
         "subnormal argument"
     );
 }

@@ -18,7 +18,8 @@
 //! quadrature of the positive integrand `s/(1 + mu s)` has no cancellation and a truncation
 //! error below 1e-12 for `mu <= 2` (the nearest pole of the integrand is at
 //! `z = 1 - sqrt(1 + 1/mu) < 0`). Every sample needs `j(1; mu)`, which has a cheaper exact form
-//! without cancellation ([`j_one`]).
+//! ([`j_one`]: a positive series up to `mu = 1`, a closed form that cancels by less than 3x
+//! above).
 //!
 //! Samples that break a validation rule of the f64 model (a non-positive density from a wide
 //! normal, `eps_l >= 1`, results that overflow f32) get NaN outputs and an invalid bit
@@ -538,8 +539,8 @@ pub fn j_one<R: Real>(mu: R) -> R {
     let x = mul(mu, y);
     crate::select_lazy!(x.le(c(0.5)), mul(y, j_one_series(x)), {
         let b = sqrt(x);
-        let atanh = c(0.5) * log1p(div(mul(c(2.0) * b, c(1.0) + b), y));
-        let bracket = c(1.0) - mul(y, div(atanh, b));
+        let artanh_b = c(0.5) * log1p(div(mul(c(2.0) * b, c(1.0) + b), y));
+        let bracket = c(1.0) - mul(y, div(artanh_b, b));
         mul(div(y, x), bracket)
     })
 }

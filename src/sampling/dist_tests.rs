@@ -179,7 +179,8 @@ fn inverse_normal_cdf_tails() {
     };
     let mut ps: Vec<f32> = (2..=24).map(|k| (2.0f32).powi(-k)).collect();
     ps.extend((10..=30).map(|k| 10f32.powi(-k)));
-    ps.extend([1.7e-3, 1.68e-3, 1.69e-3, 1.4e-5, 1.5e-5, 0.075, 0.3]);
+    // Either side of the central/tail (p' = 1.687e-3) and tail/far-tail (3.6e-9) switches.
+    ps.extend([1.7e-3, 1.68e-3, 1.69e-3, 3.5e-9, 3.7e-9, 0.075, 0.3]);
     let mut worst = 0.0f64;
     for &p in &ps {
         let want = inverse(f64::from(p));
