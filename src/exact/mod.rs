@@ -32,6 +32,18 @@ pub fn mad<R: Real>(a: R, b: R, c: R) -> R {
     mul(a, b) + c
 }
 
+/// Horner's rule for the coefficients `k` (lowest first), from the top: `mad(p, x, k[i])` down
+/// to `k[0]`, the order of the WGSL twins' unrolled chains. Constants are splatted where used:
+/// a lane array of each would cost stores.
+#[inline(always)]
+pub fn horner<R: Real>(k: &[f32], x: R) -> R {
+    let mut p = R::splat(k[k.len() - 1]);
+    for &ki in k[..k.len() - 1].iter().rev() {
+        p = mad(p, x, R::splat(ki));
+    }
+    p
+}
+
 /// Branch-free select, the twin of WGSL `select(f, t, cond)`.
 #[inline(always)]
 pub fn select<R: Real>(cond: R::Mask, t: R, f: R) -> R {

@@ -35,7 +35,7 @@
 //! at most 4 + 8 + 64 (projected shallow stop) or 256 + 64 (cosine) loop iterations.
 
 use crate::exact::consts::{EXP_P3, EXP_P4, EXP_P5, EXP_P6, EXP_P7};
-use crate::exact::{Lanes, Mask, Real, div, exp, hex_f32, ln, mad, mul, select, sqrt};
+use crate::exact::{Lanes, Mask, Real, div, exp, hex_f32, horner, ln, mad, mul, select, sqrt};
 use crate::kernels::common::{KernelParams, sample_inputs};
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
 use crate::sampling::dist::Descriptor;
@@ -361,11 +361,7 @@ pub fn cbrt<R: Real>(x: R) -> R {
 /// `sum_{n=1}^{20} x^n/n^2` by Horner's rule from the smallest term up (x in [0, 1/2]).
 #[inline(always)]
 pub fn li2_series<R: Real>(x: R) -> R {
-    let mut acc = R::splat(PEN_LI2_C[19]);
-    for n in (0..19).rev() {
-        acc = mad(acc, x, R::splat(PEN_LI2_C[n]));
-    }
-    mul(acc, x)
+    mul(horner(&PEN_LI2_C, x), x)
 }
 
 /// `pi^2/6 - Li2(x) = ln(x) ln(1-x) + Li2(1-x)` for x in (1/2, 1): the reflection without its
@@ -537,22 +533,12 @@ pub fn j_one<R: Real>(mu: R) -> R {
     let c = R::splat;
     let y = div(c(1.0), c(1.0) + mu);
     let x = mul(mu, y);
-    crate::select_lazy!(x.le(c(0.5)), mul(y, j_one_series(x)), {
+    crate::select_lazy!(x.le(c(0.5)), mul(y, horner(&PEN_J1_C, x)), {
         let b = sqrt(x);
         let artanh_b = c(0.5) * log1p(div(mul(c(2.0) * b, c(1.0) + b), y));
         let bracket = c(1.0) - mul(y, div(artanh_b, b));
         mul(div(y, x), bracket)
     })
-}
-
-/// `sum_{n=1}^{20} 2 x^(n-1)/(4n^2 - 1)` by Horner's rule from the smallest term up.
-#[inline(always)]
-fn j_one_series<R: Real>(x: R) -> R {
-    let mut acc = R::splat(PEN_J1_C[19]);
-    for n in (0..19).rev() {
-        acc = mad(acc, x, R::splat(PEN_J1_C[n]));
-    }
-    acc
 }
 
 /// Root in [0, 1] of `j(zeta; mu) = goal` by bisection (j is increasing).

@@ -6,7 +6,7 @@
 //! distribution consumes exactly one 32-bit word of its parameter's slot, so adding a parameter
 //! never changes the draws of the others.
 
-use crate::exact::{Lanes, Real, ln, mad, mul, select, sqrt};
+use crate::exact::{Lanes, Real, horner, ln, mad, mul, select, sqrt};
 use bytemuck::{Pod, Zeroable};
 
 /// A distribution of one input, as written in a study (f64, validated).
@@ -168,17 +168,6 @@ pub fn inv_norm_cdf<R: Real>(p: R) -> R {
     );
     let z = mul(x, g);
     select(neg, -z, z)
-}
-
-/// Horner's rule for the coefficients `k` (lowest first). Constants are splatted where used: a
-/// lane array of each would cost stores.
-#[inline(always)]
-fn horner<R: Real>(k: &[f32], x: R) -> R {
-    let mut p = R::splat(k[k.len() - 1]);
-    for &ki in k[..k.len() - 1].iter().rev() {
-        p = mad(p, x, R::splat(ki));
-    }
-    p
 }
 
 /// Transform uniform `u` in (0, 1) by descriptor `d`. Identical op sequence in WGSL.
