@@ -20,6 +20,10 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 /// The summary.json of a run's output folder.
 fn summary_of(out: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(out.join("summary.json")).expect("summary.json written");
@@ -488,7 +492,6 @@ fn reruns_counts_ranges_and_units() {
         !out.join("samples.csv").exists(),
         "the first run's samples.csv does not stay beside the second summary"
     );
-    let stdout = |o: &Output| String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
         stdout(&o).contains("T < 100 1/Omega"),
         "omega at its default: {}",
@@ -815,4 +818,33 @@ fn summary_statistics_do_not_depend_on_the_thread_count() {
         stats[0], stats[1],
         "the summary differs between 1 and 2 threads"
     );
+}
+
+/// `bench --study` times only the studies named, each on every thread count.
+#[test]
+fn bench_times_only_the_chosen_study() {
+    let o = run(&[
+        "bench",
+        "--samples",
+        "2000",
+        "--repeat",
+        "1",
+        "--trajectories",
+        "0",
+        "--study",
+        "penetration",
+    ]);
+    assert!(o.status.success(), "bench: {}", stderr(&o));
+    let table = stdout(&o);
+    let rows: Vec<&str> = table
+        .lines()
+        .filter(|l| l.starts_with("| "))
+        .skip(1)
+        .collect();
+    assert!(
+        !rows.is_empty() && rows.iter().all(|r| r.starts_with("| penetration |")),
+        "only penetration rows: {table}"
+    );
+    let o = run(&["bench", "--study", "nonesuch"]);
+    assert_eq!(o.status.code(), Some(2), "unknown study: {}", stderr(&o));
 }

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Fits the polynomials of the exact op set's `ln` (LN_Q0.., src/exact/consts.rs) and of the
+"""Fits the polynomials of the exact op set's `ln` (LN_Q, src/exact/consts.rs) and of the
 inverse normal CDF (NORM_CENTRAL, NORM_TAIL, NORM_FAR_TAIL, src/sampling/dist.rs) and prints
 them with their worst error when the f32 coefficients are evaluated by Horner's rule in f32.
 Pure Python (math, struct), no packages.

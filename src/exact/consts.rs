@@ -27,15 +27,17 @@ pub const SQRT2_BITS: u32 = 0x3FB5_04F3;
 /// `ln(1 + f) = f + f^2 Q(f)` for the folded mantissa, `f` in [sqrt(1/2) - 1, sqrt(2) - 1]:
 /// coefficients of `Q` (degree 8), a Chebyshev fit rounded to f32 (`tools/fit_polynomials.py`);
 /// `ln` is then within 0.9 ulp on the mantissa range, with no division.
-pub const LN_Q0: f32 = -4.9999997e-1;
-pub const LN_Q1: f32 = 3.333333e-1;
-pub const LN_Q2: f32 = -2.500078e-1;
-pub const LN_Q3: f32 = 2.0001234e-1;
-pub const LN_Q4: f32 = -1.6626646e-1;
-pub const LN_Q5: f32 = 1.4204855e-1;
-pub const LN_Q6: f32 = -1.3127555e-1;
-pub const LN_Q7: f32 = 1.2722673e-1;
-pub const LN_Q8: f32 = -7.673641e-2;
+pub const LN_Q: [f32; 9] = [
+    -4.9999997e-1,
+    3.333333e-1,
+    -2.500078e-1,
+    2.0001234e-1,
+    -1.6626646e-1,
+    1.4204855e-1,
+    -1.3127555e-1,
+    1.2722673e-1,
+    -7.673641e-2,
+];
 /// 2/pi, for the quadrant of `sincos`.
 pub const TWO_OVER_PI: f32 = std::f64::consts::FRAC_2_PI as f32;
 /// 2^31, where a float-to-i32 conversion saturates (the quadrant of `sincos`).
@@ -83,15 +85,15 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("EXP_P6", EXP_P6),
     ("EXP_P7", EXP_P7),
     ("TWO_P24", TWO_P24),
-    ("LN_Q0", LN_Q0),
-    ("LN_Q1", LN_Q1),
-    ("LN_Q2", LN_Q2),
-    ("LN_Q3", LN_Q3),
-    ("LN_Q4", LN_Q4),
-    ("LN_Q5", LN_Q5),
-    ("LN_Q6", LN_Q6),
-    ("LN_Q7", LN_Q7),
-    ("LN_Q8", LN_Q8),
+    ("LN_Q0", LN_Q[0]),
+    ("LN_Q1", LN_Q[1]),
+    ("LN_Q2", LN_Q[2]),
+    ("LN_Q3", LN_Q[3]),
+    ("LN_Q4", LN_Q[4]),
+    ("LN_Q5", LN_Q[5]),
+    ("LN_Q6", LN_Q[6]),
+    ("LN_Q7", LN_Q[7]),
+    ("LN_Q8", LN_Q[8]),
     ("TWO_OVER_PI", TWO_OVER_PI),
     ("PIO2_1", PIO2_1),
     ("PIO2_2", PIO2_2),

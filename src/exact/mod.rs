@@ -179,7 +179,7 @@ fn ln_exponent(x: f32) -> f32 {
 }
 
 /// Natural logarithm: `x = 2^e m`, m folded into [sqrt(1/2), sqrt(2)), `f = m - 1` (exact),
-/// `ln m = f + f^2 Q(f)` with the polynomial `Q` of [`consts::LN_Q0`].. (no division).
+/// `ln m = f + f^2 Q(f)` with the polynomial `Q` of [`consts::LN_Q`] (no division).
 /// ln(0) = -inf, ln(x<0) = NaN, ln(inf) = inf.
 #[inline(always)]
 pub fn ln<R: Real>(x: R) -> R {
@@ -190,11 +190,7 @@ pub fn ln<R: Real>(x: R) -> R {
     let m = xs.map(ln_mantissa);
     let e = xs.map(ln_exponent) - select(tiny, c(24.0), c(0.0));
     let f = m - c(1.0);
-    let mut q = c(LN_Q8);
-    for k in [LN_Q7, LN_Q6, LN_Q5, LN_Q4, LN_Q3, LN_Q2, LN_Q1, LN_Q0] {
-        q = mad(q, f, c(k));
-    }
-    let lnm = mad(mul(f, f), q, f);
+    let lnm = mad(mul(f, f), horner(&LN_Q, f), f);
     let y = mad(e, c(LN2_HI), mad(e, c(LN2_LO), lnm));
     let y = select(x.eq(c(0.0)), c(f32::NEG_INFINITY), y);
     let y = select(x.eq(c(f32::INFINITY)), c(f32::INFINITY), y);
