@@ -2,7 +2,7 @@
 
 use crate::engine::AdapterDescription;
 use crate::model::dualspin::inputs::Form;
-use crate::stats::{Moments, ProportionSummary, REPORT_QUANTILES, quantiles, summarize};
+use crate::stats::{Moments, ProportionSummary, QuantileStore, REPORT_QUANTILES, summarize};
 use serde::Serialize;
 
 /// A failure probability with its intervals.
@@ -54,13 +54,9 @@ pub struct OutputStats {
 }
 
 impl OutputStats {
-    /// Statistics from the merged moments and all finite values.
-    pub fn new<T: crate::stats::quantile::Sample>(
-        name: &str,
-        m: &Moments,
-        values: &mut [T],
-    ) -> Self {
-        let q = quantiles(values, &REPORT_QUANTILES);
+    /// Statistics from the merged moments and the values kept for the quantiles.
+    pub fn new(name: &str, m: &Moments, values: &QuantileStore) -> Self {
+        let q = values.quantiles(&REPORT_QUANTILES);
         Self {
             name: name.to_string(),
             n: m.n(),

@@ -235,7 +235,7 @@ struct Accum {
     flagged: Vec<u64>,
     flagged_any: u64,
     moments: Vec<Moments>,
-    values: Vec<Vec<f32>>,
+    values: Vec<crate::stats::QuantileStore>,
 }
 
 /// How a run went.
@@ -279,7 +279,7 @@ pub fn run(
         flagged_any: 0,
         moments: vec![Moments::new(); stat_cols.len()],
         values: (0..stat_cols.len())
-            .map(|_| Vec::with_capacity(QUANTILE_CAP.min(study.samples as usize)))
+            .map(|_| crate::stats::QuantileStore::default())
             .collect(),
     };
     let mut records = vec![0u32; block as usize * words];
@@ -312,7 +312,7 @@ pub fn run(
         progress(start, study.samples);
     }
     let summary = in_pool(&backend, || {
-        summarize(study, spec, &backend, &mut acc, &stat_cols, interrupted)
+        summarize(study, spec, &backend, &acc, &stat_cols, interrupted)
     });
     Ok(RunOutcome {
         summary,
@@ -435,10 +435,14 @@ fn scan(
         moments: Vec::with_capacity(stat_cols.len()),
         xs: Vec::new(),
     };
-    // Positions and sample indices of the valid samples; every column's values are gathered
-    // from those positions, unless all are valid.
-    let at: Vec<usize> = (0..n).filter(|&j| valid(flags[j])).collect();
-    let idx: Vec<u64> = at.iter().map(|&j| start + j as u64).collect();
+    // Positions of the valid samples, when some are not: every column's values are gathered
+    // from them.
+    let at: Vec<usize> = if n_valid < n {
+        (0..n).filter(|&j| valid(flags[j])).collect()
+    } else {
+        Vec::new()
+    };
+    let index_of = |j: usize| start + if n_valid < n { at[j] } else { j } as u64;
     let mut gathered: Vec<f32> = Vec::with_capacity(if n_valid < n { n_valid } else { 0 });
     for (w, _) in stat_cols {
         let column: &[f32] = bytemuck::cast_slice(&cols[w * n..(w + 1) * n]);
@@ -449,7 +453,7 @@ fn scan(
             gathered.extend(at.iter().map(|&j| column[j]));
             &gathered[..]
         };
-        p.moments.push(Moments::from_block(&idx, x));
+        p.moments.push(Moments::from_block(x, index_of));
         if keep {
             p.xs.push(x.to_vec());
         }
@@ -486,7 +490,7 @@ fn accumulate(
     let words = spec.eval.record_words();
     // Every column keeps the same number of values; a sub-block's values are needed only if
     // the store may still have room when its turn comes.
-    let room = QUANTILE_CAP.saturating_sub(acc.values.first().map_or(0, Vec::len));
+    let room = QUANTILE_CAP.saturating_sub(acc.values.first().map_or(0, |v| v.len()));
     let parts: Vec<Part> = recs
         .par_chunks_mut(SUB_BLOCK * words)
         .enumerate()
@@ -525,9 +529,8 @@ fn accumulate(
         for (m, pm) in acc.moments.iter_mut().zip(&p.moments) {
             m.merge(pm);
         }
-        for (vals, x) in acc.values.iter_mut().zip(&p.xs) {
-            let room = QUANTILE_CAP.saturating_sub(vals.len()).min(x.len());
-            vals.extend_from_slice(&x[..room]);
+        for (vals, x) in acc.values.iter_mut().zip(p.xs) {
+            vals.push(x, QUANTILE_CAP);
         }
     }
 }
@@ -536,7 +539,7 @@ fn summarize(
     study: &Study,
     spec: &RunSpec,
     backend: &Backend,
-    acc: &mut Accum,
+    acc: &Accum,
     cols: &[(usize, String)],
     interrupted: bool,
 ) -> Summary {
@@ -550,7 +553,7 @@ fn summarize(
     let outputs = cols
         .par_iter()
         .zip(&acc.moments)
-        .zip(&mut acc.values)
+        .zip(&acc.values)
         .map(|(((_, name), m), v)| OutputStats::new(name, m, v))
         .collect();
     let rules = |names: &[&str], counts: &[u64]| {

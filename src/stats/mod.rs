@@ -22,4 +22,4 @@ pub use proportion::{
     Interval, ProportionSummary, SUMMARY_CONFIDENCE, clopper_pearson, summarize,
     upper_bound_one_sided, wilson,
 };
-pub use quantile::{REPORT_QUANTILES, quantiles};
+pub use quantile::{QuantileStore, REPORT_QUANTILES, quantiles};

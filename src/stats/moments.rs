@@ -56,17 +56,15 @@ impl Moments {
         self.max = Some(extreme(self.max, (x, index), |a, b| a > b));
     }
 
-    /// The moments of one block in a single call: `values[i]` is the value of sample
-    /// `indices[i]` (ascending). One pass over the values shifted by the first finite one (so
+    /// The moments of one block in a single call: `values[j]` is the value of sample
+    /// `index_of(j)` (ascending in `j`). One pass over the values shifted by the first finite one (so
     /// the sum of squares does not cancel), in eight fixed partial accumulators combined in a
     /// fixed order: deterministic for the block, and the loop vectorizes. Each lane also keeps
     /// its counts of NaN and infinities and the position of the first occurrence of its
     /// extremes; the block's extreme is the one at the smallest position among the lanes that
-    /// hold it (the first occurrence, as pushes give). Entries beyond the shorter of the two
-    /// slices are ignored.
+    /// hold it (the first occurrence, as pushes give).
     #[inline(always)]
-    pub fn from_block<T: Copy + Into<f64>>(indices: &[u64], values: &[T]) -> Self {
-        let values = &values[..values.len().min(indices.len())];
+    pub fn from_block<T: Copy + Into<f64>>(values: &[T], index_of: impl Fn(usize) -> u64) -> Self {
         let mut m = Self::new();
         let f = |x: &T| -> f64 { (*x).into() };
         let shift = values.iter().map(f).find(|x| x.is_finite()).unwrap_or(0.0);
@@ -100,7 +98,7 @@ impl Moments {
                 .map(|k| at[k] as usize)
                 .min()
                 .expect("invariant: some lane holds the extreme");
-            (f(&values[j]), indices[j])
+            (f(&values[j]), index_of(j))
         };
         let lo = a.lo.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = a.hi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -372,23 +370,20 @@ mod tests {
     fn from_block_matches_push() {
         let xs = data(3001);
         let idx: Vec<u64> = (100..).take(xs.len()).collect();
-        let block = Moments::from_block(&idx, &xs);
+        let block = Moments::from_block(&xs, |j| idx[j]);
         let pushed = accumulate(&xs, 100);
         assert_eq!(block.n(), pushed.n(), "n");
         assert_rel(block.mean(), pushed.mean(), 1e-14, "mean");
         assert_rel(block.sd(), pushed.sd(), 1e-12, "sd");
         assert_eq!(block.min(), pushed.min(), "min");
         assert_eq!(block.max(), pushed.max(), "max");
-        // Non-finite values, ties, and a longer value slice (ignored tail).
-        let m = Moments::from_block(
-            &[4, 5, 6, 7, 8],
-            &[2.0, f64::NAN, 2.0, f64::INFINITY, 6.0, 99.0],
-        );
+        // Non-finite values and ties.
+        let m = Moments::from_block(&[2.0, f64::NAN, 2.0, f64::INFINITY, 6.0], |j| 4 + j as u64);
         assert_eq!((m.n(), m.nan_count(), m.inf_count()), (3, 1, 1), "counts");
         assert_rel(m.mean(), 10.0 / 3.0, 1e-15, "mean");
         assert_eq!(m.min(), Some((2.0, 4)), "min tie");
         assert_eq!(m.max(), Some((6.0, 8)), "max");
-        let empty = Moments::from_block(&[1, 2], &[f64::NAN, f64::NAN]);
+        let empty = Moments::from_block(&[f64::NAN, f64::NAN], |j| 1 + j as u64);
         assert!(empty.mean().is_nan() && empty.min().is_none(), "all NaN");
         assert_eq!(empty.nan_count(), 2, "all NaN count");
     }
@@ -420,7 +415,7 @@ mod tests {
                     .map(|i| pattern[(i + rot) % pattern.len()])
                     .collect();
                 let idx: Vec<u64> = (0..len as u64).map(|i| 1000 + 3 * i).collect();
-                let block = Moments::from_block(&idx, &xs);
+                let block = Moments::from_block(&xs, |j| idx[j]);
                 let mut pushed = Moments::new();
                 for (&i, &x) in idx.iter().zip(&xs) {
                     pushed.push(i, x);

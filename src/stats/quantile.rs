@@ -8,39 +8,8 @@
 /// and the two-sided 3-sigma range of a normal distribution.
 pub const REPORT_QUANTILES: [f64; 5] = [0.00135, 0.025, 0.5, 0.975, 0.99865];
 
-/// A value type the quantiles can be taken of (the run stores f32, tests use f64).
-pub trait Sample: Copy + Into<f64> {
-    fn total_cmp(&self, other: &Self) -> std::cmp::Ordering;
-    fn is_nan(self) -> bool;
-    /// The order statistics x(j) and x(j+1) (absent at the top) of the NaN-free `v` for each
-    /// rank j of `ranks` (ascending, distinct) into `out`, in the order of `total_cmp`.
-    fn order_stats(v: &mut [Self], ranks: &[usize], out: &mut [(f64, Option<f64>)]) {
-        order_stats(v, ranks, None, out);
-    }
-}
-
-impl Sample for f32 {
-    fn total_cmp(&self, other: &Self) -> std::cmp::Ordering {
-        f32::total_cmp(self, other)
-    }
-    fn is_nan(self) -> bool {
-        f32::is_nan(self)
-    }
-    fn order_stats(v: &mut [Self], ranks: &[usize], out: &mut [(f64, Option<f64>)]) {
-        radix_order_stats(v, ranks, out);
-    }
-}
-
-impl Sample for f64 {
-    fn total_cmp(&self, other: &Self) -> std::cmp::Ordering {
-        f64::total_cmp(self, other)
-    }
-    fn is_nan(self) -> bool {
-        f64::is_nan(self)
-    }
-}
-
-/// Type-7 sample quantiles of `values` at each level in `probs`.
+/// Type-7 sample quantiles of `values` at each level in `probs`, by selection (the reference
+/// form; a run's f32 values go through [`QuantileStore`]).
 ///
 /// NaN values are excluded (a diverged sample must not shift the
 /// quantiles of the rest); infinities are kept as ordinary ordered values.
@@ -48,7 +17,7 @@ impl Sample for f64 {
 /// a level outside `[0, 1]`. `values` is reordered in place (NaN moved to
 /// the end, then partially ordered by selection) to avoid a copy of a
 /// potentially large column.
-pub fn quantiles<T: Sample>(values: &mut [T], probs: &[f64]) -> Vec<f64> {
+pub fn quantiles(values: &mut [f64], probs: &[f64]) -> Vec<f64> {
     let mut len = 0;
     for i in 0..values.len() {
         if !values[i].is_nan() {
@@ -57,6 +26,16 @@ pub fn quantiles<T: Sample>(values: &mut [T], probs: &[f64]) -> Vec<f64> {
         }
     }
     let v = &mut values[..len];
+    type7(len, probs, |ranks, out| order_stats(v, ranks, None, out))
+}
+
+/// The type-7 quantiles at `probs` of `len` values whose order statistics x(j) and x(j+1)
+/// (absent at the top) `order_stats` gives for ascending, distinct ranks j.
+fn type7(
+    len: usize,
+    probs: &[f64],
+    order_stats: impl FnOnce(&[usize], &mut [(f64, Option<f64>)]),
+) -> Vec<f64> {
     let mut levels: Vec<(usize, f64, usize)> = Vec::new();
     let mut out = vec![f64::NAN; probs.len()];
     for (k, &p) in probs.iter().enumerate() {
@@ -70,7 +49,7 @@ pub fn quantiles<T: Sample>(values: &mut [T], probs: &[f64]) -> Vec<f64> {
     ranks.sort_unstable();
     ranks.dedup();
     let mut stats = vec![(f64::NAN, None); ranks.len()];
-    T::order_stats(v, &ranks, &mut stats);
+    order_stats(&ranks, &mut stats);
     for (j, g, k) in levels {
         let (lo, hi) = stats[ranks.binary_search(&j).unwrap_or(0)];
         out[k] = interpolate(lo, hi, g);
@@ -78,28 +57,61 @@ pub fn quantiles<T: Sample>(values: &mut [T], probs: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The values of one output kept for its quantiles, up to a capacity, in the chunks they
+/// arrived in: the run's statistics tasks hand over their sub-blocks' values, and joining
+/// them into one column would be a serial copy of the whole store.
+#[derive(Debug, Default)]
+pub struct QuantileStore {
+    chunks: Vec<Vec<f32>>,
+    len: usize,
+}
+
+impl QuantileStore {
+    /// Values kept (NaN included).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Nothing kept yet.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Append `chunk`, cut to the room left under `cap` values.
+    pub fn push(&mut self, mut chunk: Vec<f32>, cap: usize) {
+        chunk.truncate(cap.saturating_sub(self.len));
+        if !chunk.is_empty() {
+            self.len += chunk.len();
+            self.chunks.push(chunk);
+        }
+    }
+
+    /// [`quantiles`] of the values kept (the same definition and results), from a histogram
+    /// of the chunks' keys and a second pass that gathers the few buckets the wanted ranks
+    /// fall in ([`radix_order_stats`]).
+    pub fn quantiles(&self, probs: &[f64]) -> Vec<f64> {
+        let chunks: Vec<&[f32]> = self.chunks.iter().map(Vec::as_slice).collect();
+        let hist = key_histogram(&chunks);
+        let len = hist.iter().map(|&c| c as usize).sum();
+        type7(len, probs, |ranks, out| {
+            radix_order_stats(&chunks, &hist, ranks, out)
+        })
+    }
+}
+
 /// The order statistics x(j) and x(j+1) of `v` for each rank j of `ranks` (ascending, distinct)
 /// into `out`; `above` is the smallest value beyond `v` (x(j+1) of its last element). Selection
 /// (linear time) rather than a full sort, middle rank first, so each further selection only
 /// partitions the part on its side.
-fn order_stats<T: Sample>(
-    v: &mut [T],
-    ranks: &[usize],
-    above: Option<f64>,
-    out: &mut [(f64, Option<f64>)],
-) {
+fn order_stats(v: &mut [f64], ranks: &[usize], above: Option<f64>, out: &mut [(f64, Option<f64>)]) {
     if ranks.is_empty() {
         return;
     }
     let mid = ranks.len() / 2;
     let j = ranks[mid];
-    v.select_nth_unstable_by(j, T::total_cmp);
-    let lo: f64 = v[j].into();
-    let next = v[j + 1..]
-        .iter()
-        .copied()
-        .min_by(T::total_cmp)
-        .map(Into::into);
+    v.select_nth_unstable_by(j, f64::total_cmp);
+    let lo = v[j];
+    let next = v[j + 1..].iter().copied().min_by(f64::total_cmp);
     out[mid] = (lo, next.or(above));
     let (left, right) = v.split_at_mut(j);
     let (lower, upper) = out.split_at_mut(mid);
@@ -131,22 +143,35 @@ fn from_order_key(k: u32) -> f32 {
     })
 }
 
-/// [`order_stats`] for f32 in two passes over the values instead of partitions: a histogram of
-/// the keys' top [`BUCKET_BITS`] bits locates the bucket of each wanted rank, a second pass
-/// gathers those buckets' keys, and selection within each (small) bucket gives the value.
-/// The same order statistics, so the same quantiles, as selection by `total_cmp`.
-fn radix_order_stats(v: &[f32], ranks: &[usize], out: &mut [(f64, Option<f64>)]) {
+/// How many of the non-NaN values of `chunks` have each value of the top [`BUCKET_BITS`] bits
+/// of their [`order_key`].
+fn key_histogram(chunks: &[&[f32]]) -> Vec<u32> {
     let shift = 32 - BUCKET_BITS;
     let mut hist = vec![0u32; 1 << BUCKET_BITS];
-    for &x in v {
-        hist[(order_key(x) >> shift) as usize] += 1;
+    for &x in chunks.iter().copied().flatten() {
+        hist[(order_key(x) >> shift) as usize] += u32::from(!x.is_nan());
     }
+    hist
+}
+
+/// [`order_stats`] for the non-NaN f32 values of `chunks`, whose [`key_histogram`] is `hist`,
+/// in one more pass instead of partitions: the histogram locates the bucket of each wanted
+/// rank, the pass gathers those buckets' keys, and selection within each (small) bucket gives
+/// the value. The same order statistics, so the same quantiles, as selection by `total_cmp`.
+fn radix_order_stats(
+    chunks: &[&[f32]],
+    hist: &[u32],
+    ranks: &[usize],
+    out: &mut [(f64, Option<f64>)],
+) {
+    let shift = 32 - BUCKET_BITS;
+    let len: usize = hist.iter().map(|&c| c as usize).sum();
     // The wanted ranks (x(j) and x(j+1)), ascending, each with its bucket and the bucket's
     // first rank.
     let mut wanted: Vec<usize> = ranks
         .iter()
         .flat_map(|&j| [j, j + 1])
-        .filter(|&r| r < v.len())
+        .filter(|&r| r < len)
         .collect();
     wanted.dedup();
     let mut located = Vec::with_capacity(wanted.len());
@@ -166,10 +191,10 @@ fn radix_order_stats(v: &[f32], ranks: &[usize], out: &mut [(f64, Option<f64>)])
             members.push(Vec::with_capacity(hist[b] as usize));
         }
     }
-    for &x in v {
+    for &x in chunks.iter().copied().flatten() {
         let k = order_key(x);
         let s = slot[(k >> shift) as usize];
-        if s != u32::MAX {
+        if s != u32::MAX && !x.is_nan() {
             members[s as usize].push(k);
         }
     }
@@ -182,7 +207,7 @@ fn radix_order_stats(v: &[f32], ranks: &[usize], out: &mut [(f64, Option<f64>)])
     }
     let value = |r: usize| values[wanted.binary_search(&r).expect("invariant: a wanted rank")];
     for (o, &j) in out.iter_mut().zip(ranks) {
-        *o = (value(j), (j + 1 < v.len()).then(|| value(j + 1)));
+        *o = (value(j), (j + 1 < len).then(|| value(j + 1)));
     }
 }
 
@@ -326,7 +351,9 @@ mod tests {
         let probs = [0.00135, 0.025, 0.5, 0.975, 0.99865, 0.0, 1.0, 0.3];
         for (c, v) in cases.iter().enumerate() {
             let v: Vec<f32> = v.iter().copied().filter(|x| !x.is_nan()).collect();
-            let mut a = v.clone();
+            // The reference: selection by total_cmp on the values widened to f64 (which keeps
+            // their order, signed zeros included).
+            let mut a: Vec<f64> = v.iter().map(|&x| f64::from(x)).collect();
             let mut ranks: Vec<usize> = probs
                 .iter()
                 .map(|p| ((v.len() - 1) as f64 * p).floor() as usize)
@@ -335,8 +362,20 @@ mod tests {
             ranks.dedup();
             let mut want = vec![(f64::NAN, None); ranks.len()];
             order_stats(&mut a, &ranks, None, &mut want);
+            // The same values in uneven chunks, with NaN of both signs mixed in.
+            let mut store = QuantileStore::default();
+            for (i, part) in v.chunks(777).enumerate() {
+                let mut chunk = part.to_vec();
+                chunk.insert(
+                    i % (chunk.len() + 1),
+                    if i % 2 == 0 { f32::NAN } else { -f32::NAN },
+                );
+                store.push(chunk, usize::MAX);
+            }
+            let chunks: Vec<&[f32]> = store.chunks.iter().map(Vec::as_slice).collect();
+            let hist = key_histogram(&chunks);
             let mut got = vec![(f64::NAN, None); ranks.len()];
-            radix_order_stats(&v, &ranks, &mut got);
+            radix_order_stats(&chunks, &hist, &ranks, &mut got);
             for ((w, g), r) in want.iter().zip(&got).zip(&ranks) {
                 assert_eq!(w.0.to_bits(), g.0.to_bits(), "case {c}, rank {r}: x(j)");
                 assert_eq!(
@@ -345,7 +384,34 @@ mod tests {
                     "case {c}, rank {r}: x(j+1)"
                 );
             }
+            let mut reference: Vec<f64> = v.iter().map(|&x| f64::from(x)).collect();
+            let q = quantiles(&mut reference, &probs);
+            let bits = |q: &[f64]| q.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&store.quantiles(&probs)),
+                bits(&q),
+                "case {c}: quantiles"
+            );
         }
+    }
+
+    #[test]
+    fn store_keeps_up_to_its_capacity() {
+        let mut store = QuantileStore::default();
+        store.push(vec![1.0, 2.0, 3.0], 5);
+        store.push(vec![4.0, 5.0, 6.0], 5);
+        store.push(vec![7.0], 5);
+        assert_eq!(store.len(), 5, "cut at the capacity");
+        assert_eq!(
+            store.quantiles(&[0.0, 1.0]),
+            vec![1.0, 5.0],
+            "the first five values"
+        );
+        let empty = QuantileStore::default();
+        assert!(
+            empty.is_empty() && empty.quantiles(&[0.5])[0].is_nan(),
+            "empty store"
+        );
     }
 
     #[test]
