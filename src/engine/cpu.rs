@@ -99,14 +99,28 @@ pub fn records_to_columns(recs: &[u32], words: usize, cols: &mut [u32]) {
     }
 }
 
+/// Most input slots of a lane kernel (the dual-spin physical form).
+pub const MAX_LANE_INPUTS: usize = 13;
+
 /// The column-major destination of one block of `LANES` samples: word `w` of lane `l` is
-/// `cols[w * stride + l]`.
+/// `cols[w * stride + l]`; with a scratch array for the block's sampled inputs.
 pub struct LaneColumns<'a> {
     cols: &'a mut [u32],
     stride: usize,
+    inputs: &'a mut [[f32; LANES]; MAX_LANE_INPUTS],
 }
 
 impl LaneColumns<'_> {
+    /// Scratch for the sampled inputs, shared by the blocks of one call: a fresh zeroed array
+    /// per block cost a `memset` call every `LANES` samples. Its contents are left over from
+    /// the last block; slots the kernel does not sample are zero on the first.
+    #[inline(always)]
+    pub fn inputs<const N: usize>(&mut self) -> &mut [[f32; LANES]; N] {
+        (&mut self.inputs[..N])
+            .try_into()
+            .expect("invariant: a kernel has at most MAX_LANE_INPUTS inputs")
+    }
+
     /// The `LANES` words `w` of the block.
     #[inline(always)]
     pub fn column(&mut self, w: usize) -> &mut [u32; LANES] {
@@ -155,10 +169,12 @@ pub fn with_simd<K: LaneBlock>(k: &K, first: u64, cols: &mut [u32]) {
             let words = k.words();
             let n = cols.len() / words;
             let full = n - n % LANES;
+            let mut inputs = [[0.0f32; LANES]; MAX_LANE_INPUTS];
             for at in (0..full).step_by(LANES) {
                 let block = LaneColumns {
                     cols: &mut cols[at..],
                     stride: n,
+                    inputs: &mut inputs,
                 };
                 k.lanes(first + at as u64, block);
             }

@@ -527,8 +527,9 @@ pub fn eval_lanes(
     mut cols: LaneColumns<'_>,
 ) {
     let n = dists.len();
-    let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
+    let xs = cols.inputs::<MAX_INPUTS>();
     sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+    let xs = *xs;
     let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
     let mut lam = [0.0f32; LANES];
     let none = Cubic {

@@ -9,7 +9,7 @@
 
 use crate::engine::cpu::LaneColumns;
 use crate::exact::{Lanes, Real, div, mad, mul, select};
-use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
+use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
 use crate::sampling::dist::Descriptor;
 
 /// Input form: the nondimensional groups (alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma).
@@ -300,8 +300,9 @@ pub fn eval_lanes(
     mut cols: LaneColumns<'_>,
 ) {
     let n = dists.len();
-    let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
+    let xs = cols.inputs::<MAX_INPUTS>();
     sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+    let xs = *xs;
     let (vals, fl, _, _) = sink_values(ec, groups_of(ec, &xs.map(Lanes)));
     for (w, x) in xs[..n].iter().enumerate() {
         *cols.column(w) = x.map(f32::to_bits);

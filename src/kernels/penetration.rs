@@ -856,10 +856,11 @@ pub fn eval_lanes(
     base: u64,
     mut cols: crate::engine::cpu::LaneColumns<'_>,
 ) {
-    use crate::kernels::common::{LANES, sample_inputs_lanes};
+    use crate::kernels::common::sample_inputs_lanes;
     let n = dists.len().min(MAX_INPUTS);
-    let mut xs = [[0.0f32; LANES]; MAX_INPUTS];
+    let xs = cols.inputs::<MAX_INPUTS>();
     sample_inputs_lanes(kp, &dists[..n], &[], base, &mut xs[..n]);
+    let xs = *xs;
     let o = model(pc, &xs.map(Lanes), n);
     for (w, x) in xs[..n].iter().enumerate() {
         *cols.column(w) = x.map(f32::to_bits);

@@ -148,8 +148,10 @@ fn from_order_key(k: u32) -> f32 {
 fn key_histogram(chunks: &[&[f32]]) -> Vec<u32> {
     let shift = 32 - BUCKET_BITS;
     let mut hist = vec![0u32; 1 << BUCKET_BITS];
-    for &x in chunks.iter().copied().flatten() {
-        hist[(order_key(x) >> shift) as usize] += u32::from(!x.is_nan());
+    for chunk in chunks {
+        for &x in *chunk {
+            hist[(order_key(x) >> shift) as usize] += u32::from(!x.is_nan());
+        }
     }
     hist
 }
@@ -191,11 +193,13 @@ fn radix_order_stats(
             members.push(Vec::with_capacity(hist[b] as usize));
         }
     }
-    for &x in chunks.iter().copied().flatten() {
-        let k = order_key(x);
-        let s = slot[(k >> shift) as usize];
-        if s != u32::MAX && !x.is_nan() {
-            members[s as usize].push(k);
+    for chunk in chunks {
+        for &x in *chunk {
+            let k = order_key(x);
+            let s = slot[(k >> shift) as usize];
+            if s != u32::MAX && !x.is_nan() {
+                members[s as usize].push(k);
+            }
         }
     }
     // Selection reorders a bucket but not its contents, so neighbouring ranks can share it.
