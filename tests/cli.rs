@@ -848,3 +848,99 @@ fn bench_times_only_the_chosen_study() {
     let o = run(&["bench", "--study", "nonesuch"]);
     assert_eq!(o.status.code(), Some(2), "unknown study: {}", stderr(&o));
 }
+
+/// The statistics of a run in which a fifth of the samples are invalid (alpha <= beta1: the
+/// scan gathers the valid ones) are those computed here from its samples.csv: counts, the
+/// extremes and the sample index of their first occurrence, the mean, and the quantiles (to
+/// the last bit but one: serde_json's default parser may round the last digit differently).
+#[test]
+fn summary_statistics_are_those_of_the_valid_rows_of_samples_csv() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let text = SMALL.replace(
+        r#"alpha = { dist = "uniform", min = 0.85, max = 1.9 }"#,
+        r#"alpha = { dist = "uniform", min = 0.5, max = 1.9 }"#,
+    );
+    let study = write(dir.path(), "invalid.toml", &text);
+    let out = dir.path().join("out");
+    let o = run(&[
+        "run",
+        &study,
+        "--samples",
+        "20000",
+        "--backend",
+        "cpu",
+        "--out",
+        out.to_str().expect("utf8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary_of(&out);
+    let mut rows = csv::Reader::from_path(out.join("samples.csv")).expect("samples.csv");
+    let header = rows.headers().expect("header").clone();
+    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let invalid = col("invalid");
+    let valid_rows: Vec<csv::StringRecord> = rows
+        .records()
+        .map(|r| r.expect("row"))
+        .filter(|r| &r[invalid] == "0")
+        .collect();
+    let n_valid = valid_rows.len() as u64;
+    assert_eq!(s["valid"], n_valid, "valid count");
+    assert!(
+        (2000..6000).contains(&(20000 - n_valid)),
+        "about a fifth invalid: {n_valid} valid"
+    );
+    for name in ["lambda", "T"] {
+        let c = col(name);
+        let values: Vec<(u64, f64)> = valid_rows
+            .iter()
+            .map(|r| {
+                let x: f32 = r[c].parse().expect("a float");
+                (r[0].parse().expect("an index"), f64::from(x))
+            })
+            .collect();
+        let stats = s["outputs"]
+            .as_array()
+            .expect("outputs")
+            .iter()
+            .find(|o| o["name"] == name)
+            .expect("the output has statistics");
+        let finite: Vec<(u64, f64)> = values.iter().copied().filter(|v| v.1.is_finite()).collect();
+        assert_eq!(stats["n"], finite.len() as u64, "{name}: finite count");
+        // Strict comparisons keep the first occurrence of each extreme.
+        let first = |better: fn(f64, f64) -> bool| {
+            finite[1..]
+                .iter()
+                .fold(finite[0], |e, &v| if better(v.1, e.1) { v } else { e })
+        };
+        let same = |got: &serde_json::Value, want: f64| {
+            let got = got.as_f64().expect("a number");
+            (got - want).abs() <= 2.0 * f64::EPSILON * want.abs()
+        };
+        for (what, e) in [("min", first(|a, b| a < b)), ("max", first(|a, b| a > b))] {
+            let got = &stats[what];
+            assert!(
+                same(&got[0], e.1) && got[1] == e.0,
+                "{name}: {what} {got} against {e:?}"
+            );
+        }
+        let mean = finite.iter().map(|v| v.1).sum::<f64>() / finite.len() as f64;
+        let got = stats["mean"].as_f64().expect("mean");
+        assert!(
+            (got - mean).abs() <= 1e-12 * mean.abs(),
+            "{name}: mean {got} against {mean}"
+        );
+        let mut sorted: Vec<f64> = values.iter().map(|v| v.1).filter(|x| !x.is_nan()).collect();
+        sorted.sort_by(f64::total_cmp);
+        for q in stats["quantiles"].as_array().expect("quantiles") {
+            let p = q[0].as_f64().expect("p");
+            let h = (sorted.len() - 1) as f64 * p;
+            let j = h.floor() as usize;
+            let want = sorted[j] + (h - h.floor()) * (sorted[j + 1] - sorted[j]);
+            assert!(
+                same(&q[1], want),
+                "{name}: quantile {p}: {} against {want}",
+                q[1]
+            );
+        }
+    }
+}

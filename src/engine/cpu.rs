@@ -111,14 +111,20 @@ pub struct LaneColumns<'a> {
 }
 
 impl LaneColumns<'_> {
-    /// Scratch for the sampled inputs, shared by the blocks of one call: a fresh zeroed array
-    /// per block cost a `memset` call every `LANES` samples. Its contents are left over from
-    /// the last block; slots the kernel does not sample are zero on the first.
+    /// Scratch for the sampled inputs, shared by the blocks of one call (a fresh zeroed array
+    /// per block was a `memset` call every `LANES` samples). A kernel samples its `n` inputs
+    /// into slots `..n` of every block; the slots above stay zero for the whole call.
     #[inline(always)]
     pub fn inputs<const N: usize>(&mut self) -> &mut [[f32; LANES]; N] {
-        (&mut self.inputs[..N])
-            .try_into()
-            .expect("invariant: a kernel has at most MAX_LANE_INPUTS inputs")
+        const {
+            assert!(
+                N <= MAX_LANE_INPUTS,
+                "a lane kernel has at most MAX_LANE_INPUTS inputs"
+            )
+        };
+        self.inputs
+            .first_chunk_mut::<N>()
+            .expect("invariant: N <= MAX_LANE_INPUTS, asserted at compile time")
     }
 
     /// The `LANES` words `w` of the block.

@@ -437,16 +437,17 @@ fn scan(
     };
     // Positions of the valid samples, when some are not: every column's values are gathered
     // from them.
-    let at: Vec<usize> = if n_valid < n {
-        (0..n).filter(|&j| valid(flags[j])).collect()
-    } else {
+    let all_valid = n_valid == n;
+    let at: Vec<usize> = if all_valid {
         Vec::new()
+    } else {
+        (0..n).filter(|&j| valid(flags[j])).collect()
     };
-    let index_of = |j: usize| start + if n_valid < n { at[j] } else { j } as u64;
-    let mut gathered: Vec<f32> = Vec::with_capacity(if n_valid < n { n_valid } else { 0 });
+    let index_of = |j: usize| start + (if all_valid { j } else { at[j] }) as u64;
+    let mut gathered: Vec<f32> = Vec::with_capacity(if all_valid { 0 } else { n_valid });
     for (w, _) in stat_cols {
         let column: &[f32] = bytemuck::cast_slice(&cols[w * n..(w + 1) * n]);
-        let x = if n_valid == n {
+        let x = if all_valid {
             column
         } else {
             gathered.clear();

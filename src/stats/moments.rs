@@ -57,9 +57,9 @@ impl Moments {
     }
 
     /// The moments of one block in a single call: `values[j]` is the value of sample
-    /// `index_of(j)` (ascending in `j`). One pass over the values shifted by the first finite one (so
-    /// the sum of squares does not cancel), in eight fixed partial accumulators combined in a
-    /// fixed order: deterministic for the block, and the loop vectorizes. Each lane also keeps
+    /// `index_of(j)` (ascending in `j`). One pass over the values shifted by the first finite
+    /// one (so the sum of squares does not cancel), in eight fixed partial accumulators combined
+    /// in a fixed order: deterministic for the block, and the loop vectorizes. Each lane also keeps
     /// its counts of NaN and infinities and the position of the first occurrence of its
     /// extremes; the block's extreme is the one at the smallest position among the lanes that
     /// hold it (the first occurrence, as pushes give).

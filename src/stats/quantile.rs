@@ -30,11 +30,11 @@ pub fn quantiles(values: &mut [f64], probs: &[f64]) -> Vec<f64> {
 }
 
 /// The type-7 quantiles at `probs` of `len` values whose order statistics x(j) and x(j+1)
-/// (absent at the top) `order_stats` gives for ascending, distinct ranks j.
+/// (absent at the top) `stats_of` gives for ascending, distinct ranks j.
 fn type7(
     len: usize,
     probs: &[f64],
-    order_stats: impl FnOnce(&[usize], &mut [(f64, Option<f64>)]),
+    stats_of: impl FnOnce(&[usize], &mut [(f64, Option<f64>)]),
 ) -> Vec<f64> {
     let mut levels: Vec<(usize, f64, usize)> = Vec::new();
     let mut out = vec![f64::NAN; probs.len()];
@@ -49,7 +49,7 @@ fn type7(
     ranks.sort_unstable();
     ranks.dedup();
     let mut stats = vec![(f64::NAN, None); ranks.len()];
-    order_stats(&ranks, &mut stats);
+    stats_of(&ranks, &mut stats);
     for (j, g, k) in levels {
         let (lo, hi) = stats[ranks.binary_search(&j).unwrap_or(0)];
         out[k] = interpolate(lo, hi, g);
@@ -60,7 +60,7 @@ fn type7(
 /// The values of one output kept for its quantiles, up to a capacity, in the chunks they
 /// arrived in: the run's statistics tasks hand over their sub-blocks' values, and joining
 /// them into one column would be a serial copy of the whole store.
-#[derive(Debug, Default)]
+#[derive(Default)]
 pub struct QuantileStore {
     chunks: Vec<Vec<f32>>,
     len: usize,
@@ -94,7 +94,7 @@ impl QuantileStore {
         let hist = key_histogram(&chunks);
         let len = hist.iter().map(|&c| c as usize).sum();
         type7(len, probs, |ranks, out| {
-            radix_order_stats(&chunks, &hist, ranks, out)
+            radix_order_stats(&chunks, &hist, len, ranks, out)
         })
     }
 }
@@ -156,18 +156,18 @@ fn key_histogram(chunks: &[&[f32]]) -> Vec<u32> {
     hist
 }
 
-/// [`order_stats`] for the non-NaN f32 values of `chunks`, whose [`key_histogram`] is `hist`,
-/// in one more pass instead of partitions: the histogram locates the bucket of each wanted
+/// [`order_stats`] for the `len` non-NaN f32 values of `chunks`, whose [`key_histogram`] is
+/// `hist`, in one more pass instead of partitions: the histogram locates the bucket of each wanted
 /// rank, the pass gathers those buckets' keys, and selection within each (small) bucket gives
 /// the value. The same order statistics, so the same quantiles, as selection by `total_cmp`.
 fn radix_order_stats(
     chunks: &[&[f32]],
     hist: &[u32],
+    len: usize,
     ranks: &[usize],
     out: &mut [(f64, Option<f64>)],
 ) {
     let shift = 32 - BUCKET_BITS;
-    let len: usize = hist.iter().map(|&c| c as usize).sum();
     // The wanted ranks (x(j) and x(j+1)), ascending, each with its bucket and the bucket's
     // first rank.
     let mut wanted: Vec<usize> = ranks
@@ -366,20 +366,21 @@ mod tests {
             ranks.dedup();
             let mut want = vec![(f64::NAN, None); ranks.len()];
             order_stats(&mut a, &ranks, None, &mut want);
-            // The same values in uneven chunks, with NaN of both signs mixed in.
+            // The same values in uneven chunks, with NaN mixed in: of both signs, and signaling
+            // ones whose keys share a bucket with the infinities. Built as bits, since moving
+            // a signaling NaN through a float may quiet it.
+            let nans = [0x7FC0_0000u32, 0xFFC0_0000, 0x7F80_0001, 0xFF80_0001];
             let mut store = QuantileStore::default();
             for (i, part) in v.chunks(777).enumerate() {
-                let mut chunk = part.to_vec();
-                chunk.insert(
-                    i % (chunk.len() + 1),
-                    if i % 2 == 0 { f32::NAN } else { -f32::NAN },
-                );
-                store.push(chunk, usize::MAX);
+                let mut bits: Vec<u32> = part.iter().map(|x| x.to_bits()).collect();
+                bits.insert(i % (bits.len() + 1), nans[i % nans.len()]);
+                bits.push(nans[(i + 2) % nans.len()]);
+                store.push(bytemuck::cast_vec(bits), usize::MAX);
             }
             let chunks: Vec<&[f32]> = store.chunks.iter().map(Vec::as_slice).collect();
             let hist = key_histogram(&chunks);
             let mut got = vec![(f64::NAN, None); ranks.len()];
-            radix_order_stats(&chunks, &hist, &ranks, &mut got);
+            radix_order_stats(&chunks, &hist, v.len(), &ranks, &mut got);
             for ((w, g), r) in want.iter().zip(&got).zip(&ranks) {
                 assert_eq!(w.0.to_bits(), g.0.to_bits(), "case {c}, rank {r}: x(j)");
                 assert_eq!(
