@@ -14,7 +14,7 @@ use dispersion::kernels::coning::{
 use dispersion::model::dualspin::eom::Groups;
 use dispersion::model::dualspin::sim::{self, SimOptions, Status};
 
-/// One golden case of `shared/data/dualspin_golden.json`.
+/// One golden case of `tests/data/dualspin_golden.json`.
 struct Golden {
     id: String,
     groups: Groups,
@@ -27,16 +27,9 @@ struct Golden {
 }
 
 fn golden_path() -> std::path::PathBuf {
-    if let Some(p) = std::env::var_os("DISPERSION_GOLDEN") {
-        return p.into();
-    }
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let rel = "shared/data/dualspin_golden.json";
-    let inside = root.join(rel);
-    if inside.exists() {
-        inside
-    } else {
-        root.join("..").join(rel)
+    match std::env::var_os("DISPERSION_GOLDEN") {
+        Some(p) => p.into(),
+        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dualspin_golden.json"),
     }
 }
 
@@ -108,7 +101,7 @@ impl Mix {
     }
 }
 
-/// Random admissible groups over the design space of `design/dualspin.md` §7 (shorter runs:
+/// Random admissible groups over the design space of `docs/dualspin.md` §7 (shorter runs:
 /// sigma up to 3), rounded to f32.
 fn random_groups(rng: &mut Mix) -> Groups32 {
     let beta2 = rng.range(0.2, 0.8);
@@ -258,7 +251,7 @@ fn golden_f32_twin_matches_the_f64_reference() {
                 g.rel_tol[i]
             );
             // The twin must be as good as the design's own f32 delta-state run: that run is within
-            // 1.1e-5 of f64 RK4 on every case (design/dualspin.md §7).
+            // 1.1e-5 of f64 RK4 on every case (docs/dualspin.md §7).
             assert!(
                 rel(got[i], g.rk4_f64[i]) < 1e-5,
                 "{}: {} off the f64 RK4 check",

@@ -1,4 +1,4 @@
-//! The `cubic` kernel (linearized-stability cubic, design/dualspin.md §3b): against the golden
+//! The `cubic` kernel (linearized-stability cubic, docs/dualspin.md §3b): against the golden
 //! T_lin/P_lin, against the f64 reference `model::dualspin::linear`, CPU vs GPU bit identity,
 //! its energy-sink words against the `energy_sink` kernel, and the Eq. 6 vs cubic disagreement
 //! over the charts' range.
@@ -13,7 +13,7 @@ use dispersion::model::dualspin::eom::Groups as G64;
 use dispersion::model::dualspin::linear;
 use dispersion::sampling::dist::Distribution as D;
 
-const GOLDEN: &str = include_str!("../../shared/data/dualspin_golden.json");
+const GOLDEN: &str = include_str!("data/dualspin_golden.json");
 
 /// Group inputs in the kernel's slot order: alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma.
 #[derive(Debug, Clone, Copy)]

@@ -13,8 +13,8 @@ use dispersion::model::dualspin::energy_sink::{self as es, SinkGroups};
 use dispersion::model::dualspin::inputs::{Form, derive};
 use dispersion::sampling::dist::Distribution as D;
 
-const GOLDEN: &str = include_str!("../../shared/data/dualspin_golden.json");
-const TABLE1: &str = include_str!("../../shared/data/table1_paper.csv");
+const GOLDEN: &str = include_str!("data/dualspin_golden.json");
+const TABLE1: &str = include_str!("data/table1_paper.csv");
 
 /// Relative tolerance of the f32 kernel: a dozen roundings of 2^-24 each, with margin.
 const F32_REL: f64 = 4e-6;

@@ -1,5 +1,5 @@
 //! The f32 penetration kernel (`src/kernels/penetration.rs` + `shaders/penetration.wgsl`):
-//! golden rows G1-G9 of `penetration_cases.md` §4 on the CPU twin and the GPU, agreement with the
+//! golden rows G1-G9 of `tests/data/penetration_cases.md` §4 on the CPU twin and the GPU, agreement with the
 //! f64 reference model over random inputs spanning the design's ranges, CPU vs GPU bit identity
 //! on a dispersed study and on every model option, invalid samples, and the shader's op policy.
 

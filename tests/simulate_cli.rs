@@ -32,7 +32,7 @@ fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
-/// G01, G02 and G07 of `shared/data/dualspin_golden.json`: the groups, then the DOP853 reference
+/// G01, G02 and G07 of `tests/data/dualspin_golden.json`: the groups, then the DOP853 reference
 /// T*_fit and its rel_tol.
 const GOLDEN: &str = "\
 alpha,beta1,beta2,gamma,rho,r,sigma,eta

@@ -1,6 +1,6 @@
 //! `dispersion simulate dualspin`: coning trajectories through the f32 twin kernel `coning`
 //! (`kernels::coning`), on the CPU or the GPU with the same bits, measured by the protocol of
-//! `design/dualspin.md` §6 (T*_fit, T*_37, P*) next to the energy-sink predictions (Eq. 5 T and
+//! `docs/dualspin.md` §6 (T*_fit, T*_37, P*) next to the energy-sink predictions (Eq. 5 T and
 //! Eq. 27 P, f64 `model::dualspin::energy_sink`).
 //!
 //! * One case from flags: the results on standard output and, with `--out DIR`, its time
@@ -49,7 +49,7 @@ pub struct Outcome {
 }
 
 impl Outcome {
-    /// `T/T*_fit`, the ratio of the paper's Table 1 (`design/dualspin.md` §6: T*_37 can measure
+    /// `T/T*_fit`, the ratio of the paper's Table 1 (`docs/dualspin.md` §6: T*_37 can measure
     /// a transient, T*_fit cannot).
     pub fn t_ratio(&self) -> f64 {
         self.t_eq5 / self.sim.t_fit

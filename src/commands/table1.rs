@@ -4,7 +4,7 @@
 //!
 //! The ratio is taken with T*_fit, not T*_37 (the paper's "diminish by 37%" reading): T*_37 depends
 //! on the initial conditions by up to ±40% at small sigma and can measure a transient
-//! (`design/dualspin.md` §6). T*_37 is printed for comparison.
+//! (`docs/dualspin.md` §6). T*_37 is printed for comparison.
 
 use super::simulate::{Outcome, simulate_cases, status_name};
 use crate::cli::Table1Args;
@@ -34,8 +34,8 @@ struct Row {
 /// cases use, and with it the ratios agree with the paper's within 0.05.
 const CFG1_ALPHA: f64 = 0.9;
 
-/// Table 1 of the paper, as transcribed in `shared/data/table1_paper.csv`; rho = 0 and r = 0 on
-/// every row (the paper's bushing is fixed to the platform), gamma = 0 (`design/dualspin.md` §2).
+/// Table 1 of the paper, as transcribed in `tests/data/table1_paper.csv`; rho = 0 and r = 0 on
+/// every row (the paper's bushing is fixed to the platform), gamma = 0 (`docs/dualspin.md` §2).
 const ROWS: [Row; 8] = [
     cfg1(0.3, 0.375, true, 0.78, 0.83),
     cfg1(3.0, 3.75, true, 0.99, 0.98),
@@ -162,7 +162,7 @@ fn render(outcomes: &[Outcome]) -> String {
          * Configuration 1: alpha is missing from the seed text (\"alpha = 0.\"); \
          alpha = {CFG1_ALPHA} is assumed.\n\
          * rho = 0, r = 0 and gamma = 0 on every row. The paper's rows are those of \
-         shared/data/table1_paper.csv.\n\
+         tests/data/table1_paper.csv.\n\
          * Ours: the f32 twin (kernel `coning`) on the CPU, step cap {STEP_CAP}; T/T* uses \
          T*_fit (least squares over [0.4 tau_stop, tau_stop]), P/P* uses P* over the same window.\n\
          * Largest |ours - paper|: T/T* {worst_t:.3}, P/P* {worst_p:.3}.\n"

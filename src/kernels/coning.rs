@@ -1,5 +1,5 @@
 //! Kernel `coning`: one coning trajectory of the dual-spin spacecraft with a flexible bushing,
-//! integrated in f32 with fixed-step RK4 and measured by the protocol of `design/dualspin.md` §6.
+//! integrated in f32 with fixed-step RK4 and measured by the protocol of `docs/dualspin.md` §6.
 //! Twin of `shaders/coning.wgsl`: the same functions in the same order, each evaluated with the
 //! same operations (`crate::exact`), so CPU and GPU records are bit-identical.
 //!

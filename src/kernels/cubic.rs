@@ -1,4 +1,4 @@
-//! Kernel `cubic`: the linearized-stability cubic of `design/dualspin.md` §3b in f32, for the
+//! Kernel `cubic`: the linearized-stability cubic of `docs/dualspin.md` §3b in f32, for the
 //! study model `dualspin-linear`. Per sample: the inputs and the energy-sink words exactly as
 //! the `energy_sink` kernel records them (same input forms and slots; the group and Eq. 5-8
 //! functions are [`crate::kernels::energy_sink`]'s own), then the dominant root of the cubic,

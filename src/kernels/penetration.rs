@@ -1,5 +1,5 @@
 //! Kernel `penetration`: the f32 twin of the rigid-sphere penetration model of
-//! `design/penetration.md` (f64 reference: [`crate::model::penetration`]): sampling, locking
+//! `docs/penetration.md` (f64 reference: [`crate::model::penetration`]): sampling, locking
 //! state, cavity-expansion coefficients, shallow and deep phases, terminal depth and the limit
 //! states. Twin of `shaders/penetration.wgsl`: the same functions in the same order, built only
 //! from [`crate::exact`] and written once over [`Real`] (`f32` for one sample, [`Lanes`] for the

@@ -834,7 +834,7 @@ mod tests {
 
     #[test]
     fn golden_cases_have_their_chart_type() {
-        // (alpha, beta1, rho, chart_type) of G01-G11 in shared/data/dualspin_golden.json.
+        // (alpha, beta1, rho, chart_type) of G01-G11 in tests/data/dualspin_golden.json.
         let cases = [
             (0.9, 0.8, 0.0, 3),
             (0.9, 0.8, 0.0, 3),

@@ -1,6 +1,6 @@
 //! Equations of motion of the dual-spin spacecraft with a flexible bearing bushing, f64 reference.
 //!
-//! Role: the right-hand side `x' = f(x)` of `design/dualspin.md` §3 (Kane's method evaluated
+//! Role: the right-hand side `x' = f(x)` of `docs/dualspin.md` §3 (Kane's method evaluated
 //! numerically: a 5×5 mass matrix and a forcing vector, solved without pivoting), the paper's
 //! bending-linearized variant of §3a as a second, independent implementation, and the invariants
 //! of §4 (|H|, K + V and its power balance) for tests.

@@ -3,7 +3,7 @@
 //! Role: the samples that `sim::simulate` reduces to T*_37, T*_fit and P*, kept for plotting and
 //! for export: the same grid, step, horizon, step cap, quasi-static start, RK4 on
 //! `(th2, th3, du1, u2, u3, u4, u5)` and stop on growth as `sim.rs` (§6-§7 of
-//! `design/dualspin.md`), built from its public pieces so that [`record`] and `sim::simulate`
+//! `docs/dualspin.md`), built from its public pieces so that [`record`] and `sim::simulate`
 //! see the same samples bit for bit (the tests check it through `sim::measure`). The f32 twin
 //! keeps no history (its record is a fixed 45 words), which is why the history is f64.
 //!

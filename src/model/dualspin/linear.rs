@@ -1,4 +1,4 @@
-//! Linearization about steady spin (`design/dualspin.md` §3b) and the integrator's step bound (§7).
+//! Linearization about steady spin (`docs/dualspin.md` §3b) and the integrator's step bound (§7).
 //!
 //! Role: the complex cubic whose three roots (with their conjugates) are the eigenvalues of the
 //! linearized coning/bending system, the dominant root's time constant `T_lin` and period `P_lin`

@@ -1,6 +1,6 @@
 //! Simulation of coning decay or growth and the measurement of T* and P*, f64 reference.
 //!
-//! Role: the measurement protocol of `design/dualspin.md` §6 (quasi-static start from Eqs. 25-26,
+//! Role: the measurement protocol of `docs/dualspin.md` §6 (quasi-static start from Eqs. 25-26,
 //! sample grid, horizon, stop on growth, T*_37, T*_fit and P*) on top of a fixed-step RK4 in tau
 //! with the step rule and step cap of §7. The integrator keeps the platform rate as the deviation
 //! `du1 = u1 - rho` (§7) so that the f32 twin, which needs it to resolve the slow drift of u1, can
@@ -296,7 +296,7 @@ fn ls_slope(v: &[f64], first: usize, dtau: f64) -> f64 {
 
 #[cfg(test)]
 pub(super) mod golden {
-    //! The golden cases of `shared/data/dualspin_golden.json`, transcribed (no file I/O in tests).
+    //! The golden cases of `tests/data/dualspin_golden.json`, transcribed (no file I/O in tests).
     use super::super::eom::Groups;
 
     /// One triple of protocol measures.

@@ -1,5 +1,5 @@
 //! Dynamic spherical cavity expansion in the locking, linearly hardening target, f64 reference
-//! (`design/penetration.md` §4).
+//! (`docs/penetration.md` §4).
 //!
 //! Role: the coefficients of the cavity-wall pressure `p = p_s + rho (B1 a a_ddot + B2 a_dot^2)`
 //! (§4.5): the geometric ratio `lam = a/k = eps_l^(1/3)`, `B1`, `B2`, the elastic-plastic
@@ -147,7 +147,7 @@ fn li2_series(x: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// Al 2024-T3 and 6061-T6 of `penetration_cases.md` §0, G = E/3.
+    /// Al 2024-T3 and 6061-T6 of `tests/data/penetration_cases.md` §0, G = E/3.
     const AL_2024: Strength = Strength {
         yield_stress: 345.0e6,
         shear_modulus: 73.1e9 / 3.0,
@@ -173,7 +173,7 @@ mod tests {
 
     #[test]
     fn li2_unit_values() {
-        // penetration_cases.md §4.
+        // tests/data/penetration_cases.md §4.
         for (x, want) in [
             (0.25, 0.267652639082733),
             (0.5, 0.582240526465012),
@@ -206,7 +206,7 @@ mod tests {
 
     #[test]
     fn incompressible_unit_values_and_hill_goodier() {
-        // penetration_cases.md §4: p_s, x_b, b/a and the asymptote, both alloys.
+        // tests/data/penetration_cases.md §4: p_s, x_b, b/a and the asymptote, both alloys.
         for (s, p_s, x_b, b_over_a, asymptote) in [
             (
                 AL_2024,
@@ -287,7 +287,7 @@ mod tests {
 
     #[test]
     fn typical_numbers_of_design_table() {
-        // Design §4.6: 2024-T3 at 2 and 5 km/s (impedance eps from penetration_cases.md §4).
+        // Design §4.6: 2024-T3 at 2 and 5 km/s (impedance eps from tests/data/penetration_cases.md §4).
         for (eps, b1_want, b2_want, p_s_want) in [
             (0.191203429586, 0.524110892747, 1.07421679284, 893838274.125),
             (0.341239907553, 0.457221679261, 1.03523282104, 698516217.629),

@@ -1,4 +1,4 @@
-//! Showcase curves of the penetration model (`penetration_cases.md` §1): terminal depth `q_t/D`
+//! Showcase curves of the penetration model (`tests/data/penetration_cases.md` §1): terminal depth `q_t/D`
 //! of a steel sphere (D = 3.175 mm) against impact speed `V` on Al 2024-T3 and Al 6061-T6, for
 //! the compressible default, the incompressible theory and the option variants, next to the
 //! EMPIRICAL Cour-Palais and Charters-Summers fits (which are not this model).
@@ -15,7 +15,7 @@ use std::fmt::Write as _;
 /// Sphere diameter of the showcase (m): 1/8 in; `q_t/D` does not depend on it, Cour-Palais does.
 pub const SHOWCASE_DIAMETER: f64 = 3.175e-3;
 
-/// The targets of the showcase (`penetration_cases.md` §0).
+/// The targets of the showcase (`tests/data/penetration_cases.md` §0).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Alloy {
     /// Al 2024-T3.
@@ -157,7 +157,7 @@ pub struct CurvePoint {
     pub charters_summers: f64,
 }
 
-/// The speeds of the tables of `penetration_cases.md` §1 (m/s).
+/// The speeds of the tables of `tests/data/penetration_cases.md` §1 (m/s).
 pub fn table_speeds() -> Vec<f64> {
     [0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0]
         .iter()
@@ -229,7 +229,7 @@ pub fn csv_header() -> String {
 
 /// Both alloys at `speeds` (m/s) as CSV: one row per alloy and speed, numbers in Rust's
 /// shortest round-trip form, NaN where the model refuses the input. The `_EMPIRICAL` columns are
-/// the fits of `penetration_cases.md` §1, not this model.
+/// the fits of `tests/data/penetration_cases.md` §1, not this model.
 pub fn curves_csv(speeds: &[f64]) -> String {
     let mut s = csv_header();
     s.push('\n');
@@ -414,7 +414,7 @@ pub fn curves_svg(alloy: Alloy, speeds: &[f64]) -> String {
 mod tests {
     use super::*;
 
-    /// `penetration_cases.md` §1, both tables verbatim (V km/s, u_p km/s, eps_l, rho_l, B1, B2,
+    /// `tests/data/penetration_cases.md` §1, both tables verbatim (V km/s, u_p km/s, eps_l, rho_l, B1, B2,
     /// p_s GPa, q_t/D compr., incompr., ratio, no AM, cosine, lock=rigid, Cour-Palais,
     /// Charters-Summers).
     const TABLE_2024: &str = "\

@@ -1,9 +1,9 @@
-//! Terminal penetration depth of the rigid sphere, f64 reference (`design/penetration.md` §5).
+//! Terminal penetration depth of the rigid sphere, f64 reference (`docs/penetration.md` §5).
 //!
 //! Role: the added-mass ratio `mu`, the function `j(zeta; mu)` of the projected shallow phase,
 //! the shallow phase (closed form for the "projected" force model, RK4 in `zeta = q/R` for the
 //! "cosine" one) with its stop-in-shallow-phase root, the deep phase, `v0` and `q_t/D`. Also the
-//! two EMPIRICAL fits (Cour-Palais, Charters-Summers) that `penetration_cases.md` §1 compares
+//! two EMPIRICAL fits (Cour-Palais, Charters-Summers) that `tests/data/penetration_cases.md` §1 compares
 //! with.
 //!
 //! Units: SI (Pa, kg/m^3, m/s); depths are returned as `q_t/D`, which does not depend on `D`.
@@ -239,7 +239,7 @@ fn bisect(f: impl Fn(f64) -> f64, hi: f64) -> f64 {
 
 /// EMPIRICAL fit, not this model: Cour-Palais (NASA/JSC, Christiansen) for semi-infinite
 /// aluminium, `P/d = 5.24 d^(1/18) BH^(-1/4) (rho_p/rho_t)^(1/2) (V/C)^(2/3)` with `d` in cm
-/// and `C = sqrt(E/rho_t)` (`penetration_cases.md` §1). For comparison bands only.
+/// and `C = sqrt(E/rho_t)` (`tests/data/penetration_cases.md` §1). For comparison bands only.
 ///
 /// Arguments: diameter (m), Brinell hardness (-), densities (kg/m^3), target Young's modulus
 /// (Pa), speed (m/s).
@@ -261,7 +261,7 @@ pub fn cour_palais_p_over_d(
 
 /// EMPIRICAL fit, not this model: Charters-Summers,
 /// `P/d = 2.28 (rho_p/rho_t)^(2/3) (V/c)^(2/3)` with `c = sqrt(E/rho_t)`
-/// (`penetration_cases.md` §1). For comparison bands only.
+/// (`tests/data/penetration_cases.md` §1). For comparison bands only.
 pub fn charters_summers_p_over_d(rho_p: f64, rho_t: f64, youngs_modulus: f64, v: f64) -> f64 {
     let c = (youngs_modulus / rho_t).sqrt();
     2.28 * (rho_p / rho_t * v / c).powf(2.0 / 3.0)
@@ -294,7 +294,7 @@ mod tests {
 
     #[test]
     fn j_unit_values() {
-        // penetration_cases.md §4.
+        // tests/data/penetration_cases.md §4.
         for (zeta, mu, want) in [
             (1.0, 0.1, 0.617532234508685),
             (0.5, 0.1, 0.197899373643172),
@@ -433,7 +433,7 @@ mod tests {
 
     #[test]
     fn empirical_fits_at_showcase_point() {
-        // penetration_cases.md §1, 2024-T3 at 5 km/s: Cour-Palais 2.454, Charters-Summers 4.476.
+        // tests/data/penetration_cases.md §1, 2024-T3 at 5 km/s: Cour-Palais 2.454, Charters-Summers 4.476.
         let cp = cour_palais_p_over_d(3.175e-3, 120.0, 7850.0, 2785.0, 73.1e9, 5000.0);
         assert!((cp - 2.454).abs() < 5e-4, "Cour-Palais {cp}");
         let cs = charters_summers_p_over_d(7850.0, 2785.0, 73.1e9, 5000.0);

@@ -1,5 +1,5 @@
 //! Locking state of the target from linear shock Hugoniots, f64 reference
-//! (`design/penetration.md` §3).
+//! (`docs/penetration.md` §3).
 //!
 //! Role: the particle velocity `u_p` that fixes the locking state (planar impedance match of the
 //! projectile on the target, the rigid `u_p = V` reading, or the spherical locking shock of a wall
@@ -104,7 +104,7 @@ pub fn locking_density(density: f64, eps_l: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// Target and projectile Hugoniots of `penetration_cases.md` §0.
+    /// Target and projectile Hugoniots of `tests/data/penetration_cases.md` §0.
     const AL_2024: Hugoniot = Hugoniot {
         density: 2785.0,
         c0: 5328.0,
@@ -127,7 +127,7 @@ mod tests {
 
     #[test]
     fn impedance_match_unit_values() {
-        // penetration_cases.md §4, unit-level values.
+        // tests/data/penetration_cases.md §4, unit-level values.
         let u = impedance_match(&AL_2024, &STEEL, 5000.0);
         assert!(rel(u, 3345.7047392) < 1e-9, "2024-T3 at 5 km/s: {u}");
         let u = impedance_match(&AL_6061, &STEEL, 3000.0);

@@ -1,5 +1,5 @@
 //! Deep penetration of a rigid sphere into a compressible (locking), linearly strain-hardening
-//! target: the f64 reference model of `design/penetration.md` (a reconstruction of the second
+//! target: the f64 reference model of `docs/penetration.md` (a reconstruction of the second
 //! paper of the seed document).
 //!
 //! Role: the public entry point [`evaluate`], its inputs, options, outputs and validation
@@ -98,7 +98,7 @@ pub struct Projectile {
 }
 
 impl Projectile {
-    /// Steel density (kg/m^3) (`penetration_cases.md` §0).
+    /// Steel density (kg/m^3) (`tests/data/penetration_cases.md` §0).
     pub const STEEL_DENSITY: f64 = 7850.0;
     /// Steel Hugoniot intercept (m/s) (304-type stainless, alpha-epsilon transition ignored).
     pub const STEEL_C0: f64 = 4570.0;
@@ -144,7 +144,7 @@ pub struct Target {
 }
 
 impl Target {
-    /// Al 2024-T3 (`penetration_cases.md` §0: handbook density, LASL-type Hugoniot, static
+    /// Al 2024-T3 (`tests/data/penetration_cases.md` §0: handbook density, LASL-type Hugoniot, static
     /// tensile yield, Et from a linear fit between yield and ultimate).
     pub const AL_2024_T3: Self = Self {
         density: 2785.0,
@@ -156,7 +156,7 @@ impl Target {
         s: 1.338,
     };
 
-    /// Al 6061-T6 (`penetration_cases.md` §0, same basis as 2024-T3).
+    /// Al 6061-T6 (`tests/data/penetration_cases.md` §0, same basis as 2024-T3).
     pub const AL_6061_T6: Self = Self {
         density: 2703.0,
         yield_stress: 276.0e6,

@@ -1,5 +1,5 @@
 //! Model-level tests of [`super::evaluate`]: the golden rows G1-G9 and the curve tables of
-//! `penetration_cases.md` (§4, §1), an independent time integration of the sphere's equation of
+//! `tests/data/penetration_cases.md` (§4, §1), an independent time integration of the sphere's equation of
 //! motion, the validation messages, and a no-panic sweep over hostile inputs.
 
 use super::depth::{charters_summers_p_over_d, cour_palais_p_over_d, j_integral};
@@ -29,7 +29,7 @@ fn options(locking: LockingMode, force: ForceModel, added_mass: AddedMass) -> Op
 }
 
 // ---------------------------------------------------------------------------------------------
-// Golden rows (penetration_cases.md §4)
+// Golden rows (tests/data/penetration_cases.md §4)
 
 /// One row of the golden table.
 struct Golden {
@@ -261,7 +261,7 @@ fn closed_form_identities_of_design_section_0() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Curve tables (penetration_cases.md §1)
+// Curve tables (tests/data/penetration_cases.md §1)
 
 /// One printed row of a §1 table: V (km/s), u_p (km/s), eps_l, rho_l, B1, B2, p_s (GPa), then
 /// q_t/D default, incompressible, their ratio, no AM, cosine, lock=rigid, Cour-Palais P/d,
@@ -375,7 +375,7 @@ fn curve_table_al_6061_t6() {
 
 #[test]
 fn steady_cavity_pressure_of_design_check_5() {
-    // design/penetration.md §8 check 5 (2024-T3): p_s + rho B2 V^2 in GPa for the locking modes
+    // docs/penetration.md §8 check 5 (2024-T3): p_s + rho B2 V^2 in GPa for the locking modes
     // impedance, rigid, sphere and incompressible, printed to 4 significant digits.
     use LockingMode::{Impedance, Incompressible, Rigid, Sphere};
     #[rustfmt::skip]
@@ -595,7 +595,7 @@ fn shear_modulus_default_and_irrelevance_when_fully_plastic() {
 
 #[test]
 fn compressible_deeper_than_incompressible() {
-    // penetration_cases.md §1: 1.3-1.55x deeper over 0.5-10 km/s.
+    // tests/data/penetration_cases.md §1: 1.3-1.55x deeper over 0.5-10 km/s.
     for target in [Target::AL_2024_T3, Target::AL_6061_T6] {
         for v in [500.0, 2000.0, 10_000.0] {
             let i = inputs(target, v);
