@@ -8,6 +8,13 @@ use dispersion::error::InputError;
 
 fn main() {
     let cli = Cli::parse();
+    if let Err(e) = dispersion::engine::cpu::Isa::from_env() {
+        eprintln!(
+            "error: environment variable {}: {e}",
+            dispersion::engine::cpu::ISA_VAR
+        );
+        std::process::exit(2);
+    }
     let result = match cli.command {
         None => commands::run::run_command(&RunArgs {
             study: None,

@@ -95,15 +95,17 @@ fn time_kernel(
     Ok(t.elapsed().as_secs_f64())
 }
 
+/// The CPU's model name and the instruction set its lane code runs.
 fn cpu_model() -> String {
-    std::fs::read_to_string("/proc/cpuinfo")
+    let model = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
         .and_then(|s| {
             s.lines()
                 .find(|l| l.starts_with("model name"))
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
-        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    format!("{model}, {}", crate::engine::cpu::Isa::active().name())
 }
 
 /// Floating-point operations of one RK4 step of the exact model: four right-hand sides of

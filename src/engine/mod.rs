@@ -130,8 +130,8 @@ impl Backend {
         match self {
             Backend::Cpu(c) => AdapterDescription {
                 name: match c.threads() {
-                    1 => "rayon, 1 thread".to_string(),
-                    n => format!("rayon, {n} threads"),
+                    1 => format!("rayon, 1 thread, {}", cpu::Isa::active().name()),
+                    n => format!("rayon, {n} threads, {}", cpu::Isa::active().name()),
                 },
                 device_type: "Cpu".into(),
                 backend: "cpu".into(),
