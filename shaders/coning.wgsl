@@ -30,10 +30,6 @@ fn canon(x: f32) -> u32 {
     return select(b, 0x7FC00000u, (b & 0x7FFFFFFFu) > 0x7F800000u);
 }
 
-fn finite(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7F800000u) != 0x7F800000u;
-}
-
 fn add3(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(a.x + b.x, a.y + b.y, a.z + b.z);
 }

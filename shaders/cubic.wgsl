@@ -28,10 +28,6 @@ fn crcp(b: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(mul(br, k), -mul(bi, k));
 }
 
-fn finite(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7F800000u) != 0x7F800000u;
-}
-
 // ---- The cubic: ib w^3 + (eta + i b) w^2 + (c + i le) w + i c0.
 
 struct Cubic {

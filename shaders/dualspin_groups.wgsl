@@ -98,6 +98,7 @@ struct SinkResult {
     dissipation: f32,
     sigma_min: f32,
     eq6: f32,
+    decay_tau: f32,
 }
 
 fn energy_sink(g: Groups, t0_tau: f32) -> SinkResult {
@@ -112,6 +113,7 @@ fn energy_sink(g: Groups, t0_tau: f32) -> SinkResult {
     let den = mul(mul(lam2, g.eta), eq6);
     let inf_signed = select(f32_inf(), -f32_inf(), eq6 < 0.0);
     o.t_tau = select(div(num, den), inf_signed, den == 0.0);
+    o.decay_tau = select(div(den, num), 0.0, den == 0.0);
     let tmin_den = mul(lam2, abs(h1));
     o.t_abs_min = select(div(2.0 * g.sigma, tmin_den), f32_inf(), tmin_den == 0.0);
     o.p = select(div(TAU, abs(lambda)), f32_inf(), lambda == 0.0);
@@ -159,7 +161,7 @@ struct SinkRecord {
 }
 
 // Sample `local` of the dispatch: its inputs, groups, energy-sink quantities and flag word,
-// written as the first n_inputs + 18 words of its record (twin of `eval` in
+// written as the first n_inputs + 19 words of its record (twin of `eval` in
 // src/kernels/energy_sink.rs).
 fn sink_record(local: u32) -> SinkRecord {
     let lo = P.base_lo + local;
@@ -188,6 +190,16 @@ fn sink_record(local: u32) -> SinkRecord {
     } else {
         g = physical_groups(x, P.form, P.allow_r, &bad);
     }
+    // Rule 14: the inputs and groups are zero or f32 normal numbers.
+    var in_range = true;
+    for (var i = 0u; i < 13u; i++) {
+        in_range = in_range && normal_or_zero(x[i]);
+    }
+    in_range = in_range && normal_or_zero(g.alpha) && normal_or_zero(g.beta1)
+        && normal_or_zero(g.beta2) && normal_or_zero(g.rho) && normal_or_zero(g.sigma)
+        && normal_or_zero(g.eta) && normal_or_zero(g.gamma) && normal_or_zero(g.r)
+        && normal_or_zero(g.omega) && normal_or_zero(g.j);
+    bad = bad | bit(!in_range, 8u + 14u);
     let rw = div(1.0, g.omega);
     let sr = energy_sink(g, mul(P.t0, g.omega));
     let t = mul(sr.t_tau, rw);
@@ -195,6 +207,8 @@ fn sink_record(local: u32) -> SinkRecord {
     let stable = sr.eq6 > 0.0;
     var fl = bad | unrealizable(g) | bit(stable, 0u) | bit(sr.eq6 == 0.0, 1u) | bit(!stable, 2u);
     fl = fl | bit(P.t_max > 0.0 && !(t > 0.0 && t < P.t_max), 3u);
+    // Rule 15: a limit-state output that is not a number.
+    fl = fl | bit(!(finite(sr.eq6) && !is_nan(t)), 8u + 15u);
     let base = local * P.record_words;
     let n = P.n_inputs;
     for (var i = 0u; i < n; i++) {
@@ -217,6 +231,7 @@ fn sink_record(local: u32) -> SinkRecord {
     records[base + n + 14u] = bitcast<u32>(canonical(sr.dissipation));
     records[base + n + 15u] = bitcast<u32>(canonical(sr.sigma_min));
     records[base + n + 16u] = bitcast<u32>(canonical(k_min));
-    records[base + n + 17u] = fl;
-    return SinkRecord(g, sr, rw, fl, base + n + 18u);
+    records[base + n + 17u] = bitcast<u32>(canonical(mul(sr.decay_tau, g.omega)));
+    records[base + n + 18u] = fl;
+    return SinkRecord(g, sr, rw, fl, base + n + 19u);
 }

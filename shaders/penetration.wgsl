@@ -30,16 +30,12 @@ struct Params {
 
 // ---- Functions the exact op set lacks ----
 
-fn is_finite_f(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7F800000u) != 0x7F800000u;
-}
-
 fn positive(x: f32) -> bool {
-    return x > 0.0 && is_finite_f(x);
+    return x > 0.0 && finite(x);
 }
 
 fn non_negative(x: f32) -> bool {
-    return x >= 0.0 && is_finite_f(x);
+    return x >= 0.0 && finite(x);
 }
 
 fn bit(cond: bool, shift: u32) -> u32 {
@@ -464,17 +460,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     }
     let q_t_raw = mul(pen.q_over_d, inp.d);
     let hugoniot = P.locking <= 2u;
-    let finite = (!hugoniot || is_finite_f(u_p_raw))
-        && is_finite_f(eps)
-        && is_finite_f(rho_l)
-        && is_finite_f(cav.b1)
-        && is_finite_f(cav.b2)
-        && is_finite_f(cav.p_s)
-        && is_finite_f(mu)
-        && is_finite_f(pen.v0)
-        && is_finite_f(q_t_raw)
-        && is_finite_f(pen.q_over_d);
-    bad = bad | bit(bad == 0u && !finite, sh + 13u);
+    let all_finite = (!hugoniot || finite(u_p_raw))
+        && finite(eps)
+        && finite(rho_l)
+        && finite(cav.b1)
+        && finite(cav.b2)
+        && finite(cav.p_s)
+        && finite(mu)
+        && finite(pen.v0)
+        && finite(q_t_raw)
+        && finite(pen.q_over_d);
+    bad = bad | bit(bad == 0u && !all_finite, sh + 13u);
     let ok = bad == 0u;
     let nan = f32_nan();
     let q_t = select(nan, q_t_raw, ok);

@@ -54,6 +54,18 @@ fn is_nan(x: f32) -> bool {
     return (bitcast<u32>(x) & 0x7FFFFFFFu) > 0x7F800000u;
 }
 
+// Neither infinite nor NaN, on the bits (GPU compilers may assume that no float is either).
+fn finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7F800000u) != 0x7F800000u;
+}
+
+// Zero or an f32 normal number, on the bits (a GPU may flush subnormals in comparisons).
+fn normal_or_zero(x: f32) -> bool {
+    let b = bitcast<u32>(x);
+    let e = b & 0x7F800000u;
+    return e != 0x7F800000u && (e != 0u || (b & 0x7FFFFFFFu) == 0u);
+}
+
 // NaN as the one bit pattern 0x7fc00000: drivers disagree on the sign and payload of NaNs.
 fn canonical(x: f32) -> f32 {
     return select(x, f32_nan(), is_nan(x));

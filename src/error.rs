@@ -66,13 +66,15 @@ impl fmt::Display for InputError {
     }
 }
 
-/// What a number fed to the f32 kernels may be: beyond this it would become infinite.
-pub const F32_RANGE_RULE: &str =
-    "must be within the f32 range of the kernels, |x| <= 3.4028235e38 (check the units)";
+/// What a number fed to the f32 kernels may be: outside it, it would become infinite or
+/// subnormal.
+pub const F32_RANGE_RULE: &str = "must be 0 or within the f32 normal range of the kernels, \
+     1.1754944e-38 <= |x| <= 3.4028235e38 (check the units)";
 
-/// Whether `x` is finite and stays finite as an f32.
+/// Whether `x` is zero or stays a normal number as an f32: subnormal values lose their
+/// precision and underflow in the groups, infinite ones are no input.
 pub fn within_f32(x: f64) -> bool {
-    x.abs() <= f64::from(f32::MAX)
+    x == 0.0 || (x.abs() >= f64::from(f32::MIN_POSITIVE) && x.abs() <= f64::from(f32::MAX))
 }
 
 impl InputError {

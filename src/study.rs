@@ -100,13 +100,14 @@ pub struct Study {
 }
 
 /// Outputs with statistics when `outputs.statistics` is not given.
-pub const DEFAULT_STATISTICS: [&str; 8] = [
+pub const DEFAULT_STATISTICS: [&str; 9] = [
     "lambda",
     "Lambda",
     "T",
     "T_abs_min",
     "P",
     "dissipation",
+    "decay_rate",
     "sigma_min",
     "k_min",
 ];

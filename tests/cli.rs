@@ -352,7 +352,7 @@ fn reviewed_bad_inputs_exit_2_with_their_rule() {
     run_study(
         "f32.toml",
         &SMALL.replace("eta = 3.75", "eta = 1e39"),
-        "inputs.eta = 1000000000000000000000000000000000000000: must be within the f32 range",
+        "inputs.eta = 1000000000000000000000000000000000000000: must be 0 or within the f32 normal range",
     );
     run_study(
         "f32d.toml",
@@ -412,7 +412,7 @@ fn reviewed_bad_inputs_exit_2_with_their_rule() {
         ),
         (
             "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,1e39,0\n",
-            "line 2 column eta = 1e39: must be within the f32 range",
+            "line 2 column eta = 1e39: must be 0 or within the f32 normal range",
         ),
         (
             "alpha,beta1,beta2,rho,sigma,eta,r\n0.9,0.8,0.6,0,0.3,0.375,1.5\n",

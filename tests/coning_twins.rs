@@ -29,7 +29,9 @@ struct Golden {
 fn golden_path() -> std::path::PathBuf {
     match std::env::var_os("DISPERSION_GOLDEN") {
         Some(p) => p.into(),
-        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dualspin_golden.json"),
+        None => {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dualspin_golden.json")
+        }
     }
 }
 

@@ -197,6 +197,22 @@ pub fn ln<R: Real>(x: R) -> R {
     select(x.lt(c(0.0)) | x.is_nan(), c(f32::NAN), y)
 }
 
+/// Neither infinite nor NaN, on the exponent bits (twin: `finite` in the prelude).
+#[inline(always)]
+pub fn finite<R: Real>(x: R) -> R::Mask {
+    x.test_bits(|b| b & 0x7F80_0000 != 0x7F80_0000)
+}
+
+/// Zero or an f32 normal number (neither subnormal, infinite nor NaN): what the kernels
+/// accept as an input or group, on the bits (twin: `normal_or_zero` in the prelude).
+#[inline(always)]
+pub fn normal_or_zero<R: Real>(x: R) -> R::Mask {
+    x.test_bits(|b| {
+        let e = b & 0x7F80_0000;
+        e != 0x7F80_0000 && (e != 0 || b & 0x7FFF_FFFF == 0)
+    })
+}
+
 /// NaN as the one bit pattern `0x7fc00000` (drivers disagree on NaN signs and payloads);
 /// anything else unchanged. Twin of `canonical` in the prelude.
 #[inline(always)]

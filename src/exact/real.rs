@@ -63,6 +63,9 @@ pub trait Real:
     /// `self` with each lane `i` where `m` replaced by `f(i)`: rare per-sample work (a
     /// bisection) done by the scalar twin, and only where it is needed.
     fn patch(self, m: Self::Mask, f: impl Fn(usize) -> f32) -> Self;
+    /// `f` of each lane's bits: tests written on the IEEE-754 encoding, which no flush of
+    /// subnormals on a GPU can change.
+    fn test_bits(self, f: impl Fn(u32) -> bool) -> Self::Mask;
     /// NaN lanes.
     #[inline(always)]
     fn is_nan(self) -> Self::Mask {
@@ -129,6 +132,10 @@ impl Real for f32 {
     #[inline(always)]
     fn lane(self, _: usize) -> f32 {
         self
+    }
+    #[inline(always)]
+    fn test_bits(self, f: impl Fn(u32) -> bool) -> bool {
+        f(self.to_bits())
     }
     #[inline(always)]
     fn patch(self, m: bool, f: impl Fn(usize) -> f32) -> Self {
@@ -274,6 +281,10 @@ impl<const N: usize> Real for Lanes<N> {
     #[inline(always)]
     fn lane(self, i: usize) -> f32 {
         self.0[i]
+    }
+    #[inline(always)]
+    fn test_bits(self, f: impl Fn(u32) -> bool) -> LaneMask<N> {
+        self.test(self, |a, _| f(a.to_bits()))
     }
     #[inline(always)]
     fn patch(self, m: LaneMask<N>, f: impl Fn(usize) -> f32) -> Self {

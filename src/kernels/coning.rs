@@ -51,7 +51,7 @@ mod lanes;
 pub use lanes::WIDTH as LANE_WIDTH;
 
 use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};
-use crate::exact::{Real, atan2, ln, mad, mul, rcp, select, sincos};
+use crate::exact::{Real, atan2, finite, ln, mad, mul, rcp, select, sincos};
 use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::sim::{self, SimOptions, SimResult, Status};
 
@@ -375,12 +375,6 @@ fn canon(x: f32) -> u32 {
     } else {
         b
     }
-}
-
-/// Finite, from the bits (GPU compilers may assume that no float is NaN or infinite).
-#[inline(always)]
-fn finite(x: f32) -> bool {
-    (x.to_bits() & 0x7F80_0000) != 0x7F80_0000
 }
 
 #[inline(always)]

@@ -63,7 +63,7 @@
 
 use crate::engine::cpu::LaneColumns;
 use crate::exact::consts::TAU;
-use crate::exact::{bit, canonical, div, exp, hex_f32, ln, mad, mul, rcp, select};
+use crate::exact::{bit, canonical, div, exp, finite, hex_f32, ln, mad, mul, rcp, select};
 use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
 use crate::kernels::energy_sink::EnergySinkKernel;
 use crate::kernels::energy_sink::{self as es, EnergySinkConsts, Groups, MAX_INPUTS, SinkResult};
@@ -214,12 +214,6 @@ fn crcp(b: Cx) -> Cx {
     let bi = mul(b.im, s);
     let k = mul(s, rcp(mad(br, br, mul(bi, bi))));
     cx(mul(br, k), -mul(bi, k))
-}
-
-/// Finite (neither inf nor NaN), by the exponent bits.
-#[inline(always)]
-fn finite(x: f32) -> bool {
-    (x.to_bits() & 0x7F80_0000) != 0x7F80_0000
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -8,7 +8,7 @@
 //! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
 
 use crate::engine::cpu::LaneColumns;
-use crate::exact::{Lanes, Real, div, mad, mul, select};
+use crate::exact::{Lanes, Mask, Real, div, finite, mad, mul, normal_or_zero, select};
 use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
 use crate::sampling::dist::Descriptor;
 
@@ -25,8 +25,8 @@ pub const N_PHYSICAL_INPUTS: usize = 13;
 /// Largest number of input slots.
 pub const MAX_INPUTS: usize = 13;
 
-/// Output words after the inputs: groups (8), results (9), flags (1).
-pub const N_OUTPUTS: usize = 18;
+/// Output words after the inputs: groups (8), results (10), flags (1).
+pub const N_OUTPUTS: usize = 19;
 
 /// Flag bits of the last word of a record.
 pub mod flags {
@@ -45,7 +45,7 @@ pub mod flags {
 }
 
 /// The rules whose violation makes a sample meaningless (bit `INVALID_SHIFT + i`).
-pub const INVALID_RULES: [&str; 14] = [
+pub const INVALID_RULES: [&str; 16] = [
     "beta1 > 0",
     "alpha > beta1",
     "0 < beta2 < 1",
@@ -60,7 +60,14 @@ pub const INVALID_RULES: [&str; 14] = [
     "rotor axial inertia B1 <= 2 B2",
     "stiffness k >= 0 and damping c >= 0",
     "gamma >= 0",
+    "inputs and groups zero or in the f32 normal range (1.1754944e-38 <= |x| <= 3.4028235e38)",
+    "non-finite output (the Eq. 6 product not finite, or T NaN)",
 ];
+
+/// Bit index (after `INVALID_SHIFT`) of the f32-range rule.
+const RULE_RANGE: u32 = 14;
+/// Bit index (after `INVALID_SHIFT`) of the non-finite-output rule.
+const RULE_NON_FINITE: u32 = 15;
 
 /// Groups no pair of real axisymmetric bodies can produce (bit `UNREALIZABLE_SHIFT + i`):
 /// computed anyway, flagged and counted.
@@ -71,7 +78,7 @@ pub const UNREALIZABLE_RULES: [&str; 3] = [
 ];
 
 /// Column names of the outputs, in record order after the inputs.
-pub const OUTPUT_NAMES: [&str; 17] = [
+pub const OUTPUT_NAMES: [&str; 18] = [
     "alpha",
     "beta1",
     "beta2",
@@ -89,6 +96,7 @@ pub const OUTPUT_NAMES: [&str; 17] = [
     "dissipation",
     "sigma_min",
     "k_min",
+    "decay_rate",
 ];
 
 /// Study constants of this kernel beyond the common ones (f32 bits in the uniform).
@@ -224,6 +232,9 @@ pub struct SinkResult<R = f32> {
     pub sigma_min: R,
     /// (alpha rho + beta1) lambda, the Eq. 6 product.
     pub eq6: R,
+    /// 1 / T_tau, zero where T_tau is infinite: finite across lambda = 0, where T changes sign
+    /// through infinity, so its moments exist.
+    pub decay_tau: R,
 }
 
 /// Eqs. 4, 2c, 5, 6, 8, 27, 29 and sigma_min for T0 (in tau units).
@@ -245,6 +256,7 @@ pub fn energy_sink<R: Real>(g: &Groups<R>, t0_tau: R) -> SinkResult<R> {
     let den = mul(mul(lam2, g.eta), eq6);
     let inf_signed = select(eq6.lt(zero), c(f32::NEG_INFINITY), inf);
     let t_tau = select(den.eq(zero), inf_signed, div(num, den));
+    let decay_tau = select(den.eq(zero), zero, div(den, num));
     let tmin_den = mul(lam2, h1.abs());
     let t_abs_min = select(tmin_den.eq(zero), inf, div(c(2.0) * g.sigma, tmin_den));
     let p = select(
@@ -265,6 +277,7 @@ pub fn energy_sink<R: Real>(g: &Groups<R>, t0_tau: R) -> SinkResult<R> {
         dissipation,
         sigma_min,
         eq6,
+        decay_tau,
     }
 }
 
@@ -316,11 +329,22 @@ pub fn eval_lanes(
 /// The groups and invalid-input bits of the study's input form.
 #[inline(always)]
 pub fn groups_of<R: Real>(ec: &EnergySinkConsts, x: &[R; MAX_INPUTS]) -> (Groups<R>, R::Bits) {
-    if ec.form == FORM_GROUPS {
+    let (g, bad) = if ec.form == FORM_GROUPS {
         given_groups(x, ec.allow_r)
     } else {
         physical_groups(x, ec.form, ec.allow_r)
-    }
+    };
+    let groups = [
+        g.alpha, g.beta1, g.beta2, g.rho, g.sigma, g.eta, g.gamma, g.r, g.omega, g.j,
+    ];
+    let in_range = x
+        .iter()
+        .chain(&groups)
+        .fold(R::Mask::splat(true), |m, &v| m & normal_or_zero(v));
+    (
+        g,
+        bad | R::bit(!in_range, flags::INVALID_SHIFT + RULE_RANGE),
+    )
 }
 
 /// The model and limit states of one sample from its inputs: the output words of its record.
@@ -352,6 +376,11 @@ pub fn sink_values<R: Real>(
     if ec.t_max > 0.0 {
         fl = fl | R::bit(!(t.gt(zero) & t.lt(c(ec.t_max))), 3);
     }
+    fl = fl
+        | R::bit(
+            !(finite(sr.eq6) & !t.is_nan()),
+            flags::INVALID_SHIFT + RULE_NON_FINITE,
+        );
     let vals = [
         g.alpha,
         g.beta1,
@@ -370,6 +399,7 @@ pub fn sink_values<R: Real>(
         sr.dissipation,
         sr.sigma_min,
         k_min,
+        mul(sr.decay_tau, g.omega),
     ];
     (vals, fl, sr, rw)
 }

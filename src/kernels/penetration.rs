@@ -35,7 +35,9 @@
 //! at most 4 + 8 + 64 (projected shallow stop) or 256 + 64 (cosine) loop iterations.
 
 use crate::exact::consts::{EXP_P3, EXP_P4, EXP_P5, EXP_P6, EXP_P7};
-use crate::exact::{Lanes, Mask, Real, div, exp, hex_f32, horner, ln, mad, mul, select, sqrt};
+use crate::exact::{
+    Lanes, Mask, Real, div, exp, finite, hex_f32, horner, ln, mad, mul, select, sqrt,
+};
 use crate::kernels::common::{KernelParams, sample_inputs};
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
 use crate::sampling::dist::Descriptor;
@@ -287,14 +289,6 @@ pub fn wgsl_constants() -> String {
 
 // ---------------------------------------------------------------------------------------------
 // Functions the exact op set lacks.
-
-/// Finite (neither inf nor NaN): `|x| < inf`, false for NaN. The WGSL twin tests the exponent
-/// bits instead (no float comparison a GPU compiler could assume away); both agree on every
-/// input.
-#[inline(always)]
-pub fn finite<R: Real>(x: R) -> R::Mask {
-    x.abs().lt(R::splat(f32::INFINITY))
-}
 
 /// `x > 0` and finite.
 #[inline(always)]

@@ -244,6 +244,29 @@ pub fn check_nominal(
         return;
     }
     let d = derive(form, &x);
+    let nominal = if inputs.iter().all(|i| i.dist.is_fixed()) {
+        ""
+    } else {
+        " of the nominal design"
+    };
+    for (name, v) in [
+        ("alpha = (A1 + B1) / J", d.alpha),
+        ("beta1 = B1 / J", d.beta1),
+        ("beta2 = (B2 + M b (a+b)) / J", d.beta2),
+        ("rho = s / Omega", d.rho),
+        ("sigma = k / (J Omega^2)", d.sigma),
+        ("eta = c / (J Omega)", d.eta),
+        ("gamma = M a b / J", d.gamma),
+        ("J Omega^2", d.j * x[11] * x[11]),
+    ] {
+        if !crate::error::within_f32(v) {
+            problems.push(InputProblem::new(
+                format!("inputs (derived {name}{nominal})"),
+                v,
+                crate::error::F32_RANGE_RULE,
+            ));
+        }
+    }
     if form == Form::PhysicalIJ {
         for (name, v, rule) in [
             ("A1 = I - B1", d.a1, "must be > 0: I is too small for B1"),
