@@ -1,5 +1,6 @@
 //! The `dispersion` binary: parse the command line, call the library, print errors with their
-//! chain. Exit codes: 0 ok, 1 failure while running, 2 bad input, 130 interrupted.
+//! chain. Exit codes: 0 ok, 1 failure while running, 2 bad input, 128 + the signal number
+//! after an interrupt (130 SIGINT, 143 SIGTERM, 129 SIGHUP).
 
 use clap::Parser;
 use dispersion::cli::{Cli, Command, CurvesModel, EvalModel, RunArgs, SimulateModel};

@@ -6,6 +6,7 @@ pub mod chart;
 pub mod eval;
 pub mod penetration;
 pub mod run;
+pub mod signals;
 pub mod simulate;
 pub mod table1;
 

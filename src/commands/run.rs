@@ -5,10 +5,9 @@ use crate::run::{CsvSink, SampleSink, run, spec_of};
 use crate::study::{DEFAULT_STUDY, Overrides, parse};
 use anyhow::Context;
 use std::io::{BufWriter, IsTerminal, Write};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Run a study; returns the process exit code (0, or 130 after an interrupt).
+/// Run a study; returns the process exit code (0, or 128 + the signal number after an
+/// interrupt: 130 SIGINT, 143 SIGTERM, 129 SIGHUP).
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     let (text, source) = match &args.study {
         Some(p) => (super::read_input(p)?, p.display().to_string()),
@@ -42,18 +41,12 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     )?;
 
     let spec = spec_of(&study)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
     let block = spec.eval.block_samples().min(study.samples);
-    // A second handler cannot be installed in one process (tests); running without is fine.
-    let _ = ctrlc::set_handler(move || {
-        if !flag.swap(true, Ordering::Relaxed) {
-            eprintln!(
-                "interrupt: stopping after the current block of up to {block} samples; \
-                 the outputs will cover every block finished"
-            );
-        }
-    });
+    let interrupt = super::signals::Interrupt::listen(format!(
+        "interrupt: stopping after the current block of up to {block} samples; \
+         the outputs will cover every block finished"
+    ))
+    .context("installing the signal handlers")?;
 
     let csv_path = out.join("samples.csv");
     if !study.samples_csv {
@@ -94,7 +87,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         study.backend,
         args.threads,
         csv.as_mut().map(|c| c as &mut dyn SampleSink),
-        &stop,
+        interrupt.flag(),
         &mut progress,
     )?;
     if let Some(b) = bar {
@@ -114,7 +107,11 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     let mut stdout = std::io::stdout().lock();
     write!(stdout, "{}", outcome.summary.human())?;
     writeln!(stdout, "  outputs in {}", out.display())?;
-    Ok(if outcome.interrupted { 130 } else { 0 })
+    Ok(if outcome.interrupted {
+        interrupt.exit_code()
+    } else {
+        0
+    })
 }
 
 fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
