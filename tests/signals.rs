@@ -102,6 +102,10 @@ fn sigterm_and_sighup_stop_after_the_block_and_keep_it() {
             err.contains("interrupt: stopping after the current block"),
             "SIG{signal}: the run says so: {err}"
         );
+        assert!(
+            err.contains("note: samples.csv will be about 6."),
+            "SIG{signal}: 2e7 rows of about 330 bytes announced: {err}"
+        );
         assert_kept_whole_blocks(&out);
     }
 }

@@ -1,37 +1,20 @@
 //! `dispersion run`: load a study, run it with a progress display, write the outputs.
 
 use crate::cli::RunArgs;
-use crate::run::{CsvSink, SampleSink, run, spec_of};
-use crate::study::{DEFAULT_STUDY, Overrides, parse};
+use crate::run::{CsvSink, RunSpec, SampleSink, run, spec_of};
+use crate::study::{DEFAULT_STUDY, Overrides, Study, parse};
 use anyhow::Context;
 use std::io::{BufWriter, IsTerminal, Write};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 /// Run a study; returns the process exit code (0, or 128 + the signal number after an
 /// interrupt: 130 SIGINT, 143 SIGTERM, 129 SIGHUP).
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
-    let (text, source) = match &args.study {
-        Some(p) => (super::read_input(p)?, p.display().to_string()),
-        None => (
-            DEFAULT_STUDY.to_string(),
-            "embedded default study".to_string(),
-        ),
-    };
-    let ov = Overrides {
-        samples: args.samples,
-        seed: args.seed,
-        backend: args.backend,
-    };
-    if args.threads == Some(0) {
-        return Err(crate::error::InputError::one(
-            "command line",
-            crate::error::InputProblem::new("--threads", 0, "must be at least 1"),
-        )
-        .into());
-    }
-    let mut study = parse(&text, &source, &ov)?;
-    if let Some(csv) = args.samples_csv {
-        study.samples_csv = csv;
-    }
+    // Every check first: a bad study leaves the output folder (and an earlier run's outputs in
+    // it) as it was.
+    let (study, spec) = checked_study(args)?;
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("creating output folder '{}'", out.display()))?;
@@ -40,7 +23,6 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         study.resolved_toml().as_bytes(),
     )?;
 
-    let spec = spec_of(&study)?;
     let block = spec.eval.block_samples().min(study.samples);
     let interrupt = super::signals::Interrupt::listen(format!(
         "interrupt: stopping after the current block of up to {block} samples; \
@@ -63,21 +45,37 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
             }
         }
     }
+    let csv_bytes = Arc::new(AtomicU64::new(0));
     let mut csv = if study.samples_csv {
         let f = std::fs::File::create(&csv_path)
             .with_context(|| format!("creating '{}'", csv_path.display()))?;
-        Some(CsvSink::new(BufWriter::with_capacity(1 << 20, f), &spec)?)
+        let counted = Counted {
+            inner: BufWriter::with_capacity(1 << 20, f),
+            bytes: csv_bytes.clone(),
+        };
+        Some(CsvSink::new(counted, &spec)?)
     } else {
         None
     };
     let bar = progress_bar(study.samples);
-    let mut last_line = std::time::Instant::now();
-    let mut progress = |done: u64, total: u64| match &bar {
-        Some(b) => b.set_position(done),
-        None => {
-            if last_line.elapsed().as_secs_f64() > 2.0 || done == total {
-                eprintln!("progress: {done} / {total} samples");
-                last_line = std::time::Instant::now();
+    let say = |text: &str| match &bar {
+        Some(b) => b.suspend(|| eprintln!("{text}")),
+        None => eprintln!("{text}"),
+    };
+    let mut size_unchecked = study.samples_csv;
+    let mut log = LogProgress::new();
+    let mut progress = |done: u64, total: u64| {
+        if std::mem::take(&mut size_unchecked)
+            && let Some(note) = big_csv_note(csv_bytes.load(Ordering::Relaxed), done, total)
+        {
+            say(&note);
+        }
+        match &bar {
+            Some(b) => b.set_position(done),
+            None => {
+                if let Some(line) = log.update(done, total, Instant::now()) {
+                    say(&line);
+                }
             }
         }
     };
@@ -90,7 +88,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         interrupt.flag(),
         &mut progress,
     )?;
-    if let Some(b) = bar {
+    if let Some(b) = &bar {
         b.finish_and_clear();
     }
     if let Some(c) = csv {
@@ -114,6 +112,128 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     })
 }
 
+/// The study of `args` with the command line's overrides, and its run spec: every input check
+/// of a run, and nothing written.
+fn checked_study(args: &RunArgs) -> anyhow::Result<(Study, RunSpec)> {
+    let (text, source) = match &args.study {
+        Some(p) => (super::read_input(p)?, p.display().to_string()),
+        None => (
+            DEFAULT_STUDY.to_string(),
+            "embedded default study".to_string(),
+        ),
+    };
+    let ov = Overrides {
+        samples: args.samples,
+        seed: args.seed,
+        backend: args.backend,
+    };
+    if args.threads == Some(0) {
+        return Err(crate::error::InputError::one(
+            "command line",
+            crate::error::InputProblem::new("--threads", 0, "must be at least 1"),
+        )
+        .into());
+    }
+    let mut study = parse(&text, &source, &ov)?;
+    if let Some(csv) = args.samples_csv {
+        study.samples_csv = csv;
+    }
+    let spec = spec_of(&study)?;
+    Ok((study, spec))
+}
+
+/// A samples.csv above this size is announced, with how to turn it off, before it is written:
+/// a full run of a big study can fill a disk.
+const BIG_CSV_BYTES: f64 = 1e9;
+
+/// The note for a samples.csv that will exceed [`BIG_CSV_BYTES`], estimated from the bytes a
+/// row of the `done` rows written so far (the first block).
+fn big_csv_note(bytes: u64, done: u64, total: u64) -> Option<String> {
+    let per_row = bytes as f64 / done as f64;
+    let estimate = per_row * total as f64;
+    (estimate > BIG_CSV_BYTES).then(|| {
+        format!(
+            "note: samples.csv will be about {:.1} GB ({total} rows at the {per_row:.0} bytes a \
+             row of the first {done}); `--samples-csv false` or `[outputs] samples_csv = false` \
+             turns it off",
+            estimate / 1e9
+        )
+    })
+}
+
+/// The bytes written to samples.csv so far, for its size estimate.
+struct Counted<W> {
+    inner: W,
+    bytes: Arc<AtomicU64>,
+}
+
+impl<W: Write> Write for Counted<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.bytes.fetch_add(n as u64, Ordering::Relaxed);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// Time between two progress lines in a log (stderr not a terminal): often enough to see a
+/// long run move, rarely enough to keep its log short.
+const LOG_INTERVAL: Duration = Duration::from_secs(10);
+
+/// Progress lines for a log: one after the first block, then at most one every
+/// [`LOG_INTERVAL`], and one at the end.
+struct LogProgress {
+    start: Instant,
+    last: Option<Instant>,
+}
+
+impl LogProgress {
+    fn new() -> Self {
+        Self {
+            start: Instant::now(),
+            last: None,
+        }
+    }
+
+    /// The line to print at `now`, when one is due.
+    fn update(&mut self, done: u64, total: u64, now: Instant) -> Option<String> {
+        let due = done == total || self.last.is_none_or(|t| now - t >= LOG_INTERVAL);
+        if !due {
+            return None;
+        }
+        self.last = Some(now);
+        Some(progress_line(done, total, now - self.start))
+    }
+}
+
+/// `progress: 131072 / 20000000 samples (0.7%), 1.3e6 samples/s, eta 15 s` (at the end,
+/// `done in` the elapsed time instead of the ETA).
+fn progress_line(done: u64, total: u64, elapsed: Duration) -> String {
+    let secs = elapsed.as_secs_f64().max(1e-3);
+    let rate = done as f64 / secs;
+    let when = if done >= total {
+        format!("done in {}", duration(secs))
+    } else {
+        format!("eta {}", duration((total - done) as f64 / rate))
+    };
+    format!(
+        "progress: {done} / {total} samples ({:.1}%), {rate:.1e} samples/s, {when}",
+        100.0 * done as f64 / total as f64
+    )
+}
+
+/// `42 s`, `3 min 07 s`, `2 h 05 min`.
+fn duration(secs: f64) -> String {
+    let s = secs.round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min {:02} s", s / 60, s % 60),
+        _ => format!("{} h {:02} min", s / 3600, s / 60 % 60),
+    }
+}
+
 fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
     if !std::io::stderr().is_terminal() {
         return None;
@@ -125,4 +245,52 @@ fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
         b.set_style(style);
     }
     Some(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_lines_come_after_the_first_block_then_every_interval() {
+        let t0 = Instant::now();
+        let mut log = LogProgress {
+            start: t0,
+            last: None,
+        };
+        let at = |s: u64| t0 + Duration::from_secs(s);
+        let line = log.update(65_536, 655_360, at(2)).expect("the first block");
+        assert_eq!(
+            line, "progress: 65536 / 655360 samples (10.0%), 3.3e4 samples/s, eta 18 s",
+            "samples done, percent, rate and ETA"
+        );
+        assert_eq!(
+            log.update(131_072, 655_360, at(11)),
+            None,
+            "9 s later: not yet"
+        );
+        assert!(log.update(196_608, 655_360, at(12)).is_some(), "10 s later");
+        assert_eq!(
+            log.update(655_360, 655_360, at(13)).as_deref(),
+            Some("progress: 655360 / 655360 samples (100.0%), 5.0e4 samples/s, done in 13 s"),
+            "the last line, however soon"
+        );
+        assert_eq!(duration(187.4), "3 min 07 s", "minutes");
+        assert_eq!(duration(7500.0), "2 h 05 min", "hours");
+    }
+
+    #[test]
+    fn big_samples_csv_is_announced() {
+        // The default study's rows are about 330 bytes.
+        let note = big_csv_note(65_536 * 330, 65_536, 10_000_000).expect("3.3 GB");
+        assert!(
+            note.contains("about 3.3 GB") && note.contains("--samples-csv false"),
+            "size and how to turn it off: {note}"
+        );
+        assert_eq!(
+            big_csv_note(65_536 * 330, 65_536, 1_000_000),
+            None,
+            "330 MB"
+        );
+    }
 }

@@ -2,7 +2,7 @@
 //! nominal design by the f64 model. Messages name the field, the value and what is allowed.
 
 use super::{AddedMass, ForceModel, LockingMode, Options};
-use crate::error::InputProblem;
+use crate::error::{F32_RANGE_RULE, InputProblem, within_f32};
 use crate::kernels::penetration::LimitState;
 use crate::study::{Input, PenetrationSetup};
 
@@ -120,7 +120,11 @@ pub fn parse(
                         }
                     };
                     match num(v) {
-                        Some(x) if x.is_finite() && x >= 0.0 => *slot = x,
+                        Some(x) if x.is_finite() && x >= 0.0 && within_f32(x) => *slot = x,
+                        Some(x) if x.is_finite() && x >= 0.0 => {
+                            h_rejected |= k == "h";
+                            problem(ps, f, format!("{x:e}"), F32_RANGE_RULE);
+                        }
                         _ => {
                             h_rejected |= k == "h";
                             problem(ps, f, v, "must be a finite number >= 0 (m for h; 0 = off)");
@@ -129,6 +133,20 @@ pub fn parse(
                 }
             }
             _ => problem(ps, "limit_state", v, "must be a table"),
+        }
+    }
+    // The kernel compares q_t with `factor * h` as an f32.
+    for (name, factor) in [
+        ("perforation_factor", l.perforation_factor),
+        ("spall_factor", l.spall_factor),
+    ] {
+        if !within_f32(factor * l.h) {
+            problem(
+                ps,
+                format!("limit_state.{name} * limit_state.h"),
+                format!("{:e}", factor * l.h),
+                F32_RANGE_RULE,
+            );
         }
     }
     if !h_rejected && l.h == 0.0 && (l.perforation_factor > 0.0 || l.spall_factor > 0.0) {
