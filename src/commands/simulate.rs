@@ -265,7 +265,11 @@ fn simulate_one(a: &SimulateArgs, opts: &SimOptions) -> anyhow::Result<()> {
         let csv = dir.join("history.csv");
         let svg = dir.join("history.svg");
         super::write_atomic(&csv, history_csv(&h, &o.groups).as_bytes())?;
-        super::write_atomic(&svg, history_svg(&h, &o, opts.xi0)?.as_bytes())?;
+        let time = TimeUnit {
+            per_tau: 1.0 / omega,
+            seconds: a.omega.is_some(),
+        };
+        super::write_atomic(&svg, history_svg(&h, &o, opts.xi0, &time)?.as_bytes())?;
         let _ = writeln!(
             text,
             "wrote {} and {} (f64 reference simulation)",
@@ -308,29 +312,40 @@ fn history_csv(h: &History, g: &Groups) -> String {
     s
 }
 
-/// `history.svg`: ln|omega_t| against tau, the least-squares line of slope -1/T*_fit through the
-/// centroid of the fit window `[0.4 tau_stop, tau_stop]` (drawn over that window; the twin's
-/// T*_fit is the least-squares slope, so this is the fitted line), and Eq. 5's `ln xi0 - tau/T`.
-fn history_svg(h: &History, o: &Outcome, xi0: f64) -> anyhow::Result<String> {
+/// The time unit of one case's printed results and plot: seconds with `--omega`, else units
+/// of 1/Omega (tau itself).
+struct TimeUnit {
+    /// Time units per tau: 1/Omega.
+    per_tau: f64,
+    /// Whether that unit is the second.
+    seconds: bool,
+}
+
+/// `history.svg`: ln|omega_t| against time, the least-squares line of slope -1/T*_fit through
+/// the centroid of the fit window `[0.4 t_stop, t_stop]` (drawn over that window; the twin's
+/// T*_fit is the least-squares slope, so this is the fitted line), and Eq. 5's `ln xi0 - t/T`.
+/// Times and the legend's T*_fit and T are in `time`'s unit, as printed on the console.
+fn history_svg(h: &History, o: &Outcome, xi0: f64, time: &TimeUnit) -> anyhow::Result<String> {
     let data: Vec<(f64, f64)> = h
         .samples
         .iter()
-        .map(|p| (p.tau, p.omega_t().ln()))
+        .map(|p| (p.tau * time.per_tau, p.omega_t().ln()))
         .collect();
-    let tau_stop = h.tau_stop();
+    let t_stop = h.tau_stop() * time.per_tau;
+    let (t_fit, t_eq5) = (o.sim.t_fit * time.per_tau, o.t_eq5 * time.per_tau);
     let window = &data[h.fit_start()..];
     let n = window.len() as f64;
-    let (tau_bar, y_bar) = window
+    let (t_bar, y_bar) = window
         .iter()
         .fold((0.0, 0.0), |(t, y), p| (t + p.0 / n, y + p.1 / n));
-    let slope = -1.0 / o.sim.t_fit;
+    let slope = -1.0 / t_fit;
     let fit: Vec<(f64, f64)> = [window.first(), window.last()]
         .into_iter()
         .flatten()
-        .map(|p| (p.0, y_bar + slope * (p.0 - tau_bar)))
+        .map(|p| (p.0, y_bar + slope * (p.0 - t_bar)))
         .filter(|p| p.1.is_finite())
         .collect();
-    let eq5 = [(0.0, xi0.ln()), (tau_stop, xi0.ln() - tau_stop / o.t_eq5)];
+    let eq5 = [(0.0, xi0.ln()), (t_stop, xi0.ln() - t_stop / t_eq5)];
     let (lo, hi) = data
         .iter()
         .chain(&fit)
@@ -339,7 +354,12 @@ fn history_svg(h: &History, o: &Outcome, xi0: f64) -> anyhow::Result<String> {
             (lo.min(p.1), hi.max(p.1))
         });
     let pad = (0.05 * (hi - lo)).max(0.1);
-    let x = Axis::linear("τ = Ω t", 0.0, tau_stop.max(h.dtau))
+    let (t, x_label, unit) = if time.seconds {
+        ("t", "t (s)", "s")
+    } else {
+        ("τ", "τ = Ω t (units of 1/Ω)", "(1/Ω)")
+    };
+    let x = Axis::linear(x_label, 0.0, t_stop.max(h.dtau * time.per_tau))
         .map_err(|e| anyhow::anyhow!("history plot: {e}"))?;
     let y = Axis::linear("ln |ω_t / Ω|", lo - pad, hi + pad)
         .map_err(|e| anyhow::anyhow!("history plot: {e}"))?;
@@ -367,11 +387,11 @@ fn history_svg(h: &History, o: &Outcome, xi0: f64) -> anyhow::Result<String> {
         Swatch::Line(data_stroke),
     );
     p.legend_entry(
-        &format!("fit over [0.4 τ_stop, τ_stop]: T*_fit = {:.4}", o.sim.t_fit),
+        &format!("fit over [0.4 {t}_stop, {t}_stop]: T*_fit = {t_fit:.4} {unit}"),
         Swatch::Line(fit_stroke),
     );
     p.legend_entry(
-        &format!("Eq. 5: ln ξ0 − τ/T, T = {:.4}", o.t_eq5),
+        &format!("Eq. 5: ln ξ0 − {t}/T, T = {t_eq5:.4} {unit}"),
         Swatch::Line(eq5_stroke),
     );
     Ok(p.render())

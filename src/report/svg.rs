@@ -350,7 +350,7 @@ fn escape(s: &str) -> String {
 /// Estimated width of `s` at font size `size`, px, from rough DejaVu Sans advances. It only
 /// sizes boxes and margins and never places glyphs, so another font changes the looks, not the
 /// bytes.
-fn text_width(s: &str, size: f64) -> f64 {
+pub fn text_width(s: &str, size: f64) -> f64 {
     let em: f64 = s
         .chars()
         .map(|c| match c {
@@ -361,6 +361,24 @@ fn text_width(s: &str, size: f64) -> f64 {
         })
         .sum();
     em * size
+}
+
+/// Bold glyphs are about this much wider than [`text_width`]'s (DejaVu Sans Bold, measured).
+pub const BOLD_WIDTH: f64 = 1.2;
+/// The title keeps this far from the canvas edges.
+const TITLE_MARGIN: f64 = 10.0;
+
+/// Centre and font size of a bold title: centred over the plot area at `TITLE_SIZE` when it
+/// fits there, moved towards the canvas centre when it would cross an edge, and smaller when
+/// it is wider than the canvas, so that no title is clipped.
+fn title_place(title: &str, mid_x: f64) -> (f64, f64) {
+    let room = WIDTH - 2.0 * TITLE_MARGIN;
+    let size = TITLE_SIZE.min(room / (BOLD_WIDTH * text_width(title, 1.0)));
+    let half = 0.5 * BOLD_WIDTH * text_width(title, size);
+    (
+        mid_x.clamp(TITLE_MARGIN + half, WIDTH - TITLE_MARGIN - half),
+        size,
+    )
 }
 
 /// A pixel coordinate with two decimals; `-0.00` is written as `0.00` so that output does not
@@ -897,13 +915,14 @@ impl Plot {
         let mid_y = 0.5 * (a.y0 + a.y1);
         text_svg(s, (mid_x, HEIGHT - 18.0), &self.x.label, &axis_label, None);
         text_svg(s, (20.0, mid_y), &self.y.label, &axis_label, Some(-90.0));
+        let (x, size) = title_place(&self.title, mid_x);
         let title = TextStyle {
-            size: TITLE_SIZE,
+            size,
             anchor: Anchor::Middle,
             bold: true,
             ..TextStyle::default()
         };
-        text_svg(s, (mid_x, 24.0), &self.title, &title, None);
+        text_svg(s, (x, 24.0), &self.title, &title, None);
     }
 
     fn render_legend(&self, s: &mut String, lay: &Layout) {
@@ -1046,6 +1065,30 @@ fn text_svg(s: &mut String, (x, y): (f64, f64), text: &str, st: &TextStyle, rota
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn titles_fit_the_canvas() {
+        let short = "Time history";
+        assert_eq!(
+            title_place(short, 470.0),
+            (470.0, TITLE_SIZE),
+            "short: unchanged"
+        );
+        for title in [
+            "α = 1.2345678, β1 = 1.1234567, β2 = 0.81234567, γ = 0.0512345678, \
+             ρ = -0.0123456789, r = 0.3333333, σ = 1.5123456789, η = 1.3612345678",
+            "a title a little too wide to sit centred over a plot area that is shifted right",
+        ] {
+            let (x, size) = title_place(title, 470.0);
+            let half = 0.5 * BOLD_WIDTH * text_width(title, size);
+            assert!(
+                x - half >= TITLE_MARGIN - 1e-9 && x + half <= WIDTH - TITLE_MARGIN + 1e-9,
+                "{title}: [{}, {}] at {size} px",
+                x - half,
+                x + half
+            );
+        }
+    }
 
     /// Checks that every element is closed in order; returns the element names seen.
     fn balanced(svg: &str) -> Result<Vec<String>, String> {
