@@ -183,6 +183,10 @@ pub struct BenchArgs {
     /// Time only these closed-form studies (repeat the flag for several; default: all).
     #[arg(long = "study", value_parser = ["dualspin", "dualspin-linear", "penetration"])]
     pub studies: Vec<String>,
+    /// The GPU's peak f32 rate in TFLOP/s (its data sheet's, e.g. 66.9 for an H100 SXM): the
+    /// GPU trajectory row then shows the fraction of it reached (wgpu cannot read it).
+    #[arg(long, value_parser = parse_positive)]
+    pub gpu_peak_tflops: Option<f64>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -248,6 +252,13 @@ pub struct Table1Args {
 
 /// A count: a non-negative integer, also written with `_` separators or in scientific notation
 /// (`1e5`, `2.5e6`) when that is a whole number.
+fn parse_positive(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(x) if x > 0.0 && x.is_finite() => Ok(x),
+        _ => Err(format!("'{text}': must be a positive number")),
+    }
+}
+
 fn parse_count(text: &str) -> Result<u64, String> {
     let t = text.replace('_', "");
     if let Ok(n) = t.parse::<u64>() {

@@ -112,8 +112,9 @@ fn cpu_model() -> String {
 /// about 600 flops (dualspin.md section 7), an estimate, not a count.
 pub const FLOPS_PER_STEP: f64 = 2400.0;
 
-/// Peak f32 throughput of this CPU: cores x clock x 32 flops per cycle (two 16-lane FMA units,
-/// AVX-512) or 16 (AVX2), from /proc/cpuinfo.
+/// Peak f32 throughput of this CPU for the instruction set in use: cores x clock x operations
+/// per cycle (two vector units of 16 lanes with AVX-512, 8 with AVX2, 1 scalar; the kernels
+/// issue no fused multiply-adds), from /proc/cpuinfo.
 fn cpu_peak_flops(threads: usize) -> Option<f64> {
     let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
     let mhz: f64 = info
@@ -124,7 +125,11 @@ fn cpu_peak_flops(threads: usize) -> Option<f64> {
         .trim()
         .parse()
         .ok()?;
-    let per_cycle = if info.contains("avx512f") { 32.0 } else { 16.0 };
+    let per_cycle = match crate::engine::cpu::Isa::active() {
+        crate::engine::cpu::Isa::Avx512 => 32.0,
+        crate::engine::cpu::Isa::Avx2 => 16.0,
+        crate::engine::cpu::Isa::Scalar => 2.0,
+    };
     Some(threads as f64 * mhz * 1e6 * per_cycle)
 }
 
@@ -281,10 +286,10 @@ fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
         let rate = steps as f64 / secs;
         let gflops = rate * FLOPS_PER_STEP / 1e9;
         let peak = match choice {
-            BackendChoice::Cpu => cpu_peak_flops(threads.unwrap_or(all))
-                .map(|p| format!("{:.1}%", 100.0 * rate * FLOPS_PER_STEP / p)),
-            _ => None,
-        };
+            BackendChoice::Cpu => cpu_peak_flops(threads.unwrap_or(all)),
+            _ => a.gpu_peak_tflops.map(|t| t * 1e12),
+        }
+        .map(|p| format!("{:.1}%", 100.0 * rate * FLOPS_PER_STEP / p));
         lines.push(format!(
             "| {n} | {} | {tname} | {device} | {secs:.2} | {:.1} | {rate:.3e} | {gflops:.2} | {} |",
             if choice == BackendChoice::Gpu {
