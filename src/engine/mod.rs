@@ -27,6 +27,11 @@ pub trait Kernel: Sync {
     fn given(&self) -> &[f32] {
         &[]
     }
+    /// How many samples the kernel can evaluate: a sampled study has no end, a batch only its
+    /// given rows (an index past them has no inputs to read).
+    fn samples(&self) -> u64 {
+        u64::MAX
+    }
     /// The CPU twin: the record of sample `index`.
     fn eval_cpu(&self, index: u64, out: &mut [u32]);
     /// Records of consecutive samples from `first`, column-major: `cols[w * n + j]` is word `w`
@@ -70,7 +75,8 @@ pub enum Backend {
     Gpu(Box<GpuContext>),
 }
 
-/// Samples of each kernel compared by the start-up self-test.
+/// Samples of each kernel compared by the start-up self-test (all of them for a batch kernel
+/// with fewer rows).
 pub const SELF_TEST_SAMPLES: u64 = 256;
 
 impl Backend {
@@ -176,7 +182,7 @@ pub fn self_test(
     }
     for k in kernels {
         let w = k.record_words();
-        let n = SELF_TEST_SAMPLES;
+        let n = SELF_TEST_SAMPLES.min(k.samples());
         let mut gpu = vec![0u32; n as usize * w];
         ctx.eval(*k, 0, n, &mut gpu)?;
         let mut cpu = vec![0u32; n as usize * w];

@@ -628,6 +628,9 @@ impl crate::engine::Kernel for CubicKernel {
     fn given(&self) -> &[f32] {
         &self.sink.given
     }
+    fn samples(&self) -> u64 {
+        crate::engine::Kernel::samples(&self.sink)
+    }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         let k = &self.sink;
         eval(&k.kp, &k.ec, &k.dists, &k.given, index, out);

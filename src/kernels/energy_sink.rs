@@ -474,6 +474,17 @@ impl crate::engine::Kernel for EnergySinkKernel {
     fn given(&self) -> &[f32] {
         &self.given
     }
+    fn samples(&self) -> u64 {
+        if self
+            .dists
+            .iter()
+            .any(|d| d.kind == crate::sampling::dist::KIND_GIVEN)
+        {
+            (self.given.len() / self.dists.len()) as u64
+        } else {
+            u64::MAX
+        }
+    }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
     }

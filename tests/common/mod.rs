@@ -103,3 +103,36 @@ pub fn physical_sink() -> dispersion::kernels::energy_sink::EnergySinkKernel {
             .collect(),
     )
 }
+
+/// Run the `dispersion` binary with `args` to completion.
+pub fn dispersion(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_dispersion"))
+        .args(args)
+        .output()
+        .expect("the binary starts")
+}
+
+/// The bytes of `path`, written by a run `o` that must have succeeded.
+pub fn output_file(o: &std::process::Output, path: &std::path::Path) -> Vec<u8> {
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        path.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// A case file of `n` different valid cases of the groups form (`eval`, `simulate --input`).
+pub fn groups_cases(n: usize) -> String {
+    let mut s = String::from("alpha,beta1,beta2,rho,sigma,eta,r\n");
+    for i in 0..n {
+        let alpha = 0.9 + 0.013 * (i % 40) as f64;
+        let rho = ((i % 9) as f64 - 4.0) * 0.05;
+        let sigma = 0.3 + 0.07 * (i % 17) as f64;
+        let eta = 0.375 * (1 + i % 6) as f64;
+        let r = (i % 5) as f64 / 4.0;
+        s += &format!("{alpha},0.8,0.6,{rho},{sigma},{eta},{r}\n");
+    }
+    s
+}
