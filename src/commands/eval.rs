@@ -1,9 +1,10 @@
 //! `dispersion eval dualspin`: the energy-sink quantities of every row of a CSV, through the
-//! same kernel as a study (so `--backend gpu` gives the same bits). All rows are read and
-//! checked before anything is computed, and the output is written in one piece.
+//! same kernel as a study (so `--backend gpu` gives the same bits). The output appears only if
+//! every row is valid, and then whole.
 
+use super::{PendingOutput, cases};
 use crate::cli::EvalArgs;
-use crate::engine::{Backend, Kernel};
+use crate::engine::{Backend, BackendChoice, Kernel};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, N_OUTPUTS, flags};
 use crate::model::dualspin::inputs::{self as ds, Form};
@@ -20,102 +21,57 @@ pub struct Cases {
     pub values: Vec<f32>,
 }
 
-/// A problem for every header name seen before in the header (a second value of one input
-/// would be silently ignored).
-pub fn duplicate_columns(source: &str, header: &[String], problems: &mut Vec<InputProblem>) {
-    for (i, h) in header.iter().enumerate() {
-        if header[..i].contains(h) {
-            problems.push(InputProblem::new(
-                format!("{source} line 1 column '{h}'"),
-                h,
-                "duplicate column: each input may appear once",
-            ));
-        }
-    }
+/// Rows evaluated together: enough for a GPU dispatch to be worth its start-up, and a few MB of
+/// memory whatever the length of the file.
+pub const CHUNK_ROWS: usize = 65_536;
+
+/// The columns of a case file: its form, its header as given and the column of each input
+/// slot; with the rule on r that rows are checked against.
+pub struct CaseColumns {
+    pub form: Form,
+    pub header: Vec<String>,
+    specs: Vec<&'static ds::InputSpec>,
+    col_of: Vec<Option<usize>>,
+    source: String,
+    r_rule: Option<&'static str>,
 }
 
-/// Parse and validate the case file text. Every bad cell is reported with line and column;
-/// `r_rule` as for [`ds::check_nominal`].
-pub fn parse_cases(text: &str, source: &str, r_rule: Option<&str>) -> Result<Cases, InputError> {
-    let err = |p: InputProblem| InputError::one(source, p);
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let header: Vec<String> = rdr
-        .headers()
-        .map_err(|e| {
-            err(InputProblem::new(
-                "header",
-                "(line 1)",
-                format!("unreadable CSV: {e}"),
-            ))
-        })?
-        .iter()
-        .map(String::from)
-        .collect();
-    let form = ds::detect_form(header.iter().map(String::as_str));
-    let specs = ds::specs(form);
-    let mut problems = Vec::new();
-    for h in &header {
-        if !specs.iter().any(|s| s.name == h) {
-            let names: Vec<&str> = specs.iter().map(|s| s.name).collect();
-            problems.push(InputProblem::new(
-                format!("{source} line 1 column '{h}'"),
-                h,
-                format!(
-                    "unknown column for the {} form; allowed: {}",
-                    form.name(),
-                    names.join(", ")
-                ),
-            ));
-        }
+impl CaseColumns {
+    /// Read and check the header (the names decide the form); `r_rule` as for
+    /// [`ds::check_nominal`].
+    pub fn read<R: std::io::Read>(
+        rdr: &mut csv::Reader<R>,
+        source: &str,
+        r_rule: Option<&'static str>,
+    ) -> Result<Self, InputError> {
+        let header = cases::read_names(rdr, source)?;
+        let form = ds::detect_form(header.iter().map(String::as_str));
+        let unknown = format!("unknown column for the {} form", form.name());
+        let specs = ds::specs(form);
+        let col_of = cases::check_header(source, &header, &specs, &unknown, |_| false)?;
+        Ok(Self {
+            form,
+            header,
+            specs,
+            col_of,
+            source: source.into(),
+            r_rule,
+        })
     }
-    duplicate_columns(source, &header, &mut problems);
-    let col_of: Vec<Option<usize>> = specs
-        .iter()
-        .map(|s| header.iter().position(|h| h == s.name))
-        .collect();
-    for (s, c) in specs.iter().zip(&col_of) {
-        if c.is_none() && s.default.is_none() {
-            problems.push(InputProblem::new(
-                format!("{source} line 1"),
-                "(header)",
-                format!("missing column '{}' ({})", s.name, s.unit),
-            ));
-        }
-    }
-    if !problems.is_empty() {
-        return Err(InputError {
-            source_name: source.into(),
-            problems,
-        });
-    }
-    let mut raw = Vec::new();
-    let mut values = Vec::new();
-    for (row_i, rec) in rdr.records().enumerate() {
-        let line = row_i + 2;
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                problems.push(InputProblem::new(
-                    format!("{source} line {line}"),
-                    "(row)",
-                    format!("malformed CSV row: {e}"),
-                ));
-                continue;
-            }
-        };
-        if rec.len() != header.len() {
-            problems.push(InputProblem::new(
-                format!("{source} line {line}"),
-                format!("{} fields", rec.len()),
-                format!("expected {} fields as in the header", header.len()),
-            ));
-            continue;
-        }
+
+    /// Check the row at `line`: every bad cell is a problem with its line and column. A valid
+    /// row's slot-ordered values are appended to `values`; returns whether it was valid.
+    pub fn parse_row(
+        &self,
+        line: usize,
+        rec: &csv::StringRecord,
+        values: &mut Vec<f32>,
+        problems: &mut Vec<InputProblem>,
+    ) -> bool {
+        let source = &self.source;
         let mut inputs = Vec::new();
         let n_before = problems.len();
-        for (s, c) in specs.iter().zip(&col_of) {
+        for (s, c) in self.specs.iter().zip(&self.col_of) {
             let x = match c {
                 None => s.default.unwrap_or(0.0),
                 Some(c) => match rec[*c].parse::<f64>() {
@@ -150,7 +106,7 @@ pub fn parse_cases(text: &str, source: &str, r_rule: Option<&str>) -> Result<Cas
         }
         if problems.len() == n_before {
             let mut row_problems = Vec::new();
-            ds::check_nominal(form, &inputs, r_rule, &mut row_problems);
+            ds::check_nominal(self.form, &inputs, self.r_rule, &mut row_problems);
             for p in row_problems {
                 problems.push(InputProblem::new(
                     format!("{source} line {line}: {}", p.field),
@@ -159,45 +115,58 @@ pub fn parse_cases(text: &str, source: &str, r_rule: Option<&str>) -> Result<Cas
                 ));
             }
         }
-        values.extend(inputs.iter().map(|i| i.dist.mean() as f32));
-        raw.push(rec.iter().map(String::from).collect());
-    }
-    if raw.is_empty() && problems.is_empty() {
-        problems.push(InputProblem::new(
-            source,
-            "(no rows)",
-            "at least one case is required",
-        ));
-    }
-    if problems.is_empty() {
-        Ok(Cases {
-            form,
-            header,
-            raw,
-            values,
-        })
-    } else {
-        Err(InputError {
-            source_name: source.into(),
-            problems,
-        })
+        let valid = problems.len() == n_before;
+        if valid {
+            values.extend(inputs.iter().map(|i| i.dist.mean() as f32));
+        }
+        valid
     }
 }
 
-/// The output CSV text of evaluated cases: the input columns, then
-/// `lambda,Lambda,T,T_abs_min,P,stable,unrealizable`.
-pub fn render(cases: &Cases, records: &[u32], words: usize) -> String {
-    let n = ds::specs(cases.form).len();
-    let mut s = cases.header.join(",");
-    s.push_str(",lambda,Lambda,T,T_abs_min,P,stable,unrealizable\n");
-    for (row, rec) in cases.raw.iter().zip(records.chunks_exact(words)) {
-        s.push_str(&row.join(","));
+/// Parse and validate the whole case file text. Every bad cell is reported with line and
+/// column; `r_rule` as for [`ds::check_nominal`].
+pub fn parse_cases(
+    text: &str,
+    source: &str,
+    r_rule: Option<&'static str>,
+) -> Result<Cases, InputError> {
+    let mut rdr = cases::reader(text.as_bytes());
+    let cols = CaseColumns::read(&mut rdr, source, r_rule)?;
+    let (mut raw, mut values, mut problems) = (Vec::new(), Vec::new(), Vec::new());
+    let Ok(rows) = cases::for_each_row(&mut rdr, source, &mut problems, |line, rec, problems| {
+        if cols.parse_row(line, rec, &mut values, problems) {
+            raw.push(rec.iter().map(String::from).collect());
+        }
+        Ok::<(), std::convert::Infallible>(())
+    });
+    cases::verdict(source, rows, problems)?;
+    Ok(Cases {
+        form: cols.form,
+        header: cols.header,
+        raw,
+        values,
+    })
+}
+
+/// The first line of the output CSV: the input columns, then the outputs.
+fn header_line(header: &[String]) -> String {
+    format!(
+        "{},lambda,Lambda,T,T_abs_min,P,stable,unrealizable\n",
+        header.join(",")
+    )
+}
+
+/// The output rows of evaluated cases: each row as read, then the outputs of its record.
+fn render_rows(rows: &[String], records: &[u32], words: usize, n_inputs: usize) -> String {
+    let mut s = String::new();
+    for (row, rec) in rows.iter().zip(records.chunks_exact(words)) {
+        s.push_str(row);
         // lambda, Lambda at outputs 8, 9; T 11 (unit of 1/Omega or seconds), |T|min 12, P 13.
         for o in [8usize, 9, 11, 12, 13] {
             s.push(',');
-            crate::report::push_f32(&mut s, f32::from_bits(rec[n + o]));
+            crate::report::push_f32(&mut s, f32::from_bits(rec[n_inputs + o]));
         }
-        let fl = rec[n + N_OUTPUTS - 1];
+        let fl = rec[n_inputs + N_OUTPUTS - 1];
         s.push_str(&format!(
             ",{},{}\n",
             u8::from(fl & flags::STABLE != 0),
@@ -207,35 +176,105 @@ pub fn render(cases: &Cases, records: &[u32], words: usize) -> String {
     s
 }
 
-/// `eval dualspin`.
+/// The evaluating side of `eval dualspin`: valid rows gathered into chunks, each evaluated and
+/// written to the pending output when full.
+struct Chunks {
+    choice: BackendChoice,
+    ec: EnergySinkConsts,
+    n_inputs: usize,
+    out: PendingOutput,
+    /// Opened at the first chunk, whose kernel its self-test runs.
+    backend: Option<Backend>,
+    /// A backend or output failure ends the evaluating but not the checking, so that bad rows
+    /// are still reported first, as when the whole file was read before anything was computed.
+    failed: Option<anyhow::Error>,
+    rows: Vec<String>,
+    values: Vec<f32>,
+}
+
+impl Chunks {
+    /// Evaluate and write the rows gathered so far (none after a failure), and start afresh.
+    fn flush(&mut self) {
+        if self.failed.is_none()
+            && !self.rows.is_empty()
+            && let Err(e) = self.eval_chunk()
+        {
+            self.failed = Some(e);
+        }
+        self.discard();
+    }
+
+    /// Forget the rows gathered so far (once a row is bad, no output will be written).
+    fn discard(&mut self) {
+        self.rows.clear();
+        self.values.clear();
+    }
+
+    fn eval_chunk(&mut self) -> anyhow::Result<()> {
+        let values = std::mem::take(&mut self.values);
+        let kernel = EnergySinkKernel::batch(self.ec, self.n_inputs, values);
+        let backend = match &mut self.backend {
+            Some(b) => b,
+            None => {
+                let (b, note) = Backend::open(self.choice, None, &[&kernel], &[])?;
+                if let Some(note) = note {
+                    eprintln!("note: {note}");
+                }
+                self.backend.insert(b)
+            }
+        };
+        let words = kernel.record_words();
+        let mut records = vec![0u32; self.rows.len() * words];
+        backend.eval(&kernel, 0, self.rows.len() as u64, &mut records)?;
+        let text = render_rows(&self.rows, &records, words, self.n_inputs);
+        self.out.write(text.as_bytes())
+    }
+}
+
+/// `eval dualspin`, streaming: the file is read once, row by row; chunks of valid rows are
+/// evaluated and written to a pending output as they come, which is put in place only if every
+/// row of the file is valid. Memory is that of a chunk, whatever the length of the file.
 pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
-    let text = super::read_input(&args.input)?;
+    let source = args.input.display().to_string();
+    let mut rdr = cases::reader(super::open_input(&args.input)?);
     let r_rule = (!args.allow_r_outside_unit)
         .then_some("must be in [0, 1] (pass --allow-r-outside-unit to explore beyond)");
-    let cases = parse_cases(&text, &args.input.display().to_string(), r_rule)?;
-    let n = ds::specs(cases.form).len();
-    let ec = EnergySinkConsts {
-        form: cases.form.code(),
-        t0: 0.0,
-        t_max: 0.0,
-        allow_r: u32::from(args.allow_r_outside_unit),
+    let cols = CaseColumns::read(&mut rdr, &source, r_rule)?;
+    let mut out = PendingOutput::create(args.output.as_deref())?;
+    out.write(header_line(&cols.header).as_bytes())?;
+    let mut chunks = Chunks {
+        choice: args.backend,
+        ec: EnergySinkConsts {
+            form: cols.form.code(),
+            t0: 0.0,
+            t_max: 0.0,
+            allow_r: u32::from(args.allow_r_outside_unit),
+        },
+        n_inputs: ds::specs(cols.form).len(),
+        out,
+        backend: None,
+        failed: None,
+        rows: Vec::with_capacity(CHUNK_ROWS),
+        values: Vec::new(),
     };
-    let kernel = EnergySinkKernel::batch(ec, n, cases.values.clone());
-    let (mut backend, note) = Backend::open(args.backend, None, &[&kernel], &[])?;
-    if let Some(note) = note {
-        eprintln!("note: {note}");
-    }
-    let rows = cases.raw.len() as u64;
-    let words = kernel.record_words();
-    let mut records = vec![0u32; rows as usize * words];
-    backend.eval(&kernel, 0, rows, &mut records)?;
-    let out = render(&cases, &records, words);
-    match &args.output {
-        Some(p) => super::write_atomic(p, out.as_bytes())?,
-        None => {
-            use std::io::Write;
-            std::io::stdout().lock().write_all(out.as_bytes())?;
+    let mut problems = Vec::new();
+    let Ok(rows) = cases::for_each_row(&mut rdr, &source, &mut problems, |line, rec, problems| {
+        if cols.parse_row(line, rec, &mut chunks.values, problems) && problems.is_empty() {
+            let mut row = String::new();
+            cases::push_row(&mut row, rec);
+            chunks.rows.push(row);
+            if chunks.rows.len() == CHUNK_ROWS {
+                chunks.flush();
+            }
+        } else {
+            chunks.discard();
         }
+        Ok::<(), std::convert::Infallible>(())
+    });
+    chunks.flush();
+    cases::verdict(&source, rows, problems)?;
+    match chunks.failed {
+        Some(e) => Err(e),
+        None => chunks.out.commit(),
     }
-    Ok(())
 }

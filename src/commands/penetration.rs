@@ -1,10 +1,12 @@
 //! `dispersion eval penetration` (f64 model, one row a case) and `dispersion curves penetration`.
 
+use super::{PendingOutput, cases};
 use crate::cli::{CurvesArgs, EvalPenetrationArgs};
 use crate::error::{InputError, InputProblem};
 use crate::model::penetration::curves::{self, Alloy};
-use crate::model::penetration::inputs::SPECS;
+use crate::model::penetration::inputs::{G_SLOT, SPECS};
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options, evaluate};
+use std::fmt::Write as _;
 
 /// Options from the flags.
 pub fn options(a: &EvalPenetrationArgs) -> Result<Options, InputError> {
@@ -64,79 +66,24 @@ pub fn options(a: &EvalPenetrationArgs) -> Result<Options, InputError> {
 /// Output columns after the input columns.
 pub const OUTPUT_COLUMNS: &str = "u_p,eps_l,rho_l,B1,B2,p_s,mu,v0,q_t,q_t_over_D,shallow_stop";
 
-/// Evaluate the case file text: every row checked first (line and column in each message),
-/// then the output text.
-pub fn eval_text(text: &str, source: &str, opts: &Options) -> Result<String, InputError> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_reader(text.as_bytes());
-    let bad = |problems| InputError {
-        source_name: source.into(),
-        problems,
-    };
-    let header: Vec<String> = rdr
-        .headers()
-        .map_err(|e| {
-            bad(vec![InputProblem::new(
-                "header",
-                "(line 1)",
-                format!("unreadable CSV: {e}"),
-            )])
-        })?
-        .iter()
-        .map(String::from)
-        .collect();
+/// Evaluate the case file `input` row by row into `out` (which the caller commits): every row
+/// is checked (line and column in each message); once one is bad, the rest are only checked.
+pub fn eval_stream<R: std::io::Read>(
+    input: R,
+    source: &str,
+    opts: &Options,
+    out: &mut PendingOutput,
+) -> anyhow::Result<()> {
+    let mut rdr = cases::reader(input);
+    let header = cases::read_names(&mut rdr, source)?;
+    let specs: Vec<_> = SPECS.iter().collect();
+    let col = cases::check_header(source, &header, &specs, "unknown column", |s| {
+        s.name == SPECS[G_SLOT].name
+    })?;
+    out.write(format!("{},{OUTPUT_COLUMNS}\n", header.join(",")).as_bytes())?;
     let mut problems = Vec::new();
-    for h in &header {
-        if !SPECS.iter().any(|s| s.name == h) {
-            let names: Vec<&str> = SPECS.iter().map(|s| s.name).collect();
-            problems.push(InputProblem::new(
-                format!("{source} line 1 column '{h}'"),
-                h,
-                format!("unknown column; allowed: {}", names.join(", ")),
-            ));
-        }
-    }
-    super::eval::duplicate_columns(source, &header, &mut problems);
-    let col: Vec<Option<usize>> = SPECS
-        .iter()
-        .map(|s| header.iter().position(|h| h == s.name))
-        .collect();
-    for (s, c) in SPECS.iter().zip(&col) {
-        if c.is_none() && s.default.is_none() && s.name != "G" {
-            problems.push(InputProblem::new(
-                format!("{source} line 1"),
-                "(header)",
-                format!("missing column '{}' ({})", s.name, s.unit),
-            ));
-        }
-    }
-    if !problems.is_empty() {
-        return Err(bad(problems));
-    }
-    let mut out = format!("{},{OUTPUT_COLUMNS}\n", header.join(","));
-    let mut rows = 0;
-    for (i, rec) in rdr.records().enumerate() {
-        let line = i + 2;
-        let rec = match rec {
-            Ok(r) if r.len() == header.len() => r,
-            Ok(r) => {
-                problems.push(InputProblem::new(
-                    format!("{source} line {line}"),
-                    format!("{} fields", r.len()),
-                    format!("expected {}", header.len()),
-                ));
-                continue;
-            }
-            Err(e) => {
-                problems.push(InputProblem::new(
-                    format!("{source} line {line}"),
-                    "(row)",
-                    format!("malformed CSV row: {e}"),
-                ));
-                continue;
-            }
-        };
+    let mut row = String::new();
+    let rows = cases::for_each_row(&mut rdr, source, &mut problems, |line, rec, problems| {
         let mut x = Vec::new();
         for (s, c) in SPECS.iter().zip(&col) {
             match (c, s.default) {
@@ -161,13 +108,15 @@ pub fn eval_text(text: &str, source: &str, opts: &Options) -> Result<String, Inp
                 },
             }
         }
-        if x.len() < 11 || !problems.is_empty() {
-            rows += 1;
-            continue;
+        // A bad cell of this row or an earlier one: no more output.
+        if !problems.is_empty() {
+            return Ok(());
         }
         match evaluate(&crate::model::penetration::inputs::model_inputs(&x), opts) {
             Ok(o) => {
-                let vals = [
+                row.clear();
+                cases::push_row(&mut row, rec);
+                for v in [
                     o.u_p.unwrap_or(f64::NAN),
                     o.eps_l,
                     o.rho_l,
@@ -178,50 +127,32 @@ pub fn eval_text(text: &str, source: &str, opts: &Options) -> Result<String, Inp
                     o.v0,
                     o.q_t,
                     o.q_t_over_d,
-                ];
-                let nums: Vec<String> = vals.iter().map(f64::to_string).collect();
-                out.push_str(&format!(
-                    "{},{},{}\n",
-                    rec.iter().collect::<Vec<_>>().join(","),
-                    nums.join(","),
-                    u8::from(o.shallow_stop)
-                ));
+                ] {
+                    let _ = write!(row, ",{v}");
+                }
+                let _ = writeln!(row, ",{}", u8::from(o.shallow_stop));
+                out.write(row.as_bytes())
             }
-            Err(e) => problems.push(InputProblem::new(
-                format!("{source} line {line}"),
-                "(row)",
-                e.to_string(),
-            )),
+            Err(e) => {
+                problems.push(InputProblem::new(
+                    format!("{source} line {line}"),
+                    "(row)",
+                    e.to_string(),
+                ));
+                Ok(())
+            }
         }
-        rows += 1;
-    }
-    if rows == 0 && problems.is_empty() {
-        problems.push(InputProblem::new(
-            source,
-            "(no rows)",
-            "at least one case is required",
-        ));
-    }
-    if problems.is_empty() {
-        Ok(out)
-    } else {
-        Err(bad(problems))
-    }
+    })?;
+    Ok(cases::verdict(source, rows, problems)?)
 }
 
-/// `eval penetration`.
+/// `eval penetration`: streaming, with an output that appears only if every row is valid.
 pub fn eval_command(a: &EvalPenetrationArgs) -> anyhow::Result<()> {
     let opts = options(a)?;
-    let text = super::read_input(&a.input)?;
-    let out = eval_text(&text, &a.input.display().to_string(), &opts)?;
-    match &a.output {
-        Some(p) => super::write_atomic(p, out.as_bytes())?,
-        None => {
-            use std::io::Write;
-            std::io::stdout().lock().write_all(out.as_bytes())?;
-        }
-    }
-    Ok(())
+    let input = super::open_input(&a.input)?;
+    let mut out = PendingOutput::create(a.output.as_deref())?;
+    eval_stream(input, &a.input.display().to_string(), &opts, &mut out)?;
+    out.commit()
 }
 
 /// `curves penetration`.
