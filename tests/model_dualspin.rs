@@ -123,7 +123,7 @@ fn table1_rows_and_optimal_damping() {
     for line in TABLE1.lines().skip(1) {
         let c: Vec<&str> = line.split(',').collect();
         let num = |i: usize| c[i].parse::<f64>().expect("number");
-        // alpha of configuration 1 is missing from the seed text: 0.9 (see dualspin.md).
+        // alpha of configuration 1 is missing from the source text: 0.9 (see docs/dualspin.md).
         let alpha = if c[1].is_empty() { 0.9 } else { num(1) };
         rows.push([
             alpha,

@@ -90,7 +90,7 @@ fn bad_limit_states_exit_2_and_leave_an_earlier_run_untouched() {
                 "{field} = {value}: names the field and value: {err}"
             );
             assert!(
-                err.contains("f32 range"),
+                err.contains("f32 normal range"),
                 "{field} = {value}: names the range: {err}"
             );
             assert!(

@@ -1,5 +1,5 @@
 //! `dispersion table1`: the paper's Table 1 ("Comparison of analytical predictions and numerical
-//! integrations", first seed paper) reproduced with the f32 twin on the CPU: for each row, T of
+//! integrations", first source paper) reproduced with the f32 twin on the CPU: for each row, T of
 //! Eq. 5 against T*_fit of the simulation and P of Eq. 27 against P*, next to the paper's ratios.
 //!
 //! The ratio is taken with T*_fit, not T*_37 (the paper's "diminish by 37%" reading): T*_37 depends
@@ -30,7 +30,7 @@ struct Row {
     p_ratio: f64,
 }
 
-/// Configuration 1's alpha: the seed text is cut off after "alpha = 0.". 0.9 is what the golden
+/// Configuration 1's alpha: the source text is cut off after "alpha = 0.". 0.9 is what the golden
 /// cases use, and with it the ratios agree with the paper's within 0.05.
 const CFG1_ALPHA: f64 = 0.9;
 
@@ -159,7 +159,7 @@ fn render(outcomes: &[Outcome]) -> String {
     let _ = write!(
         s,
         "\n(a) Non-optimal eta for the given sigma, as in the paper.\n\n\
-         * Configuration 1: alpha is missing from the seed text (\"alpha = 0.\"); \
+         * Configuration 1: alpha is missing from the source text (\"alpha = 0.\"); \
          alpha = {CFG1_ALPHA} is assumed.\n\
          * rho = 0, r = 0 and gamma = 0 on every row. The paper's rows are those of \
          tests/data/table1_paper.csv.\n\

@@ -1,4 +1,4 @@
-//! The dual-spin spacecraft with a flexible, dissipative bearing bushing (first seed paper).
+//! The dual-spin spacecraft with a flexible, dissipative bearing bushing (the first source paper, "Effects of Flexibility in the Bearing Assemblies of Dual-Spin Spacecraft").
 
 pub mod charts;
 pub mod energy_sink;

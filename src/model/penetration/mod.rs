@@ -1,6 +1,7 @@
 //! Deep penetration of a rigid sphere into a compressible (locking), linearly strain-hardening
 //! target: the f64 reference model of `docs/penetration.md` (a reconstruction of the second
-//! paper of the seed document).
+//! source paper, "Large Deformation, Deep Penetration Theory for a Compressible
+//! Strain-Hardening Target Material").
 //!
 //! Role: the public entry point [`evaluate`], its inputs, options, outputs and validation
 //! ([`InputError`]). The steps follow design §0 and §6 in order: locking state from the Hugoniot
