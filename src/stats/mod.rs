@@ -19,7 +19,7 @@ pub mod quantile;
 
 pub use moments::Moments;
 pub use proportion::{
-    Interval, ProportionSummary, SUMMARY_CONFIDENCE, clopper_pearson, summarize,
-    upper_bound_one_sided, wilson,
+    Interval, ProportionSummary, SUMMARY_CONFIDENCE, TARGET_REL_HALF_WIDTH, clopper_pearson,
+    summarize, upper_bound_one_sided, wilson,
 };
 pub use quantile::{QuantileStore, REPORT_QUANTILES, quantiles};

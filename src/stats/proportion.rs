@@ -10,7 +10,10 @@
 //!   guaranteed to be at least the nominal confidence, for sign-off;
 //! * [`upper_bound_one_sided`]: the exact one-sided upper bound, the number to
 //!   quote when no (or few) failures were seen ("rule of three": about `3/n`
-//!   at 95 % when `k = 0`).
+//!   at 95 % when `k = 0`);
+//! * [`cov`] and [`samples_for_relative_half_width`]: how precise the estimate
+//!   is relative to itself, and how many samples a target precision needs (what
+//!   sizes the next run).
 //!
 //! The special functions these need ([`erfc`], [`normal_quantile`],
 //! [`reg_inc_beta`], [`inv_reg_inc_beta`]) are implemented here in plain
@@ -60,7 +63,18 @@ pub struct ProportionSummary {
     pub clopper_pearson95: Interval,
     /// One-sided 95 % exact upper bound.
     pub upper95_one_sided: f64,
+    /// Coefficient of variation of `p_hat` ([`cov`]); infinite at `k = 0`.
+    pub cov: f64,
+    /// Half-width of the Wilson interval over `p_hat`; infinite at `k = 0`.
+    pub rel_half_width95: f64,
+    /// Samples a 95 % relative half-width of [`TARGET_REL_HALF_WIDTH`] needs
+    /// ([`samples_for_relative_half_width`]), at `p_hat`, or at the one-sided
+    /// bound when `k = 0` (then a lower bound: a smaller `p` needs more).
+    pub samples_for_target: f64,
 }
+
+/// The relative half-width the summary sizes a run for (10 %).
+pub const TARGET_REL_HALF_WIDTH: f64 = 0.1;
 
 /// Summarizes `k` failures out of `n` trials at [`SUMMARY_CONFIDENCE`].
 ///
@@ -68,18 +82,52 @@ pub struct ProportionSummary {
 /// `[0, 1]` and the one-sided bound is 1. With `k > n` (invalid) the
 /// intervals and bound are NaN.
 pub fn summarize(k: u64, n: u64) -> ProportionSummary {
+    let p_hat = if n == 0 {
+        f64::NAN
+    } else {
+        k as f64 / n as f64
+    };
+    let wilson95 = wilson(k, n, SUMMARY_CONFIDENCE);
+    let upper95_one_sided = upper_bound_one_sided(k, n, SUMMARY_CONFIDENCE);
     ProportionSummary {
         failures: k,
         n,
-        p_hat: if n == 0 {
-            f64::NAN
-        } else {
-            k as f64 / n as f64
-        },
-        wilson95: wilson(k, n, SUMMARY_CONFIDENCE),
+        p_hat,
+        wilson95,
         clopper_pearson95: clopper_pearson(k, n, SUMMARY_CONFIDENCE),
-        upper95_one_sided: upper_bound_one_sided(k, n, SUMMARY_CONFIDENCE),
+        upper95_one_sided,
+        cov: cov(k, n),
+        rel_half_width95: 0.5 * (wilson95.hi - wilson95.lo) / p_hat,
+        samples_for_target: samples_for_relative_half_width(
+            if k == 0 { upper95_one_sided } else { p_hat },
+            TARGET_REL_HALF_WIDTH,
+            SUMMARY_CONFIDENCE,
+        ),
     }
+}
+
+/// Coefficient of variation of the estimate `p_hat = k / n`: its standard
+/// deviation over `p`, `sqrt((1 - p) / (n p))` at `p = p_hat`. It depends
+/// mostly on the failure count (about `1 / sqrt(k)` for small `p`), which is
+/// why a rare failure needs many samples. Infinite at `k = 0` (no relative
+/// precision at all), NaN at `n = 0` or `k > n`.
+pub fn cov(k: u64, n: u64) -> f64 {
+    if n == 0 || k > n {
+        return f64::NAN;
+    }
+    let (k, n) = (k as f64, n as f64);
+    ((n - k) / (n * k)).sqrt()
+}
+
+/// Samples whose two-sided interval at `confidence` has a half-width of `rel`
+/// times `p` (normal approximation: `z^2 (1 - p) / (rel^2 p)`, rounded up).
+/// NaN for `p` outside `(0, 1]`, `rel <= 0` or an invalid confidence.
+pub fn samples_for_relative_half_width(p: f64, rel: f64, confidence: f64) -> f64 {
+    if !(p > 0.0 && p <= 1.0 && rel > 0.0 && valid_confidence(confidence)) {
+        return f64::NAN;
+    }
+    let z = -normal_quantile(0.5 * (1.0 - confidence));
+    (z * z * (1.0 - p) / (rel * rel * p)).ceil()
 }
 
 /// Whether `confidence` is a usable level, strictly between 0 and 1.
@@ -974,6 +1022,56 @@ mod tests {
             s.upper95_one_sided,
             upper_bound_one_sided(5, 100, 0.95),
             "upper"
+        );
+    }
+
+    #[test]
+    fn precision_and_sample_size() {
+        // 100 failures in 1e4: CoV = sqrt(0.99 / 100), about 1 / sqrt(k).
+        assert_rel(cov(100, 10_000), 0.099_498_743_710_662, 1e-12, "cov");
+        assert!(cov(0, 10).is_infinite() && cov(1, 0).is_nan(), "cov edges");
+        assert!(cov(11, 10).is_nan(), "cov k > n");
+        // z^2 (1 - p) / (0.01 p) at p = 0.01: 1.959964^2 * 99 * 100 = 38030.4, rounded up.
+        assert_eq!(
+            samples_for_relative_half_width(0.01, 0.1, 0.95),
+            38_031.0,
+            "n for 10%"
+        );
+        assert!(
+            samples_for_relative_half_width(0.0, 0.1, 0.95).is_nan(),
+            "p = 0 has no relative precision"
+        );
+        let s = summarize(100, 10_000);
+        assert_eq!(s.cov, cov(100, 10_000), "summary cov");
+        let w = wilson(100, 10_000, 0.95);
+        assert_rel(
+            s.rel_half_width95,
+            (w.hi - w.lo) / 0.02,
+            1e-15,
+            "rel half-width",
+        );
+        // The Wilson half-width agrees with the normal approximation z * CoV at 100 failures.
+        assert_rel(s.rel_half_width95, 1.96 * s.cov, 0.01, "half-width vs CoV");
+        assert_eq!(
+            s.samples_for_target,
+            samples_for_relative_half_width(0.01, TARGET_REL_HALF_WIDTH, 0.95),
+            "target at p_hat"
+        );
+        // No failure: sized at the one-sided bound (about 3 / n), i.e. about 128 n.
+        let z = summarize(0, 1000);
+        assert!(
+            z.cov.is_infinite() && z.rel_half_width95.is_infinite(),
+            "k = 0"
+        );
+        assert_eq!(
+            z.samples_for_target,
+            samples_for_relative_half_width(z.upper95_one_sided, 0.1, 0.95),
+            "target at the bound"
+        );
+        assert!(
+            (120_000.0..130_000.0).contains(&z.samples_for_target),
+            "{}",
+            z.samples_for_target
         );
     }
 
