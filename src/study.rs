@@ -886,6 +886,30 @@ fn resolve_statistics(
 impl Study {
     /// The study with every default filled in, as TOML (written next to the outputs).
     pub fn resolved_toml(&self) -> String {
+        let body = toml::to_string(&self.resolved_table()).unwrap_or_default();
+        // [inputs] is written in key order; the slots are the model's fixed order.
+        let slots: Vec<&str> = self.inputs.iter().map(|i| i.name).collect();
+        format!(
+            "# Resolved study: every default filled in. Input slots (Philox words) are fixed by the\n# model, whatever the order in the file: {}.\n{body}",
+            slots.join(", ")
+        )
+    }
+
+    /// The resolved study without what cannot change a result: the name, the backend (CPU and
+    /// GPU give the same bits) and `outputs.samples_csv`; the threads and the output folder are
+    /// not in it at all. `study_hash` is taken of this text, so that equal hashes mean equal
+    /// results.
+    pub fn results_toml(&self) -> String {
+        let mut root = self.resolved_table();
+        root.remove("name");
+        root.remove("backend");
+        if let Some(toml::Value::Table(out)) = root.get_mut("outputs") {
+            out.remove("samples_csv");
+        }
+        toml::to_string(&root).unwrap_or_default()
+    }
+
+    fn resolved_table(&self) -> toml::Table {
         let mut root = toml::Table::new();
         root.insert("name".into(), self.name.clone().into());
         root.insert("model".into(), self.model.name().into());
@@ -923,13 +947,7 @@ impl Study {
         let stats: Vec<toml::Value> = self.statistics.iter().map(|s| s.clone().into()).collect();
         out.insert("statistics".into(), stats.into());
         root.insert("outputs".into(), out.into());
-        let body = toml::to_string(&root).unwrap_or_default();
-        // [inputs] is written in key order; the slots are the model's fixed order.
-        let slots: Vec<&str> = self.inputs.iter().map(|i| i.name).collect();
-        format!(
-            "# Resolved study: every default filled in. Input slots (Philox words) are fixed by the\n# model, whatever the order in the file: {}.\n{body}",
-            slots.join(", ")
-        )
+        root
     }
 
     fn dualspin_limit_state_toml(&self) -> toml::Table {

@@ -66,6 +66,33 @@ fn groups_study_fills_defaults_and_resolves() {
 }
 
 #[test]
+fn results_toml_leaves_out_what_cannot_change_results() {
+    let base = parse_str(GROUPS).expect("valid");
+    let relabelled = GROUPS.replace("name = \"groups\"", "name = \"other\"\nbackend = \"gpu\"");
+    let relabelled =
+        parse_str(&format!("{relabelled}[outputs]\nsamples_csv = false\n")).expect("valid");
+    assert!(!relabelled.samples_csv, "samples_csv read");
+    assert_ne!(
+        base.resolved_toml(),
+        relabelled.resolved_toml(),
+        "the files differ"
+    );
+    assert_eq!(
+        base.results_toml(),
+        relabelled.results_toml(),
+        "name, backend and samples_csv decide no result"
+    );
+    for changed in [
+        GROUPS.replace("seed = 5", "seed = 6"),
+        GROUPS.replace("samples = 1000", "samples = 1001"),
+        GROUPS.replace("eta = 3.75", "eta = 3.5"),
+    ] {
+        let other = parse_str(&changed).expect("valid");
+        assert_ne!(base.results_toml(), other.results_toml(), "{changed}");
+    }
+}
+
+#[test]
 fn simulated_study_options_round_trip() {
     let text =
         format!("model = \"dualspin-sim\"\n{GROUPS}\n[options]\nstep_cap = 500\nxi0 = 0.02\n");
