@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 /// Run a study; returns the process exit code (0, or 128 + the signal number after an
 /// interrupt: 130 SIGINT, 143 SIGTERM, 129 SIGHUP).
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
+    let clock = crate::report::summary::RunClock::start();
     // Every check first: a bad study leaves the output folder (and an earlier run's outputs in
     // it) as it was.
     let (study, spec) = checked_study(args)?;
@@ -79,7 +80,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
             }
         }
     };
-    let outcome = run(
+    let mut outcome = run(
         &study,
         &spec,
         study.backend,
@@ -98,6 +99,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     if let Some(note) = &outcome.backend_note {
         eprintln!("note: {note}");
     }
+    outcome.summary.run = Some(clock.record());
     super::write_atomic(
         &out.join("summary.json"),
         outcome.summary.to_json().as_bytes(),

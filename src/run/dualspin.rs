@@ -1,6 +1,6 @@
 //! The run spec of the dual-spin energy-sink model.
 
-use super::{FlagColumn, RunSpec};
+use super::{FlagColumn, LimitState, RunSpec};
 use crate::kernels::common::KernelParams;
 use crate::kernels::energy_sink::{
     EnergySinkConsts, EnergySinkKernel, INVALID_RULES, OUTPUT_NAMES, UNREALIZABLE_RULES, flags,
@@ -53,6 +53,29 @@ fn columns(study: &Study) -> Vec<(usize, &'static str)> {
     v
 }
 
+const EQ5_POLE: &str =
+    "Eq. 5 divides by Lambda^2 eta (alpha rho + beta1) lambda, which crosses 0: |T| ~ 1/|lambda|";
+
+/// Heavy-tailed outputs of the energy-sink model (see [`RunSpec::heavy_tailed`]).
+const HEAVY_TAILED: [(&str, &str); 4] = [
+    ("T_tau", EQ5_POLE),
+    ("T", EQ5_POLE),
+    (
+        "T_abs_min",
+        "Eq. 8 divides by Lambda^2 |alpha rho + beta1|, 0 where Lambda = 0",
+    ),
+    ("P", "Eq. 27 is 2 pi / |lambda|, and lambda crosses 0"),
+];
+
+/// Heavy-tailed outputs of the linear cubic, in the linear and simulated studies.
+pub(super) const CUBIC_HEAVY_TAILED: [(&str, &str); 2] = [
+    (
+        "T_lin",
+        "-1 / Re s, and Re s crosses 0 at the stability boundary",
+    ),
+    ("P_lin", "2 pi / |Im s|, and Im s may approach 0"),
+];
+
 /// The spec of a dual-spin study.
 pub fn spec(study: &Study) -> RunSpec {
     // Groups give T = T_tau / omega: seconds once omega (rad/s) is anything but its default 1.
@@ -65,15 +88,27 @@ pub fn spec(study: &Study) -> RunSpec {
     } else {
         "1/Omega"
     };
-    let mut limit_states = vec![(
-        "unstable (Eq. 6 not satisfied)".to_string(),
+    // FAIL_UNSTABLE includes the neutral samples (Eq. 6 exactly 0, counted apart).
+    let eq6 = "unstable (Eq. 6 not satisfied)";
+    let mut limit_states = vec![LimitState::simple(
+        "eq6_unstable",
+        eq6,
         flags::FAIL_UNSTABLE,
     )];
     if let Some(t) = study.limit_state.t_max {
-        limit_states.push((
-            format!("coning does not decay with T < {t} {unit}"),
-            flags::FAIL_T_MAX,
-        ));
+        // FAIL_T_MAX is not (0 < T < t_max): Eq. 6 fails (T <= 0 or infinite), or the coning
+        // decays too slowly.
+        limit_states.push(
+            LimitState::simple(
+                "t_max",
+                format!("coning does not decay with T < {t} {unit}"),
+                flags::FAIL_T_MAX,
+            )
+            .with_parts(&[
+                ("eq6_unstable", eq6.to_string(), flags::FAIL_UNSTABLE),
+                ("t_ge_t_max", format!("stable, but T >= {t} {unit}"), 0),
+            ]),
+        );
     }
     RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)))),
@@ -112,5 +147,6 @@ pub fn spec(study: &Study) -> RunSpec {
             }
             h
         },
+        heavy_tailed: HEAVY_TAILED.to_vec(),
     }
 }

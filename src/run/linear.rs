@@ -2,7 +2,7 @@
 //! dualspin.md section 3b per sample (kernel `cubic`), the exact small-coning stability, with
 //! the energy-sink results alongside. Cheap enough for very large studies.
 
-use super::{Evaluator, FlagColumn, RunSpec};
+use super::{Evaluator, FlagColumn, LimitState, RunSpec};
 use crate::engine::{Backend, Kernel};
 use crate::error::GpuError;
 use crate::kernels::cubic::{self, CubicKernel, rec};
@@ -122,18 +122,43 @@ pub fn spec(study: &Study) -> RunSpec {
             mask: 0xFF,
         },
     ];
-    base.limit_states = vec![(
-        "unstable by the linear cubic (Re s >= 0)".to_string(),
+    let lin_unstable = "unstable by the linear cubic (Re s >= 0)";
+    base.limit_states = vec![LimitState::simple(
+        "cubic_unstable",
+        lin_unstable,
         flags::LIN_UNSTABLE,
     )];
     if let Some(t) = study.limit_state.t_max {
-        base.limit_states.push((
-            format!("linear coning does not decay with T_lin < {t} {unit}"),
-            flags::FAIL_T_LIN,
-        ));
+        // FAIL_T_LIN is not (0 < T_lin < t_max): T_lin <= 0 or infinite (unstable), NaN
+        // (degenerate cubic), or too slow a decay.
+        base.limit_states.push(
+            LimitState::simple(
+                "t_lin_max",
+                format!("linear coning does not decay with T_lin < {t} {unit}"),
+                flags::FAIL_T_LIN,
+            )
+            .with_parts(&[
+                (
+                    "cubic_unstable",
+                    lin_unstable.to_string(),
+                    flags::LIN_UNSTABLE,
+                ),
+                (
+                    "cubic_degenerate",
+                    "degenerate cubic (no T_lin)".to_string(),
+                    cubic::flags::DEGENERATE,
+                ),
+                (
+                    "t_lin_ge_t_max",
+                    format!("stable, but T_lin >= {t} {unit}"),
+                    0,
+                ),
+            ]),
+        );
     }
-    base.limit_states.push((
-        "unstable by Eq. 6 (energy sink)".to_string(),
+    base.limit_states.push(LimitState::simple(
+        "eq6_unstable",
+        "unstable by Eq. 6 (energy sink)",
         flags::EQ6_UNSTABLE,
     ));
     base.counters = vec![
@@ -143,5 +168,7 @@ pub fn spec(study: &Study) -> RunSpec {
         ("disagree: Eq. 6 vs cubic", cubic::flags::DISAGREES_EQ6),
     ];
     base.headline = vec!["T", "T_lin", "P_lin"];
+    base.heavy_tailed
+        .extend(super::dualspin::CUBIC_HEAVY_TAILED);
     base
 }

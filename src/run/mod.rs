@@ -108,6 +108,62 @@ impl Evaluator for KernelEval {
     }
 }
 
+/// A limit state: the valid samples whose flag word has `bit` set fail it.
+#[derive(Debug, Clone)]
+pub struct LimitState {
+    /// Stable machine id for summary.json (`eq6_unstable`, `t_max`, ...): the prose may change,
+    /// the id does not.
+    pub id: &'static str,
+    /// What counts as a failure, in words.
+    pub prose: String,
+    pub bit: u32,
+    /// The failure modes of a compound limit state (an OR of conditions), in order; empty for a
+    /// simple one. A failing sample counts under the first part whose bit it has, and a last
+    /// part with bit 0 takes the rest, so the parts' counts add up to the limit state's.
+    pub parts: Vec<LimitPart>,
+}
+
+/// One failure mode of a compound [`LimitState`].
+#[derive(Debug, Clone)]
+pub struct LimitPart {
+    pub id: &'static str,
+    pub prose: String,
+    /// Flag bit of this mode; 0 = every failure no earlier part took.
+    pub bit: u32,
+}
+
+impl LimitState {
+    /// A limit state of one condition.
+    pub fn simple(id: &'static str, prose: impl Into<String>, bit: u32) -> Self {
+        Self {
+            id,
+            prose: prose.into(),
+            bit,
+            parts: Vec::new(),
+        }
+    }
+
+    /// The limit state with these failure modes (see [`LimitState::parts`]).
+    pub fn with_parts(mut self, parts: &[(&'static str, String, u32)]) -> Self {
+        self.parts = parts
+            .iter()
+            .map(|(id, prose, bit)| LimitPart {
+                id,
+                prose: prose.clone(),
+                bit: *bit,
+            })
+            .collect();
+        self
+    }
+
+    /// A flag word counts under part `i` when it has all of the first mask (the limit state's
+    /// and the part's bits) and none of the second (the earlier parts' bits).
+    fn part_masks(&self, i: usize) -> (u32, u32) {
+        let earlier = self.parts[..i].iter().fold(0, |m, p| m | p.bit);
+        (self.bit | self.parts[i].bit, earlier)
+    }
+}
+
 /// How a model's records read: columns, flags, limit states and rules.
 pub struct RunSpec {
     /// What computes the records.
@@ -119,8 +175,8 @@ pub struct RunSpec {
     pub integer_columns: Vec<&'static str>,
     /// Flag columns of samples.csv, after the floats.
     pub flag_columns: Vec<FlagColumn>,
-    /// Limit states: (description, flag bit), counted over the valid samples.
-    pub limit_states: Vec<(String, u32)>,
+    /// Limit states, counted over the valid samples.
+    pub limit_states: Vec<LimitState>,
     /// Other counted properties of valid samples: (name, flag bit).
     pub counters: Vec<(&'static str, u32)>,
     /// Invalid-input rules: bit `invalid_shift + i` is rule `i`; such samples are excluded.
@@ -133,6 +189,13 @@ pub struct RunSpec {
     pub t_unit: &'static str,
     /// Outputs shown in the human summary.
     pub headline: Vec<&'static str>,
+    /// Outputs whose mean need not exist, with the reason: ratios whose denominator crosses 0
+    /// inside the model's domain (T ~ 1/lambda near lambda = 0). Their mean and sd swing from
+    /// seed to seed however many samples are taken, so the summary reports their quantiles and
+    /// marks their moments unreliable. Decided from the formulas rather than by a tail test on
+    /// the samples, which cannot show that a mean exists; every other output (decay rates
+    /// included) is well behaved.
+    pub heavy_tailed: Vec<(&'static str, &'static str)>,
 }
 
 /// The spec of a study's model.
@@ -230,6 +293,8 @@ struct Accum {
     n: u64,
     valid: u64,
     limit: Vec<u64>,
+    /// Counts of the limit states' parts, in limit-state then part order.
+    parts: Vec<u64>,
     counters: Vec<u64>,
     invalid: Vec<u64>,
     flagged: Vec<u64>,
@@ -273,6 +338,7 @@ pub fn run(
         n: 0,
         valid: 0,
         limit: vec![0; spec.limit_states.len()],
+        parts: vec![0; spec.limit_states.iter().map(|l| l.parts.len()).sum()],
         counters: vec![0; spec.counters.len()],
         invalid: vec![0; spec.invalid_rules.len()],
         flagged: vec![0; spec.flagged_rules.len()],
@@ -356,6 +422,7 @@ struct Part {
     n: u64,
     valid: u64,
     limit: Vec<u64>,
+    parts: Vec<u64>,
     counters: Vec<u64>,
     invalid: Vec<u64>,
     flagged: Vec<u64>,
@@ -419,7 +486,21 @@ fn scan(
     let mut p = Part {
         n: n as u64,
         valid: n_valid as u64,
-        limit: spec.limit_states.iter().map(|l| limit_count(l.1)).collect(),
+        limit: spec
+            .limit_states
+            .iter()
+            .map(|l| limit_count(l.bit))
+            .collect(),
+        parts: spec
+            .limit_states
+            .iter()
+            .flat_map(|l| {
+                (0..l.parts.len()).map(move |i| {
+                    let (all, none) = l.part_masks(i);
+                    count_where(flags, |f| valid(f) && f & all == all && f & none == 0)
+                })
+            })
+            .collect(),
         counters: spec.counters.iter().map(|c| limit_count(c.1)).collect(),
         invalid: if n_valid < n {
             per_rule(inv_shift, inv_mask, spec.invalid_rules.len())
@@ -523,6 +604,7 @@ fn accumulate(
         acc.n += p.n;
         acc.valid += p.valid;
         add(&mut acc.limit, &p.limit);
+        add(&mut acc.parts, &p.parts);
         add(&mut acc.counters, &p.counters);
         add(&mut acc.invalid, &p.invalid);
         add(&mut acc.flagged, &p.flagged);
@@ -544,18 +626,30 @@ fn summarize(
     cols: &[(usize, String)],
     interrupted: bool,
 ) -> Summary {
+    let mut part_counts = acc.parts.iter().copied();
     let limit_states = spec
         .limit_states
         .iter()
         .zip(&acc.limit)
-        .map(|((d, _), k)| ProportionReport::new(d, *k, acc.valid))
+        .map(|(l, k)| {
+            let parts: Vec<(&str, &str, u64)> = l
+                .parts
+                .iter()
+                .zip(part_counts.by_ref())
+                .map(|(p, c)| (p.id, p.prose.as_str(), c))
+                .collect();
+            ProportionReport::new(l.id, &l.prose, *k, acc.valid, &parts)
+        })
         .collect();
     use rayon::prelude::*;
     let outputs = cols
         .par_iter()
         .zip(&acc.moments)
         .zip(&acc.values)
-        .map(|(((_, name), m), v)| OutputStats::new(name, m, v))
+        .map(|(((_, name), m), v)| {
+            let heavy = spec.heavy_tailed.iter().find(|h| h.0 == name).map(|h| h.1);
+            OutputStats::new(name, m, v, heavy)
+        })
         .collect();
     let rules = |names: &[&str], counts: &[u64]| {
         names
@@ -567,8 +661,9 @@ fn summarize(
     };
     Summary {
         study: study.name.clone(),
-        study_hash: crate::report::summary::fnv1a_hex(study.resolved_toml().as_bytes()),
+        study_hash: crate::report::summary::fnv1a_hex(study.results_toml().as_bytes()),
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
+        run: None,
         rng: RNG_CONTRACT.to_string(),
         model: study.model.name().to_string(),
         form: (study.model != ModelKind::Penetration).then_some(study.form),

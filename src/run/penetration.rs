@@ -1,6 +1,6 @@
 //! The run spec of the penetration model.
 
-use super::{FlagColumn, RunSpec};
+use super::{FlagColumn, LimitState, RunSpec};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::common::KernelParams;
 use crate::kernels::penetration::{INVALID_RULES, OUTPUT_NAMES, PenetrationKernel, flags};
@@ -60,7 +60,8 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
     );
     let mut limit_states = Vec::new();
     if limits.h > 0.0 {
-        limit_states.push((
+        limit_states.push(LimitState::simple(
+            "depth",
             format!(
                 "q_t > h = {} m (penetration deeper than the plate)",
                 limits.h
@@ -69,13 +70,15 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
         ));
     }
     if limits.perforation_factor > 0.0 {
-        limit_states.push((
+        limit_states.push(LimitState::simple(
+            "perforation",
             format!("q_t > {} h (perforation proxy)", limits.perforation_factor),
             flags::PERFORATION,
         ));
     }
     if limits.spall_factor > 0.0 {
-        limit_states.push((
+        limit_states.push(LimitState::simple(
+            "spall",
             format!("q_t > {} h (spall proxy)", limits.spall_factor),
             flags::SPALL,
         ));
@@ -103,5 +106,7 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
         flagged_rules: Vec::new(),
         t_unit: "",
         headline: vec!["q_t", "q_t_over_D", "v0"],
+        // Every output is a bounded function of positive inputs.
+        heavy_tailed: Vec::new(),
     })
 }

@@ -8,7 +8,7 @@
 //! energy-sink record followed by [`SIM_COLUMNS`] and one flag word (energy-sink flags plus the
 //! bits of [`flags`]).
 
-use super::{Evaluator, FlagColumn, RunSpec};
+use super::{Evaluator, FlagColumn, LimitState, RunSpec};
 use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
 use crate::engine::{Backend, Kernel};
 use crate::error::GpuError;
@@ -236,22 +236,40 @@ pub fn spec(study: &Study) -> RunSpec {
             FlagColumn::bit("fail_t_star", flags::FAIL_T_STAR),
         ],
     );
-    base.limit_states = vec![(
-        "coning grows (simulated T* < 0 or diverged)".to_string(),
-        flags::SIM_GROWS,
-    )];
+    let grows = "coning grows (simulated T* < 0 or diverged)";
+    base.limit_states = vec![LimitState::simple("sim_grows", grows, flags::SIM_GROWS)];
     if let Some(t) = study.limit_state.t_max {
-        base.limit_states.push((
-            format!("simulated coning does not decay with T* < {t} {unit}"),
-            flags::FAIL_T_STAR,
-        ));
+        // FAIL_T_STAR is not (0 < T*_fit < t_max): the coning grows, T* could not be measured
+        // (NaN), or the decay is too slow.
+        base.limit_states.push(
+            LimitState::simple(
+                "t_star_max",
+                format!("simulated coning does not decay with T* < {t} {unit}"),
+                flags::FAIL_T_STAR,
+            )
+            .with_parts(&[
+                ("sim_grows", grows.to_string(), flags::SIM_GROWS),
+                (
+                    "undetermined",
+                    "T* not measurable (undetermined run)".to_string(),
+                    flags::UNDETERMINED,
+                ),
+                (
+                    "t_star_ge_t_max",
+                    format!("decays, but T* >= {t} {unit}"),
+                    0,
+                ),
+            ]),
+        );
     }
-    base.limit_states.push((
-        "unstable by Eq. 6 (energy sink)".to_string(),
+    base.limit_states.push(LimitState::simple(
+        "eq6_unstable",
+        "unstable by Eq. 6 (energy sink)",
         es::flags::FAIL_UNSTABLE,
     ));
-    base.limit_states.push((
-        "unstable by the linear cubic".to_string(),
+    base.limit_states.push(LimitState::simple(
+        "cubic_unstable",
+        "unstable by the linear cubic",
         flags::LIN_UNSTABLE,
     ));
     base.counters = vec![
@@ -264,5 +282,18 @@ pub fn spec(study: &Study) -> RunSpec {
         ("disagree: cubic vs simulation", flags::LIN_VS_SIM),
     ];
     base.headline = vec!["T", "T_fit", "T_lin", "T_over_Tfit"];
+    base.heavy_tailed
+        .extend(super::dualspin::CUBIC_HEAVY_TAILED);
+    let measured_t =
+        "the measured T*: ~ 1 / (decay rate), which crosses 0 at the stability boundary";
+    base.heavy_tailed.extend([
+        ("T_fit", measured_t),
+        ("T_37", measured_t),
+        ("P_star", "the measured period: ~ 1/|lambda|, like P"),
+        (
+            "T_over_Tfit",
+            "T has a pole at lambda = 0 that the measured T*_fit need not share",
+        ),
+    ]);
     base
 }
