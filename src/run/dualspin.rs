@@ -138,7 +138,7 @@ pub fn spec(study: &Study) -> RunSpec {
         flagged_rules: UNREALIZABLE_RULES.to_vec(),
         t_unit: unit,
         headline: {
-            let mut h = vec!["lambda", "T", "T_abs_min", "P"];
+            let mut h = vec!["lambda", "T", "decay_rate", "T_abs_min", "P"];
             if study.limit_state.t0.is_some() {
                 h.push("sigma_min");
                 if study.form.is_physical() {
