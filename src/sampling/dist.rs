@@ -346,7 +346,7 @@ pub fn normal_cdf(x: f64) -> f64 {
     if x.is_infinite() {
         return if x > 0.0 { 1.0 } else { 0.0 };
     }
-    0.5 * crate::stats::proportion::erfc(-x / std::f64::consts::SQRT_2)
+    0.5 * super::special::erfc(-x / std::f64::consts::SQRT_2)
 }
 
 #[cfg(test)]

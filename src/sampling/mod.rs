@@ -2,3 +2,4 @@
 
 pub mod dist;
 pub mod philox;
+pub mod special;

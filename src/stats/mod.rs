@@ -10,8 +10,8 @@
 //!   with NaN and infinities counted apart;
 //! * [`quantile`]: exact type-7 sample quantiles;
 //! * [`proportion`]: Wilson and Clopper-Pearson intervals and the exact
-//!   one-sided upper bound on a failure probability, with the special
-//!   functions they need.
+//!   one-sided upper bound on a failure probability (their special
+//!   functions are in [`crate::sampling::special`]).
 
 pub mod moments;
 pub mod proportion;
