@@ -4,9 +4,16 @@
 //!
 //! They sit in `sampling` because the distributions' CDFs and quantiles use
 //! them, and the proportion intervals of `stats` (above) are Beta and normal
-//! quantiles. They use only `+ - * /`, `sqrt`, `exp`, `ln`, `ln_1p` and
-//! `powf` of the platform's libm, so results can differ between platforms in
-//! the last bits; no kernel output depends on them.
+//! quantiles. `+ - * /` and `sqrt` are correctly rounded, so identical on
+//! every platform; `exp`, `ln`, `ln_1p` and `powf` are the platform libm's,
+//! which may differ in the last bits, so the interval bounds in summary.json
+//! and the truncated normal's descriptor constants (rounded once to `f32`) are
+//! identical only between platforms whose libm agrees.
+//!
+//! Hand-written rather than `statrs`: its `inv_beta_reg` (0.18) is off by up
+//! to `1.6e-3` relative at the Clopper-Pearson arguments of `n = 1e6` (ours
+//! agree with scipy to `1e-11`), and differs in the last bits at every
+//! interval of the shipped studies.
 
 use std::f64::consts::{FRAC_2_SQRT_PI, PI, SQRT_2};
 
