@@ -59,24 +59,24 @@ impl Cavity {
     }
 }
 
-/// `lam = eps_l^(1/3)` (§4.1: `a^3 = eps_l k^3` from mass conservation of the swept shell).
+/// `lam = eps_l^(1/3)` (§0 step 3; §4.1: `a^3 = eps_l k^3` from mass conservation of the swept shell).
 pub fn lambda(eps_l: f64) -> f64 {
     eps_l.cbrt()
 }
 
-/// `B1 = (1 - lam)/(1 - lam^3) = 1/(1 + lam + lam^2)` (§4.5); 1 when incompressible,
+/// `B1 = (1 - lam)/(1 - lam^3) = 1/(1 + lam + lam^2)` (§0 step 3, §4.5); 1 when incompressible,
 /// 1/3 at full compaction.
 pub fn b1(lam: f64) -> f64 {
     1.0 / (1.0 + lam + lam * lam)
 }
 
-/// `B2 = (3/2) B1 + lam/2` (§4.5); `lam/2` is the momentum flux through the locking shock.
+/// `B2 = (3/2) B1 + lam/2` (§0 step 3, §4.5); `lam/2` is the momentum flux through the locking shock.
 /// 3/2 when incompressible, 1 at full compaction.
 pub fn b2(lam: f64) -> f64 {
     1.5 * b1(lam) + 0.5 * lam
 }
 
-/// `x_b = 1 - exp(-Y/(2G))` (§4.4: yield at `eps_e = Y/(3G)`), written `-expm1` because
+/// `x_b = 1 - exp(-Y/(2G))` (§0 step 4; §4.4: yield at `eps_e = Y/(3G)`), written `-expm1` because
 /// `Y/(2G) ~ 0.007` (the f32 twin needs an `expm1` too, or a short series).
 pub fn elastic_plastic_boundary(strength: &Strength) -> f64 {
     -(-strength.yield_stress / (2.0 * strength.shear_modulus)).exp_m1()

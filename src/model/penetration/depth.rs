@@ -48,7 +48,7 @@ pub struct Penetration {
     pub shallow_stop: bool,
 }
 
-/// Added-mass ratio `mu = m_added/M` in the deep phase (design §5.1, §5.3).
+/// Added-mass ratio `mu = m_added/M` in the deep phase (design §0 step 5, §5.1, §5.3).
 ///
 /// Projected: `rho B1 R A = mu M`, `mu = (3/4) B1 rho/rho_p`. Cosine: the added mass
 /// `(2/3) pi R^3 rho B1`, `mu_c = B1 rho/(2 rho_p)`. 0 when the B1 term is dropped.
@@ -101,7 +101,7 @@ pub fn projected(r: &Resistance, v: f64) -> Penetration {
 }
 
 /// `j(zeta; mu) = int_0^zeta s/(1 + mu s) dz` with `s = 2z - z^2`, the wetted-area integral
-/// of the projected shallow phase (design §5.1), for `zeta` in `[0, 1]`.
+/// of the projected shallow phase (design §0 step 5, §5.1), for `zeta` in `[0, 1]`.
 pub fn j_integral(zeta: f64, mu: f64) -> f64 {
     if mu * zeta < J_SERIES_MU_ZETA_MAX {
         j_series(zeta, mu)
