@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::golden::Case as Golden;
 use dispersion::engine::trajectory::{
     GpuRunOptions, TrajectoryKernel, TrajectoryPipeline, run_cpu, run_gpu,
 };
@@ -14,60 +15,17 @@ use dispersion::kernels::coning::{
 use dispersion::model::dualspin::eom::Groups;
 use dispersion::model::dualspin::sim::{self, SimOptions, Status};
 
-/// One golden case of `tests/data/dualspin_golden.json`.
-struct Golden {
-    id: String,
-    groups: Groups,
-    /// (T37, Tfit, P) of the DOP853 reference, of the f64 RK4 check and of the f32 delta run.
-    reference: [f64; 3],
-    rk4_f64: [f64; 3],
-    f32_delta: [f64; 3],
-    rel_tol: [f64; 3],
-    nsteps: u64,
-}
-
-fn golden_path() -> std::path::PathBuf {
-    match std::env::var_os("DISPERSION_GOLDEN") {
+/// The golden file: `DISPERSION_GOLDEN` or the repository's.
+fn golden() -> Vec<Golden> {
+    let path = match std::env::var_os("DISPERSION_GOLDEN") {
         Some(p) => p.into(),
         None => {
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dualspin_golden.json")
         }
-    }
-}
-
-fn golden() -> Vec<Golden> {
-    let path = golden_path();
+    };
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("reading {} (set DISPERSION_GOLDEN): {e}", path.display()));
-    let v: serde_json::Value = serde_json::from_str(&text).expect("golden JSON parses");
-    let f = |x: &serde_json::Value, k: &str| x[k].as_f64().unwrap_or_else(|| panic!("field {k}"));
-    let triple = |x: &serde_json::Value| [f(x, "T37"), f(x, "Tfit"), f(x, "P")];
-    v["cases"]
-        .as_array()
-        .expect("cases")
-        .iter()
-        .map(|c| {
-            let i = &c["inputs"];
-            Golden {
-                id: c["id"].as_str().expect("id").to_string(),
-                groups: Groups {
-                    alpha: f(i, "alpha"),
-                    beta1: f(i, "beta1"),
-                    beta2: f(i, "beta2"),
-                    gamma: f(i, "gamma"),
-                    rho: f(i, "rho"),
-                    r: f(i, "r"),
-                    sigma: f(i, "sigma"),
-                    eta: f(i, "eta"),
-                },
-                reference: triple(&c["reference"]),
-                rk4_f64: triple(&c["rk4_check"]["f64"]),
-                f32_delta: triple(&c["rk4_check"]["f32_delta"]),
-                rel_tol: triple(&c["rel_tol"]),
-                nsteps: c["rk4_check"]["f64"]["nsteps"].as_u64().expect("nsteps"),
-            }
-        })
-        .collect()
+    common::golden::parse(&text)
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -232,7 +190,10 @@ fn golden_f32_twin_matches_the_f64_reference() {
         assert_eq!(res.status, Status::Ok, "{}: {res:?}", g.id);
         let got = [res.t_37, res.t_fit, res.p_star];
         let names = ["T37", "Tfit", "P*"];
-        let mut line = format!("{:32} steps {:6} (f64 RK4 {:6})", g.id, res.steps, g.nsteps);
+        let mut line = format!(
+            "{:32} steps {:6} (f64 RK4 {:6})",
+            g.id, res.steps, g.rk4_steps
+        );
         for i in 0..3 {
             let e = rel(got[i], g.reference[i]);
             line += &format!(
@@ -240,7 +201,7 @@ fn golden_f32_twin_matches_the_f64_reference() {
                 names[i],
                 got[i],
                 e,
-                rel(got[i], g.rk4_f64[i]),
+                rel(got[i], g.rk4[i]),
                 rel(got[i], g.f32_delta[i])
             );
             assert!(
@@ -255,7 +216,7 @@ fn golden_f32_twin_matches_the_f64_reference() {
             // The twin must be as good as the design's own f32 delta-state run: that run is within
             // 1.1e-5 of f64 RK4 on every case (docs/dualspin.md §7).
             assert!(
-                rel(got[i], g.rk4_f64[i]) < 1e-5,
+                rel(got[i], g.rk4[i]) < 1e-5,
                 "{}: {} off the f64 RK4 check",
                 g.id,
                 names[i]
@@ -263,11 +224,11 @@ fn golden_f32_twin_matches_the_f64_reference() {
         }
         let grid_steps = res.steps as f64;
         assert!(
-            rel(grid_steps, g.nsteps as f64) < 2e-3,
+            rel(grid_steps, g.rk4_steps as f64) < 2e-3,
             "{}: {} steps vs {}",
             g.id,
             res.steps,
-            g.nsteps
+            g.rk4_steps
         );
         eprintln!("{line}");
     }

@@ -13,8 +13,6 @@ use dispersion::model::dualspin::eom::Groups as G64;
 use dispersion::model::dualspin::linear;
 use dispersion::sampling::dist::Distribution as D;
 
-const GOLDEN: &str = include_str!("data/dualspin_golden.json");
-
 /// Group inputs in the kernel's slot order: alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma.
 #[derive(Debug, Clone, Copy)]
 struct Case {
@@ -129,29 +127,21 @@ fn random_cases(n: usize, rho_max: f64, seed: u64) -> Vec<Case> {
 
 #[test]
 fn golden_t_lin_and_p_lin_cpu_and_gpu() {
-    let json: serde_json::Value = serde_json::from_str(GOLDEN).expect("golden json parses");
-    let cases_json = json["cases"].as_array().expect("cases");
-    let num = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k}"));
     let mut cases = Vec::new();
     let mut refs = Vec::new();
-    for c in cases_json {
-        let i = &c["inputs"];
+    for c in common::golden::CASES.iter() {
+        let g = &c.groups;
         cases.push(Case {
-            alpha: num(i, "alpha") as f32,
-            beta1: num(i, "beta1") as f32,
-            beta2: num(i, "beta2") as f32,
-            rho: num(i, "rho") as f32,
-            sigma: num(i, "sigma") as f32,
-            eta: num(i, "eta") as f32,
-            r: num(i, "r") as f32,
-            gamma: num(i, "gamma") as f32,
+            alpha: g.alpha as f32,
+            beta1: g.beta1 as f32,
+            beta2: g.beta2 as f32,
+            rho: g.rho as f32,
+            sigma: g.sigma as f32,
+            eta: g.eta as f32,
+            r: g.r as f32,
+            gamma: g.gamma as f32,
         });
-        let r = &c["reference"];
-        refs.push((
-            c["id"].as_str().expect("id").to_owned(),
-            num(r, "T_lin"),
-            num(r, "P_lin"),
-        ));
+        refs.push((c.id.clone(), c.t_lin, c.p_lin));
     }
     assert!(!cases.is_empty(), "golden cases present");
     let k = batch(&cases);
@@ -460,15 +450,10 @@ fn sink_words_and_fast_path_match() {
 }
 
 fn parity(kernel: &CubicKernel, n: u64) {
-    let Some(mut gpu) = common::gpu() else { return };
+    let Some(c) = common::twin_parity(kernel, 3, n, &[]) else {
+        return;
+    };
     let w = kernel.record_words();
-    let mut g = vec![0u32; n as usize * w];
-    gpu.eval(kernel, 3, n, &mut g).expect("GPU evaluation");
-    let mut c = vec![0u32; n as usize * w];
-    CpuBackend::new(None).eval(kernel, 3, n, &mut c);
-    if let Some(d) = common::first_difference(&g, &c, w) {
-        panic!("kernel {}: {d}", kernel.name());
-    }
     let stable = (0..n as usize)
         .filter(|&i| c[i * w + w - 1] & flags::STABLE != 0)
         .count();

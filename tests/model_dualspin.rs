@@ -9,11 +9,11 @@ use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::energy_sink::{
     EnergySinkConsts, EnergySinkKernel, FORM_GROUPS, FORM_PHYSICAL_IJ, N_OUTPUTS, flags,
 };
-use dispersion::model::dualspin::energy_sink::{self as es, SinkGroups};
+use dispersion::model::dualspin::energy_sink as es;
+use dispersion::model::dualspin::eom::Groups;
 use dispersion::model::dualspin::inputs::{Form, derive};
 use dispersion::sampling::dist::Distribution as D;
 
-const GOLDEN: &str = include_str!("data/dualspin_golden.json");
 const TABLE1: &str = include_str!("data/table1_paper.csv");
 
 /// Relative tolerance of the f32 kernel: a dozen roundings of 2^-24 each, with margin.
@@ -33,19 +33,12 @@ fn groups_consts() -> EnergySinkConsts {
 fn eval_rows(rows: &[[f64; 9]]) -> Vec<Vec<u32>> {
     let given: Vec<f32> = rows.iter().flat_map(|r| r.map(|x| x as f32)).collect();
     let k = EnergySinkKernel::batch(groups_consts(), 9, given);
-    let w = k.record_words();
-    let mut cpu = vec![0u32; rows.len() * w];
-    CpuBackend::new(None).eval(&k, 0, rows.len() as u64, &mut cpu);
-    if let Some(mut gpu) = common::gpu() {
-        let mut g = vec![0u32; rows.len() * w];
-        gpu.eval(&k, 0, rows.len() as u64, &mut g)
-            .expect("GPU batch evaluation");
-        assert!(
-            common::first_difference(&cpu, &g, w).is_none(),
-            "GPU differs: {:?}",
-            common::first_difference(&cpu, &g, w)
-        );
-    }
+    let (w, n) = (k.record_words(), rows.len() as u64);
+    let cpu = common::twin_parity(&k, 0, n, &[]).unwrap_or_else(|| {
+        let mut cpu = vec![0u32; rows.len() * w];
+        CpuBackend::new(None).eval(&k, 0, n, &mut cpu);
+        cpu
+    });
     cpu.chunks(w).map(<[u32]>::to_vec).collect()
 }
 
@@ -59,44 +52,27 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 
 #[test]
 fn golden_analytic_blocks() {
-    let g: serde_json::Value = serde_json::from_str(GOLDEN).expect("golden json");
-    let cases = g["cases"].as_array().expect("cases");
-    let f = |c: &serde_json::Value, k: &str| c["inputs"][k].as_f64().expect("input");
+    let cases = &*common::golden::CASES;
     let rows: Vec<[f64; 9]> = cases
         .iter()
         .map(|c| {
-            ["alpha", "beta1", "beta2", "rho", "sigma", "eta", "r"]
-                .map(|k| f(c, k))
-                .iter()
-                .copied()
-                .chain([1.0, f(c, "gamma")])
-                .collect::<Vec<_>>()
-                .try_into()
-                .expect("nine inputs")
+            let g = &c.groups;
+            [
+                g.alpha, g.beta1, g.beta2, g.rho, g.sigma, g.eta, g.r, 1.0, g.gamma,
+            ]
         })
         .collect();
     let recs = eval_rows(&rows);
-    for ((c, rec), row) in cases.iter().zip(&recs).zip(&rows) {
-        let a = &c["analytic"];
-        let id = c["id"].as_str().expect("id");
-        let sg = SinkGroups {
-            alpha: row[0],
-            beta1: row[1],
-            beta2: row[2],
-            rho: row[3],
-            sigma: row[4],
-            eta: row[5],
-            r: row[6],
-        };
+    for (c, rec) in cases.iter().zip(&recs) {
+        let (id, g) = (&c.id, &c.groups);
         let want = [
-            ("lambda", 8, a["lambda_"].as_f64(), es::lambda(&sg)),
-            ("Lambda", 9, a["Lambda"].as_f64(), es::cap_lambda(&sg)),
-            ("T", 10, a["T_eq5"].as_f64(), es::time_constant(&sg)),
-            ("Tmin", 12, a["Tmin_eq8"].as_f64(), es::t_abs_min(&sg)),
-            ("P", 13, a["P_eq27"].as_f64(), es::period(&sg)),
+            ("lambda", 8, c.lambda, es::lambda(g)),
+            ("Lambda", 9, c.cap_lambda, es::cap_lambda(g)),
+            ("T", 10, c.t_eq5, es::time_constant(g)),
+            ("Tmin", 12, c.t_min_eq8, es::t_abs_min(g)),
+            ("P", 13, c.p_eq27, es::period(g)),
         ];
         for (name, j, golden, reference) in want {
-            let golden = golden.expect("golden value");
             assert!(
                 close(reference, golden, 1e-12),
                 "{id} {name}: f64 reference {reference} vs golden {golden}"
@@ -108,11 +84,7 @@ fn golden_analytic_blocks() {
             );
         }
         let stable = rec[9 + N_OUTPUTS - 1] & flags::STABLE != 0;
-        assert_eq!(
-            stable,
-            a["eq6_stable"].as_bool().expect("flag"),
-            "{id}: Eq. 6 flag"
-        );
+        assert_eq!(stable, c.eq6_stable, "{id}: Eq. 6 flag");
     }
 }
 
@@ -140,14 +112,15 @@ fn table1_rows_and_optimal_damping() {
     }
     let recs = eval_rows(&rows);
     for ((row, rec), opt) in rows.iter().zip(&recs).zip(optimal) {
-        let sg = SinkGroups {
+        let sg = Groups {
             alpha: row[0],
             beta1: row[1],
             beta2: row[2],
+            gamma: row[8],
             rho: row[3],
+            r: row[6],
             sigma: row[4],
             eta: row[5],
-            r: row[6],
         };
         let t = es::time_constant(&sg);
         assert!(
@@ -280,14 +253,15 @@ fn physical_inputs_match_an_f64_derivation() {
     ] {
         assert!(close(o(j), want, F32_REL), "{name}: {} vs {want}", o(j));
     }
-    let sg = SinkGroups {
+    let sg = Groups {
         alpha: d.alpha,
         beta1: d.beta1,
         beta2: d.beta2,
+        gamma: d.gamma,
         rho: d.rho,
+        r: 0.3,
         sigma: d.sigma,
         eta: d.eta,
-        r: 0.3,
     };
     let t_seconds = es::time_constant(&sg) / 6.3;
     assert!(

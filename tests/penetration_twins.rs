@@ -648,41 +648,6 @@ fn study_kernel(o: &Options, dists: Vec<Descriptor>) -> PenetrationKernel {
     .expect("valid kernel")
 }
 
-fn gpu_parity(k: &PenetrationKernel, start: u64, n: u64) -> Option<Vec<u32>> {
-    let mut gpu = common::gpu()?;
-    let w = k.record_words();
-    let mut g = vec![0u32; n as usize * w];
-    let t = std::time::Instant::now();
-    gpu.eval(k, start, n, &mut g).expect("GPU evaluation");
-    let gpu_s = t.elapsed().as_secs_f64();
-    let t = std::time::Instant::now();
-    let c = cpu_records(k, start, n, None);
-    let cpu_s = t.elapsed().as_secs_f64();
-    eprintln!("{n} samples: GPU {gpu_s:.2} s, CPU {cpu_s:.2} s");
-    if let Some(d) = common::first_difference(&g, &c, w) {
-        // Which record words differ, by column name, for diagnosis.
-        let names = k.column_names();
-        let mut per_word = vec![0usize; w];
-        for (gr, cr) in g.chunks_exact(w).zip(c.chunks_exact(w)) {
-            for (j, n) in per_word.iter_mut().enumerate() {
-                *n += usize::from(gr[j] != cr[j]);
-            }
-        }
-        let counts: Vec<String> = names
-            .iter()
-            .zip(&per_word)
-            .filter(|(_, n)| **n > 0)
-            .map(|(name, n)| format!("{name}: {n}"))
-            .collect();
-        panic!(
-            "penetration {:?}: {d}; differing words by column: {}",
-            k.pc,
-            counts.join(", ")
-        );
-    }
-    Some(c)
-}
-
 /// Counts of the flag bits over records.
 fn flag_counts(rec: &[u32], w: usize) -> [usize; 5] {
     let mut c = [0usize; 5];
@@ -700,7 +665,7 @@ fn flag_counts(rec: &[u32], w: usize) -> [usize; 5] {
 fn dispersed_steel_on_2024_cpu_gpu_identical() {
     let k = study_kernel(&DEFAULT, steel_on_2024_dists());
     let n = 100_000;
-    let Some(rec) = gpu_parity(&k, 0, n) else {
+    let Some(rec) = common::twin_parity(&k, 0, n, &k.column_names()) else {
         return;
     };
     let w = k.record_words();
@@ -811,7 +776,8 @@ fn every_option_cpu_gpu_identical() {
     for (i, o) in every_option().iter().enumerate() {
         for with_g in [false, true] {
             let k = study_kernel(o, wide_dists(with_g));
-            let Some(rec) = gpu_parity(&k, 1000 * i as u64, 4000) else {
+            let Some(rec) = common::twin_parity(&k, 1000 * i as u64, 4000, &k.column_names())
+            else {
                 return;
             };
             let w = k.record_words();

@@ -7,18 +7,6 @@ use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, FORM_GROUPS};
 use dispersion::sampling::dist::Distribution as D;
 
-fn parity(kernel: &dyn Kernel, n: u64) {
-    let Some(mut gpu) = common::gpu() else { return };
-    let w = kernel.record_words();
-    let mut g = vec![0u32; n as usize * w];
-    gpu.eval(kernel, 3, n, &mut g).expect("GPU evaluation");
-    let mut c = vec![0u32; n as usize * w];
-    CpuBackend::new(None).eval(kernel, 3, n, &mut c);
-    if let Some(d) = common::first_difference(&g, &c, w) {
-        panic!("kernel {}: {d}", kernel.name());
-    }
-}
-
 fn groups_kernel() -> EnergySinkKernel {
     let dists = [
         D::Uniform { min: 0.3, max: 2.0 },
@@ -73,12 +61,12 @@ fn groups_kernel() -> EnergySinkKernel {
 
 #[test]
 fn energy_sink_groups_bit_identical() {
-    parity(&groups_kernel(), 20_000);
+    common::twin_parity(&groups_kernel(), 3, 20_000, &[]);
 }
 
 #[test]
 fn energy_sink_physical_bit_identical() {
-    parity(&common::physical_sink(), 20_000);
+    common::twin_parity(&common::physical_sink(), 3, 20_000, &[]);
 }
 
 #[test]
@@ -113,13 +101,5 @@ fn energy_sink_degenerate_rows_bit_identical() {
             i % w
         );
     }
-    let Some(mut gpu) = common::gpu() else { return };
-    let mut g = vec![0u32; rows.len() * w];
-    gpu.eval(&k, 0, rows.len() as u64, &mut g)
-        .expect("GPU evaluation");
-    assert!(
-        common::first_difference(&g, &c, w).is_none(),
-        "{:?}",
-        common::first_difference(&g, &c, w)
-    );
+    common::twin_parity(&k, 0, rows.len() as u64, &[]);
 }

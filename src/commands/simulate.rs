@@ -22,7 +22,7 @@ use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
 use crate::engine::{Backend, BackendChoice};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, finish, rec};
-use crate::model::dualspin::energy_sink::{self as es, SinkGroups};
+use crate::model::dualspin::energy_sink as es;
 use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::history::{self, History};
 use crate::model::dualspin::inputs::{self as ds, Form};
@@ -96,22 +96,11 @@ pub fn simulate_cases(
         .iter()
         .zip(records.chunks_exact(rec::WORDS))
         .zip(groups)
-        .map(|((c, r), &g)| {
-            let sg = SinkGroups {
-                alpha: g.alpha,
-                beta1: g.beta1,
-                beta2: g.beta2,
-                rho: g.rho,
-                sigma: g.sigma,
-                eta: g.eta,
-                r: g.r,
-            };
-            Outcome {
-                groups: g,
-                t_eq5: es::time_constant(&sg),
-                p_eq27: es::period(&sg),
-                sim: finish(c, r),
-            }
+        .map(|((c, r), &g)| Outcome {
+            groups: g,
+            t_eq5: es::time_constant(&g),
+            p_eq27: es::period(&g),
+            sim: finish(c, r),
         })
         .collect())
 }

@@ -1,7 +1,11 @@
-//! Shared helpers of the integration tests: GPU gating and small builders.
+//! Shared helpers of the integration tests: GPU gating, twin parity, the golden cases and small
+//! builders.
 #![allow(dead_code, reason = "each test binary uses a different subset")]
 
-use dispersion::engine::{AdapterPolicy, GpuContext};
+pub mod golden;
+
+use dispersion::engine::{AdapterPolicy, GpuContext, Kernel, cpu::CpuBackend};
+pub use dispersion::model::dualspin::eom::Groups;
 
 /// The GPU context for twin tests, per `DISPERSION_GPU_TESTS` = require | auto | skip
 /// (default: require when `CI` is set, auto otherwise). `None` means "skip", said loudly.
@@ -44,6 +48,52 @@ pub fn first_difference(a: &[u32], b: &[u32], words: usize) -> Option<String> {
         b[pos],
         f32::from_bits(b[pos])
     ))
+}
+
+/// Twin parity of a batch kernel: `n` records from sample `start` on the GPU and on the CPU must be
+/// bit-identical. Returns the CPU records, or `None` (having evaluated nothing) without a GPU. On a
+/// difference it panics counting the differing words by column (named by `columns`, by index past
+/// its end).
+pub fn twin_parity(kernel: &dyn Kernel, start: u64, n: u64, columns: &[&str]) -> Option<Vec<u32>> {
+    let mut gpu = gpu()?;
+    let w = kernel.record_words();
+    let mut g = vec![0u32; n as usize * w];
+    let t = std::time::Instant::now();
+    gpu.eval(kernel, start, n, &mut g).expect("GPU evaluation");
+    let gpu_s = t.elapsed().as_secs_f64();
+    let mut c = vec![0u32; n as usize * w];
+    let t = std::time::Instant::now();
+    CpuBackend::new(None).eval(kernel, start, n, &mut c);
+    let cpu_s = t.elapsed().as_secs_f64();
+    eprintln!(
+        "{} {n} samples: GPU {gpu_s:.2} s, CPU {cpu_s:.2} s",
+        kernel.name()
+    );
+    if let Some(d) = first_difference(&g, &c, w) {
+        let mut per_word = vec![0usize; w];
+        for (gr, cr) in g.chunks_exact(w).zip(c.chunks_exact(w)) {
+            for (j, n) in per_word.iter_mut().enumerate() {
+                *n += usize::from(gr[j] != cr[j]);
+            }
+        }
+        let counts: Vec<String> = per_word
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(j, n)| {
+                format!(
+                    "{}: {n}",
+                    columns.get(j).map_or(j.to_string(), |c| c.to_string())
+                )
+            })
+            .collect();
+        panic!(
+            "kernel {}: {d}; differing words by column: {}",
+            kernel.name(),
+            counts.join(", ")
+        );
+    }
+    Some(c)
 }
 
 /// A sampled physical-form energy-sink kernel (13 dispersed SI inputs), shared by the twin

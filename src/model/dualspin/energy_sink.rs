@@ -1,32 +1,24 @@
 //! f64 reference of the energy-sink formulas (Eqs. 4, 2c, 5, 6, 8, 27, 29, sigma_min), written
 //! directly from the paper, independently of the f32 kernel. The tests compare the kernel
-//! against it and against the golden values; the chart and report code use it on the host.
+//! against it and against the golden values; the chart and report code use it on the host. The
+//! formulas read only the paper's groups of [`Groups`], not `gamma`.
 
-/// The nondimensional groups needed by Eqs. 4-8.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SinkGroups {
-    pub alpha: f64,
-    pub beta1: f64,
-    pub beta2: f64,
-    pub rho: f64,
-    pub sigma: f64,
-    pub eta: f64,
-    pub r: f64,
-}
+use super::eom::Groups;
 
-/// Eq. 4: lambda, the bushing's excitation frequency in units of Omega.
-pub fn lambda(g: &SinkGroups) -> f64 {
+/// Eq. 4: `lambda = rho (alpha - 1) + beta1 - r`, the coning rate in C of the rigid spacecraft
+/// and the bushing's excitation frequency, in units of Omega.
+pub fn lambda(g: &Groups) -> f64 {
     g.rho * (g.alpha - 1.0) + g.beta1 - g.r
 }
 
-/// Eq. 2c: Lambda.
-pub fn cap_lambda(g: &SinkGroups) -> f64 {
+/// Eq. 2c: `Lambda = rho (alpha beta2 - beta1) + beta1 (beta2 - 1)`, the bending excitation.
+pub fn cap_lambda(g: &Groups) -> f64 {
     g.rho * (g.alpha * g.beta2 - g.beta1) + g.beta1 * (g.beta2 - 1.0)
 }
 
 /// Eq. 5: T in units of 1/Omega; infinite (signed by Eq. 6, + when neutral) when the decay
 /// rate vanishes.
-pub fn time_constant(g: &SinkGroups) -> f64 {
+pub fn time_constant(g: &Groups) -> f64 {
     let l = lambda(g);
     let cl = cap_lambda(g);
     let den = cl * cl * g.eta * (g.alpha * g.rho + g.beta1) * l;
@@ -41,12 +33,12 @@ pub fn time_constant(g: &SinkGroups) -> f64 {
 }
 
 /// Eq. 6: (alpha rho + beta1) lambda; stable when > 0.
-pub fn eq6_product(g: &SinkGroups) -> f64 {
+pub fn eq6_product(g: &Groups) -> f64 {
     (g.alpha * g.rho + g.beta1) * lambda(g)
 }
 
 /// Eq. 8: |T|min over eta, in units of 1/Omega.
-pub fn t_abs_min(g: &SinkGroups) -> f64 {
+pub fn t_abs_min(g: &Groups) -> f64 {
     let cl = cap_lambda(g);
     let den = cl * cl * (g.alpha * g.rho + g.beta1).abs();
     if den == 0.0 {
@@ -57,7 +49,7 @@ pub fn t_abs_min(g: &SinkGroups) -> f64 {
 }
 
 /// Eq. 27: bending period P in units of 1/Omega.
-pub fn period(g: &SinkGroups) -> f64 {
+pub fn period(g: &Groups) -> f64 {
     let l = lambda(g);
     if l == 0.0 {
         f64::INFINITY
@@ -67,7 +59,7 @@ pub fn period(g: &SinkGroups) -> f64 {
 }
 
 /// Eq. 29 divided by J Omega^3 xi^2.
-pub fn dissipation_coefficient(g: &SinkGroups) -> f64 {
+pub fn dissipation_coefficient(g: &Groups) -> f64 {
     let l = lambda(g);
     let cl = cap_lambda(g);
     let num = g.eta * l * l * cl * cl;
@@ -79,12 +71,12 @@ pub fn dissipation_coefficient(g: &SinkGroups) -> f64 {
 }
 
 /// The sigma_min guideline: the stiffness below which a destabilizing |T| < T0 is possible.
-pub fn sigma_min(g: &SinkGroups, t0: f64) -> f64 {
+pub fn sigma_min(g: &Groups, t0: f64) -> f64 {
     let cl = cap_lambda(g);
     0.5 * cl * cl * (t0 * (g.alpha * g.rho + g.beta1)).abs()
 }
 
 /// The damping that minimizes |T| (the "optimal" eta of Table 1): sigma / |lambda|.
-pub fn eta_optimal(g: &SinkGroups) -> f64 {
+pub fn eta_optimal(g: &Groups) -> f64 {
     g.sigma / lambda(g).abs()
 }

@@ -100,7 +100,7 @@ pub fn record(g: &Groups, opts: &SimOptions) -> History {
 
 #[cfg(test)]
 mod tests {
-    use super::super::sim::golden::CASES;
+    use super::super::golden::CASES;
     use super::*;
 
     #[test]

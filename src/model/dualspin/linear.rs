@@ -9,6 +9,7 @@
 //! Host-side f64 only: nothing here runs in a kernel, so it may use `/`, `sqrt` and iteration.
 //! It must not do I/O or validate inputs.
 
+use super::energy_sink::lambda;
 use super::eom::Groups;
 use std::f64::consts::PI;
 use std::ops::{Add, Div, Mul, Sub};
@@ -78,16 +79,6 @@ pub struct LinearMode {
     pub t_lin: f64,
     /// `2 pi / |Im(s)|` (tau), the C-frame period of that mode.
     pub p_lin: f64,
-}
-
-/// `lambda = rho (alpha - 1) + beta1 - r` (Eq. 4): the coning rate in C of the rigid spacecraft.
-pub(super) fn lambda(g: &Groups) -> f64 {
-    g.rho * (g.alpha - 1.0) + g.beta1 - g.r
-}
-
-/// `Lambda = rho (alpha beta2 - beta1) + beta1 (beta2 - 1)` (Eq. 4): the bending excitation.
-pub(super) fn big_lambda(g: &Groups) -> f64 {
-    g.rho * (g.alpha * g.beta2 - g.beta1) + g.beta1 * (g.beta2 - 1.0)
 }
 
 /// `I_b = beta2 (1 - beta2) - gamma`, the free-free bending inertia (§2); positive when admissible.
@@ -213,8 +204,9 @@ pub fn s_bound(g: &Groups) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::energy_sink::cap_lambda;
     use super::super::eom::{Dynamics, ExactModel};
-    use super::super::sim::golden::CASES;
+    use super::super::golden::CASES;
     use super::*;
 
     fn rel(a: f64, b: f64) -> f64 {
@@ -223,7 +215,7 @@ mod tests {
 
     #[test]
     fn dominant_mode_matches_the_golden_t_lin_and_p_lin() {
-        for c in &CASES {
+        for c in CASES.iter() {
             let m = dominant_mode(&c.groups);
             assert!(
                 rel(m.t_lin, c.t_lin) < 1e-8,
@@ -244,7 +236,7 @@ mod tests {
 
     #[test]
     fn roots_solve_the_cubic() {
-        for c in &CASES {
+        for c in CASES.iter() {
             let coef = cubic_coefficients(&c.groups);
             let scale = coef.iter().map(|z| z.abs()).fold(0.0, f64::max);
             for z in cubic_roots(&c.groups) {
@@ -265,7 +257,7 @@ mod tests {
     /// steady spin (u1 decouples at first order, §3b).
     #[test]
     fn roots_are_eigenvalues_of_the_exact_model() {
-        for c in &CASES {
+        for c in CASES.iter() {
             let jac = jacobian(&c.groups);
             for s in cubic_roots(&c.groups) {
                 let off = C64::new(s.re + 0.05 * s.abs(), s.im);
@@ -339,7 +331,7 @@ mod tests {
 
     #[test]
     fn s_bound_bounds_every_root() {
-        for c in &CASES {
+        for c in CASES.iter() {
             let bound = s_bound(&c.groups);
             for z in cubic_roots(&c.groups) {
                 assert!(
@@ -354,10 +346,10 @@ mod tests {
 
     #[test]
     fn eq_4_groups_match_the_golden_analytic_block() {
-        for c in &CASES {
+        for c in CASES.iter() {
             assert!(rel(lambda(&c.groups), c.lambda) < 1e-12, "{}: lambda", c.id);
             assert!(
-                rel(big_lambda(&c.groups), c.big_lambda) < 1e-12,
+                rel(cap_lambda(&c.groups), c.cap_lambda) < 1e-12,
                 "{}: Lambda",
                 c.id
             );

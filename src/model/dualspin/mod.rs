@@ -7,3 +7,9 @@ pub mod history;
 pub mod inputs;
 pub mod linear;
 pub mod sim;
+
+#[cfg(test)]
+use eom::Groups;
+#[cfg(test)]
+#[path = "../../../tests/common/golden.rs"]
+mod golden;

@@ -9,6 +9,7 @@
 //! Units: nondimensional (`J = 1`, `Omega = 1`); times in units of tau, rates in units of Omega.
 //! No I/O, no threads, no validation of the groups (the study does that).
 
+use super::energy_sink::{cap_lambda, lambda, period};
 use super::eom::{Dynamics, ExactModel, Groups, State};
 use super::linear::{self, LinearMode};
 use std::f64::consts::{E, TAU};
@@ -111,8 +112,7 @@ pub struct SimResult {
 /// The grid, step and horizon of §6-§7 (the step cap is applied by the caller).
 pub fn grid(g: &Groups) -> Grid {
     let mode = linear::dominant_mode(g);
-    let p = TAU / linear::lambda(g).abs();
-    let p_min = p.min(mode.p_lin);
+    let p_min = period(g).min(mode.p_lin);
     let dtau = p_min.min(TAU) / SAMPLES_PER_PERIOD;
     let substeps = ((dtau * linear::s_bound(g)).ceil() as u64).max(1);
     let tau_end = (HORIZON_T * mode.t_lin.abs() + HORIZON_P * p_min).min(TAU_MAX);
@@ -132,10 +132,10 @@ pub fn grid(g: &Groups) -> Grid {
 /// `th3 = -u cos - v sin`, which has `th3' = -v lam` at tau = 0. The printed sign excites a bending
 /// transient: T*_fit barely moves (< 2e-3) but T*_37 does (G01: 10.66 here, 8.68 with `-v lam`).
 pub fn initial_state(g: &Groups, xi0: f64) -> State {
-    let lam = linear::lambda(g);
+    let lam = lambda(g);
     let den = g.sigma * g.sigma + g.eta * g.eta * lam * lam;
-    let u = xi0 * linear::big_lambda(g) * g.sigma / den;
-    let v = xi0 * linear::big_lambda(g) * g.eta * lam / den;
+    let u = xi0 * cap_lambda(g) * g.sigma / den;
+    let v = xi0 * cap_lambda(g) * g.eta * lam / den;
     [-v, -u, g.rho, xi0, 0.0, u * lam, v * lam]
 }
 
@@ -295,474 +295,10 @@ fn ls_slope(v: &[f64], first: usize, dtau: f64) -> f64 {
 }
 
 #[cfg(test)]
-pub(super) mod golden {
-    //! The golden cases of `tests/data/dualspin_golden.json`, transcribed (no file I/O in tests).
-    use super::super::eom::Groups;
-
-    /// One triple of protocol measures.
-    pub(in super::super) struct Expect {
-        pub t_37: f64,
-        pub t_fit: f64,
-        pub p_star: f64,
-    }
-
-    /// One golden case: inputs, analytic block, DOP853 reference, f64 RK4 check and tolerances.
-    pub(in super::super) struct Case {
-        pub id: &'static str,
-        pub groups: Groups,
-        pub lambda: f64,
-        pub big_lambda: f64,
-        pub t_eq5: f64,
-        pub p_eq27: f64,
-        pub reference: Expect,
-        pub rk4: Expect,
-        pub rk4_steps: u64,
-        pub rk4_h: f64,
-        pub t_lin: f64,
-        pub p_lin: f64,
-        pub dtau: f64,
-        pub tau_stop: f64,
-        pub max_bending: f64,
-        pub rel_tol: Expect,
-    }
-
-    pub(in super::super) const CASES: [Case; 11] = [
-        Case {
-            id: "G01_cfg1_sigma0.3",
-            groups: Groups {
-                alpha: 0.9,
-                beta1: 0.8,
-                beta2: 0.6,
-                gamma: 0.0,
-                rho: 0.0,
-                r: 0.0,
-                sigma: 0.3,
-                eta: 0.375,
-            },
-            lambda: 0.8,
-            big_lambda: -0.32000000000000006,
-            t_eq5: 7.3242187499999964,
-            p_eq27: 7.853981633974483,
-            reference: Expect {
-                t_37: 10.66369091402716,
-                t_fit: 9.540347532025196,
-                p_star: 9.94627835829721,
-            },
-            rk4: Expect {
-                t_37: 10.66369685988091,
-                t_fit: 9.540352687602315,
-                p_star: 9.9462792894687,
-            },
-            rk4_steps: 1042,
-            rk4_h: 0.09817477042468103,
-            t_lin: 9.541749081275405,
-            p_lin: 9.945322206451573,
-            dtau: 0.09817477042468103,
-            tau_stop: 102.29811078251764,
-            max_bending: 0.007542472332656506,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G02_cfg1_sigma3",
-            groups: Groups {
-                alpha: 0.9,
-                beta1: 0.8,
-                beta2: 0.6,
-                gamma: 0.0,
-                rho: 0.0,
-                r: 0.0,
-                sigma: 3.0,
-                eta: 3.75,
-            },
-            lambda: 0.8,
-            big_lambda: -0.32000000000000006,
-            t_eq5: 73.24218749999997,
-            p_eq27: 7.853981633974483,
-            reference: Expect {
-                t_37: 73.47903809613584,
-                t_fit: 73.33071414192317,
-                p_star: 7.993043900570717,
-            },
-            rk4: Expect {
-                t_37: 73.47903910060647,
-                t_fit: 73.33071526818205,
-                p_star: 7.99304392946923,
-            },
-            rk4_steps: 8001,
-            rk4_h: 0.032724923474893676,
-            t_lin: 73.34535006979515,
-            p_lin: 7.992940772292381,
-            dtau: 0.09817477042468103,
-            tau_stop: 261.83211272262434,
-            max_bending: 0.0007542472332656508,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G03_cfg1_sigma3_eta1",
-            groups: Groups {
-                alpha: 0.9,
-                beta1: 0.8,
-                beta2: 0.6,
-                gamma: 0.0,
-                rho: 0.0,
-                r: 0.0,
-                sigma: 3.0,
-                eta: 1.0,
-            },
-            lambda: 0.8,
-            big_lambda: -0.32000000000000006,
-            t_eq5: 147.09472656249991,
-            p_eq27: 7.853981633974483,
-            reference: Expect {
-                t_37: 156.1861006583413,
-                t_fit: 156.38030651825383,
-                p_star: 8.10986221375279,
-            },
-            rk4: Expect {
-                t_37: 156.18610383577766,
-                t_fit: 156.38030970168418,
-                p_star: 8.109862355046262,
-            },
-            rk4_steps: 9564,
-            rk4_h: 0.04908738521234052,
-            t_lin: 156.4093289429103,
-            p_lin: 8.109731229308165,
-            dtau: 0.09817477042468103,
-            tau_stop: 469.4717521708247,
-            max_bending: 0.0010306506022413294,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G04_cfg2_sigma0.15",
-            groups: Groups {
-                alpha: 1.2,
-                beta1: 1.1,
-                beta2: 0.8,
-                gamma: 0.0,
-                rho: 0.0,
-                r: 0.0,
-                sigma: 0.15,
-                eta: 0.136,
-            },
-            lambda: 1.1,
-            big_lambda: -0.21999999999999997,
-            t_eq5: 5.634881095392873,
-            p_eq27: 5.711986642890532,
-            reference: Expect {
-                t_37: 7.327129747795373,
-                t_fit: 5.329016816511182,
-                p_star: 8.279658020145007,
-            },
-            rk4: Expect {
-                t_37: 7.327151763057541,
-                t_fit: 5.329020932041396,
-                p_star: 8.279658597325316,
-            },
-            rk4_steps: 789,
-            rk4_h: 0.08924979129516457,
-            t_lin: 5.328185637761077,
-            p_lin: 8.280935741613357,
-            dtau: 0.08924979129516457,
-            tau_stop: 70.41808533188484,
-            max_bending: 0.010384736529578402,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G05_cfg2_sigma1.5",
-            groups: Groups {
-                alpha: 1.2,
-                beta1: 1.1,
-                beta2: 0.8,
-                gamma: 0.0,
-                rho: 0.0,
-                r: 0.0,
-                sigma: 1.5,
-                eta: 1.36,
-            },
-            lambda: 1.1,
-            big_lambda: -0.21999999999999997,
-            t_eq5: 56.34881095392874,
-            p_eq27: 5.711986642890532,
-            reference: Expect {
-                t_37: 52.340924044154136,
-                t_fit: 52.02309880957267,
-                p_star: 5.807691463376673,
-            },
-            rk4: Expect {
-                t_37: 52.340930538463574,
-                t_fit: 52.0231052612983,
-                p_star: 5.807691726268336,
-            },
-            rk4_steps: 4194,
-            rk4_h: 0.044624895647582284,
-            t_lin: 52.02837879449507,
-            p_lin: 5.807726156900098,
-            dtau: 0.08924979129516457,
-            tau_stop: 187.1568123459601,
-            max_bending: 0.0010384736529578402,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G06_cfg3rec_sigma0.1",
-            groups: Groups {
-                alpha: 1.5,
-                beta1: 0.1,
-                beta2: 0.1,
-                gamma: 0.0,
-                rho: 0.1,
-                r: 0.0,
-                sigma: 0.1,
-                eta: 0.6666666666666667,
-            },
-            lambda: 0.15000000000000002,
-            big_lambda: -0.085,
-            t_eq5: 110.72664359861592,
-            p_eq27: 41.8879020478639,
-            reference: Expect {
-                t_37: 134.7805098829382,
-                t_fit: 135.12315220414197,
-                p_star: 44.64755876705174,
-            },
-            rk4: Expect {
-                t_37: 134.78050989570505,
-                t_fit: 135.12315223828602,
-                p_star: 44.64755876794106,
-            },
-            rk4_steps: 15418,
-            rk4_h: 0.04908738521234052,
-            t_lin: 135.2187317349573,
-            p_lin: 44.669198718178805,
-            dtau: 0.09817477042468103,
-            tau_stop: 756.829305203866,
-            max_bending: 0.0060104076400856535,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G07_rotor_bushing_unstable",
-            groups: Groups {
-                alpha: 1.5,
-                beta1: 0.75,
-                beta2: 0.5,
-                gamma: 0.03,
-                rho: 0.0,
-                r: 1.0,
-                sigma: 1.0,
-                eta: 4.0,
-            },
-            lambda: -0.25,
-            big_lambda: -0.375,
-            t_eq5: -18.962962962962962,
-            p_eq27: 25.132741228718345,
-            reference: Expect {
-                t_37: -24.553063684715315,
-                t_fit: -25.283373045246776,
-                p_star: 21.303898782696088,
-            },
-            rk4: Expect {
-                t_37: -24.553063693435842,
-                t_fit: -25.28337305433823,
-                p_star: 21.30389878380351,
-            },
-            rk4_steps: 1524,
-            rk4_h: 0.032724923474893676,
-            t_lin: -25.25072207538232,
-            p_lin: 21.326658301945642,
-            dtau: 0.09817477042468103,
-            tau_stop: 49.87278337573797,
-            max_bending: 0.015697470129303684,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G08_rotor_bushing_stable",
-            groups: Groups {
-                alpha: 1.6,
-                beta1: 1.25,
-                beta2: 0.6,
-                gamma: 0.05,
-                rho: 0.0,
-                r: 1.0,
-                sigma: 10.0,
-                eta: 40.0,
-            },
-            lambda: 0.25,
-            big_lambda: -0.5,
-            t_eq5: 64.0,
-            p_eq27: 25.132741228718345,
-            reference: Expect {
-                t_37: 61.41801687915362,
-                t_fit: 61.15736924890776,
-                p_star: 26.935718396070794,
-            },
-            rk4: Expect {
-                t_37: 61.41801687424216,
-                t_fit: 61.157369252498114,
-                p_star: 26.935718396255876,
-            },
-            rk4_steps: 94691,
-            rk4_h: 0.004268468279333958,
-            t_lin: 61.16169408528345,
-            p_lin: 26.93756361159101,
-            dtau: 0.09817477042468103,
-            tau_stop: 404.1855298384118,
-            max_bending: 0.00035355339059327376,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G09_half_rate_bushing",
-            groups: Groups {
-                alpha: 1.5,
-                beta1: 1.0,
-                beta2: 0.5,
-                gamma: 0.02,
-                rho: -0.3,
-                r: 0.5,
-                sigma: 2.0,
-                eta: 5.0,
-            },
-            lambda: 0.35,
-            big_lambda: -0.425,
-            t_eq5: 40.62373612546623,
-            p_eq27: 17.951958020513104,
-            reference: Expect {
-                t_37: 43.28072492057496,
-                t_fit: 43.18060702820873,
-                p_star: 19.63715395821881,
-            },
-            rk4: Expect {
-                t_37: 43.2807249275112,
-                t_fit: 43.18060691001479,
-                p_star: 19.637153948555355,
-            },
-            rk4_steps: 11712,
-            rk4_h: 0.02454369260617026,
-            t_lin: 43.19391727636828,
-            p_lin: 19.638927917347214,
-            dtau: 0.09817477042468103,
-            tau_stop: 287.45572780346606,
-            max_bending: 0.0015992254762521156,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G10_counterrot_typeII_unstable",
-            groups: Groups {
-                alpha: 1.5,
-                beta1: 1.25,
-                beta2: 0.5,
-                gamma: 0.04,
-                rho: -1.5,
-                r: 0.0,
-                sigma: 2.0,
-                eta: 4.0,
-            },
-            lambda: 0.5,
-            big_lambda: 0.125,
-            t_eq5: -256.0,
-            p_eq27: 12.566370614359172,
-            reference: Expect {
-                t_37: -265.3444410660199,
-                t_fit: -266.70441221652413,
-                p_star: 12.463502182187234,
-            },
-            rk4: Expect {
-                t_37: -265.3444414864732,
-                t_fit: -266.7044125427582,
-                p_star: 12.463502184640678,
-            },
-            rk4_steps: 21696,
-            rk4_h: 0.02454369260617026,
-            t_lin: -265.23605735810037,
-            p_lin: 12.469706910919687,
-            dtau: 0.09817477042468103,
-            tau_stop: 532.4999547834699,
-            max_bending: 0.0031367978829104012,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-        Case {
-            id: "G11_typeIV_unstable",
-            groups: Groups {
-                alpha: 0.9,
-                beta1: 0.75,
-                beta2: 0.5,
-                gamma: 0.0,
-                rho: -3.0,
-                r: 0.0,
-                sigma: 2.0,
-                eta: 2.0,
-            },
-            lambda: 1.0499999999999998,
-            big_lambda: 0.5249999999999999,
-            t_eq5: -7.451153029384324,
-            p_eq27: 5.983986006837702,
-            reference: Expect {
-                t_37: -9.425589757428408,
-                t_fit: -9.518516702114352,
-                p_star: 5.38592098512396,
-            },
-            rk4: Expect {
-                t_37: -9.42559022394409,
-                t_fit: -9.518517172030174,
-                p_star: 5.385921031521765,
-            },
-            rk4_steps: 678,
-            rk4_h: 0.028047106434331292,
-            t_lin: -9.51211722156215,
-            p_lin: 5.385044435391608,
-            dtau: 0.08414131930299387,
-            tau_stop: 19.015938162476616,
-            max_bending: 0.010868972125946922,
-            rel_tol: Expect {
-                t_37: 0.003,
-                t_fit: 0.002,
-                p_star: 0.001,
-            },
-        },
-    ];
-}
-
-#[cfg(test)]
 mod tests {
+    use super::super::energy_sink::time_constant;
     use super::super::eom::BendingLinearModel;
-    use super::golden::CASES;
+    use super::super::golden::CASES;
     use super::*;
 
     fn rel(a: f64, b: f64) -> f64 {
@@ -775,14 +311,6 @@ mod tests {
         for (((name, g), w), t) in ["T37", "Tfit", "P"].iter().zip(got).zip(want).zip(tol) {
             assert!(rel(g, w) < t, "{label}: {name} {g} vs {w}");
         }
-    }
-
-    /// Eq. 5, the energy-sink time constant, for the Table 1 ratios.
-    fn t_eq5(g: &Groups) -> f64 {
-        let lam = linear::lambda(g);
-        let big = linear::big_lambda(g);
-        (g.sigma * g.sigma + lam * lam * g.eta * g.eta)
-            / (big * big * g.eta * (g.alpha * g.rho + g.beta1) * lam)
     }
 
     /// `(sigma, eta, T/T*, P/P*)` of the paper's Table 1, configuration 1 (alpha = 0.9, gamma = 0).
@@ -816,7 +344,7 @@ mod tests {
 
     #[test]
     fn golden_grid_and_steps_match() {
-        for c in &CASES {
+        for c in CASES.iter() {
             let r = simulate(&c.groups, &SimOptions::default());
             assert_eq!(r.status, Status::Ok, "{}", c.id);
             assert_eq!(r.steps, c.rk4_steps, "{}: steps", c.id);
@@ -839,33 +367,30 @@ mod tests {
 
     #[test]
     fn golden_rk4_f64_check_is_reproduced() {
-        for c in &CASES {
+        for c in CASES.iter() {
             let r = simulate(&c.groups, &SimOptions::default());
-            let e = &c.rk4;
-            assert_measures(c.id, &r, [e.t_37, e.t_fit, e.p_star], [1e-9; 3]);
+            assert_measures(&c.id, &r, c.rk4, [1e-9; 3]);
         }
     }
 
     #[test]
     fn golden_reference_is_within_rel_tol() {
-        for c in &CASES {
+        for c in CASES.iter() {
             let r = simulate(&c.groups, &SimOptions::default());
-            let (e, tol) = (&c.reference, &c.rel_tol);
-            assert_measures(
-                c.id,
-                &r,
-                [e.t_37, e.t_fit, e.p_star],
-                [tol.t_37, tol.t_fit, tol.p_star],
-            );
+            assert_measures(&c.id, &r, c.reference, c.rel_tol);
         }
     }
 
     #[test]
     fn golden_analytic_block() {
-        for c in &CASES {
-            let p = TAU / linear::lambda(&c.groups).abs();
-            assert!(rel(t_eq5(&c.groups), c.t_eq5) < 1e-9, "{}: T (Eq. 5)", c.id);
-            assert!(rel(p, c.p_eq27) < 1e-9, "{}: P (Eq. 27)", c.id);
+        for c in CASES.iter() {
+            let t = time_constant(&c.groups);
+            assert!(rel(t, c.t_eq5) < 1e-9, "{}: T (Eq. 5)", c.id);
+            assert!(
+                rel(period(&c.groups), c.p_eq27) < 1e-9,
+                "{}: P (Eq. 27)",
+                c.id
+            );
         }
     }
 
@@ -885,8 +410,8 @@ mod tests {
         for (g, row) in cfg1.chain(cfg2).zip(rows) {
             let r = simulate(&g, &opts);
             assert_eq!(r.status, Status::Ok, "{g:?}");
-            let t_ratio = t_eq5(&g) / r.t_fit;
-            let p_ratio = TAU / linear::lambda(&g).abs() / r.p_star;
+            let t_ratio = time_constant(&g) / r.t_fit;
+            let p_ratio = period(&g) / r.p_star;
             assert!(
                 (t_ratio - row[2]).abs() < 0.05,
                 "{g:?}: T/T* {t_ratio} vs {}",
@@ -922,7 +447,7 @@ mod tests {
             ..SimOptions::default()
         };
         let r = simulate(&g, &opts);
-        let lam = linear::lambda(&g);
+        let lam = lambda(&g);
         assert_eq!(
             r.status,
             Status::Capped,
@@ -1034,10 +559,10 @@ mod tests {
     fn initial_state_is_eqs_25_26_as_printed() {
         let (g, xi0) = (CASES[8].groups, 0.01);
         let x = initial_state(&g, xi0);
-        let lam = linear::lambda(&g);
+        let lam = lambda(&g);
         let den = g.sigma * g.sigma + g.eta * g.eta * lam * lam;
-        let u = xi0 * linear::big_lambda(&g) * g.sigma / den;
-        let v = xi0 * linear::big_lambda(&g) * g.eta * lam / den;
+        let u = xi0 * cap_lambda(&g) * g.sigma / den;
+        let v = xi0 * cap_lambda(&g) * g.eta * lam / den;
         assert_eq!(
             x,
             [-v, -u, g.rho, xi0, 0.0, u * lam, v * lam],
