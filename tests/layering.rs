@@ -19,7 +19,6 @@ const KNOWN_UPWARD: &[(&str, &str)] = &[
     ("model", "kernels"),
     ("model", "report"),
     ("model", "study"),
-    ("sampling", "stats"),
     ("shaders", "engine"),
     ("shaders", "kernels"),
     ("study", "run"),
