@@ -3,6 +3,7 @@
 use crate::cli::ChartArgs;
 use crate::error::{InputError, InputProblem};
 use crate::model::dualspin::charts;
+use crate::report::chart;
 
 /// Parse `lo..hi`.
 pub fn parse_range(field: &str, s: &str) -> Result<(f64, f64), InputProblem> {
@@ -73,7 +74,6 @@ pub fn chart_command(a: &ChartArgs) -> anyhow::Result<()> {
             E::Range { field, .. } if *field == "rho_range" => "--rho-range",
             E::Range { .. } => "--alpha-range",
             E::GridSize { .. } => "--grid",
-            E::Plot(_) => "chart",
         };
         cl(InputProblem::new(flag, "", e.to_string()))
     };
@@ -87,11 +87,13 @@ pub fn chart_command(a: &ChartArgs) -> anyhow::Result<()> {
         .into());
     }
     if let Some(p) = &a.svg {
-        let svg = charts::chart_svg(a.beta1, alpha, rho, na, nr).map_err(as_input)?;
+        let g = charts::ChartGrid::new(a.beta1, alpha, rho, na, nr).map_err(as_input)?;
+        let svg = chart::chart_svg(&g)
+            .map_err(|e| cl(InputProblem::new("chart", "", format!("chart plot: {e}"))))?;
         super::write_atomic(p, svg.as_bytes())?;
     }
     if let Some(p) = &a.csv {
-        super::write_atomic(p, charts::chart_csv(&grid).as_bytes())?;
+        super::write_atomic(p, chart::chart_csv(&grid).as_bytes())?;
     }
     let count = |t: charts::RegionType| grid.iter().filter(|g| g.2 == t).count();
     println!(

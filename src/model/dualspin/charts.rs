@@ -9,13 +9,10 @@
 //! Eq. (6) is an energy-sink estimate and is reliable only where |T| >> P; the Monte Carlo
 //! classifies stability from the simulation or the cubic, not from these charts.
 //!
-//! Pure computation: the SVG and CSV come back as strings.
+//! Pure computation: the regions, curves and grid come back as data; `report::chart` draws
+//! them.
 
 use std::fmt;
-
-use crate::report::svg::{
-    Anchor, Axis, Color, Dash, LegendPlace, Plot, PlotError, Stroke, Swatch, TextStyle,
-};
 
 /// Upper end of the paper's alpha interval (beta1, 2): I/J < 2 for any axisymmetric body.
 pub const ALPHA_MAX: f64 = 2.0;
@@ -121,8 +118,6 @@ pub enum ChartError {
     },
     /// A grid size must lie in [`GRID_SIZES`].
     GridSize { field: &'static str, value: usize },
-    /// The plot rejected an axis.
-    Plot(PlotError),
 }
 
 impl fmt::Display for ChartError {
@@ -142,25 +137,11 @@ impl fmt::Display for ChartError {
                 GRID_SIZES.start(),
                 GRID_SIZES.end()
             ),
-            ChartError::Plot(e) => write!(f, "chart plot: {e}"),
         }
     }
 }
 
-impl std::error::Error for ChartError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            ChartError::Plot(e) => Some(e),
-            _ => None,
-        }
-    }
-}
-
-impl From<PlotError> for ChartError {
-    fn from(e: PlotError) -> Self {
-        ChartError::Plot(e)
-    }
-}
+impl std::error::Error for ChartError {}
 
 /// One of the three curves where S_0 or S_1 changes sign.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -198,19 +179,6 @@ impl BoundaryLine {
                 c: 1.0 - beta1,
                 p: 1.0,
             },
-        }
-    }
-
-    fn stroke(self) -> Stroke {
-        let (color, dash) = match self {
-            BoundaryLine::AxialMomentum => (Color::BLACK, Dash::Solid),
-            BoundaryLine::Lambda0 => (Color::rgb(0x1f, 0x4e, 0x9c), Dash::Dashed),
-            BoundaryLine::Lambda1 => (Color::rgb(0xb2, 0x18, 0x2b), Dash::DashDot),
-        };
-        Stroke {
-            color,
-            width: 2.0,
-            dash,
         }
     }
 }
@@ -438,6 +406,37 @@ impl ChartGrid {
         })
     }
 
+    pub fn beta1(&self) -> f64 {
+        self.domain.beta1
+    }
+
+    pub fn alpha_range(&self) -> (f64, f64) {
+        self.domain.alpha
+    }
+
+    pub fn rho_range(&self) -> (f64, f64) {
+        self.domain.rho
+    }
+
+    pub fn n_alpha(&self) -> usize {
+        self.n_alpha
+    }
+
+    pub fn n_rho(&self) -> usize {
+        self.n_rho
+    }
+
+    /// The chart cut into exact polygons of one type each (in (alpha, rho)); the grid's cells
+    /// play no part.
+    pub fn regions(&self) -> Vec<(RegionType, Vec<(f64, f64)>)> {
+        self.domain.regions()
+    }
+
+    /// The boundary lines inside the chart, as in [`boundary_curves`].
+    pub fn curves(&self) -> Vec<Curve> {
+        self.domain.curves()
+    }
+
     /// Centre of alpha cell `i` (for `i < n_alpha`).
     pub fn alpha(&self, i: usize) -> f64 {
         cell_centre(self.domain.alpha, i, self.n_alpha)
@@ -489,229 +488,6 @@ pub fn boundary_curves(
     rho_range: (f64, f64),
 ) -> Result<Vec<Curve>, ChartError> {
     Ok(Domain::new(beta1, alpha_range, rho_range)?.curves())
-}
-
-fn region_color(t: RegionType) -> Color {
-    match t {
-        RegionType::Boundary => Color::WHITE,
-        RegionType::I => Color::rgb(0xb8, 0xe1, 0x86),
-        RegionType::II => Color::rgb(0x92, 0xc5, 0xde),
-        RegionType::III => Color::rgb(0xfd, 0xd4, 0x9e),
-        RegionType::IV => Color::rgb(0xf4, 0xa5, 0x82),
-    }
-}
-
-/// A patch that is not the largest of its type gets a label only with this much room, px.
-const MIN_LABEL_ROOM_PX: f64 = 8.0;
-/// Label font size, px: the room around the label's centre times this, within the limits below.
-const LABEL_SIZE_PER_ROOM: f64 = 1.15;
-const LABEL_SIZE: (f64, f64) = (10.0, 16.0);
-/// Room (px) given up per px of distance from a patch's centroid when choosing the label's
-/// cell, so that a flat ridge of equal room puts the label in its middle.
-const CENTRE_PULL: f64 = 0.02;
-
-/// A Roman numeral to write on the chart.
-struct LabelSite {
-    alpha: f64,
-    rho: f64,
-    region: RegionType,
-    /// Distance from the site to the patch's rim, px.
-    room: f64,
-}
-
-/// Where to write the Roman numerals. For each connected patch of one type on the grid, the
-/// site is the cell with the most room (chamfer distance in px to a cell of another type or to
-/// the chart's edge), pulled slightly towards the patch's centroid. Every patch with room for
-/// a label gets one, and the largest patch of each type always does.
-fn label_sites(grid: &ChartGrid, (wx, wy): (f64, f64)) -> Vec<LabelSite> {
-    let (na, nr) = (grid.n_alpha, grid.n_rho);
-    let types: Vec<RegionType> = grid.points().into_iter().map(|(_, _, t)| t).collect();
-    let neighbours = |i: usize, j: usize| {
-        [
-            (i.wrapping_sub(1), j),
-            (i + 1, j),
-            (i, j.wrapping_sub(1)),
-            (i, j + 1),
-        ]
-        .into_iter()
-        .filter(|&(x, y)| x < na && y < nr)
-    };
-    // Distance transform seeded at cells on a patch's rim, in two chamfer passes.
-    let mut dist: Vec<f64> = (0..na * nr)
-        .map(|k| {
-            let (i, j) = (k % na, k / na);
-            let rim = i == 0
-                || j == 0
-                || i == na - 1
-                || j == nr - 1
-                || neighbours(i, j).any(|(x, y)| types[y * na + x] != types[k]);
-            if rim { 0.0 } else { f64::INFINITY }
-        })
-        .collect();
-    let wd = wx.hypot(wy);
-    let forward = [(-1, 0, wx), (0, -1, wy), (-1, -1, wd), (1, -1, wd)];
-    let backward = forward.map(|(di, dj, w)| (-di, -dj, w));
-    let relax = |dist: &mut Vec<f64>, i: usize, j: usize, steps: &[(isize, isize, f64)]| {
-        for &(di, dj, w) in steps {
-            let (x, y) = (i.wrapping_add_signed(di), j.wrapping_add_signed(dj));
-            if x < na && y < nr {
-                let cand = dist[y * na + x] + w;
-                if cand < dist[j * na + i] {
-                    dist[j * na + i] = cand;
-                }
-            }
-        }
-    };
-    for j in 0..nr {
-        for i in 0..na {
-            relax(&mut dist, i, j, &forward);
-        }
-    }
-    for j in (0..nr).rev() {
-        for i in (0..na).rev() {
-            relax(&mut dist, i, j, &backward);
-        }
-    }
-    // Connected patches (4-neighbours) as (type, size, site cell).
-    let mut seen = vec![false; na * nr];
-    let mut patches: Vec<(RegionType, usize, usize)> = Vec::new();
-    for start in 0..na * nr {
-        if seen[start] || types[start] == RegionType::Boundary {
-            continue;
-        }
-        let t = types[start];
-        let mut cells = vec![start];
-        seen[start] = true;
-        let mut next = 0;
-        while next < cells.len() {
-            let k = cells[next];
-            next += 1;
-            for (x, y) in neighbours(k % na, k / na) {
-                let n = y * na + x;
-                if !seen[n] && types[n] == t {
-                    seen[n] = true;
-                    cells.push(n);
-                }
-            }
-        }
-        let px = |k: usize| ((k % na) as f64 * wx, (k / na) as f64 * wy);
-        let count = cells.len() as f64;
-        let (cx, cy) = cells.iter().fold((0.0, 0.0), |(sx, sy), &k| {
-            let (x, y) = px(k);
-            (sx + x / count, sy + y / count)
-        });
-        let score = |k: usize| {
-            let (x, y) = px(k);
-            dist[k] - CENTRE_PULL * (x - cx).hypot(y - cy)
-        };
-        // Cells are visited in a fixed order, and ties keep the lowest index.
-        let site = cells.iter().copied().fold(start, |best, k| {
-            let (sk, sb) = (score(k), score(best));
-            if sk > sb || (sk == sb && k < best) {
-                k
-            } else {
-                best
-            }
-        });
-        patches.push((t, cells.len(), site));
-    }
-    let largest = |t: RegionType| {
-        patches
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.0 == t)
-            .max_by(|(ka, a), (kb, b)| a.1.cmp(&b.1).then(kb.cmp(ka)))
-            .map(|(k, _)| k)
-    };
-    patches
-        .iter()
-        .enumerate()
-        .filter(|&(k, &(t, _, site))| dist[site] >= MIN_LABEL_ROOM_PX || largest(t) == Some(k))
-        .map(|(_, &(region, _, site))| LabelSite {
-            alpha: grid.alpha(site % na),
-            rho: grid.rho(site / na),
-            region,
-            room: dist[site],
-        })
-        .collect()
-}
-
-/// beta1 for a title: "1.0" rather than "1".
-fn fmt_beta1(beta1: f64) -> String {
-    if beta1.fract() == 0.0 {
-        format!("{beta1:.1}")
-    } else {
-        format!("{beta1}")
-    }
-}
-
-/// The stability chart as an SVG document: regions as exact polygons coloured by type, the
-/// boundary lines on top, a Roman numeral in each region, axes and a legend. The `n_alpha` by
-/// `n_rho` grid only places the labels.
-///
-/// # Errors
-/// As [`ChartGrid::new`].
-pub fn chart_svg(
-    beta1: f64,
-    alpha_range: (f64, f64),
-    rho_range: (f64, f64),
-    n_alpha: usize,
-    n_rho: usize,
-) -> Result<String, ChartError> {
-    let grid = ChartGrid::new(beta1, alpha_range, rho_range, n_alpha, n_rho)?;
-    let domain = grid.domain;
-    let title = format!(
-        "Stability chart, β₁ = {} (Eq. 6, r = 0 and r = 1)",
-        fmt_beta1(beta1)
-    );
-    let x = Axis::linear("α = I/J", domain.alpha.0, domain.alpha.1)?;
-    let y = Axis::linear("ρ = s/Ω", domain.rho.0, domain.rho.1)?;
-    let mut plot = Plot::new(&title, x, y);
-    plot.set_legend_place(LegendPlace::Outside);
-    plot.set_grid_above(true);
-
-    let regions = domain.regions();
-    let curves = domain.curves();
-    for t in RegionType::REGIONS {
-        if regions.iter().any(|(u, _)| *u == t) {
-            plot.legend_entry(t.description(), Swatch::Fill(region_color(t)));
-        }
-    }
-    for line in BoundaryLine::ALL {
-        if curves.iter().any(|c| c.line == line) {
-            plot.legend_entry(line.name(), Swatch::Line(line.stroke()));
-        }
-    }
-    for (t, poly) in &regions {
-        plot.polygon(poly, region_color(*t), 1.0);
-    }
-    for c in &curves {
-        plot.polyline(&c.points, c.line.stroke());
-    }
-    let (w, h) = plot.plot_size();
-    let cell_px = (w / n_alpha as f64, h / n_rho as f64);
-    for site in label_sites(&grid, cell_px) {
-        let style = TextStyle {
-            size: (LABEL_SIZE_PER_ROOM * site.room).clamp(LABEL_SIZE.0, LABEL_SIZE.1),
-            anchor: Anchor::Middle,
-            bold: true,
-            halo: true,
-            ..TextStyle::default()
-        };
-        plot.text(site.alpha, site.rho, site.region.label(), style);
-    }
-    Ok(plot.render())
-}
-
-/// The grid as CSV with header `alpha,rho,type` (type as its integer code 0-4); floats in Rust's
-/// shortest round-trip form, so the text reproduces the f64 values exactly.
-pub fn chart_csv(grid: &[(f64, f64, RegionType)]) -> String {
-    let mut s = String::with_capacity(16 + grid.len() * 32);
-    s.push_str("alpha,rho,type\n");
-    for (alpha, rho, t) in grid {
-        s.push_str(&format!("{alpha},{rho},{}\n", t.code()));
-    }
-    s
 }
 
 #[cfg(test)]
@@ -986,113 +762,6 @@ mod tests {
     }
 
     #[test]
-    fn svg_labels_the_regions_that_exist() {
-        for beta1 in BETAS {
-            let svg = chart_svg(
-                beta1,
-                default_alpha_range(beta1),
-                DEFAULT_RHO_RANGE,
-                300,
-                301,
-            )
-            .expect("valid chart");
-            let g = default_grid(beta1);
-            for t in RegionType::REGIONS {
-                let exists = g.iter().any(|p| p.2 == t);
-                let label = format!(">{}</text>", t.label());
-                assert_eq!(svg.contains(&label), exists, "beta1 = {beta1}: label {t:?}");
-                assert_eq!(
-                    svg.contains(t.description()),
-                    exists,
-                    "beta1 = {beta1}: legend {t:?}"
-                );
-            }
-            let title = format!("Stability chart, β₁ = {}", fmt_beta1(beta1));
-            assert!(svg.contains(&title), "beta1 = {beta1}: title");
-            assert!(
-                svg.contains("α = I/J") && svg.contains("ρ = s/Ω"),
-                "axis labels"
-            );
-            assert_eq!(
-                svg.matches("<text").count(),
-                svg.matches("</text>").count(),
-                "texts closed"
-            );
-            let again = chart_svg(
-                beta1,
-                default_alpha_range(beta1),
-                DEFAULT_RHO_RANGE,
-                300,
-                301,
-            )
-            .expect("valid chart");
-            assert_eq!(svg, again, "deterministic");
-        }
-        assert!(
-            chart_svg(1.0, (1.0, 2.0), (-4.0, 4.0), 50, 51)
-                .expect("valid chart")
-                .contains("Stability chart, β₁ = 1.0 (Eq. 6, r = 0 and r = 1)"),
-            "title format"
-        );
-    }
-
-    #[test]
-    fn label_sites_lie_in_their_regions() {
-        for beta1 in BETAS {
-            let g = ChartGrid::new(
-                beta1,
-                default_alpha_range(beta1),
-                DEFAULT_RHO_RANGE,
-                200,
-                201,
-            )
-            .expect("valid grid");
-            let sites = label_sites(&g, (3.0, 2.5));
-            for s in &sites {
-                assert_eq!(
-                    classify(s.alpha, beta1, s.rho),
-                    s.region,
-                    "site ({}, {})",
-                    s.alpha,
-                    s.rho
-                );
-                assert!(s.room > 0.0, "a site is off the rim");
-            }
-            let mut types: Vec<RegionType> = sites.iter().map(|s| s.region).collect();
-            types.sort();
-            types.dedup();
-            let mut present: Vec<RegionType> = g.points().iter().map(|p| p.2).collect();
-            present.retain(|t| *t != RegionType::Boundary);
-            present.sort();
-            present.dedup();
-            assert_eq!(types, present, "beta1 = {beta1}: every type labelled");
-        }
-    }
-
-    #[test]
-    fn csv_round_trips() {
-        let g = grid(0.75, (0.75, 2.0), (-4.0, 4.0), 3, 2).expect("valid grid");
-        let csv = chart_csv(&g);
-        let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("alpha,rho,type"), "header");
-        assert_eq!(lines.next(), Some("0.9583333333333334,-2,2"), "first row");
-        let rows: Vec<(f64, f64, u8)> = csv
-            .lines()
-            .skip(1)
-            .map(|l| {
-                let f: Vec<&str> = l.split(',').collect();
-                (
-                    f[0].parse().expect("alpha"),
-                    f[1].parse().expect("rho"),
-                    f[2].parse().expect("type"),
-                )
-            })
-            .collect();
-        let want: Vec<(f64, f64, u8)> = g.iter().map(|p| (p.0, p.1, p.2.code())).collect();
-        assert_eq!(rows, want, "exact round trip");
-    }
-
-    #[test]
     fn bad_inputs_name_the_field() {
         let err = |b, a, r, na, nr| {
             ChartGrid::new(b, a, r, na, nr)
@@ -1132,10 +801,6 @@ mod tests {
         assert!(
             boundary_curves(2.5, ok.0, ok.1).is_err(),
             "curves validate too"
-        );
-        assert!(
-            chart_svg(1.0, ok.0, (1.0, 1.0), 10, 10).is_err(),
-            "svg validates too"
         );
     }
 }
