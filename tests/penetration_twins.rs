@@ -1151,7 +1151,8 @@ fn cpu_throughput() {
 #[test]
 #[ignore = "writes files; run explicitly"]
 fn write_curve_charts() {
-    use dispersion::model::penetration::curves::{Alloy, curves_csv, curves_svg, plot_speeds};
+    use dispersion::model::penetration::curves::{Alloy, plot_speeds};
+    use dispersion::report::curves::{curves_csv, curves_svg};
     let dir = std::env::var("PEN_CHART_DIR")
         .unwrap_or_else(|_| std::env::temp_dir().display().to_string());
     for (alloy, name) in [(Alloy::Al2024T3, "2024"), (Alloy::Al6061T6, "6061")] {

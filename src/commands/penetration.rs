@@ -3,9 +3,10 @@
 use super::{PendingOutput, cases};
 use crate::cli::{CurvesArgs, EvalPenetrationArgs};
 use crate::error::{InputError, InputProblem};
-use crate::model::penetration::curves::{self, Alloy};
+use crate::model::penetration::curves::Alloy;
 use crate::model::penetration::inputs::{G_SLOT, SPECS};
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options, evaluate};
+use crate::report::curves;
 use std::fmt::Write as _;
 
 /// Options from the flags.

@@ -1,6 +1,7 @@
 //! Exporters: each returns text or bytes; the command layer writes the files.
 
 pub mod chart;
+pub mod curves;
 pub mod summary;
 pub mod svg;
 
