@@ -2,6 +2,7 @@
 
 pub mod chart;
 pub mod curves;
+pub mod history;
 pub mod summary;
 pub mod svg;
 
