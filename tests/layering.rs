@@ -17,7 +17,6 @@ const KNOWN_UPWARD: &[(&str, &str)] = &[
     ("exact", "sampling"),
     ("kernels", "engine"),
     ("model", "kernels"),
-    ("model", "report"),
     ("model", "study"),
     ("sampling", "stats"),
     ("shaders", "engine"),
