@@ -2,7 +2,8 @@
 //! same kernel as a study (so `--backend gpu` gives the same bits). The output appears only if
 //! every row is valid, and then whole.
 
-use super::{PendingOutput, cases};
+use super::cases;
+use super::output::PendingOutput;
 use crate::cli::EvalArgs;
 use crate::engine::{Backend, BackendChoice, Kernel};
 use crate::error::{InputError, InputProblem};
@@ -227,7 +228,7 @@ impl Chunks {
         let mut records = vec![0u32; self.rows.len() * words];
         backend.eval(&kernel, 0, self.rows.len() as u64, &mut records)?;
         let text = render_rows(&self.rows, &records, words, self.n_inputs);
-        self.out.write(text.as_bytes())
+        self.out.append(text.as_bytes())
     }
 }
 
@@ -241,7 +242,7 @@ pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
         .then_some("must be in [0, 1] (pass --allow-r-outside-unit to explore beyond)");
     let cols = CaseColumns::read(&mut rdr, &source, r_rule)?;
     let mut out = PendingOutput::create(args.output.as_deref())?;
-    out.write(header_line(&cols.header).as_bytes())?;
+    out.append(header_line(&cols.header).as_bytes())?;
     let mut chunks = Chunks {
         choice: args.backend,
         ec: EnergySinkConsts {

@@ -1,6 +1,7 @@
 //! `dispersion eval penetration` (f64 model, one row a case) and `dispersion curves penetration`.
 
-use super::{PendingOutput, cases};
+use super::cases;
+use super::output::PendingOutput;
 use crate::cli::{CurvesArgs, EvalPenetrationArgs};
 use crate::error::{InputError, InputProblem};
 use crate::model::penetration::curves::Alloy;
@@ -81,7 +82,7 @@ pub fn eval_stream<R: std::io::Read>(
     let col = cases::check_header(source, &header, &specs, "unknown column", |s| {
         s.name == SPECS[G_SLOT].name
     })?;
-    out.write(format!("{},{OUTPUT_COLUMNS}\n", header.join(",")).as_bytes())?;
+    out.append(format!("{},{OUTPUT_COLUMNS}\n", header.join(",")).as_bytes())?;
     let mut problems = Vec::new();
     let mut row = String::new();
     let rows = cases::for_each_row(&mut rdr, source, &mut problems, |line, rec, problems| {
@@ -132,7 +133,7 @@ pub fn eval_stream<R: std::io::Read>(
                     let _ = write!(row, ",{v}");
                 }
                 let _ = writeln!(row, ",{}", u8::from(o.shallow_stop));
-                out.write(row.as_bytes())
+                out.append(row.as_bytes())
             }
             Err(e) => {
                 problems.push(InputProblem::new(
@@ -191,7 +192,7 @@ pub fn curves_command(a: &CurvesArgs) -> anyhow::Result<()> {
         .map(|i| lo + (hi - lo) * i as f64 / (a.points - 1) as f64)
         .collect();
     if let Some(p) = &a.csv {
-        super::write_atomic(p, curves::curves_csv(&speeds).as_bytes())?;
+        super::output::write_atomic(p, curves::curves_csv(&speeds).as_bytes())?;
     }
     if let Some(prefix) = &a.svg {
         for alloy in Alloy::ALL {
@@ -200,7 +201,7 @@ pub fn curves_command(a: &CurvesArgs) -> anyhow::Result<()> {
                 Alloy::Al6061T6 => "6061-T6",
             };
             let path = std::path::PathBuf::from(format!("{}_{tag}.svg", prefix.display()));
-            super::write_atomic(&path, curves::curves_svg(alloy, &speeds).as_bytes())?;
+            super::output::write_atomic(&path, curves::curves_svg(alloy, &speeds).as_bytes())?;
             println!("wrote {}", path.display());
         }
     }

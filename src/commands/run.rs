@@ -4,7 +4,7 @@ use crate::cli::RunArgs;
 use crate::run::{CsvSink, RunSpec, SampleSink, run, spec_of};
 use crate::study::{DEFAULT_STUDY, Overrides, Study, parse};
 use anyhow::Context;
-use std::io::{BufWriter, IsTerminal, Write};
+use std::io::{IsTerminal, Write};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -19,7 +19,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .with_context(|| format!("creating output folder '{}'", out.display()))?;
-    super::write_atomic(
+    super::output::write_atomic(
         &out.join("study.resolved.toml"),
         study.resolved_toml().as_bytes(),
     )?;
@@ -48,10 +48,8 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     }
     let csv_bytes = Arc::new(AtomicU64::new(0));
     let mut csv = if study.samples_csv {
-        let f = std::fs::File::create(&csv_path)
-            .with_context(|| format!("creating '{}'", csv_path.display()))?;
         let counted = Counted {
-            inner: BufWriter::with_capacity(1 << 20, f),
+            inner: super::output::PendingOutput::create(Some(&csv_path))?,
             bytes: csv_bytes.clone(),
         };
         Some(CsvSink::new(counted, &spec)?)
@@ -93,14 +91,16 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         b.finish_and_clear();
     }
     if let Some(c) = csv {
-        c.finish()
+        let counted = c
+            .finish()
             .with_context(|| format!("writing '{}'", csv_path.display()))?;
+        counted.inner.commit()?;
     }
     if let Some(note) = &outcome.backend_note {
         eprintln!("note: {note}");
     }
     outcome.summary.run = Some(clock.record());
-    super::write_atomic(
+    super::output::write_atomic(
         &out.join("summary.json"),
         outcome.summary.to_json().as_bytes(),
     )?;

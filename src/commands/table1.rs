@@ -104,7 +104,7 @@ pub fn table1_command(a: &Table1Args) -> anyhow::Result<()> {
     let md = render(&outcomes);
     print!("{md}");
     if let Some(p) = &a.markdown {
-        super::write_atomic(p, md.as_bytes())?;
+        super::output::write_atomic(p, md.as_bytes())?;
     }
     Ok(())
 }

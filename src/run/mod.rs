@@ -244,9 +244,10 @@ impl<W: Write> CsvSink<W> {
         })
     }
 
-    /// Flush everything written.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        self.out.flush()
+    /// Flush everything written and hand the writer back, for the caller to put in place.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
     }
 }
 
