@@ -17,6 +17,37 @@ fn region_color(t: RegionType) -> Color {
     }
 }
 
+/// The paper's Roman numeral of a region, or "boundary".
+const fn region_label(t: RegionType) -> &'static str {
+    match t {
+        RegionType::Boundary => "boundary",
+        RegionType::I => "I",
+        RegionType::II => "II",
+        RegionType::III => "III",
+        RegionType::IV => "IV",
+    }
+}
+
+/// Legend text of a region type.
+const fn region_description(t: RegionType) -> &'static str {
+    match t {
+        RegionType::Boundary => "boundary: S₀ = 0 or S₁ = 0",
+        RegionType::I => "I: stable, r = 0 and r = 1",
+        RegionType::II => "II: stable for r = 1 (rotor) only",
+        RegionType::III => "III: stable for r = 0 (platform) only",
+        RegionType::IV => "IV: unstable, r = 0 and r = 1",
+    }
+}
+
+/// Legend text of a boundary line.
+const fn line_name(line: BoundaryLine) -> &'static str {
+    match line {
+        BoundaryLine::AxialMomentum => "α ρ + β₁ = 0",
+        BoundaryLine::Lambda0 => "λ₀ = 0 (r = 0)",
+        BoundaryLine::Lambda1 => "λ₁ = 0 (r = 1)",
+    }
+}
+
 /// A patch that is not the largest of its type gets a label only with this much room, px.
 const MIN_LABEL_ROOM_PX: f64 = 8.0;
 /// Label font size, px: the room around the label's centre times this, within the limits below.
@@ -184,12 +215,12 @@ pub fn chart_svg(grid: &ChartGrid) -> Result<String, PlotError> {
     let curves = grid.curves();
     for t in RegionType::REGIONS {
         if regions.iter().any(|(u, _)| *u == t) {
-            plot.legend_entry(t.description(), Swatch::Fill(region_color(t)));
+            plot.legend_entry(region_description(t), Swatch::Fill(region_color(t)));
         }
     }
     for line in BoundaryLine::ALL {
         if curves.iter().any(|c| c.line == line) {
-            plot.legend_entry(line.name(), Swatch::Line(line_stroke(line)));
+            plot.legend_entry(line_name(line), Swatch::Line(line_stroke(line)));
         }
     }
     for (t, poly) in &regions {
@@ -208,7 +239,7 @@ pub fn chart_svg(grid: &ChartGrid) -> Result<String, PlotError> {
             halo: true,
             ..TextStyle::default()
         };
-        plot.text(site.alpha, site.rho, site.region.label(), style);
+        plot.text(site.alpha, site.rho, region_label(site.region), style);
     }
     Ok(plot.render())
 }
@@ -274,10 +305,10 @@ mod tests {
             let g = default_grid(beta1);
             for t in RegionType::REGIONS {
                 let exists = g.iter().any(|p| p.2 == t);
-                let label = format!(">{}</text>", t.label());
+                let label = format!(">{}</text>", region_label(t));
                 assert_eq!(svg.contains(&label), exists, "beta1 = {beta1}: label {t:?}");
                 assert_eq!(
-                    svg.contains(t.description()),
+                    svg.contains(region_description(t)),
                     exists,
                     "beta1 = {beta1}: legend {t:?}"
                 );

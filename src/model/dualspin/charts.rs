@@ -56,28 +56,6 @@ impl RegionType {
         self as u8
     }
 
-    /// The paper's Roman numeral, or "boundary".
-    pub const fn label(self) -> &'static str {
-        match self {
-            RegionType::Boundary => "boundary",
-            RegionType::I => "I",
-            RegionType::II => "II",
-            RegionType::III => "III",
-            RegionType::IV => "IV",
-        }
-    }
-
-    /// Legend text.
-    pub const fn description(self) -> &'static str {
-        match self {
-            RegionType::Boundary => "boundary: S₀ = 0 or S₁ = 0",
-            RegionType::I => "I: stable, r = 0 and r = 1",
-            RegionType::II => "II: stable for r = 1 (rotor) only",
-            RegionType::III => "III: stable for r = 0 (platform) only",
-            RegionType::IV => "IV: unstable, r = 0 and r = 1",
-        }
-    }
-
     /// Type from the three factors of S_0 and S_1. Signs are compared instead of multiplying,
     /// so two tiny factors cannot underflow into a false boundary. NaN counts as undetermined.
     fn from_factors(axial: f64, lambda0: f64, lambda1: f64) -> RegionType {
@@ -160,15 +138,6 @@ impl BoundaryLine {
         BoundaryLine::Lambda0,
         BoundaryLine::Lambda1,
     ];
-
-    /// Legend text.
-    pub const fn name(self) -> &'static str {
-        match self {
-            BoundaryLine::AxialMomentum => "α ρ + β₁ = 0",
-            BoundaryLine::Lambda0 => "λ₀ = 0 (r = 0)",
-            BoundaryLine::Lambda1 => "λ₁ = 0 (r = 1)",
-        }
-    }
 
     /// The curve as rho = c / (alpha - p).
     fn hyperbola(self, beta1: f64) -> Hyperbola {
