@@ -26,40 +26,16 @@ use crate::model::dualspin::energy_sink::{self as es, SinkGroups};
 use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::history;
 use crate::model::dualspin::inputs::{self as ds, Form};
-use crate::model::dualspin::sim::{SimOptions, SimResult, Status};
+use crate::model::dualspin::outcome::Outcome;
+use crate::model::dualspin::sim::SimOptions;
 use crate::report::history::{TimeUnit, describe, history_csv, history_svg};
+use crate::report::status_name;
 use crate::sampling::dist::Distribution;
 use crate::study::Input;
 use std::fmt::Write as _;
 
 /// The columns appended to the input columns of a batch.
 const OUTPUT_COLUMNS: &str = "T,T_lin,T_fit,T_37,P,P_star,status,steps";
-
-/// One simulated case: the twin's measures and the energy-sink predictions, all in tau.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Outcome {
-    /// The groups as given (the twin integrates them rounded to f32).
-    pub groups: Groups,
-    /// Eq. 5 T (tau).
-    pub t_eq5: f64,
-    /// Eq. 27 P (tau).
-    pub p_eq27: f64,
-    /// The twin's result (tau).
-    pub sim: SimResult,
-}
-
-impl Outcome {
-    /// `T/T*_fit`, the ratio of the paper's Table 1 (`docs/dualspin.md` §6: T*_37 can measure
-    /// a transient, T*_fit cannot).
-    pub fn t_ratio(&self) -> f64 {
-        self.t_eq5 / self.sim.t_fit
-    }
-
-    /// `P/P*`.
-    pub fn p_ratio(&self) -> f64 {
-        self.p_eq27 / self.sim.p_star
-    }
-}
 
 /// Simulates every case through the f32 twin on the chosen backend. The records, hence the
 /// outcomes, are the same bits on either.
@@ -114,16 +90,6 @@ pub fn simulate_cases(
             }
         })
         .collect())
-}
-
-/// The word for a status in outputs.
-pub fn status_name(s: Status) -> &'static str {
-    match s {
-        Status::Ok => "ok",
-        Status::Capped => "capped",
-        Status::Undetermined => "undetermined",
-        Status::Diverged => "diverged",
-    }
 }
 
 /// `simulate dualspin`: one case from flags, or a CSV of cases.

@@ -5,11 +5,24 @@ pub mod curves;
 pub mod history;
 pub mod summary;
 pub mod svg;
+pub mod table1;
+
+use crate::model::dualspin::sim::Status;
 
 /// Append `v` to a CSV line in the shortest form that reads back to the same f32 (ryu:
 /// identical bits give identical text; NaN and infinities print as `NaN`, `inf`, `-inf`).
 pub fn push_f32(line: &mut String, v: f32) {
     line.push_str(ryu::Buffer::new().format(v));
+}
+
+/// The word for a status in outputs.
+pub fn status_name(s: Status) -> &'static str {
+    match s {
+        Status::Ok => "ok",
+        Status::Capped => "capped",
+        Status::Undetermined => "undetermined",
+        Status::Diverged => "diverged",
+    }
 }
 
 #[cfg(test)]

@@ -6,4 +6,6 @@ pub mod eom;
 pub mod history;
 pub mod inputs;
 pub mod linear;
+pub mod outcome;
 pub mod sim;
+pub mod table1;
