@@ -6,7 +6,9 @@ pub mod eom;
 pub mod history;
 pub mod inputs;
 pub mod linear;
+pub mod outcome;
 pub mod sim;
+pub mod table1;
 
 #[cfg(test)]
 use eom::Groups;
