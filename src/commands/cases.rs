@@ -3,7 +3,7 @@
 //! chunk of rows), never the file.
 
 use crate::error::{InputError, InputProblem};
-use crate::model::dualspin::inputs::InputSpec;
+use crate::study::inputs::InputSpec;
 use std::io::Read;
 
 /// A case file's CSV reader: the fields trimmed of surrounding whitespace.

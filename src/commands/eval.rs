@@ -8,9 +8,10 @@ use crate::cli::EvalArgs;
 use crate::engine::{Backend, BackendChoice, Kernel};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, N_OUTPUTS, flags};
-use crate::model::dualspin::inputs::{self as ds, Form};
+use crate::model::dualspin::inputs::Form;
 use crate::sampling::dist::Distribution;
-use crate::study::Input;
+use crate::study::inputs::{InputSpec, detect_form, specs};
+use crate::study::{Input, check_dualspin_nominal};
 
 /// The parsed cases: form, column names as given, and the slot-ordered values of each row.
 pub struct Cases {
@@ -31,7 +32,7 @@ pub const CHUNK_ROWS: usize = 65_536;
 pub struct CaseColumns {
     pub form: Form,
     pub header: Vec<String>,
-    specs: Vec<&'static ds::InputSpec>,
+    specs: Vec<&'static InputSpec>,
     col_of: Vec<Option<usize>>,
     source: String,
     r_rule: Option<&'static str>,
@@ -39,16 +40,16 @@ pub struct CaseColumns {
 
 impl CaseColumns {
     /// Read and check the header (the names decide the form); `r_rule` as for
-    /// [`ds::check_nominal`].
+    /// [`check_dualspin_nominal`].
     pub fn read<R: std::io::Read>(
         rdr: &mut csv::Reader<R>,
         source: &str,
         r_rule: Option<&'static str>,
     ) -> Result<Self, InputError> {
         let header = cases::read_names(rdr, source)?;
-        let form = ds::detect_form(header.iter().map(String::as_str));
+        let form = detect_form(header.iter().map(String::as_str));
         let unknown = format!("unknown column for the {} form", form.name());
-        let specs = ds::specs(form);
+        let specs = specs(form);
         let col_of = cases::check_header(source, &header, &specs, &unknown, |_| false)?;
         Ok(Self {
             form,
@@ -107,7 +108,7 @@ impl CaseColumns {
         }
         if problems.len() == n_before {
             let mut row_problems = Vec::new();
-            ds::check_nominal(self.form, &inputs, self.r_rule, &mut row_problems);
+            check_dualspin_nominal(self.form, &inputs, self.r_rule, &mut row_problems);
             for p in row_problems {
                 problems.push(InputProblem::new(
                     format!("{source} line {line}: {}", p.field),
@@ -125,7 +126,7 @@ impl CaseColumns {
 }
 
 /// Parse and validate the whole case file text. Every bad cell is reported with line and
-/// column; `r_rule` as for [`ds::check_nominal`].
+/// column; `r_rule` as for [`check_dualspin_nominal`].
 pub fn parse_cases(
     text: &str,
     source: &str,
@@ -251,7 +252,7 @@ pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
             t_max: 0.0,
             allow_r: u32::from(args.allow_r_outside_unit),
         },
-        n_inputs: ds::specs(cols.form).len(),
+        n_inputs: specs(cols.form).len(),
         out,
         backend: None,
         failed: None,

@@ -5,9 +5,10 @@ use super::output::PendingOutput;
 use crate::cli::{CurvesArgs, EvalPenetrationArgs};
 use crate::error::{InputError, InputProblem};
 use crate::model::penetration::curves::Alloy;
-use crate::model::penetration::inputs::{G_SLOT, SPECS};
+use crate::model::penetration::inputs::G_SLOT;
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options, evaluate};
 use crate::report::curves;
+use crate::study::inputs::PENETRATION_SPECS as SPECS;
 use std::fmt::Write as _;
 
 /// Options from the flags.

@@ -31,7 +31,8 @@ use crate::model::dualspin::sim::SimOptions;
 use crate::report::history::{TimeUnit, describe, history_csv, history_svg};
 use crate::report::status_name;
 use crate::sampling::dist::Distribution;
-use crate::study::Input;
+use crate::study::inputs::specs;
+use crate::study::{Input, check_dualspin_nominal};
 use std::fmt::Write as _;
 
 /// The columns appended to the input columns of a batch.
@@ -106,7 +107,7 @@ pub fn simulate_command(a: &SimulateArgs) -> anyhow::Result<()> {
 }
 
 /// The flags of one case in the slot order of the groups form, checked by the rules of
-/// `model::dualspin::inputs` (each field, then alpha > beta1 and admissible gamma) and r in
+/// `study::inputs` (each field, then alpha > beta1 and admissible gamma) and r in
 /// [0, 1].
 fn groups_from_flags(a: &SimulateArgs) -> Result<(Groups, f64), InputError> {
     // clap enforces presence unless --input is given; a missing value reads as NaN and fails.
@@ -123,7 +124,7 @@ fn groups_from_flags(a: &SimulateArgs) -> Result<(Groups, f64), InputError> {
         a.gamma,
     ];
     let mut problems = Vec::new();
-    let specs = ds::specs(Form::Groups);
+    let specs = specs(Form::Groups);
     for (s, &xi) in specs.iter().zip(&x) {
         let verdict = if xi.is_finite() {
             (s.check)(xi)
@@ -148,7 +149,7 @@ fn groups_from_flags(a: &SimulateArgs) -> Result<(Groups, f64), InputError> {
             })
             .collect();
         let mut nominal = Vec::new();
-        ds::check_nominal(Form::Groups, &inputs, None, &mut nominal);
+        check_dualspin_nominal(Form::Groups, &inputs, None, &mut nominal);
         // Its fields read `inputs.alpha (value)`; on the command line they are flags.
         problems.extend(nominal.into_iter().map(|p| InputProblem {
             field: p.field.replace("inputs.", "--").replace(" (value)", ""),
@@ -268,7 +269,7 @@ fn simulate_batch(
 /// The values of every row in slot order, in f64: re-read from the text that `parse_cases` has
 /// validated, since `Cases::values` holds them rounded to f32 (the inputs of `eval`'s kernel).
 fn rows_f64(cases: &Cases) -> Vec<Vec<f64>> {
-    let specs = ds::specs(cases.form);
+    let specs = specs(cases.form);
     let cols: Vec<Option<usize>> = specs
         .iter()
         .map(|s| cases.header.iter().position(|h| h == s.name))

@@ -10,6 +10,7 @@
 use crate::engine::cpu::LaneColumns;
 use crate::exact::{Lanes, Mask, Real, div, finite, mad, mul, normal_or_zero, select};
 use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
+use crate::model::dualspin::inputs::Form;
 use crate::sampling::dist::Descriptor;
 
 /// Input form: the nondimensional groups (alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma).
@@ -18,6 +19,17 @@ pub const FORM_GROUPS: u32 = 0;
 pub const FORM_PHYSICAL_A: u32 = 1;
 /// Input form: physical SI inputs with the system inertias I, J first.
 pub const FORM_PHYSICAL_IJ: u32 = 2;
+
+/// The kernel's code of each input form: the model names the forms, the kernel numbers them.
+impl Form {
+    pub fn code(self) -> u32 {
+        match self {
+            Form::Groups => FORM_GROUPS,
+            Form::PhysicalA => FORM_PHYSICAL_A,
+            Form::PhysicalIJ => FORM_PHYSICAL_IJ,
+        }
+    }
+}
 
 /// Number of input slots of each form.
 pub const N_GROUP_INPUTS: usize = 9;

@@ -40,7 +40,7 @@ fn assert_problem(s: &str, needle: &str) {
 #[test]
 fn default_study_is_valid_and_physical() {
     let s = parse(DEFAULT_STUDY, "default", &Overrides::default()).expect("default study parses");
-    assert_eq!(s.form, ds::Form::PhysicalA, "A1/A2 form");
+    assert_eq!(s.form, Form::PhysicalA, "A1/A2 form");
     assert_eq!(s.inputs.len(), 13, "all physical inputs");
     assert_eq!(s.inputs[0].name, "A1", "slot 0");
     assert_eq!(s.inputs[12].name, "r", "slot 12");
@@ -50,7 +50,7 @@ fn default_study_is_valid_and_physical() {
 #[test]
 fn groups_study_fills_defaults_and_resolves() {
     let s = parse_str(GROUPS).expect("valid");
-    assert_eq!(s.form, ds::Form::Groups, "groups form");
+    assert_eq!(s.form, Form::Groups, "groups form");
     assert_eq!(
         s.inputs[7].dist,
         Distribution::Fixed(1.0),

@@ -1,33 +1,5 @@
-//! Study inputs of the penetration model: names, units and rules in slot order (the kernel's
+//! The f64 model's inputs from the slot-ordered values of a study or cases file (the kernel's
 //! order, `kernels::penetration::INPUT_NAMES`). G is optional (slot 11; default E/3).
-
-use crate::model::dualspin::inputs::{InputSpec, nonneg, positive, spec};
-
-/// The inputs in slot order; C0p and Sp default to the steel of the cases file.
-pub static SPECS: [InputSpec; 12] = [
-    spec("D", "m", positive),
-    spec("rho_p", "kg/m^3", positive),
-    spec("rho", "kg/m^3", positive),
-    spec("Y", "Pa", positive),
-    spec("E", "Pa", positive),
-    spec("Et", "Pa", nonneg),
-    spec("C0", "m/s", positive),
-    spec("S", "1", positive),
-    InputSpec {
-        name: "C0p",
-        unit: "m/s",
-        default: Some(super::Projectile::STEEL_C0),
-        check: positive,
-    },
-    InputSpec {
-        name: "Sp",
-        unit: "1",
-        default: Some(super::Projectile::STEEL_S),
-        check: positive,
-    },
-    spec("V", "m/s", positive),
-    spec("G", "Pa", positive),
-];
 
 /// Slot of the optional shear modulus.
 pub const G_SLOT: usize = 11;

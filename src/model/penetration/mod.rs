@@ -19,7 +19,6 @@ pub mod curves;
 pub mod depth;
 pub mod hugoniot;
 pub mod inputs;
-pub mod setup;
 
 use cavity::{Cavity, Strength};
 use hugoniot::Hugoniot;

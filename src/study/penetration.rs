@@ -1,10 +1,15 @@
-//! The `[options]` and `[limit_state]` tables of a penetration study, and the check of its
-//! nominal design by the f64 model. Messages name the field, the value and what is allowed.
+//! The `[options]` and `[limit_state]` tables of a penetration study, both ways. Messages name the field, the value and what is allowed.
 
-use super::{AddedMass, ForceModel, LockingMode, Options};
 use crate::error::{F32_RANGE_RULE, InputProblem, within_f32};
 use crate::kernels::penetration::LimitState;
-use crate::study::{Input, PenetrationSetup};
+use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
+
+/// Model options and limit states of a penetration study.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PenetrationSetup {
+    pub options: crate::model::penetration::Options,
+    pub limits: crate::kernels::penetration::LimitState,
+}
 
 fn problem(
     ps: &mut Vec<InputProblem>,
@@ -160,24 +165,6 @@ pub fn parse(
     PenetrationSetup {
         options: o,
         limits: l,
-    }
-}
-
-/// Evaluate the nominal design (inputs at their means) with the f64 model: a design the model
-/// rejects is bad input, reported with the model's message.
-pub fn check_nominal(
-    inputs: &[Input],
-    setup: Option<&PenetrationSetup>,
-    ps: &mut Vec<InputProblem>,
-) {
-    let Some(setup) = setup else { return };
-    let x: Vec<f64> = inputs.iter().map(|i| i.dist.mean()).collect();
-    if let Err(e) = super::evaluate(&super::inputs::model_inputs(&x), &setup.options) {
-        ps.push(InputProblem::new(
-            "inputs (nominal design)",
-            "",
-            e.to_string(),
-        ));
     }
 }
 
