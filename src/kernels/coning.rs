@@ -55,6 +55,58 @@ use crate::exact::{Real, atan2, finite, ln, mad, mul, rcp, select, sincos};
 use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::sim::{self, SimOptions, SimResult, Status};
 
+/// The record of a simulated (`dualspin-sim`) sample, which the host assembles from the
+/// energy-sink record and the [`finish`]ed trajectory: the energy-sink words, [`COLUMNS`], then
+/// one flag word holding the energy-sink flags and [`flags`].
+///
+/// [`COLUMNS`]: sim_record::COLUMNS
+/// [`flags`]: sim_record::flags
+pub mod sim_record {
+    use crate::model::dualspin::sim::Status;
+
+    /// Columns after the energy-sink record, in the unit of T where time-like.
+    pub const COLUMNS: [&str; 8] = [
+        "T_lin",
+        "P_lin",
+        "T_fit",
+        "T_37",
+        "P_star",
+        "T_over_Tfit",
+        "steps",
+        "status",
+    ];
+
+    /// Flag bits added to the energy-sink flags (bits 0-3, 8-21, 24-26 are taken).
+    pub mod flags {
+        /// The simulated coning grows (T*_fit < 0, or the run diverged): the limit state.
+        pub const SIM_GROWS: u32 = 1 << 4;
+        /// The linear cubic has a root with a positive real part.
+        pub const LIN_UNSTABLE: u32 = 1 << 5;
+        /// Eq. 6 and the cubic disagree on stability.
+        pub const EQ6_VS_LIN: u32 = 1 << 6;
+        /// Eq. 6 and the simulation disagree (determined runs only).
+        pub const EQ6_VS_SIM: u32 = 1 << 7;
+        /// The cubic and the simulation disagree (determined runs only).
+        pub const LIN_VS_SIM: u32 = 1 << 27;
+        /// Limit state 2: not (0 < T*_fit < t_max).
+        pub const FAIL_T_STAR: u32 = 1 << 28;
+        /// The run could not measure T* (status undetermined).
+        pub const UNDETERMINED: u32 = 1 << 29;
+        /// The run hit the step cap (T*_fit from a partial window).
+        pub const CAPPED: u32 = 1 << 30;
+    }
+
+    /// Status codes of the `status` column (0 ok, 1 capped, 2 undetermined, 3 diverged).
+    pub fn status_code(s: Status) -> u32 {
+        match s {
+            Status::Ok => 0,
+            Status::Capped => 1,
+            Status::Undetermined => 2,
+            Status::Diverged => 3,
+        }
+    }
+}
+
 /// Word offsets of the read-only input record of one trajectory.
 pub mod input {
     /// The groups (f32): alpha, beta1, beta2, gamma, rho, r, sigma, eta.

@@ -119,12 +119,30 @@ pub mod flags {
     pub const DISAGREES_EQ6: u32 = 1 << 1;
     /// No finite roots (see the module docs); the cubic outputs are NaN.
     pub const DEGENERATE: u32 = 1 << 2;
+    /// Set by the host after the kernel (`run::linear`), from the energy-sink Eq. 6 bits (which
+    /// the kernel keeps in the energy-sink part of the record) and `T_lin`:
+    /// linearly unstable (a root with Re s >= 0, not degenerate), the limit state.
+    pub const LIN_UNSTABLE: u32 = 1 << 3;
+    /// Set by the host: Eq. 6 not satisfied (copied from the energy-sink flags).
+    pub const EQ6_UNSTABLE: u32 = 1 << 4;
+    /// Set by the host: Eq. 6 exactly 0 (copied).
+    pub const EQ6_NEUTRAL: u32 = 1 << 5;
+    /// Set by the host: T_lin outside (0, t_max) (only with a t_max).
+    pub const FAIL_T_LIN: u32 = 1 << 6;
     /// The energy-sink invalid-input and unrealizable-groups bits, copied at their positions.
     pub const COPIED_MASK: u32 = (((1 << super::es::INVALID_RULES.len()) - 1)
         << super::es::flags::INVALID_SHIFT)
         | (((1 << super::es::UNREALIZABLE_RULES.len()) - 1)
             << super::es::flags::UNREALIZABLE_SHIFT);
 }
+
+/// The float columns the cubic adds after the energy-sink ones, as (word after the inputs, name).
+pub const COLUMNS: [(usize, &str); 4] = [
+    (rec::RE_S, "Re_s"),
+    (rec::IM_S, "Im_s"),
+    (rec::T_LIN, "T_lin"),
+    (rec::P_LIN, "P_lin"),
+];
 
 /// Kernel-specific f32 constants, emitted into the WGSL module as exact hex floats.
 pub mod consts {

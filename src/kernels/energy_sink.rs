@@ -54,6 +54,9 @@ pub mod flags {
     pub const INVALID_SHIFT: u32 = 8;
     /// First unrealizable-groups bit (see `UNREALIZABLE_RULES`).
     pub const UNREALIZABLE_SHIFT: u32 = 24;
+    /// Unrealizable rule 2, gamma >= beta2 (1 - beta2): no positive bending inertia, so the
+    /// equations of motion have no meaning (a simulated study does not integrate the sample).
+    pub const NO_BENDING_INERTIA: u32 = 1 << (UNREALIZABLE_SHIFT + 2);
 }
 
 /// The rules whose violation makes a sample meaningless (bit `INVALID_SHIFT + i`).
@@ -110,6 +113,31 @@ pub const OUTPUT_NAMES: [&str; 18] = [
     "k_min",
     "decay_rate",
 ];
+
+/// Whether an output means something in a study: `sigma_min` and `k_min` answer "for |T| >= t0"
+/// and need `t0`; `k_min` is a stiffness (N m/rad) and needs the physical form. The kernel
+/// computes them regardless; outputs and statistics leave them out.
+pub fn output_meaningful(name: &str, form: Form, t0_set: bool) -> bool {
+    match name {
+        "sigma_min" => t0_set,
+        "k_min" => t0_set && form.is_physical(),
+        _ => true,
+    }
+}
+
+/// The float output columns of a record, as (word after the inputs, name): the derived groups
+/// (physical inputs only, without a second `r`), then the results that mean something.
+pub fn output_columns(form: Form, t0_set: bool) -> impl Iterator<Item = (usize, &'static str)> {
+    let first = if form.is_physical() { 0 } else { 8 };
+    OUTPUT_NAMES
+        .iter()
+        .copied()
+        .enumerate()
+        .skip(first)
+        .filter(move |&(_, name)| {
+            !(form.is_physical() && name == "r") && output_meaningful(name, form, t0_set)
+        })
+}
 
 /// Study constants of this kernel beyond the common ones (f32 bits in the uniform).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,7 +3,7 @@
 use super::{FlagColumn, LimitState, RunSpec};
 use crate::kernels::common::KernelParams;
 use crate::kernels::energy_sink::{
-    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, OUTPUT_NAMES, UNREALIZABLE_RULES, flags,
+    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, UNREALIZABLE_RULES, flags, output_columns,
 };
 use crate::sampling::philox::key_of_seed;
 use crate::study::Study;
@@ -31,26 +31,14 @@ pub fn kernel(study: &Study) -> EnergySinkKernel {
     )
 }
 
-/// Float columns: the inputs, the derived groups (physical inputs only, without a second `r`),
-/// then the energy-sink results that mean something in this study.
+/// Float columns: the inputs, then the energy-sink outputs of this study.
 fn columns(study: &Study) -> Vec<(usize, &'static str)> {
     let n = study.inputs.len();
-    let mut v: Vec<(usize, &'static str)> = study
-        .inputs
-        .iter()
-        .enumerate()
-        .map(|(i, x)| (i, x.name))
-        .collect();
-    let first = if study.form.is_physical() { 0 } else { 8 };
-    let t0_set = study.limit_state.t0.is_some();
-    for (j, name) in OUTPUT_NAMES.iter().enumerate().skip(first) {
-        if !(study.form.is_physical() && *name == "r")
-            && crate::study::sink_output_meaningful(name, study.form, t0_set)
-        {
-            v.push((n + j, name));
-        }
-    }
-    v
+    let inputs = study.inputs.iter().map(|x| x.name).enumerate();
+    let outputs = output_columns(study.form, study.limit_state.t0.is_some());
+    inputs
+        .chain(outputs.map(|(j, name)| (n + j, name)))
+        .collect()
 }
 
 const EQ5_POLE: &str =

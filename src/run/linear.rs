@@ -5,22 +5,9 @@
 use super::{Evaluator, FlagColumn, LimitState, RunSpec};
 use crate::engine::{Backend, Kernel};
 use crate::error::GpuError;
-use crate::kernels::cubic::{self, CubicKernel, rec};
+use crate::kernels::cubic::{self, CubicKernel, flags, rec};
 use crate::kernels::energy_sink as es;
 use crate::study::Study;
-
-/// Bits the host adds to the cubic flag word: the energy-sink Eq. 6 bits (which the kernel keeps
-/// in the energy-sink part of the record) and the cubic's own failure bit.
-pub mod flags {
-    /// Linearly unstable (a root with Re s >= 0, not degenerate): the limit state.
-    pub const LIN_UNSTABLE: u32 = 1 << 3;
-    /// Eq. 6 not satisfied (copied from the energy-sink flags).
-    pub const EQ6_UNSTABLE: u32 = 1 << 4;
-    /// Eq. 6 exactly 0 (copied).
-    pub const EQ6_NEUTRAL: u32 = 1 << 5;
-    /// T_lin outside (0, t_max) (only with a t_max).
-    pub const FAIL_T_LIN: u32 = 1 << 6;
-}
 
 struct LinearEval {
     kernel: CubicKernel,
@@ -73,7 +60,7 @@ impl LinearEval {
         let t_lin = f32::from_bits(t_lin);
         let set = |c: bool, b: u32| if c { b } else { 0 };
         fl | set(
-            fl & (cubic::flags::STABLE | cubic::flags::DEGENERATE) == 0,
+            fl & (flags::STABLE | flags::DEGENERATE) == 0,
             flags::LIN_UNSTABLE,
         ) | set(sink & es::flags::FAIL_UNSTABLE != 0, flags::EQ6_UNSTABLE)
             | set(sink & es::flags::NEUTRAL != 0, flags::EQ6_NEUTRAL)
@@ -84,9 +71,6 @@ impl LinearEval {
     }
 }
 
-/// Columns after the energy-sink ones, in record order.
-pub const LINEAR_COLUMNS: [&str; 4] = ["Re_s", "Im_s", "T_lin", "P_lin"];
-
 /// The spec of a dualspin-linear study.
 pub fn spec(study: &Study) -> RunSpec {
     let mut base = super::dualspin::spec(study);
@@ -94,22 +78,18 @@ pub fn spec(study: &Study) -> RunSpec {
     let n = sink.dists.len();
     let kernel = CubicKernel { sink };
     let unit = base.t_unit;
-    base.columns.extend([
-        (n + rec::RE_S, LINEAR_COLUMNS[0]),
-        (n + rec::IM_S, LINEAR_COLUMNS[1]),
-        (n + rec::T_LIN, LINEAR_COLUMNS[2]),
-        (n + rec::P_LIN, LINEAR_COLUMNS[3]),
-    ]);
+    base.columns
+        .extend(cubic::COLUMNS.iter().map(|&(j, name)| (n + j, name)));
     base.eval = Box::new(LinearEval {
         kernel,
         t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
     });
     base.flag_columns = vec![
-        FlagColumn::bit("lin_stable", cubic::flags::STABLE),
+        FlagColumn::bit("lin_stable", flags::STABLE),
         FlagColumn::bit("lin_unstable", flags::LIN_UNSTABLE),
         FlagColumn::bit("eq6_unstable", flags::EQ6_UNSTABLE),
-        FlagColumn::bit("disagree_eq6", cubic::flags::DISAGREES_EQ6),
-        FlagColumn::bit("degenerate", cubic::flags::DEGENERATE),
+        FlagColumn::bit("disagree_eq6", flags::DISAGREES_EQ6),
+        FlagColumn::bit("degenerate", flags::DEGENERATE),
         FlagColumn::bit("fail_t_lin", flags::FAIL_T_LIN),
         FlagColumn {
             name: "invalid",
@@ -146,7 +126,7 @@ pub fn spec(study: &Study) -> RunSpec {
                 (
                     "cubic_degenerate",
                     "degenerate cubic (no T_lin)".to_string(),
-                    cubic::flags::DEGENERATE,
+                    flags::DEGENERATE,
                 ),
                 (
                     "t_lin_ge_t_max",
@@ -162,10 +142,10 @@ pub fn spec(study: &Study) -> RunSpec {
         flags::EQ6_UNSTABLE,
     ));
     base.counters = vec![
-        ("stable (cubic)", cubic::flags::STABLE),
-        ("degenerate cubic", cubic::flags::DEGENERATE),
+        ("stable (cubic)", flags::STABLE),
+        ("degenerate cubic", flags::DEGENERATE),
         ("neutral (Eq. 6)", flags::EQ6_NEUTRAL),
-        ("disagree: Eq. 6 vs cubic", cubic::flags::DISAGREES_EQ6),
+        ("disagree: Eq. 6 vs cubic", flags::DISAGREES_EQ6),
     ];
     base.headline = vec!["T", "T_lin", "P_lin"];
     base.heavy_tailed

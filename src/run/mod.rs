@@ -11,8 +11,6 @@ mod penetration;
 mod sim;
 
 pub use dualspin::kernel as dualspin_kernel;
-pub use linear::LINEAR_COLUMNS;
-pub use sim::SIM_COLUMNS;
 
 use crate::engine::{Backend, BackendChoice, Kernel};
 use crate::error::{GpuError, InputError};

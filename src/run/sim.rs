@@ -5,59 +5,18 @@
 //! the host prepares each trajectory (grid, horizon from the linear cubic, start; f64, the same
 //! for every backend); the coning kernel integrates them on the backend; the host reduces the
 //! records to T*_fit, T*_37, P* and compares the three classifiers. A record is the
-//! energy-sink record followed by [`SIM_COLUMNS`] and one flag word (energy-sink flags plus the
-//! bits of [`flags`]).
+//! energy-sink record followed by the columns and flag bits of
+//! `kernels::coning::sim_record`.
 
 use super::{Evaluator, FlagColumn, LimitState, RunSpec};
 use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
 use crate::engine::{Backend, Kernel};
 use crate::error::GpuError;
+use crate::kernels::coning::sim_record::{self, flags, status_code};
 use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, input};
 use crate::kernels::energy_sink::{self as es, EnergySinkKernel};
 use crate::model::dualspin::sim::{SimOptions, Status};
 use crate::study::Study;
-
-/// Columns after the energy-sink record, in the unit of T where time-like.
-pub const SIM_COLUMNS: [&str; 8] = [
-    "T_lin",
-    "P_lin",
-    "T_fit",
-    "T_37",
-    "P_star",
-    "T_over_Tfit",
-    "steps",
-    "status",
-];
-
-/// Flag bits added to the energy-sink flags (bits 0-3, 8-21, 24-26 are taken).
-pub mod flags {
-    /// The simulated coning grows (T*_fit < 0, or the run diverged): the limit state.
-    pub const SIM_GROWS: u32 = 1 << 4;
-    /// The linear cubic has a root with a positive real part.
-    pub const LIN_UNSTABLE: u32 = 1 << 5;
-    /// Eq. 6 and the cubic disagree on stability.
-    pub const EQ6_VS_LIN: u32 = 1 << 6;
-    /// Eq. 6 and the simulation disagree (determined runs only).
-    pub const EQ6_VS_SIM: u32 = 1 << 7;
-    /// The cubic and the simulation disagree (determined runs only).
-    pub const LIN_VS_SIM: u32 = 1 << 27;
-    /// Limit state 2: not (0 < T*_fit < t_max).
-    pub const FAIL_T_STAR: u32 = 1 << 28;
-    /// The run could not measure T* (status undetermined).
-    pub const UNDETERMINED: u32 = 1 << 29;
-    /// The run hit the step cap (T*_fit from a partial window).
-    pub const CAPPED: u32 = 1 << 30;
-}
-
-/// Status codes of the `status` column (0 ok, 1 capped, 2 undetermined, 3 diverged).
-pub fn status_code(s: Status) -> u32 {
-    match s {
-        Status::Ok => 0,
-        Status::Capped => 1,
-        Status::Undetermined => 2,
-        Status::Diverged => 3,
-    }
-}
 
 /// Samples per block: trajectories are expensive, so blocks are small enough for a steady
 /// progress display and a quick interrupt.
@@ -73,7 +32,7 @@ struct SimEval {
 
 impl SimEval {
     fn words(&self) -> usize {
-        self.sink.record_words() + SIM_COLUMNS.len() + 1
+        self.sink.record_words() + sim_record::COLUMNS.len() + 1
     }
 }
 
@@ -106,7 +65,7 @@ impl Evaluator for SimEval {
         let mut rows = Vec::new();
         for (j, rec) in esr.chunks_exact(ew).enumerate() {
             if (rec[ew - 1] >> es::flags::INVALID_SHIFT) & 0xFFFF != 0
-                || no_bending_inertia(rec[ew - 1])
+                || rec[ew - 1] & es::flags::NO_BENDING_INERTIA != 0
             {
                 continue;
             }
@@ -150,7 +109,7 @@ impl Evaluator for SimEval {
             o[..ew].copy_from_slice(e);
             o[ew..w - 1].fill(nan);
             o[w - 1] = e[ew - 1]
-                | if no_bending_inertia(e[ew - 1]) {
+                | if e[ew - 1] & es::flags::NO_BENDING_INERTIA != 0 {
                     flags::UNDETERMINED
                 } else {
                     0
@@ -204,12 +163,6 @@ impl Evaluator for SimEval {
     }
 }
 
-/// gamma >= beta2 (1 - beta2): no positive bending inertia, so the equations of motion have no
-/// meaning; such samples are not integrated and count as undetermined.
-fn no_bending_inertia(sink_flags: u32) -> bool {
-    sink_flags & (1 << (es::flags::UNREALIZABLE_SHIFT + 2)) != 0
-}
-
 /// The spec of a dualspin-sim study.
 pub fn spec(study: &Study) -> RunSpec {
     let mut base = super::dualspin::spec(study);
@@ -223,8 +176,12 @@ pub fn spec(study: &Study) -> RunSpec {
         t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
         omega_slot,
     };
-    base.columns
-        .extend(SIM_COLUMNS.iter().enumerate().map(|(k, c)| (ew + k, *c)));
+    base.columns.extend(
+        sim_record::COLUMNS
+            .iter()
+            .enumerate()
+            .map(|(k, c)| (ew + k, *c)),
+    );
     base.integer_columns = vec!["steps", "status"];
     base.eval = Box::new(eval);
     base.flag_columns.retain(|f| f.name != "fail_t_max");

@@ -17,10 +17,7 @@ mod sim_options;
 pub use distributions::parse_distribution_value;
 pub use limit_state::LimitState;
 pub use nominal::check_dualspin_nominal;
-pub use outputs::{
-    DEFAULT_PENETRATION_STATISTICS, DEFAULT_SIM_STATISTICS, DEFAULT_STATISTICS, column_names,
-    penetration_column_names, sink_output_meaningful,
-};
+pub use outputs::{DEFAULT_PENETRATION_STATISTICS, DEFAULT_SIM_STATISTICS, DEFAULT_STATISTICS};
 pub use penetration::PenetrationSetup;
 
 use crate::engine::BackendChoice;
@@ -270,12 +267,8 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
     let sim = (model == ModelKind::DualSpinSim)
         .then(|| sim_options::parse_sim_options(&mut cx, table.get("options")));
     let (samples_csv, statistics) = outputs::parse_outputs(&mut cx, table.get("outputs"));
-    let statistics = match penetration {
-        Some(_) => outputs::resolve_penetration_statistics(&mut cx, &inputs, statistics),
-        None => {
-            outputs::resolve_statistics(&mut cx, model, form, &inputs, &limit_state, statistics)
-        }
-    };
+    let statistics =
+        outputs::resolve_statistics(&mut cx, model, form, &inputs, &limit_state, statistics);
     if cx.problems.is_empty() && !inputs.is_empty() && penetration.is_some() {
         nominal::check_penetration_nominal(&inputs, penetration.as_ref(), &mut cx.problems);
     }

@@ -2,6 +2,8 @@
 //! against the columns of the study's records.
 
 use super::{Ctx, Input, LimitState, ModelKind, type_name};
+use crate::kernels::coning::sim_record;
+use crate::kernels::{cubic, energy_sink as es, penetration};
 use crate::model::dualspin::inputs::Form;
 
 /// Outputs with statistics when `outputs.statistics` is not given.
@@ -21,39 +23,68 @@ pub const DEFAULT_STATISTICS: [&str; 9] = [
 pub const DEFAULT_PENETRATION_STATISTICS: [&str; 7] =
     ["q_t", "q_t_over_D", "v0", "p_s", "eps_l", "mu", "u_p"];
 
-pub(super) fn resolve_penetration_statistics(
+/// Outputs with statistics of a simulated study, added to [`DEFAULT_STATISTICS`].
+pub const DEFAULT_SIM_STATISTICS: [&str; 6] =
+    ["T_fit", "T_37", "T_lin", "P_star", "T_over_Tfit", "steps"];
+
+/// `outputs.statistics` as asked, each name checked against the study's record, or the
+/// model's defaults.
+pub(super) fn resolve_statistics(
     cx: &mut Ctx,
+    model: ModelKind,
+    form: Form,
     inputs: &[Input],
+    ls: &LimitState,
     asked: Option<Vec<String>>,
 ) -> Vec<String> {
-    let names = penetration_column_names(inputs);
-    match asked {
-        None => DEFAULT_PENETRATION_STATISTICS
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-        Some(list) => {
-            for n in &list {
-                if !names.contains(&n.as_str()) {
-                    cx.push(
-                        "outputs.statistics",
-                        n,
-                        &format!("unknown output; choose from {}", names.join(", ")),
-                    );
-                }
-            }
-            list
+    let t0_set = ls.t0.is_some();
+    let Some(list) = asked else {
+        return default_statistics(model, form, t0_set);
+    };
+    let names = record_names(model, form, inputs, t0_set);
+    for n in &list {
+        if !names.contains(&n.as_str()) {
+            cx.push(
+                "outputs.statistics",
+                n,
+                &format!("unknown output; choose from {}", names.join(", ")),
+            );
         }
     }
+    list
 }
 
-/// The float columns of a penetration record, by name (inputs first).
-pub fn penetration_column_names(inputs: &[Input]) -> Vec<&'static str> {
-    inputs
-        .iter()
-        .map(|i| i.name)
-        .chain(crate::kernels::penetration::OUTPUT_NAMES)
+fn default_statistics(model: ModelKind, form: Form, t0_set: bool) -> Vec<String> {
+    let mut names: Vec<&str> = match model {
+        ModelKind::Penetration => DEFAULT_PENETRATION_STATISTICS.to_vec(),
+        _ => DEFAULT_STATISTICS.to_vec(),
+    };
+    match model {
+        ModelKind::DualSpinSim => names.extend(DEFAULT_SIM_STATISTICS),
+        ModelKind::DualSpinLinear => names.extend(cubic::COLUMNS[2..].iter().map(|&(_, n)| n)),
+        _ => {}
+    }
+    names
+        .into_iter()
+        .filter(|n| model == ModelKind::Penetration || es::output_meaningful(n, form, t0_set))
+        .map(String::from)
         .collect()
+}
+
+/// The float columns of the study's records, by name (inputs first), as each kernel lays
+/// them out.
+fn record_names(model: ModelKind, form: Form, inputs: &[Input], t0_set: bool) -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = inputs.iter().map(|i| i.name).collect();
+    match model {
+        ModelKind::Penetration => names.extend(penetration::OUTPUT_NAMES),
+        _ => names.extend(es::output_columns(form, t0_set).map(|(_, n)| n)),
+    }
+    match model {
+        ModelKind::DualSpinSim => names.extend(sim_record::COLUMNS),
+        ModelKind::DualSpinLinear => names.extend(cubic::COLUMNS.iter().map(|&(_, n)| n)),
+        _ => {}
+    }
+    names
 }
 
 pub(super) fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> (bool, Option<Vec<String>>) {
@@ -93,80 +124,4 @@ pub(super) fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> (bool, Opt
         }
     }
     (csv, stats)
-}
-
-/// The columns a form's records have, by name (inputs first).
-pub fn column_names(form: Form, inputs: &[Input], t0_set: bool) -> Vec<&'static str> {
-    let mut v: Vec<&'static str> = inputs.iter().map(|i| i.name).collect();
-    let first = if form.is_physical() { 0 } else { 8 };
-    v.extend(
-        crate::kernels::energy_sink::OUTPUT_NAMES[first..]
-            .iter()
-            .copied()
-            .filter(|n| sink_output_meaningful(n, form, t0_set)),
-    );
-    v
-}
-
-/// Whether an energy-sink output means something in a study: `sigma_min` and `k_min` answer
-/// "for |T| >= t0" and need `t0`; `k_min` is a stiffness (N m/rad) and needs the physical
-/// form. The kernel computes them regardless; outputs and statistics leave them out.
-pub fn sink_output_meaningful(name: &str, form: Form, t0_set: bool) -> bool {
-    match name {
-        "sigma_min" => t0_set,
-        "k_min" => t0_set && form.is_physical(),
-        _ => true,
-    }
-}
-
-/// Outputs with statistics of a simulated study, added to [`DEFAULT_STATISTICS`].
-pub const DEFAULT_SIM_STATISTICS: [&str; 6] =
-    ["T_fit", "T_37", "T_lin", "P_star", "T_over_Tfit", "steps"];
-
-pub(super) fn resolve_statistics(
-    cx: &mut Ctx,
-    model: ModelKind,
-    form: Form,
-    inputs: &[Input],
-    ls: &LimitState,
-    asked: Option<Vec<String>>,
-) -> Vec<String> {
-    let mut names = column_names(form, inputs, ls.t0.is_some());
-    let sim = model == ModelKind::DualSpinSim;
-    if sim {
-        names.extend(crate::run::SIM_COLUMNS);
-    }
-    let linear = model == ModelKind::DualSpinLinear;
-    if linear {
-        names.extend(crate::run::LINEAR_COLUMNS);
-    }
-    match asked {
-        None => DEFAULT_STATISTICS
-            .iter()
-            .chain(if sim {
-                &DEFAULT_SIM_STATISTICS[..]
-            } else {
-                &[]
-            })
-            .chain(if linear {
-                &crate::run::LINEAR_COLUMNS[2..]
-            } else {
-                &[]
-            })
-            .filter(|n| sink_output_meaningful(n, form, ls.t0.is_some()))
-            .map(|n| n.to_string())
-            .collect(),
-        Some(list) => {
-            for n in &list {
-                if !names.contains(&n.as_str()) {
-                    cx.push(
-                        "outputs.statistics",
-                        n,
-                        &format!("unknown output; choose from {}", names.join(", ")),
-                    );
-                }
-            }
-            list
-        }
-    }
 }
