@@ -51,13 +51,19 @@ fn time_run(
         samples: Some(samples),
         seed: None,
         backend: Some(choice),
+        samples_csv: Some(false),
     };
-    let mut study = parse(text, "bench study", &ov)?;
-    study.samples_csv = false;
+    let study = parse(text, "bench study", &ov)?;
     let stop = AtomicBool::new(false);
     // Warm-up (pipeline build, page faults) outside the timed run.
-    let mut warm = study.clone();
-    warm.samples = warm.samples.min(1 << 16);
+    let warm = parse(
+        text,
+        "bench study",
+        &Overrides {
+            samples: Some(samples.min(1 << 16)),
+            ..ov
+        },
+    )?;
     let spec = crate::run::spec_of(&study)?;
     run(&warm, &spec, choice, threads, None, &stop, &mut |_, _| {})?;
     let t = Instant::now();
@@ -76,6 +82,7 @@ fn time_kernel(
         samples: Some(samples),
         seed: None,
         backend: Some(choice),
+        samples_csv: None,
     };
     let study = parse(text, "bench study", &ov)?;
     let spec = crate::run::spec_of(&study)?;
@@ -146,6 +153,7 @@ fn time_trajectories(
         samples: Some(n),
         seed: None,
         backend: Some(choice),
+        samples_csv: None,
     };
     let study = parse(text, "dualspin_sim.toml", &ov)?;
     let sink = crate::run::dualspin_kernel(&study);
@@ -159,7 +167,7 @@ fn time_trajectories(
     let ni = sink.dists.len();
     let mut es = vec![0u32; n as usize * ew];
     backend.eval(&sink, 0, n, &mut es)?;
-    let opts = study.sim.unwrap_or_default();
+    let opts = study.sim().unwrap_or_default();
     let cases: Vec<ConingCase> = es
         .chunks_exact(ew)
         .filter(|r| (r[ew - 1] >> crate::kernels::energy_sink::flags::INVALID_SHIFT) & 0xFFFF == 0)

@@ -24,7 +24,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         study.resolved_toml().as_bytes(),
     )?;
 
-    let block = spec.eval.block_samples().min(study.samples);
+    let block = spec.eval.block_samples().min(study.samples());
     let interrupt = super::signals::Interrupt::listen(format!(
         "interrupt: stopping after the current block of up to {block} samples; \
          the outputs will cover every block finished"
@@ -32,7 +32,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     .context("installing the signal handlers")?;
 
     let csv_path = out.join("samples.csv");
-    if !study.samples_csv {
+    if !study.samples_csv() {
         // A samples.csv left by an earlier run would sit beside a summary it does not match.
         match std::fs::remove_file(&csv_path) {
             Ok(()) => eprintln!(
@@ -47,7 +47,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         }
     }
     let csv_bytes = Arc::new(AtomicU64::new(0));
-    let mut csv = if study.samples_csv {
+    let mut csv = if study.samples_csv() {
         let counted = Counted {
             inner: super::output::PendingOutput::create(Some(&csv_path))?,
             bytes: csv_bytes.clone(),
@@ -56,12 +56,12 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     } else {
         None
     };
-    let bar = progress_bar(study.samples);
+    let bar = progress_bar(study.samples());
     let say = |text: &str| match &bar {
         Some(b) => b.suspend(|| eprintln!("{text}")),
         None => eprintln!("{text}"),
     };
-    let mut size_unchecked = study.samples_csv;
+    let mut size_unchecked = study.samples_csv();
     let mut log = LogProgress::new();
     let mut progress = |done: u64, total: u64| {
         if std::mem::take(&mut size_unchecked)
@@ -81,7 +81,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     let mut outcome = run(
         &study,
         &spec,
-        study.backend,
+        study.backend(),
         args.threads,
         csv.as_mut().map(|c| c as &mut dyn SampleSink),
         interrupt.flag(),
@@ -128,6 +128,7 @@ fn checked_study(args: &RunArgs) -> anyhow::Result<(Study, RunSpec)> {
         samples: args.samples,
         seed: args.seed,
         backend: args.backend,
+        samples_csv: args.samples_csv,
     };
     if args.threads == Some(0) {
         return Err(crate::error::InputError::one(
@@ -136,10 +137,7 @@ fn checked_study(args: &RunArgs) -> anyhow::Result<(Study, RunSpec)> {
         )
         .into());
     }
-    let mut study = parse(&text, &source, &ov)?;
-    if let Some(csv) = args.samples_csv {
-        study.samples_csv = csv;
-    }
+    let study = parse(&text, &source, &ov)?;
     let spec = spec_of(&study)?;
     Ok((study, spec))
 }

@@ -11,21 +11,21 @@ use crate::study::Study;
 /// The energy-sink kernel of a study.
 pub fn kernel(study: &Study) -> EnergySinkKernel {
     let dists = study
-        .inputs
+        .inputs()
         .iter()
         .enumerate()
         .map(|(i, x)| x.dist.descriptor(i as u32))
         .collect();
     EnergySinkKernel::new(
         KernelParams {
-            key: key_of_seed(study.seed),
+            key: key_of_seed(study.seed()),
             stream: 0,
         },
         EnergySinkConsts {
-            form: study.form.code(),
-            t0: study.limit_state.t0.unwrap_or(0.0) as f32,
-            t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
-            allow_r: u32::from(study.limit_state.allow_r_outside_unit),
+            form: study.form().code(),
+            t0: study.limit_state().t0.unwrap_or(0.0) as f32,
+            t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
+            allow_r: u32::from(study.limit_state().allow_r_outside_unit),
         },
         dists,
     )
@@ -33,9 +33,9 @@ pub fn kernel(study: &Study) -> EnergySinkKernel {
 
 /// Float columns: the inputs, then the energy-sink outputs of this study.
 fn columns(study: &Study) -> Vec<(usize, &'static str)> {
-    let n = study.inputs.len();
-    let inputs = study.inputs.iter().map(|x| x.name).enumerate();
-    let outputs = output_columns(study.form, study.limit_state.t0.is_some());
+    let n = study.inputs().len();
+    let inputs = study.inputs().iter().map(|x| x.name).enumerate();
+    let outputs = output_columns(study.form(), study.limit_state().t0.is_some());
     inputs
         .chain(outputs.map(|(j, name)| (n + j, name)))
         .collect()
@@ -68,10 +68,10 @@ pub(super) const CUBIC_HEAVY_TAILED: [(&str, &str); 2] = [
 pub fn spec(study: &Study) -> RunSpec {
     // Groups give T = T_tau / omega: seconds once omega (rad/s) is anything but its default 1.
     let omega_set = study
-        .inputs
+        .inputs()
         .iter()
         .any(|x| x.name == "omega" && x.dist != crate::sampling::dist::Distribution::Fixed(1.0));
-    let unit = if study.form.is_physical() || omega_set {
+    let unit = if study.form().is_physical() || omega_set {
         "s"
     } else {
         "1/Omega"
@@ -83,7 +83,7 @@ pub fn spec(study: &Study) -> RunSpec {
         eq6,
         flags::FAIL_UNSTABLE,
     )];
-    if let Some(t) = study.limit_state.t_max {
+    if let Some(t) = study.limit_state().t_max {
         // FAIL_T_MAX is not (0 < T < t_max): Eq. 6 fails (T <= 0 or infinite), or the coning
         // decays too slowly.
         limit_states.push(
@@ -127,9 +127,9 @@ pub fn spec(study: &Study) -> RunSpec {
         t_unit: unit,
         headline: {
             let mut h = vec!["lambda", "T", "decay_rate", "T_abs_min", "P"];
-            if study.limit_state.t0.is_some() {
+            if study.limit_state().t0.is_some() {
                 h.push("sigma_min");
-                if study.form.is_physical() {
+                if study.form().is_physical() {
                     h.push("k_min");
                 }
             }

@@ -82,7 +82,7 @@ pub fn spec(study: &Study) -> RunSpec {
         .extend(cubic::COLUMNS.iter().map(|&(j, name)| (n + j, name)));
     base.eval = Box::new(LinearEval {
         kernel,
-        t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
+        t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
     });
     base.flag_columns = vec![
         FlagColumn::bit("lin_stable", flags::STABLE),
@@ -108,7 +108,7 @@ pub fn spec(study: &Study) -> RunSpec {
         lin_unstable,
         flags::LIN_UNSTABLE,
     )];
-    if let Some(t) = study.limit_state.t_max {
+    if let Some(t) = study.limit_state().t_max {
         // FAIL_T_LIN is not (0 < T_lin < t_max): T_lin <= 0 or infinite (unstable), NaN
         // (degenerate cubic), or too slow a decay.
         base.limit_states.push(

@@ -198,7 +198,7 @@ pub struct RunSpec {
 
 /// The spec of a study's model.
 pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
-    match study.model {
+    match study.model() {
         ModelKind::DualSpin => Ok(dualspin::spec(study)),
         ModelKind::DualSpinSim => Ok(sim::spec(study)),
         ModelKind::DualSpinLinear => Ok(linear::spec(study)),
@@ -350,12 +350,12 @@ pub fn run(
     let mut records = vec![0u32; block as usize * words];
     let mut start = 0u64;
     let mut interrupted = false;
-    while start < study.samples {
+    while start < study.samples() {
         if stop.load(Ordering::Relaxed) {
             interrupted = true;
             break;
         }
-        let count = (study.samples - start).min(block);
+        let count = (study.samples() - start).min(block);
         let recs = &mut records[..count as usize * words];
         let fused = match backend {
             Backend::Cpu(_) => spec.eval.closed_form(),
@@ -374,7 +374,7 @@ pub fn run(
             in_pool(&backend, || s.block(start, recs, words)).map_err(RunError::Write)?;
         }
         start += count;
-        progress(start, study.samples);
+        progress(start, study.samples());
     }
     let summary = in_pool(&backend, || {
         summarize(study, spec, &backend, &acc, &stat_cols, interrupted)
@@ -397,7 +397,7 @@ fn in_pool<R: Send>(backend: &Backend, f: impl FnOnce() -> R + Send) -> R {
 /// Record word and name of each output with statistics (`outputs.statistics`).
 fn stat_columns(study: &Study, spec: &RunSpec) -> Vec<(usize, String)> {
     study
-        .statistics
+        .statistics()
         .iter()
         .filter_map(|s| {
             spec.columns
@@ -659,20 +659,20 @@ fn summarize(
             .collect()
     };
     Summary {
-        study: study.name.clone(),
+        study: study.name().to_string(),
         study_hash: crate::report::summary::fnv1a_hex(study.results_toml().as_bytes()),
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
         run: None,
         rng: RNG_CONTRACT.to_string(),
-        model: study.model.name().to_string(),
-        form: (study.model != ModelKind::Penetration).then_some(study.form),
-        seed: study.seed,
-        samples: study.samples,
+        model: study.model().name().to_string(),
+        form: (study.model() != ModelKind::Penetration).then_some(study.form()),
+        seed: study.seed(),
+        samples: study.samples(),
         samples_done: acc.n,
         interrupted,
         backend: backend.kind().to_string(),
         adapter: backend.description(),
-        slots: study.inputs.iter().map(|i| i.name.to_string()).collect(),
+        slots: study.inputs().iter().map(|i| i.name.to_string()).collect(),
         valid: acc.valid,
         invalid: acc.n - acc.valid,
         invalid_rules: rules(&spec.invalid_rules, &acc.invalid),

@@ -9,21 +9,21 @@ use crate::study::Study;
 
 /// The penetration kernel of a study.
 pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
-    let setup = study.penetration.as_ref().ok_or_else(|| {
+    let setup = study.penetration().ok_or_else(|| {
         InputError::one(
             "study",
             InputProblem::new("model", "penetration", "needs [options] and [limit_state]"),
         )
     })?;
     let dists = study
-        .inputs
+        .inputs()
         .iter()
         .enumerate()
         .map(|(i, x)| x.dist.descriptor(i as u32))
         .collect();
     PenetrationKernel::new(
         KernelParams {
-            key: key_of_seed(study.seed),
+            key: key_of_seed(study.seed()),
             stream: 0,
         },
         dists,
@@ -40,14 +40,10 @@ pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
 
 /// The spec of a penetration study.
 pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
-    let n = study.inputs.len();
-    let limits = study
-        .penetration
-        .as_ref()
-        .map(|p| p.limits)
-        .unwrap_or_default();
+    let n = study.inputs().len();
+    let limits = study.penetration().map(|p| p.limits).unwrap_or_default();
     let mut columns: Vec<(usize, &'static str)> = study
-        .inputs
+        .inputs()
         .iter()
         .enumerate()
         .map(|(i, x)| (i, x.name))

@@ -168,12 +168,12 @@ pub fn spec(study: &Study) -> RunSpec {
     let mut base = super::dualspin::spec(study);
     let sink = super::dualspin::kernel(study);
     let ew = sink.record_words();
-    let omega_slot = if study.form.is_physical() { 11 } else { 7 };
+    let omega_slot = if study.form().is_physical() { 11 } else { 7 };
     let unit = base.t_unit;
     let eval = SimEval {
         sink,
-        opts: study.sim.unwrap_or_default(),
-        t_max: study.limit_state.t_max.unwrap_or(0.0) as f32,
+        opts: study.sim().unwrap_or_default(),
+        t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
         omega_slot,
     };
     base.columns.extend(
@@ -195,7 +195,7 @@ pub fn spec(study: &Study) -> RunSpec {
     );
     let grows = "coning grows (simulated T* < 0 or diverged)";
     base.limit_states = vec![LimitState::simple("sim_grows", grows, flags::SIM_GROWS)];
-    if let Some(t) = study.limit_state.t_max {
+    if let Some(t) = study.limit_state().t_max {
         // FAIL_T_STAR is not (0 < T*_fit < t_max): the coning grows, T* could not be measured
         // (NaN), or the decay is too slow.
         base.limit_states.push(

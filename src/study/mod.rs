@@ -23,6 +23,7 @@ pub use penetration::PenetrationSetup;
 use crate::engine::BackendChoice;
 use crate::error::{InputError, InputProblem};
 use crate::model::dualspin::inputs::Form;
+use crate::model::dualspin::sim::SimOptions;
 use crate::sampling::dist::Distribution;
 
 /// The embedded default study (a realistic dual-spin design), run when no file is given.
@@ -71,28 +72,68 @@ pub struct Input {
     pub dist: Distribution,
 }
 
-/// A validated study.
+/// A validated study: made only by [`parse`], with the command-line [`Overrides`] applied
+/// there, and read through its accessors, so that a `Study` that exists is valid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Study {
-    pub name: String,
-    pub model: ModelKind,
-    pub samples: u64,
-    pub seed: u64,
-    pub backend: BackendChoice,
+    name: String,
+    model: ModelKind,
+    samples: u64,
+    seed: u64,
+    backend: BackendChoice,
+    form: Form,
+    inputs: Vec<Input>,
+    limit_state: LimitState,
+    penetration: Option<PenetrationSetup>,
+    sim: Option<SimOptions>,
+    samples_csv: bool,
+    statistics: Vec<String>,
+}
+
+impl Study {
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn model(&self) -> ModelKind {
+        self.model
+    }
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    pub fn backend(&self) -> BackendChoice {
+        self.backend
+    }
     /// Input form of the dual-spin model (see `model::dualspin::inputs`).
-    pub form: Form,
+    pub fn form(&self) -> Form {
+        self.form
+    }
     /// Inputs in slot order (slot = position).
-    pub inputs: Vec<Input>,
+    pub fn inputs(&self) -> &[Input] {
+        &self.inputs
+    }
     /// Limit states of the dual-spin model.
-    pub limit_state: LimitState,
+    pub fn limit_state(&self) -> &LimitState {
+        &self.limit_state
+    }
     /// Options and limit states of the penetration model (`model = "penetration"` only).
-    pub penetration: Option<PenetrationSetup>,
+    pub fn penetration(&self) -> Option<&PenetrationSetup> {
+        self.penetration.as_ref()
+    }
     /// Integration options of the simulated model (`model = "dualspin-sim"` only).
-    pub sim: Option<crate::model::dualspin::sim::SimOptions>,
+    pub fn sim(&self) -> Option<SimOptions> {
+        self.sim
+    }
     /// Write samples.csv.
-    pub samples_csv: bool,
+    pub fn samples_csv(&self) -> bool {
+        self.samples_csv
+    }
     /// Outputs (or inputs) that get statistics in summary.json, in this order.
-    pub statistics: Vec<String>,
+    pub fn statistics(&self) -> &[String] {
+        &self.statistics
+    }
 }
 
 /// Overrides from the command line, applied before validation so messages name the flag.
@@ -101,6 +142,7 @@ pub struct Overrides {
     pub samples: Option<u64>,
     pub seed: Option<u64>,
     pub backend: Option<BackendChoice>,
+    pub samples_csv: Option<bool>,
 }
 
 struct Ctx {
@@ -266,7 +308,8 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
     };
     let sim = (model == ModelKind::DualSpinSim)
         .then(|| sim_options::parse_sim_options(&mut cx, table.get("options")));
-    let (samples_csv, statistics) = outputs::parse_outputs(&mut cx, table.get("outputs"));
+    let (written_csv, statistics) = outputs::parse_outputs(&mut cx, table.get("outputs"));
+    let samples_csv = ov.samples_csv.unwrap_or(written_csv);
     let statistics =
         outputs::resolve_statistics(&mut cx, model, form, &inputs, &limit_state, statistics);
     if cx.problems.is_empty() && !inputs.is_empty() && penetration.is_some() {
