@@ -16,11 +16,8 @@ const ORDER: [&str; 14] = [
 const KNOWN_UPWARD: &[(&str, &str)] = &[
     ("exact", "sampling"),
     ("kernels", "engine"),
-    ("model", "kernels"),
-    ("model", "study"),
     ("shaders", "engine"),
     ("shaders", "kernels"),
-    ("study", "run"),
 ];
 
 fn rank(room: &str) -> Option<usize> {

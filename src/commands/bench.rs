@@ -167,7 +167,7 @@ fn time_trajectories(
     let ni = sink.dists.len();
     let mut es = vec![0u32; n as usize * ew];
     backend.eval(&sink, 0, n, &mut es)?;
-    let opts = study.sim().unwrap_or_default();
+    let opts = study.sim_options().unwrap_or_default();
     let cases: Vec<ConingCase> = es
         .chunks_exact(ew)
         .filter(|r| (r[ew - 1] >> crate::kernels::energy_sink::flags::INVALID_SHIFT) & 0xFFFF == 0)

@@ -172,7 +172,7 @@ pub fn spec(study: &Study) -> RunSpec {
     let unit = base.t_unit;
     let eval = SimEval {
         sink,
-        opts: study.sim().unwrap_or_default(),
+        opts: study.sim_options().unwrap_or_default(),
         t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
         omega_slot,
     };

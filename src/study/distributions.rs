@@ -1,7 +1,7 @@
 //! Distribution tables of a study file, `{ dist = ..., ... }` or a plain number, both ways:
 //! read and checked, and written back in the resolved study.
 
-use super::{Ctx, number, type_name};
+use super::problems::{Ctx, number, type_name};
 use crate::error::{F32_RANGE_RULE, InputProblem, within_f32};
 use crate::sampling::dist::Distribution;
 

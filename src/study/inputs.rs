@@ -4,8 +4,9 @@
 //! Fixed values are validated here (f64); the kernels flag sampled values that break the same
 //! rules, per sample (`kernels::energy_sink::INVALID_RULES`).
 
+use super::Input;
 use super::distributions::parse_distribution;
-use super::{Ctx, Input};
+use super::problems::Ctx;
 use crate::model::dualspin::inputs::Form;
 use crate::model::penetration::Projectile;
 use crate::sampling::dist::Distribution;

@@ -1,6 +1,7 @@
 //! `[limit_state]` of a dual-spin study: which criterion, `t_max`, `t0`, the r rule.
 
-use super::{Ctx, ModelKind, number, type_name};
+use super::ModelKind;
+use super::problems::{Ctx, number, type_name};
 
 /// The limit states of the dual-spin model.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]

@@ -1,7 +1,8 @@
 //! `[outputs]` of a study: samples.csv on or off, and which outputs get statistics, checked
 //! against the columns of the study's records.
 
-use super::{Ctx, Input, LimitState, ModelKind, type_name};
+use super::problems::{Ctx, type_name};
+use super::{Input, LimitState, ModelKind};
 use crate::kernels::coning::sim_record;
 use crate::kernels::{cubic, energy_sink as es, penetration};
 use crate::model::dualspin::inputs::Form;

@@ -58,7 +58,7 @@ impl Study {
                 self.limit_state.to_toml(self.model).into(),
             );
         }
-        if let Some(o) = &self.sim {
+        if let Some(o) = &self.sim_options {
             let mut opts = toml::Table::new();
             opts.insert("step_cap".into(), (o.step_cap as i64).into());
             opts.insert("xi0".into(), o.xi0.into());

@@ -1,6 +1,6 @@
 //! `[options]` of a simulated (`dualspin-sim`) study.
 
-use super::{Ctx, number, type_name};
+use super::problems::{Ctx, number, type_name};
 use crate::model::dualspin::sim::SimOptions;
 
 /// `[options]` of a simulated study: `step_cap` (RK4 steps per case, default 2e5) and `xi0`

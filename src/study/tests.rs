@@ -1,6 +1,7 @@
 //! Study parsing and validation: the default study, every class of bad input, messages.
 
 use super::*;
+use crate::error::InputError;
 
 fn parse_str(s: &str) -> Result<Study, InputError> {
     parse(s, "test.toml", &Overrides::default())
@@ -97,7 +98,7 @@ fn simulated_study_options_round_trip() {
     let text =
         format!("model = \"dualspin-sim\"\n{GROUPS}\n[options]\nstep_cap = 500\nxi0 = 0.02\n");
     let s = parse_str(&text).expect("valid");
-    let o = s.sim.expect("simulation options");
+    let o = s.sim_options().expect("simulation options");
     assert_eq!((o.step_cap, o.xi0), (500, 0.02), "options read");
     let again = parse_str(&s.resolved_toml()).expect("resolved study parses");
     assert_eq!(again, s, "resolved study keeps the options");
