@@ -146,8 +146,9 @@ fn time_trajectories(
     choice: BackendChoice,
     threads: Option<usize>,
 ) -> anyhow::Result<(f64, u64, String)> {
-    use crate::engine::trajectory::{GpuRunOptions, TrajectoryKernel, run_cpu, run_gpu};
-    use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, work_steps};
+    use crate::engine::trajectory::TrajectoryKernel;
+    use crate::kernels::coning::{ConingKernel, work_steps};
+    use crate::run::sim::{integrate, trajectory_cases};
     let text = include_str!("../../studies/dualspin_sim.toml");
     let ov = Overrides {
         samples: Some(n),
@@ -168,45 +169,17 @@ fn time_trajectories(
     let mut es = vec![0u32; n as usize * ew];
     backend.eval(&sink, 0, n, &mut es)?;
     let opts = study.sim_options().unwrap_or_default();
-    let cases: Vec<ConingCase> = es
-        .chunks_exact(ew)
-        .filter(|r| (r[ew - 1] >> crate::kernels::energy_sink::flags::INVALID_SHIFT) & 0xFFFF == 0)
-        .map(|r| {
-            let f = |k: usize| f32::from_bits(r[ni + k]);
-            let g = Groups32 {
-                alpha: f(0),
-                beta1: f(1),
-                beta2: f(2),
-                rho: f(3),
-                sigma: f(4),
-                eta: f(5),
-                gamma: f(6),
-                r: f(7),
-            };
-            ConingCase::new(g, &opts)
-        })
-        .collect();
+    let (_, cases) = trajectory_cases(&es, ew, ni, &opts);
     let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
     let rw = ConingKernel.record_words();
     let mut rec = vec![0u32; cases.len() * rw];
     let t = Instant::now();
-    let device = match &mut backend {
-        crate::engine::Backend::Cpu(c) => {
-            c.install(|| run_cpu(&ConingKernel, &inputs, &mut rec, u32::MAX));
-            cpu_model()
-        }
-        crate::engine::Backend::Gpu(ctx) => {
-            run_gpu(
-                ctx,
-                &ConingKernel,
-                &inputs,
-                &mut rec,
-                GpuRunOptions::default(),
-            )?;
-            ctx.description().name.clone()
-        }
-    };
+    integrate(&mut backend, &inputs, &mut rec)?;
     let secs = t.elapsed().as_secs_f64();
+    let device = match &backend {
+        crate::engine::Backend::Cpu(_) => cpu_model(),
+        crate::engine::Backend::Gpu(ctx) => ctx.description().name.clone(),
+    };
     Ok((secs, rec.chunks_exact(rw).map(work_steps).sum(), device))
 }
 

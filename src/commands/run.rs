@@ -92,7 +92,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     }
     if let Some(c) = csv {
         let counted = c
-            .finish()
+            .into_inner()
             .with_context(|| format!("writing '{}'", csv_path.display()))?;
         counted.inner.commit()?;
     }

@@ -3,7 +3,7 @@
 use super::{FlagColumn, LimitState, RunSpec};
 use crate::kernels::common::KernelParams;
 use crate::kernels::energy_sink::{
-    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, UNREALIZABLE_RULES, flags, output_columns,
+    EnergySinkConsts, EnergySinkKernel, INVALID_RULES, UNREALIZABLE_RULES, flags,
 };
 use crate::sampling::philox::key_of_seed;
 use crate::study::Study;
@@ -29,16 +29,6 @@ pub fn kernel(study: &Study) -> EnergySinkKernel {
         },
         dists,
     )
-}
-
-/// Float columns: the inputs, then the energy-sink outputs of this study.
-fn columns(study: &Study) -> Vec<(usize, &'static str)> {
-    let n = study.inputs().len();
-    let inputs = study.inputs().iter().map(|x| x.name).enumerate();
-    let outputs = output_columns(study.form(), study.limit_state().t0.is_some());
-    inputs
-        .chain(outputs.map(|(j, name)| (n + j, name)))
-        .collect()
 }
 
 const EQ5_POLE: &str =
@@ -100,7 +90,7 @@ pub fn spec(study: &Study) -> RunSpec {
     }
     RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)))),
-        columns: columns(study),
+        columns: study.record_columns(),
         integer_columns: Vec::new(),
         flag_columns: vec![
             FlagColumn::bit("stable", flags::STABLE),

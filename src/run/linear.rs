@@ -5,7 +5,7 @@
 use super::{Evaluator, FlagColumn, LimitState, RunSpec};
 use crate::engine::{Backend, Kernel};
 use crate::error::GpuError;
-use crate::kernels::cubic::{self, CubicKernel, flags, rec};
+use crate::kernels::cubic::{CubicKernel, flags, rec};
 use crate::kernels::energy_sink as es;
 use crate::study::Study;
 
@@ -75,11 +75,8 @@ impl LinearEval {
 pub fn spec(study: &Study) -> RunSpec {
     let mut base = super::dualspin::spec(study);
     let sink = super::dualspin::kernel(study);
-    let n = sink.dists.len();
     let kernel = CubicKernel { sink };
     let unit = base.t_unit;
-    base.columns
-        .extend(cubic::COLUMNS.iter().map(|&(j, name)| (n + j, name)));
     base.eval = Box::new(LinearEval {
         kernel,
         t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,

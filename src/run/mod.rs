@@ -8,7 +8,7 @@
 mod dualspin;
 mod linear;
 mod penetration;
-mod sim;
+pub mod sim;
 
 pub use dualspin::kernel as dualspin_kernel;
 
@@ -243,7 +243,7 @@ impl<W: Write> CsvSink<W> {
     }
 
     /// Flush everything written and hand the writer back, for the caller to put in place.
-    pub fn finish(mut self) -> std::io::Result<W> {
+    pub fn into_inner(mut self) -> std::io::Result<W> {
         self.out.flush()?;
         Ok(self.out)
     }

@@ -3,7 +3,7 @@
 use super::{FlagColumn, LimitState, RunSpec};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::common::KernelParams;
-use crate::kernels::penetration::{INVALID_RULES, OUTPUT_NAMES, PenetrationKernel, flags};
+use crate::kernels::penetration::{INVALID_RULES, PenetrationKernel, flags};
 use crate::sampling::philox::key_of_seed;
 use crate::study::Study;
 
@@ -40,20 +40,7 @@ pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
 
 /// The spec of a penetration study.
 pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
-    let n = study.inputs().len();
     let limits = study.penetration().map(|p| p.limits).unwrap_or_default();
-    let mut columns: Vec<(usize, &'static str)> = study
-        .inputs()
-        .iter()
-        .enumerate()
-        .map(|(i, x)| (i, x.name))
-        .collect();
-    columns.extend(
-        OUTPUT_NAMES
-            .iter()
-            .enumerate()
-            .map(|(j, name)| (n + j, *name)),
-    );
     let mut limit_states = Vec::new();
     if limits.h > 0.0 {
         limit_states.push(LimitState::simple(
@@ -81,7 +68,7 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
     }
     Ok(RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)?))),
-        columns,
+        columns: study.record_columns(),
         integer_columns: vec!["shallow_stop"],
         flag_columns: vec![
             FlagColumn::bit("fail_depth", flags::DEPTH_EXCEEDS_H),

@@ -60,29 +60,7 @@ impl Evaluator for SimEval {
         let n = self.sink.dists.len();
         let mut esr = vec![0u32; count as usize * ew];
         backend.eval(&self.sink, start, count, &mut esr)?;
-        // Trajectories for the valid samples only; the rest keep NaN results.
-        let mut cases = Vec::new();
-        let mut rows = Vec::new();
-        for (j, rec) in esr.chunks_exact(ew).enumerate() {
-            if (rec[ew - 1] >> es::flags::INVALID_SHIFT) & 0xFFFF != 0
-                || rec[ew - 1] & es::flags::NO_BENDING_INERTIA != 0
-            {
-                continue;
-            }
-            let f = |k: usize| f32::from_bits(rec[n + k]);
-            let g = Groups32 {
-                alpha: f(0),
-                beta1: f(1),
-                beta2: f(2),
-                rho: f(3),
-                sigma: f(4),
-                eta: f(5),
-                gamma: f(6),
-                r: f(7),
-            };
-            cases.push(ConingCase::new(g, &self.opts));
-            rows.push(j);
-        }
+        let (rows, cases) = trajectory_cases(&esr, ew, n, &self.opts);
         let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
         let rw = crate::engine::trajectory::TrajectoryKernel::record_words(&ConingKernel);
         let mut traj = vec![0u32; cases.len() * rw];
@@ -91,18 +69,7 @@ impl Evaluator for SimEval {
             cases.len() * input::WORDS,
             "input words per case"
         );
-        match backend {
-            Backend::Cpu(c) => c.install(|| run_cpu(&ConingKernel, &inputs, &mut traj, u32::MAX)),
-            Backend::Gpu(ctx) => {
-                run_gpu(
-                    ctx,
-                    &ConingKernel,
-                    &inputs,
-                    &mut traj,
-                    GpuRunOptions::default(),
-                )?;
-            }
-        }
+        integrate(backend, &inputs, &mut traj)?;
         let w = self.words();
         let nan = f32::NAN.to_bits();
         for (o, e) in out.chunks_exact_mut(w).zip(esr.chunks_exact(ew)) {
@@ -163,12 +130,74 @@ impl Evaluator for SimEval {
     }
 }
 
+/// The trajectories of energy-sink records (`ew` words each, after `n` inputs): each sample
+/// that has one, by index, and its case. Samples with invalid inputs, or without bending
+/// inertia (the equations of motion mean nothing), have none and keep NaN results.
+pub fn trajectory_cases(
+    sink_records: &[u32],
+    ew: usize,
+    n: usize,
+    opts: &SimOptions,
+) -> (Vec<usize>, Vec<ConingCase>) {
+    sink_records
+        .chunks_exact(ew)
+        .enumerate()
+        .filter(|(_, rec)| {
+            (rec[ew - 1] >> es::flags::INVALID_SHIFT) & 0xFFFF == 0
+                && rec[ew - 1] & es::flags::NO_BENDING_INERTIA == 0
+        })
+        .map(|(j, rec)| {
+            let f = |k: usize| f32::from_bits(rec[n + k]);
+            let g = Groups32 {
+                alpha: f(0),
+                beta1: f(1),
+                beta2: f(2),
+                rho: f(3),
+                sigma: f(4),
+                eta: f(5),
+                gamma: f(6),
+                r: f(7),
+            };
+            (j, ConingCase::new(g, opts))
+        })
+        .unzip()
+}
+
+/// Integrate the trajectories of `inputs` (their cases' words) into `records` on `backend`.
+pub fn integrate(
+    backend: &mut Backend,
+    inputs: &[u32],
+    records: &mut [u32],
+) -> Result<(), GpuError> {
+    match backend {
+        Backend::Cpu(c) => c.install(|| run_cpu(&ConingKernel, inputs, records, u32::MAX)),
+        Backend::Gpu(ctx) => {
+            run_gpu(
+                ctx,
+                &ConingKernel,
+                inputs,
+                records,
+                GpuRunOptions::default(),
+            )?;
+        }
+    }
+    Ok(())
+}
+
 /// The spec of a dualspin-sim study.
 pub fn spec(study: &Study) -> RunSpec {
     let mut base = super::dualspin::spec(study);
     let sink = super::dualspin::kernel(study);
-    let ew = sink.record_words();
-    let omega_slot = if study.form().is_physical() { 11 } else { 7 };
+    let omega = if study.form().is_physical() {
+        "Omega"
+    } else {
+        "omega"
+    };
+    let omega_slot = study
+        .inputs()
+        .iter()
+        .position(|x| x.name == omega)
+        .expect("every dual-spin form has a spin rate");
     let unit = base.t_unit;
     let eval = SimEval {
         sink,
@@ -176,12 +205,6 @@ pub fn spec(study: &Study) -> RunSpec {
         t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
         omega_slot,
     };
-    base.columns.extend(
-        sim_record::COLUMNS
-            .iter()
-            .enumerate()
-            .map(|(k, c)| (ew + k, *c)),
-    );
     base.integer_columns = vec!["steps", "status"];
     base.eval = Box::new(eval);
     base.flag_columns.retain(|f| f.name != "fail_t_max");

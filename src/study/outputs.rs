@@ -2,7 +2,7 @@
 //! against the columns of the study's records.
 
 use super::problems::{Ctx, type_name};
-use super::{Input, LimitState, ModelKind};
+use super::{Input, LimitState, ModelKind, Study};
 use crate::kernels::coning::sim_record;
 use crate::kernels::{cubic, energy_sink as es, penetration};
 use crate::model::dualspin::inputs::Form;
@@ -42,7 +42,10 @@ pub(super) fn resolve_statistics(
     let Some(list) = asked else {
         return default_statistics(model, form, t0_set);
     };
-    let names = record_names(model, form, inputs, t0_set);
+    let names: Vec<&str> = record_columns(model, form, inputs, t0_set)
+        .into_iter()
+        .map(|(_, name)| name)
+        .collect();
     for n in &list {
         if !names.contains(&n.as_str()) {
             cx.push(
@@ -72,20 +75,51 @@ fn default_statistics(model: ModelKind, form: Form, t0_set: bool) -> Vec<String>
         .collect()
 }
 
-/// The float columns of the study's records, by name (inputs first), as each kernel lays
-/// them out.
-fn record_names(model: ModelKind, form: Form, inputs: &[Input], t0_set: bool) -> Vec<&'static str> {
-    let mut names: Vec<&'static str> = inputs.iter().map(|i| i.name).collect();
+impl Study {
+    /// The float columns of the study's records, as (record word, name): the inputs, then the
+    /// outputs as each kernel lays them out. samples.csv has these columns, and
+    /// `outputs.statistics` chooses among them.
+    pub fn record_columns(&self) -> Vec<(usize, &'static str)> {
+        record_columns(
+            self.model,
+            self.form,
+            &self.inputs,
+            self.limit_state.t0.is_some(),
+        )
+    }
+}
+
+fn record_columns(
+    model: ModelKind,
+    form: Form,
+    inputs: &[Input],
+    t0_set: bool,
+) -> Vec<(usize, &'static str)> {
+    let n = inputs.len();
+    let after_inputs = |(j, name)| (n + j, name);
+    let mut columns: Vec<(usize, &'static str)> =
+        inputs.iter().map(|i| i.name).enumerate().collect();
     match model {
-        ModelKind::Penetration => names.extend(penetration::OUTPUT_NAMES),
-        _ => names.extend(es::output_columns(form, t0_set).map(|(_, n)| n)),
+        ModelKind::Penetration => columns.extend(
+            penetration::OUTPUT_NAMES
+                .into_iter()
+                .enumerate()
+                .map(after_inputs),
+        ),
+        _ => columns.extend(es::output_columns(form, t0_set).map(after_inputs)),
     }
     match model {
-        ModelKind::DualSpinSim => names.extend(sim_record::COLUMNS),
-        ModelKind::DualSpinLinear => names.extend(cubic::COLUMNS.iter().map(|&(_, n)| n)),
+        // The simulated columns follow the whole energy-sink record.
+        ModelKind::DualSpinSim => columns.extend(
+            sim_record::COLUMNS
+                .into_iter()
+                .enumerate()
+                .map(|(k, name)| (n + es::N_OUTPUTS + k, name)),
+        ),
+        ModelKind::DualSpinLinear => columns.extend(cubic::COLUMNS.map(after_inputs)),
         _ => {}
     }
-    names
+    columns
 }
 
 pub(super) fn parse_outputs(cx: &mut Ctx, v: Option<&toml::Value>) -> (bool, Option<Vec<String>>) {
