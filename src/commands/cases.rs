@@ -2,7 +2,7 @@
 //! inputs, then the rows are handed over one at a time, so that a command holds a row (or a
 //! chunk of rows), never the file.
 
-use crate::error::{InputError, InputProblem};
+use crate::error::{F32_RANGE_RULE, InputError, InputProblem, within_f32};
 use crate::study::inputs::InputSpec;
 use std::io::Read;
 
@@ -81,6 +81,50 @@ pub fn check_header(
             problems,
         })
     }
+}
+
+/// The numbers an input cell may hold: any finite one (an f64 model), or one the f32 kernels
+/// take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Numbers {
+    Finite,
+    F32,
+}
+
+/// The value of input `spec`'s cell `text` on `line`. A cell that is no number of `numbers` is
+/// a problem and gives `None`; a number that breaks the input's rule is a problem too, but its
+/// value is still given, so the row's other checks go on.
+pub fn cell(
+    source: &str,
+    line: usize,
+    spec: &InputSpec,
+    text: &str,
+    numbers: Numbers,
+    problems: &mut Vec<InputProblem>,
+) -> Option<f64> {
+    let field = || format!("{source} line {line} column {}", spec.name);
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() && (numbers == Numbers::Finite || within_f32(x)) => {
+            if let Err(allowed) = (spec.check)(x) {
+                problems.push(InputProblem::new(field(), x, allowed));
+            }
+            Some(x)
+        }
+        parsed => {
+            let rule = if parsed.is_ok_and(f64::is_finite) {
+                F32_RANGE_RULE
+            } else {
+                "must be a finite number"
+            };
+            problems.push(InputProblem::new(field(), text, rule));
+            None
+        }
+    }
+}
+
+/// The first line of an output: the case file's columns as given, then `outputs`.
+pub fn output_header(header: &[String], outputs: &str) -> String {
+    format!("{},{outputs}\n", header.join(","))
 }
 
 /// Append a row as read (its trimmed fields, comma-separated), the start of its output row.

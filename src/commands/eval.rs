@@ -7,7 +7,9 @@ use super::output::PendingOutput;
 use crate::cli::EvalArgs;
 use crate::engine::{Backend, BackendChoice, Kernel};
 use crate::error::{InputError, InputProblem};
-use crate::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, N_OUTPUTS, flags};
+use crate::kernels::energy_sink::{
+    EnergySinkConsts, EnergySinkKernel, N_OUTPUTS, OUTPUT_NAMES, flags,
+};
 use crate::model::dualspin::inputs::Form;
 use crate::sampling::dist::Distribution;
 use crate::study::inputs::{InputSpec, detect_form, specs};
@@ -76,30 +78,13 @@ impl CaseColumns {
         for (s, c) in self.specs.iter().zip(&self.col_of) {
             let x = match c {
                 None => s.default.unwrap_or(0.0),
-                Some(c) => match rec[*c].parse::<f64>() {
-                    Ok(x) if crate::error::within_f32(x) => x,
-                    parsed => {
-                        let rule = if parsed.is_ok_and(f64::is_finite) {
-                            crate::error::F32_RANGE_RULE
-                        } else {
-                            "must be a finite number"
-                        };
-                        problems.push(InputProblem::new(
-                            format!("{source} line {line} column {}", s.name),
-                            &rec[*c],
-                            rule,
-                        ));
-                        continue;
+                Some(c) => {
+                    match cases::cell(source, line, s, &rec[*c], cases::Numbers::F32, problems) {
+                        Some(x) => x,
+                        None => continue,
                     }
-                },
+                }
             };
-            if let Err(allowed) = (s.check)(x) {
-                problems.push(InputProblem::new(
-                    format!("{source} line {line} column {}", s.name),
-                    x,
-                    allowed,
-                ));
-            }
             inputs.push(Input {
                 name: s.name,
                 unit: s.unit,
@@ -150,23 +135,33 @@ pub fn parse_cases(
     })
 }
 
+/// The energy-sink outputs written after a row's input columns (T in the unit of 1/Omega or in
+/// seconds, as the kernel gives it), and then its flags.
+const OUTPUTS: [&str; 5] = ["lambda", "Lambda", "T", "T_abs_min", "P"];
+
 /// The first line of the output CSV: the input columns, then the outputs.
 fn header_line(header: &[String]) -> String {
-    format!(
-        "{},lambda,Lambda,T,T_abs_min,P,stable,unrealizable\n",
-        header.join(",")
+    cases::output_header(
+        header,
+        &format!("{},stable,unrealizable", OUTPUTS.join(",")),
     )
 }
 
 /// The output rows of evaluated cases: each row as read, then the outputs of its record.
 fn render_rows(rows: &[String], records: &[u32], words: usize, n_inputs: usize) -> String {
+    let words_of = OUTPUTS.map(|name| {
+        n_inputs
+            + OUTPUT_NAMES
+                .iter()
+                .position(|n| *n == name)
+                .expect("an energy-sink output")
+    });
     let mut s = String::new();
     for (row, rec) in rows.iter().zip(records.chunks_exact(words)) {
         s.push_str(row);
-        // lambda, Lambda at outputs 8, 9; T 11 (unit of 1/Omega or seconds), |T|min 12, P 13.
-        for o in [8usize, 9, 11, 12, 13] {
+        for w in words_of {
             s.push(',');
-            crate::report::push_f32(&mut s, f32::from_bits(rec[n_inputs + o]));
+            crate::report::push_f32(&mut s, f32::from_bits(rec[w]));
         }
         let fl = rec[n_inputs + N_OUTPUTS - 1];
         s.push_str(&format!(

@@ -83,7 +83,7 @@ pub fn eval_stream<R: std::io::Read>(
     let col = cases::check_header(source, &header, &specs, "unknown column", |s| {
         s.name == SPECS[G_SLOT].name
     })?;
-    out.append(format!("{},{OUTPUT_COLUMNS}\n", header.join(",")).as_bytes())?;
+    out.append(cases::output_header(&header, OUTPUT_COLUMNS).as_bytes())?;
     let mut problems = Vec::new();
     let mut row = String::new();
     let rows = cases::for_each_row(&mut rdr, source, &mut problems, |line, rec, problems| {
@@ -92,23 +92,14 @@ pub fn eval_stream<R: std::io::Read>(
             match (c, s.default) {
                 (None, Some(d)) => x.push(d),
                 (None, None) => {}
-                (Some(c), _) => match rec[*c].parse::<f64>() {
-                    Ok(v) if v.is_finite() => {
-                        if let Err(allowed) = (s.check)(v) {
-                            problems.push(InputProblem::new(
-                                format!("{source} line {line} column {}", s.name),
-                                v,
-                                allowed,
-                            ));
-                        }
-                        x.push(v)
-                    }
-                    _ => problems.push(InputProblem::new(
-                        format!("{source} line {line} column {}", s.name),
-                        &rec[*c],
-                        "must be a finite number",
-                    )),
-                },
+                (Some(c), _) => x.extend(cases::cell(
+                    source,
+                    line,
+                    s,
+                    &rec[*c],
+                    cases::Numbers::Finite,
+                    problems,
+                )),
             }
         }
         // A bad cell of this row or an earlier one: no more output.
