@@ -82,7 +82,7 @@ pub(super) fn parse_limit_state(
 
 impl LimitState {
     /// The resolved table, with the criterion of `model`.
-    pub(super) fn to_toml(&self, model: ModelKind) -> toml::Table {
+    pub(super) fn to_toml(self, model: ModelKind) -> toml::Table {
         let mut ls = toml::Table::new();
         let criterion = criterion_of(model);
         ls.insert("criterion".into(), criterion.into());

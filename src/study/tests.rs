@@ -110,6 +110,7 @@ fn overrides_replace_file_values() {
         samples: Some(7),
         seed: Some(9),
         backend: Some(BackendChoice::Cpu),
+        ..Overrides::default()
     };
     let s = parse(GROUPS, "t", &ov).expect("valid");
     assert_eq!(
