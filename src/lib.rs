@@ -8,6 +8,7 @@ pub mod engine;
 pub mod error;
 pub mod exact;
 pub mod kernels;
+pub mod lanes;
 pub mod model;
 pub mod report;
 pub mod run;

@@ -9,10 +9,10 @@ use dispersion::error::InputError;
 
 fn main() {
     let cli = Cli::parse();
-    if let Err(e) = dispersion::engine::cpu::Isa::from_env() {
+    if let Err(e) = dispersion::lanes::Isa::from_env() {
         eprintln!(
             "error: environment variable {}: {e}",
-            dispersion::engine::cpu::ISA_VAR
+            dispersion::lanes::ISA_VAR
         );
         std::process::exit(2);
     }

@@ -42,9 +42,7 @@ pub fn all_modules() -> Vec<(&'static str, String)> {
         ("cubic", crate::kernels::cubic::module_source()),
         (
             "coning",
-            crate::engine::trajectory::TrajectoryKernel::shader_source(
-                &crate::kernels::coning::ConingKernel,
-            ),
+            crate::kernels::TrajectoryKernel::shader_source(&crate::kernels::coning::ConingKernel),
         ),
     ]
 }

@@ -6,9 +6,8 @@
 mod common;
 
 use common::golden::Case as Golden;
-use dispersion::engine::trajectory::{
-    GpuRunOptions, TrajectoryKernel, TrajectoryPipeline, run_cpu, run_gpu,
-};
+use dispersion::engine::trajectory::{GpuRunOptions, TrajectoryPipeline, run_cpu, run_gpu};
+use dispersion::kernels::TrajectoryKernel;
 use dispersion::kernels::coning::{
     self, ConingCase, ConingKernel, Groups32, Input, advance_words, finish, flags, rec,
 };

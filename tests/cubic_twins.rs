@@ -5,7 +5,8 @@
 
 mod common;
 
-use dispersion::engine::{Kernel, cpu::CpuBackend};
+use dispersion::engine::cpu::CpuBackend;
+use dispersion::kernels::Kernel;
 use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::cubic::{CubicKernel, flags, rec};
 use dispersion::kernels::energy_sink::{self as es, EnergySinkConsts, FORM_GROUPS, N_GROUP_INPUTS};

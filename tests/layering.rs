@@ -15,10 +15,8 @@ const ORDER: [&str; 14] = [
 /// shrinks.
 const KNOWN_UPWARD: &[(&str, &str)] = &[
     ("exact", "sampling"),
-    ("kernels", "engine"),
     ("model", "kernels"),
     ("model", "study"),
-    ("shaders", "engine"),
     ("shaders", "kernels"),
     ("study", "run"),
 ];

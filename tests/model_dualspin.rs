@@ -4,7 +4,8 @@
 
 mod common;
 
-use dispersion::engine::{Kernel, cpu::CpuBackend};
+use dispersion::engine::cpu::CpuBackend;
+use dispersion::kernels::Kernel;
 use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::energy_sink::{
     EnergySinkConsts, EnergySinkKernel, FORM_GROUPS, FORM_PHYSICAL_IJ, N_OUTPUTS, flags,

@@ -5,7 +5,8 @@
 
 mod common;
 
-use dispersion::engine::{Kernel, cpu::CpuBackend};
+use dispersion::engine::cpu::CpuBackend;
+use dispersion::kernels::Kernel;
 use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::penetration::{
     self as pen, INVALID_RULES, LimitState, MAX_INPUTS, N_BASE_INPUTS, PenetrationConsts,

@@ -2,7 +2,8 @@
 
 mod common;
 
-use dispersion::engine::{Kernel, cpu::CpuBackend};
+use dispersion::engine::cpu::CpuBackend;
+use dispersion::kernels::Kernel;
 use dispersion::kernels::common::KernelParams;
 use dispersion::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, FORM_GROUPS};
 use dispersion::sampling::dist::Distribution as D;

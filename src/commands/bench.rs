@@ -105,7 +105,7 @@ fn cpu_model() -> String {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string());
-    format!("{model}, {}", crate::engine::cpu::Isa::active().name())
+    format!("{model}, {}", crate::lanes::Isa::active().name())
 }
 
 /// Floating-point operations of one RK4 step of the exact model: four right-hand sides of
@@ -125,10 +125,10 @@ fn cpu_peak_flops(threads: usize) -> Option<f64> {
         .trim()
         .parse()
         .ok()?;
-    let per_cycle = match crate::engine::cpu::Isa::active() {
-        crate::engine::cpu::Isa::Avx512 => 32.0,
-        crate::engine::cpu::Isa::Avx2 => 16.0,
-        crate::engine::cpu::Isa::Scalar => 2.0,
+    let per_cycle = match crate::lanes::Isa::active() {
+        crate::lanes::Isa::Avx512 => 32.0,
+        crate::lanes::Isa::Avx2 => 16.0,
+        crate::lanes::Isa::Scalar => 2.0,
     };
     Some(threads as f64 * mhz * 1e6 * per_cycle)
 }
@@ -139,7 +139,8 @@ fn time_trajectories(
     choice: BackendChoice,
     threads: Option<usize>,
 ) -> anyhow::Result<(f64, u64, String)> {
-    use crate::engine::trajectory::{GpuRunOptions, TrajectoryKernel, run_cpu, run_gpu};
+    use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
+    use crate::kernels::TrajectoryKernel;
     use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, work_steps};
     let text = include_str!("../../studies/dualspin_sim.toml");
     let ov = Overrides {
@@ -155,7 +156,7 @@ fn time_trajectories(
         &[&sink],
         &[&crate::kernels::coning::ConingKernel],
     )?;
-    let ew = crate::engine::Kernel::record_words(&sink);
+    let ew = crate::kernels::Kernel::record_words(&sink);
     let ni = sink.dists.len();
     let mut es = vec![0u32; n as usize * ew];
     backend.eval(&sink, 0, n, &mut es)?;

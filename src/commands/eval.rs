@@ -5,8 +5,9 @@
 use super::cases;
 use super::output::PendingOutput;
 use crate::cli::EvalArgs;
-use crate::engine::{Backend, BackendChoice, Kernel};
+use crate::engine::{Backend, BackendChoice};
 use crate::error::{InputError, InputProblem};
+use crate::kernels::Kernel;
 use crate::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel, N_OUTPUTS, flags};
 use crate::model::dualspin::inputs::{self as ds, Form};
 use crate::sampling::dist::Distribution;

@@ -4,8 +4,8 @@
 //! Dispatches are kept short (at most [`CHUNK_SAMPLES`] samples each) so no driver watchdog
 //! fires and buffers stay within the default binding limits.
 
-use super::Kernel;
 use crate::error::GpuError;
+use crate::kernels::Kernel;
 use std::collections::HashMap;
 
 /// Samples per dispatch.

@@ -9,37 +9,9 @@ pub mod gpu;
 pub mod trajectory;
 
 use crate::error::GpuError;
+use crate::kernels::{Kernel, TrajectoryKernel};
+use crate::lanes::Isa;
 pub use gpu::{AdapterDescription, AdapterPolicy, GpuContext};
-
-/// A closed-form kernel: its WGSL source, its per-study constants and its CPU twin.
-pub trait Kernel: Sync {
-    /// Name of the shader (`shaders/<name>.wgsl`) and of its Rust twin (`src/kernels/<name>.rs`).
-    fn name(&self) -> &'static str;
-    /// The complete WGSL module: generated constants, prelude, kernel.
-    fn shader_source(&self) -> String;
-    /// Words per sample record.
-    fn record_words(&self) -> usize;
-    /// The 16-word uniform for a dispatch of `count` samples from `base`.
-    fn uniform(&self, base: u64, count: u32) -> [u32; 16];
-    /// The bytes of the read-only storage binding (input distributions).
-    fn storage(&self) -> &[u8];
-    /// Given input values (binding 3) for batch evaluation; empty for sampled studies.
-    fn given(&self) -> &[f32] {
-        &[]
-    }
-    /// How many samples the kernel can evaluate: a sampled study has no end, a batch only its
-    /// given rows (an index past them has no inputs to read).
-    fn samples(&self) -> u64 {
-        u64::MAX
-    }
-    /// The CPU twin: the record of sample `index`.
-    fn eval_cpu(&self, index: u64, out: &mut [u32]);
-    /// Records of consecutive samples from `first`, column-major: `cols[w * n + j]` is word `w`
-    /// of sample `first + j`, with `n = cols.len() / record_words()`. The CPU fast path: the
-    /// operations of [`Kernel::eval_cpu`] arranged across samples, and columns that the
-    /// statistics read without a gather.
-    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]);
-}
 
 /// Which backend the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -86,7 +58,7 @@ impl Backend {
         choice: BackendChoice,
         threads: Option<usize>,
         kernels: &[&dyn Kernel],
-        trajectories: &[&dyn trajectory::TrajectoryKernel],
+        trajectories: &[&dyn TrajectoryKernel],
     ) -> Result<(Self, Option<String>), GpuError> {
         let cpu = || cpu::CpuBackend::new(threads);
         match choice {
@@ -136,8 +108,8 @@ impl Backend {
         match self {
             Backend::Cpu(c) => AdapterDescription {
                 name: match c.threads() {
-                    1 => format!("rayon, 1 thread, {}", cpu::Isa::active().name()),
-                    n => format!("rayon, {n} threads, {}", cpu::Isa::active().name()),
+                    1 => format!("rayon, 1 thread, {}", Isa::active().name()),
+                    n => format!("rayon, {n} threads, {}", Isa::active().name()),
                 },
                 device_type: "Cpu".into(),
                 backend: "cpu".into(),
@@ -153,7 +125,7 @@ impl Backend {
 pub fn self_test(
     ctx: &mut GpuContext,
     kernels: &[&dyn Kernel],
-    trajectories: &[&dyn trajectory::TrajectoryKernel],
+    trajectories: &[&dyn TrajectoryKernel],
 ) -> Result<(), GpuError> {
     for k in trajectories {
         let inputs = k.self_test_inputs();

@@ -2,11 +2,9 @@
 //! that one GPU dispatch cannot finish them (lavapipe silently leaves loops after ~65k iterations
 //! per invocation, real GPUs have watchdogs).
 //!
-//! A trajectory kernel keeps the whole progress of a sample in its record and advances it by at
-//! most a budget of steps per call, each step a pure function of the record. The record after
-//! completion therefore does not depend on how the run was cut: [`run_cpu`] (rayon over samples,
-//! any budget) and [`run_gpu`] (repeated dispatches of at most [`MAX_STEPS_PER_DISPATCH`] steps)
-//! give the same bits.
+//! A [`TrajectoryKernel`]'s finished record does not depend on how the run was cut, so
+//! [`run_cpu`] (rayon over samples, any budget) and [`run_gpu`] (repeated dispatches of at most
+//! [`MAX_STEPS_PER_DISPATCH`] steps) give the same bits.
 //!
 //! GPU bindings of every trajectory kernel: 0 uniform `Params { zero, count, budget, pad }`,
 //! 1 read-only inputs (`input_words` u32 per sample), 2 read-write records (`record_words` u32
@@ -15,42 +13,13 @@
 
 use super::gpu::{GpuContext, WORKGROUP};
 use crate::error::GpuError;
+use crate::kernels::TrajectoryKernel;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Most RK4 steps per invocation and dispatch (lavapipe's loop budget, with a wide margin).
 pub const MAX_STEPS_PER_DISPATCH: u32 = 100;
 /// Most samples per GPU chunk (each chunk has its own buffers and dispatch loop).
 pub const CHUNK_SAMPLES: usize = 1 << 16;
-
-/// A kernel that integrates one trajectory per sample, resumably (see the module docs).
-pub trait TrajectoryKernel: Sync {
-    /// Name of the shader (`shaders/<name>.wgsl`) and of its twin (`src/kernels/<name>.rs`).
-    fn name(&self) -> &'static str;
-    /// The complete WGSL module.
-    fn shader_source(&self) -> String;
-    /// u32 words of one sample's input.
-    fn input_words(&self) -> usize;
-    /// Inputs of a few short cases for the start-up GPU self-test (none by default).
-    fn self_test_inputs(&self) -> Vec<u32> {
-        Vec::new()
-    }
-    /// u32 words of one sample's record.
-    fn record_words(&self) -> usize;
-    /// An upper bound on the steps the sample with this input takes (dispatch planning only).
-    fn max_steps(&self, input: &[u32]) -> u64;
-    /// The CPU twin, on the calling thread: runs the samples that `next` hands out (indices
-    /// into `inputs`) to completion and passes each finished record to `done`. Every sample's
-    /// record must be that of its WGSL invocation run in calls of `budget` steps, each call
-    /// initializing an all-zero record and then taking at most `budget` steps; how the kernel
-    /// schedules samples (one at a time, several in SIMD lanes) is its own affair.
-    fn run_queue(
-        &self,
-        inputs: &[u32],
-        next: &dyn Fn() -> Option<usize>,
-        budget: u32,
-        done: &mut dyn FnMut(usize, &[u32]),
-    );
-}
 
 fn check_sizes(kernel: &dyn TrajectoryKernel, inputs: &[u32], records: &[u32]) -> usize {
     let (iw, rw) = (kernel.input_words(), kernel.record_words());

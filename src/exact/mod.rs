@@ -54,7 +54,7 @@ pub fn select<R: Real>(cond: R::Mask, t: R, f: R) -> R {
 /// none of them selects, and a scalar evaluates one side, as an `if` in the WGSL twin does.
 /// Each lane's result has the same bits either way. A macro, not a function of two closures:
 /// a closure is compiled as a function of its own, outside the vector-width code of the lane
-/// kernels ([`crate::engine::cpu::simd`]).
+/// kernels ([`crate::lanes::simd`]).
 #[macro_export]
 macro_rules! select_lazy {
     ($cond:expr, $t:expr, $f:expr $(,)?) => {{

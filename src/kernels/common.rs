@@ -2,6 +2,7 @@
 //! sample's inputs from its Philox words. Twin of the `sample_inputs` part of
 //! `shaders/prelude.wgsl`.
 
+use crate::lanes::LANES;
 use crate::sampling::dist::{Descriptor, KIND_GIVEN, sample};
 use crate::sampling::philox::{draw, u01};
 
@@ -41,9 +42,6 @@ pub fn sample_inputs(
         *xi = sample(d, u01(words[(d.slot % 4) as usize]));
     }
 }
-
-/// Samples evaluated together by the CPU lane kernels (one AVX-512 register of f32).
-pub const LANES: usize = 64;
 
 /// [`sample_inputs`] for `LANES` consecutive samples from `first`, input-major: `x[p][l]` is
 /// input `p` of sample `first + l`. The same scalar transforms in the same order, arranged so

@@ -1080,7 +1080,7 @@ pub fn wgsl_layout() -> String {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ConingKernel;
 
-impl crate::engine::trajectory::TrajectoryKernel for ConingKernel {
+impl crate::kernels::TrajectoryKernel for ConingKernel {
     fn name(&self) -> &'static str {
         "coning"
     }

@@ -61,12 +61,12 @@
 //! Loop budget (Mesa lavapipe exits loops after 65 535 iterations per invocation): the input
 //! loop, [`ABERTH_STEPS`] sweeps, [`POLISH_STEPS`] and the record loop.
 
-use crate::engine::cpu::LaneColumns;
 use crate::exact::consts::TAU;
 use crate::exact::{bit, canonical, div, exp, finite, hex_f32, ln, mad, mul, rcp, select};
-use crate::kernels::common::{KernelParams, LANES, sample_inputs, sample_inputs_lanes};
+use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
 use crate::kernels::energy_sink::EnergySinkKernel;
 use crate::kernels::energy_sink::{self as es, EnergySinkConsts, Groups, MAX_INPUTS, SinkResult};
+use crate::lanes::{LANES, LaneColumns};
 use crate::sampling::dist::Descriptor;
 
 /// Aberth sweeps (all three roots each).
@@ -153,7 +153,7 @@ pub fn wgsl_constants() -> String {
     s
 }
 
-/// The complete WGSL module of this kernel (as [`crate::engine::Kernel::shader_source`]).
+/// The complete WGSL module of this kernel (as [`crate::kernels::Kernel::shader_source`]).
 pub fn module_source() -> String {
     let mut kernel = wgsl_constants();
     kernel.push_str(include_str!("../../shaders/cubic.wgsl"));
@@ -601,7 +601,7 @@ impl CubicKernel {
     }
 }
 
-impl crate::engine::Kernel for CubicKernel {
+impl crate::kernels::Kernel for CubicKernel {
     fn name(&self) -> &'static str {
         "cubic"
     }
@@ -617,24 +617,24 @@ impl crate::engine::Kernel for CubicKernel {
         u
     }
     fn storage(&self) -> &[u8] {
-        crate::engine::Kernel::storage(&self.sink)
+        crate::kernels::Kernel::storage(&self.sink)
     }
     fn given(&self) -> &[f32] {
         &self.sink.given
     }
     fn samples(&self) -> u64 {
-        crate::engine::Kernel::samples(&self.sink)
+        crate::kernels::Kernel::samples(&self.sink)
     }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         let k = &self.sink;
         eval(&k.kp, &k.ec, &k.dists, &k.given, index, out);
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
-        crate::engine::cpu::with_simd(self, first, cols);
+        crate::lanes::with_simd(self, first, cols);
     }
 }
 
-impl crate::engine::cpu::LaneBlock for CubicKernel {
+impl crate::lanes::LaneBlock for CubicKernel {
     #[inline(always)]
     fn words(&self) -> usize {
         self.sink.dists.len() + N_OUTPUTS

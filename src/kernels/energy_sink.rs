@@ -7,9 +7,9 @@
 //! T is infinite, signed by Eq. 6 (+inf when Eq. 6 is exactly 0, "neutral"); P is infinite for
 //! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
 
-use crate::engine::cpu::LaneColumns;
 use crate::exact::{Lanes, Mask, Real, div, finite, mad, mul, normal_or_zero, select};
 use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
+use crate::lanes::LaneColumns;
 use crate::sampling::dist::Descriptor;
 
 /// Input form: the nondimensional groups (alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma).
@@ -468,7 +468,7 @@ impl EnergySinkKernel {
     }
 }
 
-impl crate::engine::Kernel for EnergySinkKernel {
+impl crate::kernels::Kernel for EnergySinkKernel {
     fn name(&self) -> &'static str {
         "energy_sink"
     }
@@ -519,11 +519,11 @@ impl crate::engine::Kernel for EnergySinkKernel {
         eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
-        crate::engine::cpu::with_simd(self, first, cols);
+        crate::lanes::with_simd(self, first, cols);
     }
 }
 
-impl crate::engine::cpu::LaneBlock for EnergySinkKernel {
+impl crate::lanes::LaneBlock for EnergySinkKernel {
     #[inline(always)]
     fn words(&self) -> usize {
         self.dists.len() + N_OUTPUTS

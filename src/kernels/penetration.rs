@@ -848,7 +848,7 @@ pub fn eval_lanes(
     pc: &PenetrationConsts,
     dists: &[Descriptor],
     base: u64,
-    mut cols: crate::engine::cpu::LaneColumns<'_>,
+    mut cols: crate::lanes::LaneColumns<'_>,
 ) {
     use crate::kernels::common::sample_inputs_lanes;
     let n = dists.len().min(MAX_INPUTS);
@@ -1046,7 +1046,7 @@ impl PenetrationKernel {
     }
 }
 
-impl crate::engine::Kernel for PenetrationKernel {
+impl crate::kernels::Kernel for PenetrationKernel {
     fn name(&self) -> &'static str {
         "penetration"
     }
@@ -1085,11 +1085,11 @@ impl crate::engine::Kernel for PenetrationKernel {
         eval(&self.kp, &self.pc, &self.dists, index, out);
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
-        crate::engine::cpu::with_simd(self, first, cols);
+        crate::lanes::with_simd(self, first, cols);
     }
 }
 
-impl crate::engine::cpu::LaneBlock for PenetrationKernel {
+impl crate::lanes::LaneBlock for PenetrationKernel {
     #[inline(always)]
     fn words(&self) -> usize {
         self.dists.len().min(MAX_INPUTS) + N_OUTPUTS
@@ -1099,7 +1099,7 @@ impl crate::engine::cpu::LaneBlock for PenetrationKernel {
         eval(&self.kp, &self.pc, &self.dists, index, rec);
     }
     #[inline(always)]
-    fn lanes(&self, base: u64, cols: crate::engine::cpu::LaneColumns<'_>) {
+    fn lanes(&self, base: u64, cols: crate::lanes::LaneColumns<'_>) {
         eval_lanes(&self.kp, &self.pc, &self.dists, base, cols);
     }
 }

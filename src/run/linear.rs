@@ -3,8 +3,9 @@
 //! the energy-sink results alongside. Cheap enough for very large studies.
 
 use super::{Evaluator, FlagColumn, LimitState, RunSpec};
-use crate::engine::{Backend, Kernel};
+use crate::engine::Backend;
 use crate::error::GpuError;
+use crate::kernels::Kernel;
 use crate::kernels::cubic::{self, CubicKernel, rec};
 use crate::kernels::energy_sink as es;
 use crate::study::Study;

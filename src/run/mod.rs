@@ -14,8 +14,9 @@ pub use dualspin::kernel as dualspin_kernel;
 pub use linear::LINEAR_COLUMNS;
 pub use sim::SIM_COLUMNS;
 
-use crate::engine::{Backend, BackendChoice, Kernel};
+use crate::engine::{Backend, BackendChoice};
 use crate::error::{GpuError, InputError};
+use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::report::summary::{OutputStats, ProportionReport, Summary};
 use crate::sampling::philox::RNG_CONTRACT;
 use crate::stats::Moments;
@@ -58,7 +59,7 @@ pub trait Evaluator: Sync {
     /// The closed-form kernels a GPU must pass the self-test on.
     fn kernels(&self) -> Vec<&dyn Kernel>;
     /// The trajectory kernels a GPU must pass the self-test on.
-    fn trajectories(&self) -> Vec<&dyn crate::engine::trajectory::TrajectoryKernel> {
+    fn trajectories(&self) -> Vec<&dyn TrajectoryKernel> {
         Vec::new()
     }
     /// Records of `count` samples from `start` into `out`.
@@ -444,7 +445,7 @@ struct Scan<'a> {
     keep: bool,
 }
 
-impl crate::engine::cpu::SimdTask for Scan<'_> {
+impl crate::lanes::SimdTask for Scan<'_> {
     type Output = Part;
     #[inline(always)]
     fn run(self) -> Part {
@@ -568,7 +569,7 @@ fn accumulate(
     records: bool,
     stat_cols: &[(usize, String)],
 ) {
-    use crate::engine::cpu::{columns_to_records, records_to_columns, simd, with_scratch};
+    use crate::lanes::{columns_to_records, records_to_columns, simd, with_scratch};
     use rayon::prelude::*;
     let words = spec.eval.record_words();
     // Every column keeps the same number of values; a sub-block's values are needed only if

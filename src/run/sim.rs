@@ -9,11 +9,12 @@
 //! bits of [`flags`]).
 
 use super::{Evaluator, FlagColumn, LimitState, RunSpec};
+use crate::engine::Backend;
 use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
-use crate::engine::{Backend, Kernel};
 use crate::error::GpuError;
 use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, input};
 use crate::kernels::energy_sink::{self as es, EnergySinkKernel};
+use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::model::dualspin::sim::{SimOptions, Status};
 use crate::study::Study;
 
@@ -87,7 +88,7 @@ impl Evaluator for SimEval {
     fn block_samples(&self) -> u64 {
         SIM_BLOCK
     }
-    fn trajectories(&self) -> Vec<&dyn crate::engine::trajectory::TrajectoryKernel> {
+    fn trajectories(&self) -> Vec<&dyn TrajectoryKernel> {
         vec![&ConingKernel]
     }
     fn eval(
@@ -125,7 +126,7 @@ impl Evaluator for SimEval {
             rows.push(j);
         }
         let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
-        let rw = crate::engine::trajectory::TrajectoryKernel::record_words(&ConingKernel);
+        let rw = TrajectoryKernel::record_words(&ConingKernel);
         let mut traj = vec![0u32; cases.len() * rw];
         debug_assert_eq!(
             inputs.len(),

@@ -16,8 +16,8 @@
 //! with any budget can be compared with the GPU's chunked dispatches.
 
 use super::{Input, Slot, advance, flags, init, model, observe, rec, rk4_step, sample};
-use crate::engine::cpu::{SimdTask, simd};
 use crate::exact::{LaneMask, Lanes, Real};
+use crate::lanes::{SimdTask, simd};
 
 /// Trajectories per lane set: two AVX-512 registers of f32 (measured: 16 lanes run about 30%
 /// slower, the two independent halves of each operation hide latency).

@@ -1,0 +1,117 @@
+//! The instruction-set switch: work compiled for several vector widths, run at the widest
+//! this CPU has (or the cap of [`ISA_VAR`]).
+
+/// Work that is compiled for several vector widths; `run` must be `#[inline(always)]` (and
+/// what it calls, down to the loops that should vectorize) so that it is compiled inside the
+/// target-feature functions below.
+pub trait SimdTask: Sized {
+    type Output;
+    fn run(self) -> Self::Output;
+    /// What an x86-64 CPU without AVX2 runs: `run` compiled for the baseline unless a task
+    /// has a cheaper way (the lane kernels run their scalar twin there, which spares the build
+    /// a third copy of their code).
+    fn fallback(self) -> Self::Output {
+        self.run()
+    }
+}
+
+/// The instruction sets the CPU lane code is compiled for, narrowest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Isa {
+    /// The target's baseline (the lane kernels run their scalar twin).
+    Scalar,
+    /// AVX2 + FMA.
+    Avx2,
+    /// AVX-512 F/VL/DQ.
+    Avx512,
+}
+
+/// The environment variable that caps the instruction set, so that a narrower path can be
+/// run and measured on a wider machine (`scalar`, `avx2`, `avx512`).
+pub const ISA_VAR: &str = "DISPERSION_SIMD";
+
+impl Isa {
+    /// The name users give and see.
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Scalar => "scalar",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+        }
+    }
+
+    /// The widest set this CPU has.
+    pub fn detected() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Scalar
+    }
+
+    /// The detected set capped by [`ISA_VAR`]; a value that names no set is an error that
+    /// lists the allowed ones.
+    pub fn from_env() -> Result<Isa, String> {
+        let detected = Isa::detected();
+        match std::env::var(ISA_VAR) {
+            Err(_) => Ok(detected),
+            Ok(v) => [Isa::Scalar, Isa::Avx2, Isa::Avx512]
+                .into_iter()
+                .find(|i| i.name() == v)
+                .map(|cap| cap.min(detected))
+                .ok_or_else(|| format!("'{v}': choose from scalar, avx2, avx512 (a cap: a set the CPU lacks falls back to the widest it has)")),
+        }
+    }
+
+    /// What [`simd`] runs: [`Isa::from_env`], read once (`main` rejects a bad value first).
+    pub fn active() -> Isa {
+        static ACTIVE: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        *ACTIVE.get_or_init(|| Isa::from_env().unwrap_or_else(|_| Isa::detected()))
+    }
+}
+
+/// Run `t` compiled for [`Isa::active`].
+pub fn simd<T: SimdTask>(t: T) -> T::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        match Isa::active() {
+            #[allow(
+                unsafe_code,
+                reason = "calling a target_feature function after detecting the feature"
+            )]
+            // SAFETY: `active` never exceeds the detected set: AVX-512F/VL/DQ are present.
+            Isa::Avx512 => unsafe { simd_avx512(t) },
+            #[allow(
+                unsafe_code,
+                reason = "calling a target_feature function after detecting the feature"
+            )]
+            // SAFETY: as above, AVX2 and FMA are present.
+            Isa::Avx2 => unsafe { simd_avx2(t) },
+            Isa::Scalar => t.fallback(),
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    t.run()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx2,fma,sse4.1")]
+fn simd_avx512<T: SimdTask>(t: T) -> T::Output {
+    t.run()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,sse4.1")]
+fn simd_avx2<T: SimdTask>(t: T) -> T::Output {
+    t.run()
+}
