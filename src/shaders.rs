@@ -14,9 +14,22 @@ pub fn dualspin_module(kernel: &str) -> String {
     module(&s)
 }
 
-/// Constants (exact hex floats from `exact::consts` and `sampling::dist`) + prelude + `kernel`.
+/// The Philox constants of the generated table, by WGSL name (`sampling` sits above `exact`,
+/// so its constants join the table here).
+pub const PHILOX_CONSTANTS: [(&str, u32); 4] = [
+    ("PHILOX_M0", crate::sampling::philox::M0),
+    ("PHILOX_M1", crate::sampling::philox::M1),
+    ("PHILOX_W0", crate::sampling::philox::W0),
+    ("PHILOX_W1", crate::sampling::philox::W1),
+];
+
+/// Constants (exact hex floats from `exact::consts`, Philox's words and `sampling::dist`'s
+/// floats) + prelude + `kernel`.
 pub fn module(kernel: &str) -> String {
     let mut s = crate::exact::wgsl_constants();
+    for (name, v) in PHILOX_CONSTANTS {
+        s.push_str(&format!("const {name}: u32 = 0x{v:08x}u;\n"));
+    }
     for (name, v) in crate::sampling::dist::wgsl_constants() {
         s.push_str(&format!(
             "const {name}: f32 = {};\n",
@@ -26,23 +39,4 @@ pub fn module(kernel: &str) -> String {
     s.push_str(PRELUDE);
     s.push_str(kernel);
     s
-}
-
-/// Every kernel module of the project, assembled exactly as its kernel assembles it (for the
-/// static checks; each `shaders/<name>.wgsl` must appear here).
-pub fn all_modules() -> Vec<(&'static str, String)> {
-    let mut pen = crate::kernels::penetration::wgsl_constants();
-    pen.push_str(include_str!("../shaders/penetration.wgsl"));
-    vec![
-        (
-            "energy_sink",
-            dualspin_module(include_str!("../shaders/energy_sink.wgsl")),
-        ),
-        ("penetration", module(&pen)),
-        ("cubic", crate::kernels::cubic::module_source()),
-        (
-            "coning",
-            crate::kernels::TrajectoryKernel::shader_source(&crate::kernels::coning::ConingKernel),
-        ),
-    ]
 }

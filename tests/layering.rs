@@ -14,10 +14,8 @@ const ORDER: [&str; 14] = [
 /// Upward references still to be moved (from, to): each must still occur, so the list only
 /// shrinks.
 const KNOWN_UPWARD: &[(&str, &str)] = &[
-    ("exact", "sampling"),
     ("model", "kernels"),
     ("model", "study"),
-    ("shaders", "kernels"),
     ("study", "run"),
 ];
 

@@ -6,7 +6,7 @@ use dispersion::exact::{CONSTANTS, U32_CONSTANTS};
 
 /// Every kernel module, assembled as the GPU backend assembles it; each shader file is there.
 fn modules() -> Vec<(String, String)> {
-    let v: Vec<(String, String)> = dispersion::shaders::all_modules()
+    let v: Vec<(String, String)> = dispersion::kernels::all_modules()
         .into_iter()
         .map(|(n, s)| (format!("{n}.wgsl"), s))
         .collect();
@@ -18,7 +18,7 @@ fn modules() -> Vec<(String, String)> {
         {
             assert!(
                 v.iter().any(|(n, _)| *n == name),
-                "{name} is missing from shaders::all_modules"
+                "{name} is missing from kernels::all_modules"
             );
         }
     }
@@ -60,7 +60,11 @@ fn constants_arrive_bit_exact() {
             }
             found += 1;
         }
-        if let Some((_, v)) = U32_CONSTANTS.iter().find(|(n, _)| n == name) {
+        if let Some((_, v)) = U32_CONSTANTS
+            .iter()
+            .chain(&dispersion::shaders::PHILOX_CONSTANTS)
+            .find(|(n, _)| n == name)
+        {
             assert_eq!(lit, naga::Literal::U32(*v), "{name}");
             found += 1;
         }
@@ -72,8 +76,10 @@ fn constants_arrive_bit_exact() {
             found += 1;
         }
     }
-    let expected =
-        CONSTANTS.len() + U32_CONSTANTS.len() + dispersion::sampling::dist::wgsl_constants().len();
+    let expected = CONSTANTS.len()
+        + U32_CONSTANTS.len()
+        + dispersion::shaders::PHILOX_CONSTANTS.len()
+        + dispersion::sampling::dist::wgsl_constants().len();
     assert_eq!(
         found, expected,
         "every table constant is declared in the shader"

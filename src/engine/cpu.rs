@@ -2,7 +2,7 @@
 //! functions of the sample index, so the split cannot change a record.
 
 use crate::kernels::Kernel;
-use crate::lanes::{columns_to_records, with_scratch};
+use crate::lanes::{Scratch, columns_to_records};
 use rayon::prelude::*;
 
 /// Samples per rayon task.
@@ -48,10 +48,9 @@ impl CpuBackend {
             out.par_chunks_mut(TASK_SAMPLES * w)
                 .enumerate()
                 .for_each(|(t, chunk)| {
-                    with_scratch(chunk.len(), |cols| {
-                        kernel.eval_cpu_columns(start + (t * TASK_SAMPLES) as u64, cols);
-                        columns_to_records(cols, w, chunk);
-                    });
+                    let mut cols = Scratch::take(chunk.len());
+                    kernel.eval_cpu_columns(start + (t * TASK_SAMPLES) as u64, &mut cols);
+                    columns_to_records(&cols, w, chunk);
                 });
         };
         match &self.pool {

@@ -227,12 +227,7 @@ impl GpuContext {
             usage,
             mapped_at_creation: false,
         });
-        let staging = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("records.staging"),
-            size: buf_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let staging = staging_buffer(&device, "records.staging", buf_bytes);
         // A storage binding may not be empty: pad with one zero descriptor.
         let mut storage_bytes = storage.to_vec();
         storage_bytes.resize(storage.len().max(48), 0);
@@ -300,32 +295,56 @@ impl GpuContext {
                 pass.set_bind_group(0, &bind, &[]);
                 pass.dispatch_workgroups(gx, gy, 1);
             }
-            let bytes = n * words as u64 * 4;
-            enc.copy_buffer_to_buffer(&records, 0, &staging, 0, bytes);
-            let submission = queue.submit([enc.finish()]);
-            let (tx, rx) = std::sync::mpsc::channel();
-            staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
-                let _ = tx.send(r);
-            });
-            device
-                .poll(wgpu::PollType::Wait {
-                    submission_index: Some(submission),
-                    timeout: None,
-                })
-                .map_err(|e| GpuError::Device(e.to_string()))?;
-            rx.recv()
-                .map_err(|e| GpuError::Device(e.to_string()))?
-                .map_err(|e| GpuError::Device(e.to_string()))?;
-            {
-                let view = staging
-                    .get_mapped_range(0..bytes)
-                    .map_err(|e| GpuError::Device(e.to_string()))?;
-                let dst = &mut out[(done as usize * words)..((done + n) as usize * words)];
-                dst.copy_from_slice(bytemuck::cast_slice(&view));
-            }
-            staging.unmap();
+            let dst = &mut out[(done as usize * words)..((done + n) as usize * words)];
+            read_back(&device, &queue, enc, &records, &staging, dst)?;
             done += n;
         }
         Ok(())
     }
+}
+
+/// A buffer of `bytes` that the GPU copies into and the host maps for reading.
+pub(crate) fn staging_buffer(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: bytes,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+/// Submits `enc` with a copy of the first `dst.len()` words of `src` into `staging` appended,
+/// waits for it and copies the words into `dst`: the readback of every GPU path.
+pub(crate) fn read_back(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    mut enc: wgpu::CommandEncoder,
+    src: &wgpu::Buffer,
+    staging: &wgpu::Buffer,
+    dst: &mut [u32],
+) -> Result<(), GpuError> {
+    let bytes = (dst.len() * 4) as u64;
+    enc.copy_buffer_to_buffer(src, 0, staging, 0, bytes);
+    let submission = queue.submit([enc.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: None,
+        })
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| GpuError::Device(e.to_string()))?
+        .map_err(|e| GpuError::Device(e.to_string()))?;
+    {
+        let view = staging
+            .get_mapped_range(0..bytes)
+            .map_err(|e| GpuError::Device(e.to_string()))?;
+        dst.copy_from_slice(bytemuck::cast_slice(&view));
+    }
+    staging.unmap();
+    Ok(())
 }

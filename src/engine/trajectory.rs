@@ -11,7 +11,7 @@
 //! per sample, zero before the first dispatch), 3 one `atomic<u32>` that an invocation sets when
 //! its sample is not finished at the end of a dispatch.
 
-use super::gpu::{GpuContext, WORKGROUP};
+use super::gpu::{GpuContext, WORKGROUP, read_back, staging_buffer};
 use crate::error::GpuError;
 use crate::kernels::TrajectoryKernel;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -258,7 +258,9 @@ impl TrajectoryPipeline {
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
             }
-            let flag = read_back(device, queue, enc, &active_buf, 4)?;
+            let mut flag = [0u32];
+            let staging = staging_buffer(device, "trajectory.staging", 4);
+            read_back(device, queue, enc, &active_buf, &staging, &mut flag)?;
             submits += 1;
             stats.submits += 1;
             stats.dispatches += u64::from(per_submit);
@@ -269,49 +271,9 @@ impl TrajectoryPipeline {
         let enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("trajectory.readback"),
         });
-        let words = read_back(device, queue, enc, &rec_buf, rec_bytes)?;
-        out.copy_from_slice(&words[..out.len()]);
-        Ok(())
+        let staging = staging_buffer(device, "trajectory.staging", rec_bytes);
+        read_back(device, queue, enc, &rec_buf, &staging, out)
     }
-}
-
-/// Submits `enc` with a copy of `bytes` of `src` appended and returns them as words.
-fn read_back(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    mut enc: wgpu::CommandEncoder,
-    src: &wgpu::Buffer,
-    bytes: u64,
-) -> Result<Vec<u32>, GpuError> {
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("trajectory.staging"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    enc.copy_buffer_to_buffer(src, 0, &staging, 0, bytes);
-    let submission = queue.submit([enc.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: Some(submission),
-            timeout: None,
-        })
-        .map_err(|e| GpuError::Device(e.to_string()))?;
-    rx.recv()
-        .map_err(|e| GpuError::Device(e.to_string()))?
-        .map_err(|e| GpuError::Device(e.to_string()))?;
-    let words = {
-        let view = staging
-            .get_mapped_range(0..bytes)
-            .map_err(|e| GpuError::Device(e.to_string()))?;
-        bytemuck::cast_slice::<u8, u32>(&view).to_vec()
-    };
-    staging.unmap();
-    Ok(words)
 }
 
 /// Compiles `kernel` and runs every sample to completion on the GPU (see [`TrajectoryPipeline`]

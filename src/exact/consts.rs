@@ -119,14 +119,8 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("F32_MIN_POSITIVE", F32_MIN_POSITIVE),
 ];
 
-/// The u32 constants of the shaders (Philox and bit tricks), by WGSL name.
-pub const U32_CONSTANTS: &[(&str, u32)] = &[
-    ("SQRT2_BITS", SQRT2_BITS),
-    ("PHILOX_M0", crate::sampling::philox::M0),
-    ("PHILOX_M1", crate::sampling::philox::M1),
-    ("PHILOX_W0", crate::sampling::philox::W0),
-    ("PHILOX_W1", crate::sampling::philox::W1),
-];
+/// The u32 constants of the op set (bit tricks), by WGSL name.
+pub const U32_CONSTANTS: &[(&str, u32)] = &[("SQRT2_BITS", SQRT2_BITS)];
 
 /// Exact WGSL hex-float literal of a finite f32 (normal numbers and zero).
 pub fn hex_f32(x: f32) -> String {

@@ -1080,6 +1080,13 @@ pub fn wgsl_layout() -> String {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ConingKernel;
 
+/// The complete WGSL module of this kernel (as [`super::TrajectoryKernel::shader_source`]).
+pub fn module_source() -> String {
+    let mut s = wgsl_layout();
+    s.push_str(include_str!("../../shaders/coning.wgsl"));
+    crate::shaders::module(&s)
+}
+
 impl crate::kernels::TrajectoryKernel for ConingKernel {
     fn name(&self) -> &'static str {
         "coning"
@@ -1105,9 +1112,7 @@ impl crate::kernels::TrajectoryKernel for ConingKernel {
         .collect()
     }
     fn shader_source(&self) -> String {
-        let mut s = wgsl_layout();
-        s.push_str(include_str!("../../shaders/coning.wgsl"));
-        crate::shaders::module(&s)
+        module_source()
     }
     fn input_words(&self) -> usize {
         input::WORDS

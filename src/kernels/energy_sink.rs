@@ -468,12 +468,17 @@ impl EnergySinkKernel {
     }
 }
 
+/// The complete WGSL module of this kernel (as [`crate::kernels::Kernel::shader_source`]).
+pub fn module_source() -> String {
+    crate::shaders::dualspin_module(include_str!("../../shaders/energy_sink.wgsl"))
+}
+
 impl crate::kernels::Kernel for EnergySinkKernel {
     fn name(&self) -> &'static str {
         "energy_sink"
     }
     fn shader_source(&self) -> String {
-        crate::shaders::dualspin_module(include_str!("../../shaders/energy_sink.wgsl"))
+        module_source()
     }
     fn record_words(&self) -> usize {
         self.dists.len() + N_OUTPUTS

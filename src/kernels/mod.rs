@@ -10,6 +10,17 @@ pub mod cubic;
 pub mod energy_sink;
 pub mod penetration;
 
+/// Every kernel module of the project, as its kernel assembles it (for the static checks of
+/// `tests/shaders.rs`, where each `shaders/<name>.wgsl` must appear).
+pub fn all_modules() -> Vec<(&'static str, String)> {
+    vec![
+        ("energy_sink", energy_sink::module_source()),
+        ("penetration", penetration::module_source()),
+        ("cubic", cubic::module_source()),
+        ("coning", coning::module_source()),
+    ]
+}
+
 /// A closed-form kernel: its WGSL source, its per-study constants and its CPU twin.
 pub trait Kernel: Sync {
     /// Name of the shader (`shaders/<name>.wgsl`) and of its Rust twin (`src/kernels/<name>.rs`).

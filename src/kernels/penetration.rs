@@ -1046,14 +1046,19 @@ impl PenetrationKernel {
     }
 }
 
+/// The complete WGSL module of this kernel (as [`crate::kernels::Kernel::shader_source`]).
+pub fn module_source() -> String {
+    let mut kernel = wgsl_constants();
+    kernel.push_str(include_str!("../../shaders/penetration.wgsl"));
+    crate::shaders::module(&kernel)
+}
+
 impl crate::kernels::Kernel for PenetrationKernel {
     fn name(&self) -> &'static str {
         "penetration"
     }
     fn shader_source(&self) -> String {
-        let mut kernel = wgsl_constants();
-        kernel.push_str(include_str!("../../shaders/penetration.wgsl"));
-        crate::shaders::module(&kernel)
+        module_source()
     }
     fn record_words(&self) -> usize {
         self.dists.len() + N_OUTPUTS

@@ -11,7 +11,7 @@ mod scratch;
 pub use block::{LaneBlock, LaneColumns, MAX_LANE_INPUTS, with_simd};
 pub use columns::{columns_to_records, records_to_columns};
 pub use isa::{ISA_VAR, Isa, SimdTask, simd};
-pub use scratch::with_scratch;
+pub use scratch::Scratch;
 
 /// Samples evaluated together by the CPU lane kernels (one AVX-512 register of f32).
 pub const LANES: usize = 64;

@@ -569,7 +569,7 @@ fn accumulate(
     records: bool,
     stat_cols: &[(usize, String)],
 ) {
-    use crate::lanes::{columns_to_records, records_to_columns, simd, with_scratch};
+    use crate::lanes::{Scratch, columns_to_records, records_to_columns, simd};
     use rayon::prelude::*;
     let words = spec.eval.record_words();
     // Every column keeps the same number of values; a sub-block's values are needed only if
@@ -580,25 +580,24 @@ fn accumulate(
         .enumerate()
         .map(|(c, r)| {
             let first = start + (c * SUB_BLOCK) as u64;
-            with_scratch(r.len(), |cols| {
-                match fused {
-                    Some(k) => {
-                        k.eval_cpu_columns(first, cols);
-                        spec.eval.finish_columns(cols);
-                        if records {
-                            columns_to_records(cols, words, r);
-                        }
+            let mut cols = Scratch::take(r.len());
+            match fused {
+                Some(k) => {
+                    k.eval_cpu_columns(first, &mut cols);
+                    spec.eval.finish_columns(&mut cols);
+                    if records {
+                        columns_to_records(&cols, words, r);
                     }
-                    None => records_to_columns(r, words, cols),
                 }
-                simd(Scan {
-                    spec,
-                    start: first,
-                    cols,
-                    words,
-                    stat_cols,
-                    keep: c * SUB_BLOCK < room,
-                })
+                None => records_to_columns(r, words, &mut cols),
+            }
+            simd(Scan {
+                spec,
+                start: first,
+                cols: &cols,
+                words,
+                stat_cols,
+                keep: c * SUB_BLOCK < room,
             })
         })
         .collect();
