@@ -4,7 +4,7 @@
 // dominant root, T_lin, P_lin and the flag word. Twin of src/kernels/cubic.rs (same functions,
 // same order of operations). Complex numbers are vec2<f32> (x = re, y = im).
 
-// The groups and energy-sink functions come from dualspin_groups.wgsl (src/shaders.rs).
+// The groups and energy-sink functions come from energy_sink.wgsl (src/kernels/cubic.rs).
 
 // ---- Complex arithmetic in the exact op set.
 

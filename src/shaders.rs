@@ -1,18 +1,13 @@
 //! Assembly of WGSL modules: the generated constant table, the prelude, then the kernel.
 
-/// The prelude shared by every kernel.
-pub const PRELUDE: &str = include_str!("../shaders/prelude.wgsl");
-
-/// The dual-spin groups and energy-sink functions shared by the `energy_sink` and `cubic`
-/// kernels (WGSL has no imports, so modules are assembled from parts).
-pub const DUALSPIN_GROUPS: &str = include_str!("../shaders/dualspin_groups.wgsl");
-
-/// A dual-spin kernel module: constants, prelude, the shared groups functions, `kernel`.
-pub fn dualspin_module(kernel: &str) -> String {
-    let mut s = String::from(DUALSPIN_GROUPS);
-    s.push_str(kernel);
-    module(&s)
-}
+/// The prelude shared by every kernel, in order: the op set and the sampling of inputs (each
+/// file is the twin of the Rust file of its stem).
+pub const PRELUDE: [&str; 4] = [
+    include_str!("../shaders/exact.wgsl"),
+    include_str!("../shaders/philox.wgsl"),
+    include_str!("../shaders/dist.wgsl"),
+    include_str!("../shaders/common.wgsl"),
+];
 
 /// The Philox constants of the generated table, by WGSL name (`sampling` sits above `exact`,
 /// so its constants join the table here).
@@ -36,7 +31,9 @@ pub fn module(kernel: &str) -> String {
             crate::exact::hex_f32(v)
         ));
     }
-    s.push_str(PRELUDE);
+    for part in PRELUDE {
+        s.push_str(part);
+    }
     s.push_str(kernel);
     s
 }

@@ -618,12 +618,15 @@ fn edge_cases_have_defined_identical_results() {
 }
 
 /// Both dual-spin kernels take sampling and the energy-sink part of a record from the one
-/// shared `sink_record` (shaders/dualspin_groups.wgsl), not from copies of it.
+/// shared `sink_record` (the functions of shaders/energy_sink.wgsl), not from copies of it.
 #[test]
 fn energy_sink_words_come_from_the_shared_wgsl() {
-    let groups = include_str!("../shaders/dualspin_groups.wgsl");
+    let groups = dispersion::kernels::energy_sink::functions();
+    let sink_entry = include_str!("../shaders/energy_sink.wgsl")
+        .strip_prefix(groups)
+        .expect("the shared functions open energy_sink.wgsl");
     for (name, src) in [
-        ("energy_sink", include_str!("../shaders/energy_sink.wgsl")),
+        ("energy_sink", sink_entry),
         ("cubic", include_str!("../shaders/cubic.wgsl")),
     ] {
         assert!(

@@ -13,9 +13,7 @@ fn modules() -> Vec<(String, String)> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
     for e in std::fs::read_dir(dir).expect("shaders folder") {
         let name = e.expect("entry").file_name().to_string_lossy().into_owned();
-        if name.ends_with(".wgsl")
-            && !["prelude.wgsl", "dualspin_groups.wgsl"].contains(&name.as_str())
-        {
+        if name.ends_with(".wgsl") && !PRELUDE_STEMS.contains(&name.trim_end_matches(".wgsl")) {
             assert!(
                 v.iter().any(|(n, _)| *n == name),
                 "{name} is missing from kernels::all_modules"
@@ -23,6 +21,50 @@ fn modules() -> Vec<(String, String)> {
         }
     }
     v
+}
+
+/// The shader files that are parts of the prelude of every module rather than modules.
+const PRELUDE_STEMS: [&str; 4] = ["exact", "philox", "dist", "common"];
+
+/// The Rust twin of `shaders/<stem>.wgsl`: `src/kernels/<stem>.rs`, except for the op set and
+/// the sampling, whose Rust sits below the kernels in a file of the same stem.
+fn rust_twin(stem: &str) -> String {
+    match stem {
+        "exact" => "src/exact/mod.rs".to_string(),
+        "philox" | "dist" => format!("src/sampling/{stem}.rs"),
+        _ => format!("src/kernels/{stem}.rs"),
+    }
+}
+
+#[test]
+fn every_shader_pairs_with_the_rust_twin_of_its_stem() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let read = |p: &str| std::fs::read_to_string(format!("{root}/{p}"));
+    let mut stems = Vec::new();
+    for e in std::fs::read_dir(format!("{root}/shaders")).expect("shaders folder") {
+        let name = e.expect("entry").file_name().to_string_lossy().into_owned();
+        let Some(stem) = name.strip_suffix(".wgsl") else {
+            continue;
+        };
+        let twin = rust_twin(stem);
+        let rust = read(&twin).unwrap_or_else(|_| panic!("{name} has no Rust twin {twin}"));
+        let wgsl = read(&format!("shaders/{name}")).expect("read");
+        assert!(
+            rust.contains(&format!("shaders/{name}")),
+            "{twin} names its twin shaders/{name}"
+        );
+        assert!(wgsl.contains(&twin), "shaders/{name} names its twin {twin}");
+        stems.push(stem.to_string());
+    }
+    for e in std::fs::read_dir(format!("{root}/src/kernels")).expect("kernels folder") {
+        let name = e.expect("entry").file_name().to_string_lossy().into_owned();
+        if let Some(stem) = name.strip_suffix(".rs").filter(|s| *s != "mod") {
+            assert!(
+                stems.iter().any(|s| s == stem),
+                "src/kernels/{name} has no shaders/{stem}.wgsl"
+            );
+        }
+    }
 }
 
 #[test]

@@ -7,7 +7,7 @@
 //! division and square root by Newton refinement from bit-trick seeds, `exp`, `ln`, `sin`/`cos`
 //! and `atan2` by range reduction and fixed polynomials.
 //!
-//! The WGSL twin is `shaders/prelude.wgsl`. Its `mul` passes each product through a contraction
+//! The WGSL twin is `shaders/exact.wgsl`. Its `mul` passes each product through a contraction
 //! barrier (an XOR with a runtime zero) so that no driver can fuse it into an FMA; Rust never
 //! fuses, so here `mul(a, b)` is plain `a * b`. Both sides evaluate each function with the same
 //! operations in the same order. The constants live once, in [`CONSTANTS`], and are emitted into

@@ -1,6 +1,6 @@
 //! What every kernel shares: the study constants common to all kernels and the sampling of a
-//! sample's inputs from its Philox words. Twin of the `sample_inputs` part of
-//! `shaders/prelude.wgsl`.
+//! sample's inputs from its Philox words. Twin of `shaders/common.wgsl`
+//! (`philox_words`) and of the sampling loops of the kernels' shaders.
 
 use crate::lanes::LANES;
 use crate::sampling::dist::{Descriptor, KIND_GIVEN, sample};

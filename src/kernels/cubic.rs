@@ -155,9 +155,10 @@ pub fn wgsl_constants() -> String {
 
 /// The complete WGSL module of this kernel (as [`crate::kernels::Kernel::shader_source`]).
 pub fn module_source() -> String {
-    let mut kernel = wgsl_constants();
+    let mut kernel = String::from(crate::kernels::energy_sink::functions());
+    kernel.push_str(&wgsl_constants());
     kernel.push_str(include_str!("../../shaders/cubic.wgsl"));
-    crate::shaders::dualspin_module(&kernel)
+    crate::shaders::module(&kernel)
 }
 
 // ---------------------------------------------------------------------------------------------

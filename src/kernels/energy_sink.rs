@@ -468,9 +468,24 @@ impl EnergySinkKernel {
     }
 }
 
+/// The twin of this file.
+const SOURCE: &str = include_str!("../../shaders/energy_sink.wgsl");
+
+/// The line of [`SOURCE`] where its entry point starts.
+const ENTRY_POINT: &str = "// ---- ENTRY_POINT";
+
+/// The functions of `shaders/energy_sink.wgsl` without its entry point: the groups and
+/// energy-sink part that the cubic module shares (WGSL has no imports).
+pub fn functions() -> &'static str {
+    let end = SOURCE
+        .find(ENTRY_POINT)
+        .expect("invariant: energy_sink.wgsl marks its entry point");
+    &SOURCE[..end]
+}
+
 /// The complete WGSL module of this kernel (as [`crate::kernels::Kernel::shader_source`]).
 pub fn module_source() -> String {
-    crate::shaders::dualspin_module(include_str!("../../shaders/energy_sink.wgsl"))
+    crate::shaders::module(SOURCE)
 }
 
 impl crate::kernels::Kernel for EnergySinkKernel {

@@ -2,7 +2,7 @@
 //! kernel form ([`Descriptor`], f32 constants precomputed once on the host) and the inverse-CDF
 //! transform [`sample`] of one uniform word, written in the exact op set.
 //!
-//! The WGSL twin of [`sample`] and [`inv_norm_cdf`] is in `shaders/prelude.wgsl`. Every
+//! The WGSL twin of [`sample`] and [`inv_norm_cdf`] is in `shaders/dist.wgsl`. Every
 //! distribution consumes exactly one 32-bit word of its parameter's slot, so adding a parameter
 //! never changes the draws of the others.
 

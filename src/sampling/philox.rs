@@ -1,7 +1,7 @@
 //! Philox4x32-10 (Salmon et al., Random123), the counter-based generator of every sampled input.
 //!
 //! A draw is a pure function of `(key, counter)`, so sample `i` gets the same numbers whatever
-//! thread, block or GPU invocation computes it. The WGSL twin (`shaders/prelude.wgsl`) has no
+//! thread, block or GPU invocation computes it. The WGSL twin (`shaders/philox.wgsl`) has no
 //! 64-bit integers and multiplies by 16-bit halves; here `u64` multiplication gives the same
 //! bits. Counter layout (contract [`RNG_CONTRACT`]): `(i_lo, i_hi, dim_block, stream)`, and
 //! the four output words of a call feed parameter slots `4 dim_block .. 4 dim_block + 3`.

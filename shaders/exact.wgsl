@@ -1,19 +1,12 @@
-// prelude.wgsl: the exact op set (twin of src/exact/mod.rs), Philox4x32-10 and the input
-// distributions (twins of src/sampling/philox.rs and dist.rs), shared by every kernel.
+// exact.wgsl: the exact op set, twin of src/exact/mod.rs. The first part of every module, after
+// the generated constant table (src/shaders.rs assembles it with philox.wgsl, dist.wgsl and
+// common.wgsl: WGSL has no imports).
 //
 // Rules (a test enforces them): no fma, float division, sqrt, exp, log, sin, cos, pow,
 // inverseSqrt, dot, mix or f16; every product that feeds an addition goes through mul(), whose
 // XOR with the runtime zero P.zero is a contraction barrier no compiler can see through;
 // constants come from the generated table (exact hex floats) above this file.
 // Each kernel declares `struct Params` with a `zero: u32` field, bound as `P`.
-
-struct Dist {
-    kind: u32,
-    slot: u32,
-    pad0: u32,
-    pad1: u32,
-    p: array<vec4<f32>, 2>,
-}
 
 fn mul(a: f32, b: f32) -> f32 {
     return bitcast<f32>(bitcast<u32>(a * b) ^ P.zero);
@@ -187,135 +180,4 @@ fn atan2_e(y: f32, x: f32) -> f32 {
     a = select(a, FRAC_PI_2 - a, swap);
     a = select(a, PI - a, x < 0.0);
     return select(a, -a, y < 0.0);
-}
-
-// ---- Philox4x32-10 with 16-bit limbs (WGSL has no u64) ----
-
-fn mulhilo(a: u32, b: u32) -> vec2<u32> {
-    let a0 = a & 0xFFFFu;
-    let a1 = a >> 16u;
-    let b0 = b & 0xFFFFu;
-    let b1 = b >> 16u;
-    let p00 = a0 * b0;
-    let p01 = a0 * b1;
-    let p10 = a1 * b0;
-    let p11 = a1 * b1;
-    let mid = (p00 >> 16u) + (p01 & 0xFFFFu) + (p10 & 0xFFFFu);
-    return vec2<u32>(p11 + (p01 >> 16u) + (p10 >> 16u) + (mid >> 16u), a * b);
-}
-
-fn philox_round(c: vec4<u32>, k: vec2<u32>) -> vec4<u32> {
-    let m0 = mulhilo(PHILOX_M0, c.x);
-    let m1 = mulhilo(PHILOX_M1, c.z);
-    return vec4<u32>(m1.x ^ c.y ^ k.x, m1.y, m0.x ^ c.w ^ k.y, m0.y);
-}
-
-fn philox4x32_10(ctr: vec4<u32>, key: vec2<u32>) -> vec4<u32> {
-    let w = vec2<u32>(PHILOX_W0, PHILOX_W1);
-    var c = philox_round(ctr, key);
-    var k = key + w;
-    c = philox_round(c, k);
-    k = k + w;
-    c = philox_round(c, k);
-    k = k + w;
-    c = philox_round(c, k);
-    k = k + w;
-    c = philox_round(c, k);
-    k = k + w;
-    c = philox_round(c, k);
-    k = k + w;
-    c = philox_round(c, k);
-    k = k + w;
-    c = philox_round(c, k);
-    k = k + w;
-    c = philox_round(c, k);
-    k = k + w;
-    return philox_round(c, k);
-}
-
-fn u01(w: u32) -> f32 {
-    return f32((w >> 8u) | 1u) * TWO_M24;
-}
-
-// ---- Distributions (twin of src/sampling/dist.rs) ----
-
-fn inv_norm_cdf(p: f32) -> f32 {
-    let neg = p < 0.5;
-    let pl = select(1.0 - p, p, neg);
-    let w = -ln_e(mul(4.0 * pl, 1.0 - pl));
-    let x = 1.0 - mul(2.0, pl);
-    var g: f32;
-    if w < NORM_W_SPLIT {
-        let u = w - NORM_W_MID;
-        var h = NORM_CENTRAL10;
-        h = mad(h, u, NORM_CENTRAL9);
-        h = mad(h, u, NORM_CENTRAL8);
-        h = mad(h, u, NORM_CENTRAL7);
-        h = mad(h, u, NORM_CENTRAL6);
-        h = mad(h, u, NORM_CENTRAL5);
-        h = mad(h, u, NORM_CENTRAL4);
-        h = mad(h, u, NORM_CENTRAL3);
-        h = mad(h, u, NORM_CENTRAL2);
-        h = mad(h, u, NORM_CENTRAL1);
-        h = mad(h, u, NORM_CENTRAL0);
-        g = h;
-    } else {
-        let s = sqrt_e(w);
-        if s < NORM_S_SPLIT {
-            let u = s - NORM_S_TAIL_MID;
-            var h = NORM_TAIL9;
-            h = mad(h, u, NORM_TAIL8);
-            h = mad(h, u, NORM_TAIL7);
-            h = mad(h, u, NORM_TAIL6);
-            h = mad(h, u, NORM_TAIL5);
-            h = mad(h, u, NORM_TAIL4);
-            h = mad(h, u, NORM_TAIL3);
-            h = mad(h, u, NORM_TAIL2);
-            h = mad(h, u, NORM_TAIL1);
-            h = mad(h, u, NORM_TAIL0);
-            g = h;
-        } else {
-            let u = s - NORM_S_FAR_MID;
-            var h = NORM_FAR_TAIL8;
-            h = mad(h, u, NORM_FAR_TAIL7);
-            h = mad(h, u, NORM_FAR_TAIL6);
-            h = mad(h, u, NORM_FAR_TAIL5);
-            h = mad(h, u, NORM_FAR_TAIL4);
-            h = mad(h, u, NORM_FAR_TAIL3);
-            h = mad(h, u, NORM_FAR_TAIL2);
-            h = mad(h, u, NORM_FAR_TAIL1);
-            h = mad(h, u, NORM_FAR_TAIL0);
-            g = h;
-        }
-    }
-    let z = mul(x, g);
-    return select(z, -z, neg);
-}
-
-fn dist_sample(d: Dist, u: f32) -> f32 {
-    let p0 = d.p[0];
-    let p1 = d.p[1];
-    switch d.kind {
-        case 0u: { return p0.x; }
-        case 1u: { return mad(u, p0.y, p0.x); }
-        case 2u: { return mad(p0.y, inv_norm_cdf(u), p0.x); }
-        case 3u: { return exp_e(mad(p0.y, inv_norm_cdf(u), p0.x)); }
-        case 4u: {
-            let q = clamp(mad(u, p0.w, p0.z), P_MIN, P_MAX);
-            var z = inv_norm_cdf(q);
-            z = select(z, -z, p1.x != 0.0);
-            return clamp(mad(p0.y, z, p0.x), p1.y, p1.z);
-        }
-        case 5u: {
-            let left = u < p1.x;
-            let s = sqrt_e(mul(select(1.0 - u, u, left), select(p0.w, p0.z, left)));
-            return select(p0.y - s, p0.x + s, left);
-        }
-        default: { return f32_nan(); }
-    }
-}
-
-// Inputs of sample `index` (lo, hi words) into `x[0..n)`; slots as in src/kernels/common.rs.
-fn philox_words(key: vec2<u32>, index_lo: u32, index_hi: u32, block: u32, stream: u32) -> vec4<u32> {
-    return philox4x32_10(vec4<u32>(index_lo, index_hi, block, stream), key);
 }

@@ -1,0 +1,85 @@
+// dist.wgsl: the input distributions, twin of src/sampling/dist.rs.
+
+struct Dist {
+    kind: u32,
+    slot: u32,
+    pad0: u32,
+    pad1: u32,
+    p: array<vec4<f32>, 2>,
+}
+
+fn inv_norm_cdf(p: f32) -> f32 {
+    let neg = p < 0.5;
+    let pl = select(1.0 - p, p, neg);
+    let w = -ln_e(mul(4.0 * pl, 1.0 - pl));
+    let x = 1.0 - mul(2.0, pl);
+    var g: f32;
+    if w < NORM_W_SPLIT {
+        let u = w - NORM_W_MID;
+        var h = NORM_CENTRAL10;
+        h = mad(h, u, NORM_CENTRAL9);
+        h = mad(h, u, NORM_CENTRAL8);
+        h = mad(h, u, NORM_CENTRAL7);
+        h = mad(h, u, NORM_CENTRAL6);
+        h = mad(h, u, NORM_CENTRAL5);
+        h = mad(h, u, NORM_CENTRAL4);
+        h = mad(h, u, NORM_CENTRAL3);
+        h = mad(h, u, NORM_CENTRAL2);
+        h = mad(h, u, NORM_CENTRAL1);
+        h = mad(h, u, NORM_CENTRAL0);
+        g = h;
+    } else {
+        let s = sqrt_e(w);
+        if s < NORM_S_SPLIT {
+            let u = s - NORM_S_TAIL_MID;
+            var h = NORM_TAIL9;
+            h = mad(h, u, NORM_TAIL8);
+            h = mad(h, u, NORM_TAIL7);
+            h = mad(h, u, NORM_TAIL6);
+            h = mad(h, u, NORM_TAIL5);
+            h = mad(h, u, NORM_TAIL4);
+            h = mad(h, u, NORM_TAIL3);
+            h = mad(h, u, NORM_TAIL2);
+            h = mad(h, u, NORM_TAIL1);
+            h = mad(h, u, NORM_TAIL0);
+            g = h;
+        } else {
+            let u = s - NORM_S_FAR_MID;
+            var h = NORM_FAR_TAIL8;
+            h = mad(h, u, NORM_FAR_TAIL7);
+            h = mad(h, u, NORM_FAR_TAIL6);
+            h = mad(h, u, NORM_FAR_TAIL5);
+            h = mad(h, u, NORM_FAR_TAIL4);
+            h = mad(h, u, NORM_FAR_TAIL3);
+            h = mad(h, u, NORM_FAR_TAIL2);
+            h = mad(h, u, NORM_FAR_TAIL1);
+            h = mad(h, u, NORM_FAR_TAIL0);
+            g = h;
+        }
+    }
+    let z = mul(x, g);
+    return select(z, -z, neg);
+}
+
+fn dist_sample(d: Dist, u: f32) -> f32 {
+    let p0 = d.p[0];
+    let p1 = d.p[1];
+    switch d.kind {
+        case 0u: { return p0.x; }
+        case 1u: { return mad(u, p0.y, p0.x); }
+        case 2u: { return mad(p0.y, inv_norm_cdf(u), p0.x); }
+        case 3u: { return exp_e(mad(p0.y, inv_norm_cdf(u), p0.x)); }
+        case 4u: {
+            let q = clamp(mad(u, p0.w, p0.z), P_MIN, P_MAX);
+            var z = inv_norm_cdf(q);
+            z = select(z, -z, p1.x != 0.0);
+            return clamp(mad(p0.y, z, p0.x), p1.y, p1.z);
+        }
+        case 5u: {
+            let left = u < p1.x;
+            let s = sqrt_e(mul(select(1.0 - u, u, left), select(p0.w, p0.z, left)));
+            return select(p0.y - s, p0.x + s, left);
+        }
+        default: { return f32_nan(); }
+    }
+}
