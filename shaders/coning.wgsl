@@ -385,7 +385,7 @@ struct Input {
     y_init: array<f32, 7>,
 }
 
-struct Slot {
+struct Trajectory {
     flags: u32,
     k: u32,
     sub: u32,
@@ -408,7 +408,7 @@ struct Slot {
     steps: u32,
 }
 
-fn unwrap(s: ptr<function, Slot>, raw: f32) -> f32 {
+fn unwrap(s: ptr<function, Trajectory>, raw: f32) -> f32 {
     let d = raw - (*s).prev_raw;
     (*s).turns = (*s).turns - select(0, 1, d >= PI) + select(0, 1, d <= -PI);
     (*s).prev_raw = raw;
@@ -424,7 +424,7 @@ fn dd_add(hl: vec2<f32>, x: f32) -> vec2<f32> {
     return vec2<f32>(hi, t - fence(hi - s));
 }
 
-fn accumulate(s: ptr<function, Slot>, k: u32, centre: u32, lw: f32, phi: f32) {
+fn accumulate(s: ptr<function, Trajectory>, k: u32, centre: u32, lw: f32, phi: f32) {
     if k == (*s).k1 {
         (*s).lw_first = lw;
         (*s).phi_first = phi;
@@ -475,9 +475,9 @@ fn recf32(i: u32) -> f32 {
     return bitcast<f32>(records[i]);
 }
 
-fn load_slot(idx: u32) -> Slot {
+fn load_trajectory(idx: u32) -> Trajectory {
     let b = idx * R_WORDS;
-    var s: Slot;
+    var s: Trajectory;
     s.flags = records[b + R_FLAGS];
     s.k = records[b + R_K];
     s.sub = records[b + R_SUB];
@@ -530,7 +530,7 @@ fn load_slot(idx: u32) -> Slot {
     return s;
 }
 
-fn store_slot(idx: u32, s: Slot) {
+fn store_trajectory(idx: u32, s: Trajectory) {
     let b = idx * R_WORDS;
     records[b + R_FLAGS] = s.flags;
     records[b + R_K] = s.k;
@@ -583,7 +583,7 @@ fn bend2(y: array<f32, 7>) -> f32 {
     return mad(y[1], y[1], mul(y[0], y[0]));
 }
 
-fn begin(inp: Input, s: ptr<function, Slot>) -> vec2<f32> {
+fn begin(inp: Input, s: ptr<function, Trajectory>) -> vec2<f32> {
     (*s).y = inp.y_init;
     (*s).c = array<f32, 7>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     (*s).k = 0u;
@@ -598,7 +598,7 @@ fn window_start(k: u32) -> u32 {
     return (2u * k + 4u) / 5u;
 }
 
-fn stop(inp: Input, s: ptr<function, Slot>) {
+fn stop(inp: Input, s: ptr<function, Trajectory>) {
     (*s).k_stop = (*s).k;
     (*s).y_stop = (*s).y;
     (*s).flags = (*s).flags | F_STOPPED;
@@ -613,7 +613,7 @@ fn stop(inp: Input, s: ptr<function, Slot>) {
     }
 }
 
-fn init(inp: Input, s: ptr<function, Slot>) {
+fn init(inp: Input, s: ptr<function, Trajectory>) {
     (*s).flags = F_INIT;
     (*s).k1 = inp.k1_pre;
     let o = begin(inp, s);
@@ -627,7 +627,7 @@ fn init(inp: Input, s: ptr<function, Slot>) {
     }
 }
 
-fn sample_a(inp: Input, s: ptr<function, Slot>) {
+fn sample_a(inp: Input, s: ptr<function, Trajectory>) {
     let y = (*s).y;
     if !(finite(y[0]) && finite(y[1]) && finite(y[2]) && finite(y[3]) && finite(y[4])
         && finite(y[5]) && finite(y[6])) {
@@ -662,7 +662,7 @@ fn sample_a(inp: Input, s: ptr<function, Slot>) {
     }
 }
 
-fn sample_b(inp: Input, s: ptr<function, Slot>) {
+fn sample_b(inp: Input, s: ptr<function, Trajectory>) {
     let o = observe((*s).y[3], (*s).y[4], inp.y0);
     let phi = unwrap(s, o.raw);
     if (*s).k >= (*s).k1 {
@@ -679,7 +679,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     if idx >= P.count {
         return;
     }
-    var s = load_slot(idx);
+    var s = load_trajectory(idx);
     if (s.flags & F_DONE) != 0u {
         return;
     }
@@ -707,7 +707,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
             }
         }
     }
-    store_slot(idx, s);
+    store_trajectory(idx, s);
     if (s.flags & F_DONE) == 0u {
         atomicStore(&pending, 1u);
     }

@@ -661,7 +661,7 @@ fn biased_exponent(x: f32) -> u32 {
 /// The unwrapped phase of a sample from its raw angle; updates the turn count and `prev_raw`.
 /// An increment of at least pi in size counts as a wrap (`sim.rs`: `d - 2 pi round(d / 2 pi)`).
 #[inline(always)]
-fn unwrap(s: &mut Slot, raw: f32) -> f32 {
+fn unwrap(s: &mut Trajectory, raw: f32) -> f32 {
     let d = raw - s.prev_raw;
     s.turns = s.turns - i32::from(d >= PI) + i32::from(d <= -PI);
     s.prev_raw = raw;
@@ -681,7 +681,7 @@ fn dd_add(hl: [f32; 2], x: f32) -> [f32; 2] {
 
 /// Adds sample `k` to the four window sums (and keeps the values of the window's first sample).
 #[inline(always)]
-fn accumulate(s: &mut Slot, k: u32, centre: u32, lw: f32, phi: f32) {
+fn accumulate(s: &mut Trajectory, k: u32, centre: u32, lw: f32, phi: f32) {
     if k == s.k1 {
         s.lw_first = lw;
         s.phi_first = phi;
@@ -693,9 +693,9 @@ fn accumulate(s: &mut Slot, k: u32, centre: u32, lw: f32, phi: f32) {
     s.sums[3] = dd_add(s.sums[3], mul(j, phi));
 }
 
-/// The working state and result of one trajectory (twin of WGSL `Slot`; layout [`rec`]).
+/// The working state and result of one trajectory (twin of WGSL `Trajectory`; layout [`rec`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Slot {
+pub struct Trajectory {
     pub flags: u32,
     pub k: u32,
     pub sub: u32,
@@ -718,7 +718,7 @@ pub struct Slot {
     pub steps: u32,
 }
 
-impl Slot {
+impl Trajectory {
     /// Read from words laid out as [`rec`] (all zero: not yet initialized).
     pub fn load(w: &[u32]) -> Self {
         let f = |i: usize| f32::from_bits(w[i]);
@@ -784,7 +784,7 @@ fn bend2(y: &[f32; 7]) -> f32 {
 
 /// Starts a pass at sample 0 from the initial state; returns `lw` and the phase of sample 0.
 #[inline(always)]
-fn begin(inp: &Input, s: &mut Slot) -> (f32, f32) {
+fn begin(inp: &Input, s: &mut Trajectory) -> (f32, f32) {
     s.y = inp.y_init;
     s.c = [0.0; 7];
     s.k = 0;
@@ -798,7 +798,7 @@ fn begin(inp: &Input, s: &mut Slot) -> (f32, f32) {
 /// Pass A ends at sample `s.k`: stop, or restart for pass B when a growth stop left the head of
 /// the window unsummed.
 #[inline(always)]
-fn stop(inp: &Input, s: &mut Slot) {
+fn stop(inp: &Input, s: &mut Trajectory) {
     s.k_stop = s.k;
     s.y_stop = s.y;
     s.flags |= flags::STOPPED;
@@ -816,7 +816,7 @@ fn stop(inp: &Input, s: &mut Slot) {
 
 /// The first call on a record: sample 0 of pass A.
 #[inline(always)]
-fn init(inp: &Input, s: &mut Slot) {
+fn init(inp: &Input, s: &mut Trajectory) {
     s.flags = flags::INIT;
     s.k1 = inp.k1_pre;
     let (lw, raw) = begin(inp, s);
@@ -832,7 +832,7 @@ fn init(inp: &Input, s: &mut Slot) {
 
 /// Sample `s.k >= 1` of pass A: divergence, measurement, crossing, sums, stop.
 #[inline(always)]
-fn sample_a(inp: &Input, s: &mut Slot, (lw, raw, tiny): (f32, f32, bool)) {
+fn sample_a(inp: &Input, s: &mut Trajectory, (lw, raw, tiny): (f32, f32, bool)) {
     let y = s.y;
     if !(finite(y[0])
         && finite(y[1])
@@ -874,7 +874,7 @@ fn sample_a(inp: &Input, s: &mut Slot, (lw, raw, tiny): (f32, f32, bool)) {
 
 /// Sample `s.k >= 1` of pass B: the same samples again, summed only in the window head.
 #[inline(always)]
-fn sample_b(inp: &Input, s: &mut Slot, lw: f32, raw: f32) {
+fn sample_b(inp: &Input, s: &mut Trajectory, lw: f32, raw: f32) {
     let phi = unwrap(s, raw);
     if s.k >= s.k1 {
         accumulate(s, s.k, inp.centre, lw, phi);
@@ -887,7 +887,7 @@ fn sample_b(inp: &Input, s: &mut Slot, lw: f32, raw: f32) {
 /// Sample `s.k >= 1` of either pass, from `obs`, the [`observe`] of `s.y` (made by the caller, so
 /// that the lane runner observes all its lanes at once).
 #[inline(always)]
-fn sample(inp: &Input, s: &mut Slot, obs: (f32, f32, bool)) {
+fn sample(inp: &Input, s: &mut Trajectory, obs: (f32, f32, bool)) {
     if (s.flags & flags::STOPPED) == 0 {
         sample_a(inp, s, obs);
     } else {
@@ -898,7 +898,7 @@ fn sample(inp: &Input, s: &mut Slot, obs: (f32, f32, bool)) {
 /// Advance one trajectory by at most `budget` RK4 steps, initializing the record on the first
 /// call. Twin of the WGSL `main` for one invocation.
 #[inline(always)]
-pub fn advance(inp: &Input, s: &mut Slot, budget: u32) {
+pub fn advance(inp: &Input, s: &mut Trajectory, budget: u32) {
     let md = model(inp.groups.to_array());
     if (s.flags & flags::INIT) == 0 {
         init(inp, s);
@@ -921,7 +921,7 @@ pub fn advance(inp: &Input, s: &mut Slot, budget: u32) {
 /// [`advance`] on words: `input` laid out as [`input`], `record` as [`rec`].
 pub fn advance_words(input_words: &[u32], record: &mut [u32], budget: u32) {
     let inp = Input::load(input_words);
-    let mut s = Slot::load(record);
+    let mut s = Trajectory::load(record);
     advance(&inp, &mut s, budget);
     s.store(record);
 }
@@ -931,7 +931,7 @@ pub fn advance_words(input_words: &[u32], record: &mut [u32], budget: u32) {
 /// Results of one record, in `sim.rs` terms. A record that is not `DONE` (a runner fault) is
 /// reported as `Undetermined`.
 pub fn finish(case: &ConingCase, record: &[u32]) -> SimResult {
-    let s = Slot::load(record);
+    let s = Trajectory::load(record);
     let done = (s.flags & flags::DONE) != 0;
     let diverged = (s.flags & flags::DIVERGED) != 0;
     let grew = (s.flags & flags::GREW) != 0;
@@ -973,7 +973,7 @@ const FIT_FROM: f64 = 0.4;
 
 /// `(T*_37, T*_fit, P*)`, or `None` when the window holds fewer than three samples or a fit is not
 /// finite (`sim::measure`).
-fn measures(case: &ConingCase, s: &Slot) -> Option<(f64, f64, f64)> {
+fn measures(case: &ConingCase, s: &Trajectory) -> Option<(f64, f64, f64)> {
     let k_stop = f64::from(s.k_stop);
     let mut sums: [f64; 4] =
         std::array::from_fn(|i| f64::from(s.sums[i][0]) + f64::from(s.sums[i][1]));

@@ -5,8 +5,8 @@
 //! and [`observe`] over [`Lanes`] are, lane by lane, the scalar operations, so each lane has the
 //! bits of a scalar run. The rest of a trajectory's work (initialization, the bookkeeping of a
 //! sample, the stop, the restart of pass B) is the scalar code of [`super::advance`], run for
-//! one lane at a time on its own [`Slot`] whenever that lane reaches a grid sample; the lane's
-//! state is copied into its slot before and back after, since a restart resets it. A lane whose
+//! one lane at a time on its own [`Trajectory`] whenever that lane reaches a grid sample; the lane's
+//! state is copied into it before and back after, since a restart resets it. A lane whose
 //! trajectory is done takes the next one from the queue at once, so lanes stay busy while
 //! trajectories of very different lengths finish; once the queue is empty, the last few are
 //! finished one by one by the scalar twin ([`SCALAR_TAIL`]).
@@ -15,7 +15,7 @@
 //! trajectory its record is stored to words and loaded back, as between two calls, so that runs
 //! with any budget can be compared with the GPU's chunked dispatches.
 
-use super::{Input, Slot, advance, flags, init, model, observe, rec, rk4_step, sample};
+use super::{Input, Trajectory, advance, flags, init, model, observe, rec, rk4_step, sample};
 use crate::exact::{LaneMask, Lanes, Real};
 use crate::lanes::{SimdTask, simd};
 
@@ -35,7 +35,7 @@ const SCALAR_TAIL: usize = 4;
 struct Lane {
     id: usize,
     inp: Input,
-    s: Slot,
+    s: Trajectory,
     /// Steps since the record was last loaded (the budget's call boundary).
     since: u32,
     /// More steps than this means a corrupt input: the lane gives up (record not done).
@@ -56,7 +56,7 @@ struct Vectors {
 
 impl Vectors {
     #[inline(always)]
-    fn put_state(&mut self, i: usize, s: &Slot) {
+    fn put_state(&mut self, i: usize, s: &Trajectory) {
         for j in 0..7 {
             self.y[j].0[i] = s.y[j];
             self.c[j].0[i] = s.c[j];
@@ -64,7 +64,7 @@ impl Vectors {
     }
 
     #[inline(always)]
-    fn take_state(&self, i: usize, s: &mut Slot) {
+    fn take_state(&self, i: usize, s: &mut Trajectory) {
         for j in 0..7 {
             s.y[j] = self.y[j].0[i];
             s.c[j] = self.c[j].0[i];
@@ -96,7 +96,7 @@ fn finish_scalar(l: &mut Lane, budget: u32) {
         advance(&l.inp, &mut l.s, n);
         l.since += l.s.steps - before;
         if l.since >= budget && l.s.flags & flags::DONE == 0 {
-            l.s = Slot::load(&words(l));
+            l.s = Trajectory::load(&words(l));
             l.since = 0;
         }
     }
@@ -171,9 +171,9 @@ fn run_lanes(
         // Refill: every lane without a running trajectory takes the next one. Idle lanes (the
         // queue is empty) step whatever state they hold; nothing reads it.
         let mut refilled = false;
-        for (i, slot) in lanes.iter_mut().enumerate() {
-            while !queue_empty && slot.is_none_or(|l| l.s.flags & flags::DONE != 0) {
-                if let Some(l) = slot.take() {
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            while !queue_empty && lane.is_none_or(|l| l.s.flags & flags::DONE != 0) {
+                if let Some(l) = lane.take() {
                     done(l.id, &words(&l));
                 }
                 let Some(id) = next() else {
@@ -181,11 +181,11 @@ fn run_lanes(
                     break;
                 };
                 let inp = Input::load(&inputs[id * iw..(id + 1) * iw]);
-                let mut s = Slot::load(&[0; rec::WORDS]);
+                let mut s = Trajectory::load(&[0; rec::WORDS]);
                 init(&inp, &mut s);
                 v.put_input(i, &inp);
                 v.put_state(i, &s);
-                *slot = Some(Lane {
+                *lane = Some(Lane {
                     id,
                     inp,
                     s,
@@ -194,7 +194,7 @@ fn run_lanes(
                 });
                 refilled = true;
             }
-            if let Some(l) = slot.take_if(|l| l.s.flags & flags::DONE != 0) {
+            if let Some(l) = lane.take_if(|l| l.s.flags & flags::DONE != 0) {
                 done(l.id, &words(&l));
             }
         }
@@ -203,8 +203,8 @@ fn run_lanes(
             return;
         }
         if queue_empty && running <= SCALAR_TAIL {
-            for (i, slot) in lanes.iter_mut().enumerate() {
-                if let Some(mut l) = slot.take() {
+            for (i, lane) in lanes.iter_mut().enumerate() {
+                if let Some(mut l) = lane.take() {
                     v.take_state(i, &mut l.s);
                     finish_scalar(&mut l, budget);
                     done(l.id, &words(&l));
@@ -226,8 +226,8 @@ fn run_lanes(
         } else {
             (zero, zero, LaneMask([0; WIDTH]))
         };
-        for (i, slot) in lanes.iter_mut().enumerate() {
-            let Some(l) = slot else { continue };
+        for (i, lane) in lanes.iter_mut().enumerate() {
+            let Some(l) = lane else { continue };
             l.s.steps += 1;
             l.s.sub += 1;
             l.since += 1;
@@ -241,14 +241,14 @@ fn run_lanes(
             if l.since >= budget && (l.s.flags & flags::DONE) == 0 {
                 // A call boundary: the record goes through its words (NaNs made canonical).
                 v.take_state(i, &mut l.s);
-                l.s = Slot::load(&words(l));
+                l.s = Trajectory::load(&words(l));
                 v.put_state(i, &l.s);
                 l.since = 0;
             }
             if u64::from(l.s.steps) > l.bound {
                 v.take_state(i, &mut l.s);
                 done(l.id, &words(l));
-                *slot = None;
+                *lane = None;
             }
         }
     }
