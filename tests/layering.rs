@@ -13,11 +13,7 @@ const ORDER: [&str; 14] = [
 
 /// Upward references still to be moved (from, to): each must still occur, so the list only
 /// shrinks.
-const KNOWN_UPWARD: &[(&str, &str)] = &[
-    ("model", "kernels"),
-    ("model", "study"),
-    ("study", "run"),
-];
+const KNOWN_UPWARD: &[(&str, &str)] = &[("model", "kernels"), ("model", "study"), ("study", "run")];
 
 fn rank(room: &str) -> Option<usize> {
     ORDER.iter().position(|r| *r == room)

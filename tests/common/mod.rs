@@ -4,7 +4,8 @@
 
 pub mod golden;
 
-use dispersion::engine::{AdapterPolicy, GpuContext, Kernel, cpu::CpuBackend};
+use dispersion::engine::{AdapterPolicy, GpuContext, cpu::CpuBackend};
+use dispersion::kernels::Kernel;
 pub use dispersion::model::dualspin::eom::Groups;
 
 /// The GPU context for twin tests, per `DISPERSION_GPU_TESTS` = require | auto | skip
