@@ -13,12 +13,7 @@ const ORDER: [&str; 14] = [
 
 /// Upward references still to be moved (from, to): each must still occur, so the list only
 /// shrinks.
-const KNOWN_UPWARD: &[(&str, &str)] = &[
-    ("exact", "sampling"),
-    ("kernels", "engine"),
-    ("shaders", "engine"),
-    ("shaders", "kernels"),
-];
+const KNOWN_UPWARD: &[(&str, &str)] = &[];
 
 fn rank(room: &str) -> Option<usize> {
     ORDER.iter().position(|r| *r == room)

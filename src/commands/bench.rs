@@ -112,7 +112,7 @@ fn cpu_model() -> String {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
         .unwrap_or_else(|| std::env::consts::ARCH.to_string());
-    format!("{model}, {}", crate::engine::cpu::Isa::active().name())
+    format!("{model}, {}", crate::lanes::Isa::active().name())
 }
 
 /// Floating-point operations of one RK4 step of the exact model: four right-hand sides of
@@ -132,10 +132,10 @@ fn cpu_peak_flops(threads: usize) -> Option<f64> {
         .trim()
         .parse()
         .ok()?;
-    let per_cycle = match crate::engine::cpu::Isa::active() {
-        crate::engine::cpu::Isa::Avx512 => 32.0,
-        crate::engine::cpu::Isa::Avx2 => 16.0,
-        crate::engine::cpu::Isa::Scalar => 2.0,
+    let per_cycle = match crate::lanes::Isa::active() {
+        crate::lanes::Isa::Avx512 => 32.0,
+        crate::lanes::Isa::Avx2 => 16.0,
+        crate::lanes::Isa::Scalar => 2.0,
     };
     Some(threads as f64 * mhz * 1e6 * per_cycle)
 }
@@ -146,7 +146,7 @@ fn time_trajectories(
     choice: BackendChoice,
     threads: Option<usize>,
 ) -> anyhow::Result<(f64, u64, String)> {
-    use crate::engine::trajectory::TrajectoryKernel;
+    use crate::kernels::TrajectoryKernel;
     use crate::kernels::coning::{ConingKernel, work_steps};
     use crate::run::sim::{integrate, trajectory_cases};
     let text = include_str!("../../studies/dualspin_sim.toml");
@@ -164,7 +164,7 @@ fn time_trajectories(
         &[&sink],
         &[&crate::kernels::coning::ConingKernel],
     )?;
-    let ew = crate::engine::Kernel::record_words(&sink);
+    let ew = crate::kernels::Kernel::record_words(&sink);
     let ni = sink.dists.len();
     let mut es = vec![0u32; n as usize * ew];
     backend.eval(&sink, 0, n, &mut es)?;

@@ -2,55 +2,24 @@
 //! that one GPU dispatch cannot finish them (lavapipe silently leaves loops after ~65k iterations
 //! per invocation, real GPUs have watchdogs).
 //!
-//! A trajectory kernel keeps the whole progress of a sample in its record and advances it by at
-//! most a budget of steps per call, each step a pure function of the record. The record after
-//! completion therefore does not depend on how the run was cut: [`run_cpu`] (rayon over samples,
-//! any budget) and [`run_gpu`] (repeated dispatches of at most [`MAX_STEPS_PER_DISPATCH`] steps)
-//! give the same bits.
+//! A [`TrajectoryKernel`]'s finished record does not depend on how the run was cut, so
+//! [`run_cpu`] (rayon over samples, any budget) and [`run_gpu`] (repeated dispatches of at most
+//! [`MAX_STEPS_PER_DISPATCH`] steps) give the same bits.
 //!
 //! GPU bindings of every trajectory kernel: 0 uniform `Params { zero, count, budget, pad }`,
 //! 1 read-only inputs (`input_words` u32 per sample), 2 read-write records (`record_words` u32
 //! per sample, zero before the first dispatch), 3 one `atomic<u32>` that an invocation sets when
 //! its sample is not finished at the end of a dispatch.
 
-use super::gpu::{GpuContext, WORKGROUP};
+use super::gpu::{GpuContext, WORKGROUP, read_back, staging_buffer};
 use crate::error::GpuError;
+use crate::kernels::TrajectoryKernel;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Most RK4 steps per invocation and dispatch (lavapipe's loop budget, with a wide margin).
 pub const MAX_STEPS_PER_DISPATCH: u32 = 100;
 /// Most samples per GPU chunk (each chunk has its own buffers and dispatch loop).
 pub const CHUNK_SAMPLES: usize = 1 << 16;
-
-/// A kernel that integrates one trajectory per sample, resumably (see the module docs).
-pub trait TrajectoryKernel: Sync {
-    /// Name of the shader (`shaders/<name>.wgsl`) and of its twin (`src/kernels/<name>.rs`).
-    fn name(&self) -> &'static str;
-    /// The complete WGSL module.
-    fn shader_source(&self) -> String;
-    /// u32 words of one sample's input.
-    fn input_words(&self) -> usize;
-    /// Inputs of a few short cases for the start-up GPU self-test (none by default).
-    fn self_test_inputs(&self) -> Vec<u32> {
-        Vec::new()
-    }
-    /// u32 words of one sample's record.
-    fn record_words(&self) -> usize;
-    /// An upper bound on the steps the sample with this input takes (dispatch planning only).
-    fn max_steps(&self, input: &[u32]) -> u64;
-    /// The CPU twin, on the calling thread: runs the samples that `next` hands out (indices
-    /// into `inputs`) to completion and passes each finished record to `done`. Every sample's
-    /// record must be that of its WGSL invocation run in calls of `budget` steps, each call
-    /// initializing an all-zero record and then taking at most `budget` steps; how the kernel
-    /// schedules samples (one at a time, several in SIMD lanes) is its own affair.
-    fn run_queue(
-        &self,
-        inputs: &[u32],
-        next: &dyn Fn() -> Option<usize>,
-        budget: u32,
-        done: &mut dyn FnMut(usize, &[u32]),
-    );
-}
 
 fn check_sizes(kernel: &dyn TrajectoryKernel, inputs: &[u32], records: &[u32]) -> usize {
     let (iw, rw) = (kernel.input_words(), kernel.record_words());
@@ -289,7 +258,9 @@ impl TrajectoryPipeline {
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
             }
-            let flag = read_back(device, queue, enc, &active_buf, 4)?;
+            let mut flag = [0u32];
+            let staging = staging_buffer(device, "trajectory.staging", 4);
+            read_back(device, queue, enc, &active_buf, &staging, &mut flag)?;
             submits += 1;
             stats.submits += 1;
             stats.dispatches += u64::from(per_submit);
@@ -300,49 +271,9 @@ impl TrajectoryPipeline {
         let enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("trajectory.readback"),
         });
-        let words = read_back(device, queue, enc, &rec_buf, rec_bytes)?;
-        out.copy_from_slice(&words[..out.len()]);
-        Ok(())
+        let staging = staging_buffer(device, "trajectory.staging", rec_bytes);
+        read_back(device, queue, enc, &rec_buf, &staging, out)
     }
-}
-
-/// Submits `enc` with a copy of `bytes` of `src` appended and returns them as words.
-fn read_back(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    mut enc: wgpu::CommandEncoder,
-    src: &wgpu::Buffer,
-    bytes: u64,
-) -> Result<Vec<u32>, GpuError> {
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("trajectory.staging"),
-        size: bytes,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    enc.copy_buffer_to_buffer(src, 0, &staging, 0, bytes);
-    let submission = queue.submit([enc.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: Some(submission),
-            timeout: None,
-        })
-        .map_err(|e| GpuError::Device(e.to_string()))?;
-    rx.recv()
-        .map_err(|e| GpuError::Device(e.to_string()))?
-        .map_err(|e| GpuError::Device(e.to_string()))?;
-    let words = {
-        let view = staging
-            .get_mapped_range(0..bytes)
-            .map_err(|e| GpuError::Device(e.to_string()))?;
-        bytemuck::cast_slice::<u8, u32>(&view).to_vec()
-    };
-    staging.unmap();
-    Ok(words)
 }
 
 /// Compiles `kernel` and runs every sample to completion on the GPU (see [`TrajectoryPipeline`]

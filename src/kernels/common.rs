@@ -1,7 +1,8 @@
 //! What every kernel shares: the study constants common to all kernels and the sampling of a
-//! sample's inputs from its Philox words. Twin of the `sample_inputs` part of
-//! `shaders/prelude.wgsl`.
+//! sample's inputs from its Philox words. Twin of `shaders/common.wgsl`
+//! (`philox_words`) and of the sampling loops of the kernels' shaders.
 
+use crate::lanes::LANES;
 use crate::sampling::dist::{Descriptor, KIND_GIVEN, sample};
 use crate::sampling::philox::{draw, u01};
 
@@ -41,9 +42,6 @@ pub fn sample_inputs(
         *xi = sample(d, u01(words[(d.slot % 4) as usize]));
     }
 }
-
-/// Samples evaluated together by the CPU lane kernels (one AVX-512 register of f32).
-pub const LANES: usize = 64;
 
 /// [`sample_inputs`] for `LANES` consecutive samples from `first`, input-major: `x[p][l]` is
 /// input `p` of sample `first + l`. The same scalar transforms in the same order, arranged so

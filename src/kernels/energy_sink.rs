@@ -7,9 +7,9 @@
 //! T is infinite, signed by Eq. 6 (+inf when Eq. 6 is exactly 0, "neutral"); P is infinite for
 //! lambda = 0; |T|min is infinite when Lambda or alpha rho + beta1 vanishes.
 
-use crate::engine::cpu::LaneColumns;
 use crate::exact::{Lanes, Mask, Real, div, finite, mad, mul, normal_or_zero, select};
 use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
+use crate::lanes::LaneColumns;
 use crate::model::dualspin::inputs::Form;
 use crate::sampling::dist::Descriptor;
 
@@ -508,12 +508,32 @@ impl EnergySinkKernel {
     }
 }
 
-impl crate::engine::Kernel for EnergySinkKernel {
+/// The twin of this file.
+const SOURCE: &str = include_str!("../../shaders/energy_sink.wgsl");
+
+/// The line of [`SOURCE`] where its entry point starts.
+const ENTRY_POINT: &str = "// ---- ENTRY_POINT";
+
+/// The functions of `shaders/energy_sink.wgsl` without its entry point: the groups and
+/// energy-sink part that the cubic module shares (WGSL has no imports).
+pub fn functions() -> &'static str {
+    let end = SOURCE
+        .find(ENTRY_POINT)
+        .expect("invariant: energy_sink.wgsl marks its entry point");
+    &SOURCE[..end]
+}
+
+/// The complete WGSL module of this kernel (as [`crate::kernels::Kernel::shader_source`]).
+pub fn module_source() -> String {
+    crate::shaders::module(SOURCE)
+}
+
+impl crate::kernels::Kernel for EnergySinkKernel {
     fn name(&self) -> &'static str {
         "energy_sink"
     }
     fn shader_source(&self) -> String {
-        crate::shaders::dualspin_module(include_str!("../../shaders/energy_sink.wgsl"))
+        module_source()
     }
     fn record_words(&self) -> usize {
         self.dists.len() + N_OUTPUTS
@@ -559,11 +579,11 @@ impl crate::engine::Kernel for EnergySinkKernel {
         eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
-        crate::engine::cpu::with_simd(self, first, cols);
+        crate::lanes::with_simd(self, first, cols);
     }
 }
 
-impl crate::engine::cpu::LaneBlock for EnergySinkKernel {
+impl crate::lanes::LaneBlock for EnergySinkKernel {
     #[inline(always)]
     fn words(&self) -> usize {
         self.dists.len() + N_OUTPUTS

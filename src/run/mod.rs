@@ -12,8 +12,9 @@ pub mod sim;
 
 pub use dualspin::kernel as dualspin_kernel;
 
-use crate::engine::{Backend, BackendChoice, Kernel};
+use crate::engine::{Backend, BackendChoice};
 use crate::error::{GpuError, InputError};
+use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::report::summary::{OutputStats, ProportionReport, Summary};
 use crate::sampling::philox::RNG_CONTRACT;
 use crate::stats::Moments;
@@ -56,7 +57,7 @@ pub trait Evaluator: Sync {
     /// The closed-form kernels a GPU must pass the self-test on.
     fn kernels(&self) -> Vec<&dyn Kernel>;
     /// The trajectory kernels a GPU must pass the self-test on.
-    fn trajectories(&self) -> Vec<&dyn crate::engine::trajectory::TrajectoryKernel> {
+    fn trajectories(&self) -> Vec<&dyn TrajectoryKernel> {
         Vec::new()
     }
     /// Records of `count` samples from `start` into `out`.
@@ -442,7 +443,7 @@ struct Scan<'a> {
     keep: bool,
 }
 
-impl crate::engine::cpu::SimdTask for Scan<'_> {
+impl crate::lanes::SimdTask for Scan<'_> {
     type Output = Part;
     #[inline(always)]
     fn run(self) -> Part {
@@ -566,7 +567,7 @@ fn accumulate(
     records: bool,
     stat_cols: &[(usize, String)],
 ) {
-    use crate::engine::cpu::{columns_to_records, records_to_columns, simd, with_scratch};
+    use crate::lanes::{Scratch, columns_to_records, records_to_columns, simd};
     use rayon::prelude::*;
     let words = spec.eval.record_words();
     // Every column keeps the same number of values; a sub-block's values are needed only if
@@ -577,25 +578,24 @@ fn accumulate(
         .enumerate()
         .map(|(c, r)| {
             let first = start + (c * SUB_BLOCK) as u64;
-            with_scratch(r.len(), |cols| {
-                match fused {
-                    Some(k) => {
-                        k.eval_cpu_columns(first, cols);
-                        spec.eval.finish_columns(cols);
-                        if records {
-                            columns_to_records(cols, words, r);
-                        }
+            let mut cols = Scratch::take(r.len());
+            match fused {
+                Some(k) => {
+                    k.eval_cpu_columns(first, &mut cols);
+                    spec.eval.finish_columns(&mut cols);
+                    if records {
+                        columns_to_records(&cols, words, r);
                     }
-                    None => records_to_columns(r, words, cols),
                 }
-                simd(Scan {
-                    spec,
-                    start: first,
-                    cols,
-                    words,
-                    stat_cols,
-                    keep: c * SUB_BLOCK < room,
-                })
+                None => records_to_columns(r, words, &mut cols),
+            }
+            simd(Scan {
+                spec,
+                start: first,
+                cols: &cols,
+                words,
+                stat_cols,
+                keep: c * SUB_BLOCK < room,
             })
         })
         .collect();
