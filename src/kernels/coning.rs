@@ -1,50 +1,11 @@
 //! Kernel `coning`: one coning trajectory of the dual-spin spacecraft with a flexible bushing,
 //! integrated in f32 with fixed-step RK4 and measured by the protocol of `docs/dualspin.md` §6.
 //! Twin of `shaders/coning.wgsl`: the same functions in the same order, each evaluated with the
-//! same operations (`crate::exact`), so CPU and GPU records are bit-identical.
-//!
-//! # What runs where
-//!
-//! * **Host, f64, once per sample** ([`ConingCase::new`]): the sample grid, the RK4 step, the
-//!   horizon, the cubic's `T_lin`, `P_lin` (`model::dualspin::sim::grid`) and the quasi-static
-//!   initial state (`sim::initial_state`), each rounded once to f32 and written into the input
-//!   record. This precompute is the same code for both backends, so it cannot break twin identity.
-//! * **Kernel, f32** ([`advance`]): the exact model of §3 (5×5 mass matrix and forcing assembled
-//!   numerically at every evaluation, Gaussian elimination without pivoting), RK4 on the state
-//!   `(th2, th3, du1, u2, u3, u4, u5)` with `u1 = rho + du1` (§7) and a Kahan-compensated
-//!   update, and at every grid sample:
-//!   ln|w|, the unwrapped phase, the T*_37 crossing, stop on growth, the step cap and the
-//!   compensated partial sums of the two least-squares fits.
-//! * **Host, f64** ([`finish`]): slopes, T*_fit, P*, the T*_37 interpolation and the status, from
-//!   the record alone (again shared by both backends).
-//!
-//! # Resumable in any chunking
-//!
-//! All of a trajectory's progress lives in its record (layout [`rec`]). [`advance`] takes at most
-//! `budget` RK4 steps and returns; every step is a pure function of the record, so the result
-//! cannot depend on how the run is cut into calls (GPU dispatches of at most 100 steps because
-//! of lavapipe's loop limiter, or one call on the CPU). The system is autonomous, so no time
-//! variable is integrated: sample `k` is at `tau = k dtau`, with `k` an integer.
-//!
-//! # The fit window without a history
-//!
-//! The fits use the samples in `[0.4 tau_stop, tau_stop]`, and `tau_stop` is known only at the
-//! end. The kernel sums the window `k1 = ceil(2 k_stop / 5) ..= k_stop` in sample indices and
-//! keeps the values of sample `k1`; [`finish`] drops that sample when `sim.rs`'s rounded f64
-//! comparison starts the window one sample later (possible only when 5 divides `k_stop`), so the
-//! window is exactly the reference's. A run that is not stopped by growth ends at `k_last`, known
-//! in advance, so its window `k1_pre ..= k_last` is known from the start and is summed as the run
-//! goes (pass A). A run stopped by growth at `k_stop < k_last` has summed `k1_pre ..= k_stop`; it
-//! then restarts from the initial state (pass B), which reproduces the same samples bit for bit,
-//! and adds the missing head `ceil(2 k_stop / 5) .. k1_pre`. Pass B needs at most
-//! `k1_pre ≈ 0.4 k_last` samples, so no run costs more than 1.4 times its planned length, and runs
-//! that do not grow cost nothing extra. Memory is a fixed 45 words per trajectory.
-//!
-//! The sums are `Σ lw`, `Σ j lw`, `Σ phi`, `Σ j phi` with `j = k - centre` (an exact integer,
-//! `centre` the middle of the planned window), `lw = ln(|w|/xi0)` and `phi` the unwrapped phase,
-//! each kept as an unevaluated f32 pair (hi, lo) updated by TwoSum and Fast2Sum: about 48 bits, so
-//! the cancellation in `Σ j y - j̄ Σ y` on the host (f64) costs nothing that matters. The
-//! unwrapped phase is kept as an integer turn count plus the raw f32 angle, so it does not drift.
+//! same operations (`crate::exact`), so CPU and GPU records are bit-identical. The host prepares
+//! each sample in f64 ([`ConingCase::new`]) and measures the finished record ([`finish`]); the
+//! kernel ([`advance`]) keeps a trajectory's whole progress in its record, so any cut into calls
+//! gives the same result. The design (fit window without a history, compensated sums):
+//! `docs/dualspin.md` §10.
 
 mod lanes;
 

@@ -1,65 +1,10 @@
 //! Kernel `cubic`: the linearized-stability cubic of `docs/dualspin.md` §3b in f32, for the
 //! study model `dualspin-linear`. Per sample: the inputs and the energy-sink words exactly as
-//! the `energy_sink` kernel records them (same input forms and slots; the group and Eq. 5-8
-//! functions are [`crate::kernels::energy_sink`]'s own), then the dominant root of the cubic,
-//! its `T_lin`, `P_lin` and a flag word. Twin of `shaders/cubic.wgsl`: the same functions in the same order,
-//! built only from [`crate::exact`]. The f64 reference is [`crate::model::dualspin::linear`].
-//!
-//! # The cubic about the rigid nutation root
-//!
-//! With `s = i lambda + w`, the cubic of §3b becomes, exactly (the factors `(s - i lambda)`,
-//! `beta2 s + i E` and `beta2 s^2 + i G s - K` expanded about `s = i lambda`, where
-//! `lambda + q = alpha rho + beta1 = h1` and `beta2 lambda + E = Lambda`):
-//!
-//! ```text
-//! I_b w^3 + (eta + i B) w^2 + (C + i lambda eta) w + i h1 Lambda^2 = 0
-//! I_b = beta2 (1 - beta2) - gamma
-//! B   = (I_b - gamma) h1 + Lambda (1 - 2 beta2)
-//! C   = sigma + h1 (gamma h1 - Lambda (1 - 2 beta2)) + Lambda^2
-//! ```
-//!
-//! Its small root is the energy-sink mode: `w ≈ -i h1 Lambda^2 / (C + i lambda eta)` gives Eq. 5
-//! for `-1/Re w` when `C ≈ sigma`. Solving for `w` rather than `s` is what makes f32 enough: the
-//! coefficients come straight from `h1`, `Lambda`, `lambda` without the cancellation of
-//! evaluating the cubic near `i lambda`, and the real part of a weakly damped root is computed
-//! from terms of its own size (the damping enters only the `eta` and `lambda eta` parts), so
-//! `Re s` keeps ~f32 relative accuracy even when `|Re s| << |Im s|` (T ≫ P).
-//!
-//! The one root this frame serves badly is a slow mode near `s = 0` (an overdamped,
-//! nearly non-rotating bending mode: `w ≈ -i lambda`), where `Im s = lambda + Im w` cancels.
-//! When the dominant root lies nearer `s = 0` than `s = i lambda`, it is polished by
-//! [`POLISH_STEPS`] Newton steps on the unshifted cubic ([`cubic_coefficients_s`]). Measured
-//! (`tests/cubic_twins.rs`, 1e4 random groups): T_lin and P_lin within 14x of what one f32
-//! rounding of an input does to the f64 result, median 2e-7 relative; the golden cases ≤ 2e-7.
-//!
-//! # Roots: Aberth-Ehrlich with a fixed iteration count
-//!
-//! Start values on the circles of the Newton polygon of the coefficient moduli (`|re| + |im|`,
-//! radii from the upper convex hull of `ln a_k`, as in Bini's MPSolve), at three fixed
-//! directions; then [`ABERTH_STEPS`] Gauss-Seidel Aberth sweeps, each root corrected in turn by
-//! `N / (1 - N sum_j 1/(w - w_j))`, `N = F/F'`. A correction that is not finite (an exact zero
-//! derivative, coinciding iterates) is skipped. In f64 the iteration reaches 1e-14 within 12
-//! sweeps on 4e5 random cases (wider ranges than the charts'); 16 leaves a margin, and a
-//! converged sweep only jitters at rounding level. Complex division scales the divisor by
-//! `1/(|re| + |im|)` first, so no square of a large or small modulus is formed.
-//!
-//! # Outputs and degenerate cases
-//!
-//! The dominant root is the one with the largest real part (the first of equal ones, in the
-//! order of the start values). `T_lin = -1/Re s` (+inf when `Re s = 0`), `P_lin = 2 pi/|Im s|`
-//! (+inf when `Im s = 0`), in tau and, divided by Omega, in the unit of T. A cubic without
-//! finite roots (`I_b = 0` or non-finite coefficients, e.g. from invalid inputs) gives NaN for the
-//! six cubic outputs and sets [`flags::DEGENERATE`]; every NaN output is the canonical
-//! `0x7fc00000`. With `eta = 0` the exact roots are imaginary or conjugate pairs and the sign of a
-//! computed `Re s` near 0 is rounding noise.
-//!
-//! The flag word ([`flags`]): linearly stable (`Re s < 0`; a neutral `Re s = 0` is not stable),
-//! Eq. 6 and the cubic disagree, degenerate, and the energy-sink invalid/unrealizable bits at
-//! their positions. Over the admissible groups the stability sign does not depend on `eta > 0`
-//! (only the rate does): scaling eta by 0.01 or 10 changed no sign in 2e4 cases.
-//!
-//! Loop budget (Mesa lavapipe exits loops after 65 535 iterations per invocation): the input
-//! loop, [`ABERTH_STEPS`] sweeps, [`POLISH_STEPS`] and the record loop.
+//! the `energy_sink` kernel records them, then the dominant root of the cubic (solved about the
+//! rigid nutation root, so f32 is enough), its `T_lin`, `P_lin` and a flag word. Twin of
+//! `shaders/cubic.wgsl`, built only from [`crate::exact`]; f64 reference
+//! [`crate::model::dualspin::linear`]. Why the cubic is solved this way, the root finder and the
+//! degenerate cases: `docs/dualspin.md` §9.
 
 use crate::exact::consts::TAU;
 use crate::exact::{bit, canonical, div, exp, finite, hex_f32, ln, mad, mul, rcp, select};

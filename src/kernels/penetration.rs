@@ -3,36 +3,9 @@
 //! state, cavity-expansion coefficients, shallow and deep phases, terminal depth and the limit
 //! states. Twin of `shaders/penetration.wgsl`: the same functions in the same order, built only
 //! from [`crate::exact`] and written once over [`Real`] (`f32` for one sample, [`Lanes`] for the
-//! CPU fast path).
-//!
-//! Inputs, in slot order (SI units): `D` (m), `rho_p`, `rho` (kg/m^3), `Y`, `E`, `Et` (Pa),
-//! `C0` (m/s), `S` (-), `C0p` (m/s), `Sp` (-), `V` (m/s) and, optionally, `G` (Pa) as the twelfth
-//! slot; without it `G = E/3` (nu = 1/2, design §2). Record: the inputs, then [`OUTPUT_NAMES`],
-//! then one flag word ([`flags`]).
-//!
-//! What the exact op set lacks is built here as Rust/WGSL twins: `expm1`, `log1p`, `cbrt`,
-//! `Li2` with its complement `pi^2/6 - Li2` (reflection above 1/2, so nothing cancels near 1),
-//! and `j(zeta; mu)`. The root search of the shallow stop integrates `j(zeta; mu)` by 16-point
-//! Gauss-Legendre instead of the design's closed form/series switch: in f32 the closed form loses
-//! `log10(1/(mu zeta))` digits to cancellation (1e-5 and worse for small `zeta`), while the
-//! quadrature of the positive integrand `s/(1 + mu s)` has no cancellation and a truncation
-//! error below 1e-12 for `mu <= 2` (the nearest pole of the integrand is at
-//! `z = 1 - sqrt(1 + 1/mu) < 0`). Every sample needs `j(1; mu)`, which has a cheaper exact form
-//! ([`j_one`]: a positive series up to `mu = 1`, a closed form that cancels by less than 3x
-//! above).
-//!
-//! Samples that break a validation rule of the f64 model (a non-positive density from a wide
-//! normal, `eps_l >= 1`, results that overflow f32) get NaN outputs and an invalid bit
-//! ([`INVALID_RULES`]), never a panic. Every NaN output is the canonical `0x7fc00000` (x86
-//! arithmetic would produce `0xffc00000`), so invalid records are bit-identical on every backend
-//! too. `u_p` is NaN for the locking modes that do not use the Hugoniot.
-//!
-//! Beyond the `mul` contraction barrier, one more guard is needed: `log1p` passes `1 + x`
-//! through [`keep`] (an XOR with the runtime zero in WGSL), because lavapipe's compiler otherwise
-//! simplifies `(1 + x) - 1` to `x` (measured: 262 of 10^5 records differed without it).
-//!
-//! Loop budget (Mesa lavapipe exits loops silently after 65 535 iterations per invocation):
-//! at most 4 + 8 + 64 (projected shallow stop) or 256 + 64 (cosine) loop iterations.
+//! CPU fast path). Record: the inputs in slot order, then [`OUTPUT_NAMES`], then one flag word
+//! ([`flags`]). The twins of functions the exact op set lacks, the quadrature, the invalid
+//! records and the compiler guard: `docs/penetration.md` §11.
 
 use crate::exact::consts::{EXP_P3, EXP_P4, EXP_P5, EXP_P6, EXP_P7};
 use crate::exact::{
