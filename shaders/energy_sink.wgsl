@@ -25,6 +25,7 @@ fn physical_groups(x: array<f32, 13>, form: u32, allow_r: u32, bad: ptr<function
     let x1 = x[0]; let x2 = x[1]; let b1 = x[2]; let b2 = x[3]; let ma = x[4]; let mb = x[5];
     let a = x[6]; let b = x[7]; let k = x[8]; let c = x[9]; let s = x[10]; let omega = x[11];
     let r = x[12];
+    // Eqs. 1-3 and 22: the groups of a physical design (gamma = M a b / J).
     let m = div(mul(ma, mb), ma + mb);
     let ab = a + b;
     let mab2 = mul(mul(m, ab), ab);
@@ -103,22 +104,30 @@ struct SinkResult {
 
 fn energy_sink(g: Groups, t0_tau: f32) -> SinkResult {
     var o: SinkResult;
+    // Eq. 4: lambda, the coning rate of the rigid spacecraft.
     let lambda = mad(g.rho, g.alpha - 1.0, g.beta1) - g.r;
+    // Eq. 2c: Lambda, the bending excitation.
     let cap_lambda = mad(g.rho, mad(g.alpha, g.beta2, -g.beta1), mul(g.beta1, g.beta2 - 1.0));
     let h1 = mad(g.alpha, g.rho, g.beta1);
+    // Eq. 6: stable when (alpha rho + beta1) lambda > 0.
     let eq6 = mul(h1, lambda);
     let lam2 = mul(cap_lambda, cap_lambda);
     let le = mul(lambda, g.eta);
+    // Eq. 5: T = (sigma^2 + lambda^2 eta^2) / (Lambda^2 eta (alpha rho + beta1) lambda).
     let num = mad(g.sigma, g.sigma, mul(le, le));
     let den = mul(mul(lam2, g.eta), eq6);
     let inf_signed = select(f32_inf(), -f32_inf(), eq6 < 0.0);
     o.t_tau = select(div(num, den), inf_signed, den == 0.0);
     o.decay_tau = select(div(den, num), 0.0, den == 0.0);
+    // Eq. 8: |T|min = 2 sigma / (Lambda^2 |alpha rho + beta1|).
     let tmin_den = mul(lam2, abs(h1));
     o.t_abs_min = select(div(2.0 * g.sigma, tmin_den), f32_inf(), tmin_den == 0.0);
+    // Eq. 27: P = 2 pi / |lambda|.
     o.p = select(div(TAU, abs(lambda)), f32_inf(), lambda == 0.0);
+    // Eq. 29 divided by J Omega^3 xi^2; zero excitation or damping dissipates nothing.
     let diss_num = mul(mul(g.eta, mul(lambda, lambda)), lam2);
     o.dissipation = select(div(diss_num, num), 0.0, diss_num == 0.0);
+    // The stiffness guideline: Eq. 8 solved for sigma at |T|min = T0.
     o.sigma_min = mul(0.5 * lam2, abs(mul(t0_tau, h1)));
     o.lambda = lambda;
     o.cap_lambda = cap_lambda;

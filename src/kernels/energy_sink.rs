@@ -175,6 +175,7 @@ pub fn physical_groups<R: Real>(x: &[R], form: u32, allow_r: u32) -> (Groups<R>,
     let c = R::splat;
     let (x1, x2, b1, b2, ma, mb, a, b) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
     let (k, cd, s, omega, r) = (x[8], x[9], x[10], x[11], x[12]);
+    // Eqs. 1-3 and 22: the groups of a physical design (gamma = M a b / J).
     let m = div(mul(ma, mb), ma + mb);
     let ab = a + b;
     let mab2 = mul(mul(m, ab), ab);
@@ -282,23 +283,29 @@ pub struct SinkResult<R = f32> {
 pub fn energy_sink<R: Real>(g: &Groups<R>, t0_tau: R) -> SinkResult<R> {
     let c = R::splat;
     let (zero, inf) = (c(0.0), c(f32::INFINITY));
+    // Eq. 4: lambda, the coning rate of the rigid spacecraft.
     let lambda = mad(g.rho, g.alpha - c(1.0), g.beta1) - g.r;
+    // Eq. 2c: Lambda, the bending excitation.
     let cap_lambda = mad(
         g.rho,
         mad(g.alpha, g.beta2, -g.beta1),
         mul(g.beta1, g.beta2 - c(1.0)),
     );
     let h1 = mad(g.alpha, g.rho, g.beta1);
+    // Eq. 6: stable when (alpha rho + beta1) lambda > 0.
     let eq6 = mul(h1, lambda);
     let lam2 = mul(cap_lambda, cap_lambda);
     let le = mul(lambda, g.eta);
+    // Eq. 5: T = (sigma^2 + lambda^2 eta^2) / (Lambda^2 eta (alpha rho + beta1) lambda).
     let num = mad(g.sigma, g.sigma, mul(le, le));
     let den = mul(mul(lam2, g.eta), eq6);
     let inf_signed = select(eq6.lt(zero), c(f32::NEG_INFINITY), inf);
     let t_tau = select(den.eq(zero), inf_signed, div(num, den));
     let decay_tau = select(den.eq(zero), zero, div(den, num));
+    // Eq. 8: |T|min = 2 sigma / (Lambda^2 |alpha rho + beta1|).
     let tmin_den = mul(lam2, h1.abs());
     let t_abs_min = select(tmin_den.eq(zero), inf, div(c(2.0) * g.sigma, tmin_den));
+    // Eq. 27: P = 2 pi / |lambda|.
     let p = select(
         lambda.eq(zero),
         inf,
@@ -307,6 +314,7 @@ pub fn energy_sink<R: Real>(g: &Groups<R>, t0_tau: R) -> SinkResult<R> {
     // Eq. 29 divided by J Omega^3 xi^2; zero excitation or damping dissipates nothing.
     let diss_num = mul(mul(g.eta, mul(lambda, lambda)), lam2);
     let dissipation = select(diss_num.eq(zero), zero, div(diss_num, num));
+    // The stiffness guideline: Eq. 8 solved for sigma at |T|min = T0.
     let sigma_min = mul(c(0.5) * lam2, mul(t0_tau, h1).abs());
     SinkResult {
         lambda,
