@@ -1,7 +1,8 @@
 //! `dispersion run`: load a study, run it with a progress display, write the outputs.
 
 use crate::cli::RunArgs;
-use crate::run::{CsvSink, RunSpec, SampleSink, run, spec_of};
+use crate::report::samples_csv::{CsvSink, SampleSink};
+use crate::run::{RunSpec, run, spec_of};
 use crate::study::{DEFAULT_STUDY, Overrides, Study, parse};
 use anyhow::Context;
 use std::io::{IsTerminal, Write};
@@ -52,7 +53,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
             inner: super::output::PendingOutput::create(Some(&csv_path))?,
             bytes: csv_bytes.clone(),
         };
-        Some(CsvSink::new(counted, &spec)?)
+        Some(CsvSink::new(counted, &spec.columns)?)
     } else {
         None
     };

@@ -3,6 +3,7 @@
 pub mod chart;
 pub mod curves;
 pub mod history;
+pub mod samples_csv;
 pub mod summary;
 pub mod svg;
 pub mod table1;

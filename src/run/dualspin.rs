@@ -1,10 +1,11 @@
 //! The run spec of the dual-spin energy-sink model.
 
-use super::{FlagColumn, LimitState, RunSpec};
+use super::{LimitState, RunSpec};
 use crate::kernels::common::KernelParams;
 use crate::kernels::energy_sink::{
     EnergySinkConsts, EnergySinkKernel, INVALID_RULES, UNREALIZABLE_RULES, flags,
 };
+use crate::report::samples_csv::{FlagColumn, SampleColumns};
 use crate::sampling::philox::key_of_seed;
 use crate::study::Study;
 
@@ -90,24 +91,26 @@ pub fn spec(study: &Study) -> RunSpec {
     }
     RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)))),
-        columns: study.record_columns(),
-        integer_columns: Vec::new(),
-        flag_columns: vec![
-            FlagColumn::bit("stable", flags::STABLE),
-            FlagColumn::bit("neutral", flags::NEUTRAL),
-            FlagColumn::bit("fail_unstable", flags::FAIL_UNSTABLE),
-            FlagColumn::bit("fail_t_max", flags::FAIL_T_MAX),
-            FlagColumn {
-                name: "invalid",
-                shift: flags::INVALID_SHIFT,
-                mask: 0xFFFF,
-            },
-            FlagColumn {
-                name: "unrealizable",
-                shift: flags::UNREALIZABLE_SHIFT,
-                mask: 0xFF,
-            },
-        ],
+        columns: SampleColumns {
+            floats: study.record_columns(),
+            integers: Vec::new(),
+            flags: vec![
+                FlagColumn::bit("stable", flags::STABLE),
+                FlagColumn::bit("neutral", flags::NEUTRAL),
+                FlagColumn::bit("fail_unstable", flags::FAIL_UNSTABLE),
+                FlagColumn::bit("fail_t_max", flags::FAIL_T_MAX),
+                FlagColumn {
+                    name: "invalid",
+                    shift: flags::INVALID_SHIFT,
+                    mask: 0xFFFF,
+                },
+                FlagColumn {
+                    name: "unrealizable",
+                    shift: flags::UNREALIZABLE_SHIFT,
+                    mask: 0xFF,
+                },
+            ],
+        },
         limit_states,
         counters: vec![("stable", flags::STABLE), ("neutral", flags::NEUTRAL)],
         invalid_shift: flags::INVALID_SHIFT,

@@ -2,12 +2,13 @@
 //! dualspin.md section 3b per sample (kernel `cubic`), the exact small-coning stability, with
 //! the energy-sink results alongside. Cheap enough for very large studies.
 
-use super::{Evaluator, FlagColumn, LimitState, RunSpec};
+use super::{Evaluator, LimitState, RunSpec};
 use crate::engine::Backend;
 use crate::error::GpuError;
 use crate::kernels::Kernel;
 use crate::kernels::cubic::{CubicKernel, flags, rec};
 use crate::kernels::energy_sink as es;
+use crate::report::samples_csv::FlagColumn;
 use crate::study::Study;
 
 struct LinearEval {
@@ -82,7 +83,7 @@ pub fn spec(study: &Study) -> RunSpec {
         kernel,
         t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
     });
-    base.flag_columns = vec![
+    base.columns.flags = vec![
         FlagColumn::bit("lin_stable", flags::STABLE),
         FlagColumn::bit("lin_unstable", flags::LIN_UNSTABLE),
         FlagColumn::bit("eq6_unstable", flags::EQ6_UNSTABLE),

@@ -1,5 +1,5 @@
 //! A study run: evaluate the kernel block by block, accumulate the statistics in block order,
-//! stream samples.csv, and build the summary. An interrupt stops after the current block and
+//! stream the rows to a sample sink (samples.csv: `report::samples_csv`), and build the summary. An interrupt stops after the current block and
 //! keeps everything computed so far (the summary says how many samples it covers).
 //!
 //! The loop is model-independent: each model describes its records by a [`RunSpec`]
@@ -15,11 +15,11 @@ pub use dualspin::kernel as dualspin_kernel;
 use crate::engine::{Backend, BackendChoice};
 use crate::error::{GpuError, InputError};
 use crate::kernels::{Kernel, TrajectoryKernel};
+use crate::report::samples_csv::{SampleColumns, SampleSink};
 use crate::report::summary::{OutputStats, ProportionReport, Summary};
 use crate::sampling::philox::RNG_CONTRACT;
 use crate::stats::Moments;
 use crate::study::{ModelKind, Study};
-use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Samples per statistics block; blocks are merged in index order.
@@ -29,25 +29,6 @@ pub const BLOCK_SAMPLES: u64 = 1 << 16;
 /// are those of the first `QUANTILE_CAP` valid samples (an unbiased subsample: samples are
 /// independent), which the summary says (`quantile_samples`).
 pub const QUANTILE_CAP: usize = 1 << 20;
-
-/// A group of flag bits printed as one integer column: `(flags >> shift) & mask`.
-#[derive(Debug, Clone)]
-pub struct FlagColumn {
-    pub name: &'static str,
-    pub shift: u32,
-    pub mask: u32,
-}
-
-impl FlagColumn {
-    /// A one-bit column for flag `bit`.
-    pub fn bit(name: &'static str, bit: u32) -> Self {
-        Self {
-            name,
-            shift: bit.trailing_zeros(),
-            mask: 1,
-        }
-    }
-}
 
 /// What produces a model's records for a range of samples on a backend: a closed-form kernel,
 /// or a pipeline of kernels (the simulation).
@@ -167,13 +148,8 @@ impl LimitState {
 pub struct RunSpec {
     /// What computes the records.
     pub eval: Box<dyn Evaluator>,
-    /// Float columns of samples.csv: (record word, name).
-    pub columns: Vec<(usize, &'static str)>,
-    /// Float columns whose values are whole numbers (counts, codes): samples.csv writes them
-    /// without a fraction (`12004`, not `12004.0`).
-    pub integer_columns: Vec<&'static str>,
-    /// Flag columns of samples.csv, after the floats.
-    pub flag_columns: Vec<FlagColumn>,
+    /// The columns of samples.csv; the statistics are of its float columns.
+    pub columns: SampleColumns,
     /// Limit states, counted over the valid samples.
     pub limit_states: Vec<LimitState>,
     /// Other counted properties of valid samples: (name, flag bit).
@@ -204,87 +180,6 @@ pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
         ModelKind::DualSpinSim => Ok(sim::spec(study)),
         ModelKind::DualSpinLinear => Ok(linear::spec(study)),
         ModelKind::Penetration => penetration::spec(study),
-    }
-}
-
-/// Where a run sends its per-sample rows.
-pub trait SampleSink: Send {
-    /// Rows of one block, in index order.
-    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()>;
-}
-
-/// The samples.csv writer: floats in the shortest round-trip form (ryu), so identical bits give
-/// identical text.
-pub struct CsvSink<W: Write> {
-    out: W,
-    /// Record word of each float column, and whether it is written as an integer.
-    words: Vec<(usize, bool)>,
-    flags: Vec<FlagColumn>,
-}
-
-impl<W: Write> CsvSink<W> {
-    /// Write the header and return the sink.
-    pub fn new(mut out: W, spec: &RunSpec) -> std::io::Result<Self> {
-        let names: Vec<&str> = spec
-            .columns
-            .iter()
-            .map(|c| c.1)
-            .chain(spec.flag_columns.iter().map(|f| f.name))
-            .collect();
-        writeln!(out, "index,{}", names.join(","))?;
-        Ok(Self {
-            out,
-            words: spec
-                .columns
-                .iter()
-                .map(|c| (c.0, spec.integer_columns.contains(&c.1)))
-                .collect(),
-            flags: spec.flag_columns.clone(),
-        })
-    }
-
-    /// Flush everything written and hand the writer back, for the caller to put in place.
-    pub fn into_inner(mut self) -> std::io::Result<W> {
-        self.out.flush()?;
-        Ok(self.out)
-    }
-}
-
-impl<W: Write + Send> SampleSink for CsvSink<W> {
-    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()> {
-        use rayon::prelude::*;
-        use std::fmt::Write as _;
-        // Rows are formatted in parallel, a sub-block per task, and written in index order.
-        let texts: Vec<String> = records
-            .par_chunks(SUB_BLOCK * words)
-            .enumerate()
-            .map(|(c, recs)| {
-                let mut text = String::with_capacity(recs.len() * 12);
-                let first = start + (c * SUB_BLOCK) as u64;
-                for (j, rec) in recs.chunks_exact(words).enumerate() {
-                    let _ = write!(text, "{}", first + j as u64);
-                    for &(w, integer) in &self.words {
-                        text.push(',');
-                        let v = f32::from_bits(rec[w]);
-                        if integer && v.is_finite() && v.fract() == 0.0 {
-                            let _ = write!(text, "{}", v as i64);
-                        } else {
-                            crate::report::push_f32(&mut text, v);
-                        }
-                    }
-                    let fl = rec[words - 1];
-                    for f in &self.flags {
-                        let _ = write!(text, ",{}", (fl >> f.shift) & f.mask);
-                    }
-                    text.push('\n');
-                }
-                text
-            })
-            .collect();
-        for t in texts {
-            self.out.write_all(t.as_bytes())?;
-        }
-        Ok(())
     }
 }
 
@@ -402,6 +297,7 @@ fn stat_columns(study: &Study, spec: &RunSpec) -> Vec<(usize, String)> {
         .iter()
         .filter_map(|s| {
             spec.columns
+                .floats
                 .iter()
                 .find(|c| c.1 == s)
                 .map(|c| (c.0, s.clone()))

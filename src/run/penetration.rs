@@ -1,9 +1,10 @@
 //! The run spec of the penetration model.
 
-use super::{FlagColumn, LimitState, RunSpec};
+use super::{LimitState, RunSpec};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::common::KernelParams;
 use crate::kernels::penetration::{INVALID_RULES, PenetrationKernel, flags};
+use crate::report::samples_csv::{FlagColumn, SampleColumns};
 use crate::sampling::philox::key_of_seed;
 use crate::study::Study;
 
@@ -68,19 +69,21 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
     }
     Ok(RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)?))),
-        columns: study.record_columns(),
-        integer_columns: vec!["shallow_stop"],
-        flag_columns: vec![
-            FlagColumn::bit("fail_depth", flags::DEPTH_EXCEEDS_H),
-            FlagColumn::bit("fail_perforation", flags::PERFORATION),
-            FlagColumn::bit("fail_spall", flags::SPALL),
-            FlagColumn::bit("shallow_stop_flag", flags::SHALLOW_STOP),
-            FlagColumn {
-                name: "invalid",
-                shift: flags::INVALID_SHIFT,
-                mask: 0xFFFF,
-            },
-        ],
+        columns: SampleColumns {
+            floats: study.record_columns(),
+            integers: vec!["shallow_stop"],
+            flags: vec![
+                FlagColumn::bit("fail_depth", flags::DEPTH_EXCEEDS_H),
+                FlagColumn::bit("fail_perforation", flags::PERFORATION),
+                FlagColumn::bit("fail_spall", flags::SPALL),
+                FlagColumn::bit("shallow_stop_flag", flags::SHALLOW_STOP),
+                FlagColumn {
+                    name: "invalid",
+                    shift: flags::INVALID_SHIFT,
+                    mask: 0xFFFF,
+                },
+            ],
+        },
         limit_states,
         counters: vec![("shallow_stop", flags::SHALLOW_STOP)],
         invalid_shift: flags::INVALID_SHIFT,

@@ -8,7 +8,7 @@
 //! energy-sink record followed by the columns and flag bits of
 //! `kernels::coning::sim_record`.
 
-use super::{Evaluator, FlagColumn, LimitState, RunSpec};
+use super::{Evaluator, LimitState, RunSpec};
 use crate::engine::Backend;
 use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
 use crate::error::GpuError;
@@ -17,6 +17,7 @@ use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, input};
 use crate::kernels::energy_sink::{self as es, EnergySinkKernel};
 use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::model::dualspin::sim::{SimOptions, Status};
+use crate::report::samples_csv::FlagColumn;
 use crate::study::Study;
 
 /// Samples per block: trajectories are expensive, so blocks are small enough for a steady
@@ -206,10 +207,10 @@ pub fn spec(study: &Study) -> RunSpec {
         t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
         omega_slot,
     };
-    base.integer_columns = vec!["steps", "status"];
+    base.columns.integers = vec!["steps", "status"];
     base.eval = Box::new(eval);
-    base.flag_columns.retain(|f| f.name != "fail_t_max");
-    base.flag_columns.splice(
+    base.columns.flags.retain(|f| f.name != "fail_t_max");
+    base.columns.flags.splice(
         3..3,
         [
             FlagColumn::bit("sim_grows", flags::SIM_GROWS),

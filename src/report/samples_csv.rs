@@ -1,0 +1,119 @@
+//! samples.csv: one row per sample, the float columns of its record then its flag columns.
+//! Floats print in the shortest round-trip form (ryu), so identical bits give identical text.
+
+use std::io::Write;
+
+/// A group of flag bits printed as one integer column: `(flags >> shift) & mask`.
+#[derive(Debug, Clone)]
+pub struct FlagColumn {
+    pub name: &'static str,
+    pub shift: u32,
+    pub mask: u32,
+}
+
+impl FlagColumn {
+    /// A one-bit column for flag `bit`.
+    pub fn bit(name: &'static str, bit: u32) -> Self {
+        Self {
+            name,
+            shift: bit.trailing_zeros(),
+            mask: 1,
+        }
+    }
+}
+
+/// How a record reads as a row: its float columns, and its flag columns after them (the flags
+/// are the record's last word).
+#[derive(Debug, Clone)]
+pub struct SampleColumns {
+    /// Float columns: (record word, name).
+    pub floats: Vec<(usize, &'static str)>,
+    /// Float columns whose values are whole numbers (counts, codes): written without a
+    /// fraction (`12004`, not `12004.0`).
+    pub integers: Vec<&'static str>,
+    /// Flag columns, after the floats.
+    pub flags: Vec<FlagColumn>,
+}
+
+/// Where a run sends its per-sample rows.
+pub trait SampleSink: Send {
+    /// Rows of one block, in index order.
+    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()>;
+}
+
+/// Rows formatted per parallel task; the text does not depend on it.
+const TASK_ROWS: usize = 2048;
+
+/// The samples.csv writer, into the writer it is given.
+pub struct CsvSink<W: Write> {
+    out: W,
+    /// Record word of each float column, and whether it is written as an integer.
+    words: Vec<(usize, bool)>,
+    flags: Vec<FlagColumn>,
+}
+
+impl<W: Write> CsvSink<W> {
+    /// Write the header and return the sink.
+    pub fn new(mut out: W, columns: &SampleColumns) -> std::io::Result<Self> {
+        let names: Vec<&str> = columns
+            .floats
+            .iter()
+            .map(|c| c.1)
+            .chain(columns.flags.iter().map(|f| f.name))
+            .collect();
+        writeln!(out, "index,{}", names.join(","))?;
+        Ok(Self {
+            out,
+            words: columns
+                .floats
+                .iter()
+                .map(|c| (c.0, columns.integers.contains(&c.1)))
+                .collect(),
+            flags: columns.flags.clone(),
+        })
+    }
+
+    /// Flush everything written and hand the writer back, for the caller to put in place.
+    pub fn into_inner(mut self) -> std::io::Result<W> {
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+impl<W: Write + Send> SampleSink for CsvSink<W> {
+    fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()> {
+        use rayon::prelude::*;
+        use std::fmt::Write as _;
+        // Rows are formatted in parallel, a chunk per task, and written in index order.
+        let texts: Vec<String> = records
+            .par_chunks(TASK_ROWS * words)
+            .enumerate()
+            .map(|(c, recs)| {
+                let mut text = String::with_capacity(recs.len() * 12);
+                let first = start + (c * TASK_ROWS) as u64;
+                for (j, rec) in recs.chunks_exact(words).enumerate() {
+                    let _ = write!(text, "{}", first + j as u64);
+                    for &(w, integer) in &self.words {
+                        text.push(',');
+                        let v = f32::from_bits(rec[w]);
+                        if integer && v.is_finite() && v.fract() == 0.0 {
+                            let _ = write!(text, "{}", v as i64);
+                        } else {
+                            super::push_f32(&mut text, v);
+                        }
+                    }
+                    let fl = rec[words - 1];
+                    for f in &self.flags {
+                        let _ = write!(text, ",{}", (fl >> f.shift) & f.mask);
+                    }
+                    text.push('\n');
+                }
+                text
+            })
+            .collect();
+        for t in texts {
+            self.out.write_all(t.as_bytes())?;
+        }
+        Ok(())
+    }
+}
