@@ -76,10 +76,12 @@ impl RegionType {
     }
 }
 
-/// The region type of Eq. (6) at (alpha, beta1, rho), in f64. Inputs are not validated; a NaN
-/// gives [`RegionType::Boundary`].
+/// The region type of Eq. (6) at (alpha, beta1, rho), in f64: the signs of `S_0` and `S_1`.
+/// Eq. 7 is its rho = 0 row (a despun platform): type I for beta1 > 1, III for
+/// beta1 < 1. Inputs are not validated; a NaN gives [`RegionType::Boundary`].
 pub fn classify(alpha: f64, beta1: f64, rho: f64) -> RegionType {
     let lambda = |r: f64| rho * (alpha - 1.0) + beta1 - r;
+    // Eq. 6 for r = 0 and r = 1 (Eq. 7 at rho = 0).
     RegionType::from_factors(alpha * rho + beta1, lambda(0.0), lambda(1.0))
 }
 
@@ -551,6 +553,7 @@ mod tests {
                     "type IV at ({alpha}, {rho}) outside its two patches"
                 );
             }
+            // Eq. 7: the rho = 0 row.
             let row: Vec<_> = g.iter().filter(|p| p.1 == 0.0).collect();
             assert_eq!(row.len(), NA, "beta1 = {beta1}: the rho = 0 row is sampled");
             let want = if beta1 > 1.0 {

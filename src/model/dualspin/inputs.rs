@@ -56,6 +56,8 @@ pub fn derive(form: Form, x: &[f64]) -> PhysicalDerived {
         (x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11]);
     let m = ma * mb / (ma + mb);
     let mab2 = m * (a + b) * (a + b);
+    // Eq. 22 in the I, J form: A1 = I - B1, A2 = J - B2 - M (a + b)^2; otherwise
+    // J = A2 + B2 + M (a + b)^2.
     let (a1, a2, j) = if form == Form::PhysicalIJ {
         (x[0] - b1, x[1] - b2 - mab2, x[1])
     } else {
@@ -65,12 +67,14 @@ pub fn derive(form: Form, x: &[f64]) -> PhysicalDerived {
         a1,
         a2,
         j,
+        // Eqs. 1-3: the groups, inertias over J and rates over Omega.
         alpha: (a1 + b1) / j,
         beta1: b1 / j,
         beta2: (b2 + m * b * (a + b)) / j,
         rho: s / om,
         sigma: k / (j * om * om),
         eta: c / (j * om),
+        // Not the paper's: the hinge-point group the full model needs (docs/dualspin.md §2).
         gamma: m * a * b / j,
     }
 }
