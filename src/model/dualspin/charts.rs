@@ -12,6 +12,8 @@
 //! Pure computation: the regions, curves and grid come back as data; `report::chart` draws
 //! them.
 
+use super::energy_sink;
+use super::eom::Groups;
 use std::fmt;
 
 /// Upper end of the paper's alpha interval (beta1, 2): I/J < 2 for any axisymmetric body.
@@ -80,7 +82,19 @@ impl RegionType {
 /// Eq. 7 is its rho = 0 row (a despun platform): type I for beta1 > 1, III for
 /// beta1 < 1. Inputs are not validated; a NaN gives [`RegionType::Boundary`].
 pub fn classify(alpha: f64, beta1: f64, rho: f64) -> RegionType {
-    let lambda = |r: f64| rho * (alpha - 1.0) + beta1 - r;
+    // Eq. 4's lambda_r; the groups it does not read are 0.
+    let lambda = |r: f64| {
+        energy_sink::lambda(&Groups {
+            alpha,
+            beta1,
+            beta2: 0.0,
+            gamma: 0.0,
+            rho,
+            r,
+            sigma: 0.0,
+            eta: 0.0,
+        })
+    };
     // Eq. 6 for r = 0 and r = 1 (Eq. 7 at rho = 0).
     RegionType::from_factors(alpha * rho + beta1, lambda(0.0), lambda(1.0))
 }
