@@ -18,7 +18,6 @@
 
 use super::eval::{Cases, parse_cases};
 use crate::cli::SimulateArgs;
-use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
 use crate::engine::{Backend, BackendChoice};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, finish, rec};
@@ -30,6 +29,7 @@ use crate::model::dualspin::outcome::Outcome;
 use crate::model::dualspin::sim::SimOptions;
 use crate::report::history::{TimeUnit, describe, history_csv, history_svg};
 use crate::report::status_name;
+use crate::run::sim::integrate;
 use crate::sampling::dist::Distribution;
 use crate::study::inputs::specs;
 use crate::study::{Input, check_dualspin_nominal};
@@ -52,23 +52,11 @@ pub fn simulate_cases(
     let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
     let mut records = vec![0u32; cases.len() * rec::WORDS];
     // Trajectory kernels bring no closed-form kernel to self-test: parity is the twin tests' job.
-    let (mut backend, note) =
-        Backend::open(choice, None, &[], &[&crate::kernels::coning::ConingKernel])?;
+    let (mut backend, note) = Backend::open(choice, None, &[], &[&ConingKernel])?;
     if let Some(note) = note {
         eprintln!("note: {note}");
     }
-    match &mut backend {
-        Backend::Cpu(_) => run_cpu(&ConingKernel, &inputs, &mut records, u32::MAX),
-        Backend::Gpu(ctx) => {
-            run_gpu(
-                ctx,
-                &ConingKernel,
-                &inputs,
-                &mut records,
-                GpuRunOptions::default(),
-            )?;
-        }
-    }
+    integrate(&mut backend, &inputs, &mut records)?;
     Ok(cases
         .iter()
         .zip(records.chunks_exact(rec::WORDS))
