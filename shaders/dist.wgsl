@@ -1,4 +1,4 @@
-// dist.wgsl: the input distributions, twin of src/sampling/dist.rs.
+// dist.wgsl: the input distributions, twin of src/sampling/dist/mod.rs.
 
 struct Dist {
     kind: u32,

@@ -173,3 +173,32 @@ fn grouped_imports_are_seen() {
     assert_eq!(rooms_named("let x = crate::stats::f(1);"), ["stats"]);
     assert!(rooms_named("use dispersion_crate::x;").is_empty());
 }
+
+/// One place for unit tests: `mod tests` at the foot of the file they test, or, for a folder
+/// module, `tests.rs` in its folder, declared by its `mod.rs` without a `#[path]`.
+#[test]
+fn unit_tests_sit_in_one_of_two_places() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    sources(&src, &mut files);
+    let mut misplaced = Vec::new();
+    for file in &files {
+        let name = file.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        let code = std::fs::read_to_string(file).expect("a readable source");
+        let declares_file = code.contains("mod tests;");
+        let in_folder_module = name == "mod.rs";
+        if (name != "tests.rs" && name.contains("tests"))
+            || (declares_file && !in_folder_module)
+            || (declares_file && !file.with_file_name("tests.rs").exists())
+            || code.contains("_tests.rs\"]")
+        {
+            misplaced.push(
+                file.strip_prefix(&src)
+                    .unwrap_or(file)
+                    .display()
+                    .to_string(),
+            );
+        }
+    }
+    assert!(misplaced.is_empty(), "unit tests elsewhere: {misplaced:?}");
+}

@@ -26,13 +26,23 @@ fn modules() -> Vec<(String, String)> {
 /// The shader files that are parts of the prelude of every module rather than modules.
 const PRELUDE_STEMS: [&str; 4] = ["exact", "philox", "dist", "common"];
 
-/// The Rust twin of `shaders/<stem>.wgsl`: `src/kernels/<stem>.rs`, except for the op set and
-/// the sampling, whose Rust sits below the kernels in a file of the same stem.
+/// The Rust twin of `shaders/<stem>.wgsl`: `src/kernels/<stem>.rs` (or `<stem>/mod.rs` when it
+/// is a folder), except for the op set and the sampling, whose Rust sits below the kernels in a
+/// module of the same stem.
 fn rust_twin(stem: &str) -> String {
-    match stem {
-        "exact" => "src/exact/mod.rs".to_string(),
-        "philox" | "dist" => format!("src/sampling/{stem}.rs"),
-        _ => format!("src/kernels/{stem}.rs"),
+    let room = match stem {
+        "exact" => "src",
+        "philox" | "dist" => "src/sampling",
+        _ => "src/kernels",
+    };
+    let file = format!("{room}/{stem}.rs");
+    if std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(&file)
+        .exists()
+    {
+        file
+    } else {
+        format!("{room}/{stem}/mod.rs")
     }
 }
 

@@ -122,21 +122,6 @@ pub fn cell(
     }
 }
 
-/// The first line of an output: the case file's columns as given, then `outputs`.
-pub fn output_header(header: &[String], outputs: &str) -> String {
-    format!("{},{outputs}\n", header.join(","))
-}
-
-/// Append a row as read (its trimmed fields, comma-separated), the start of its output row.
-pub fn push_row(out: &mut String, rec: &csv::StringRecord) {
-    for (i, field) in rec.iter().enumerate() {
-        if i > 0 {
-            out.push(',');
-        }
-        out.push_str(field);
-    }
-}
-
 /// Hand every row after the header to `each(line, record, problems)`, in order; a malformed
 /// row (not UTF-8, bad quoting, or another number of fields than the header) is a problem
 /// naming its line instead, and a read error ends the file with one. Returns the number of rows. The record is reused from row to row.

@@ -8,10 +8,9 @@ use crate::cli::EvalArgs;
 use crate::engine::{Backend, BackendChoice};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::Kernel;
-use crate::kernels::energy_sink::{
-    EnergySinkConsts, EnergySinkKernel, N_OUTPUTS, OUTPUT_NAMES, flags,
-};
+use crate::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel};
 use crate::model::dualspin::inputs::Form;
+use crate::report::cases as report;
 use crate::sampling::dist::Distribution;
 use crate::study::inputs::{InputSpec, detect_form, specs};
 use crate::study::{Input, check_dualspin_nominal};
@@ -136,44 +135,6 @@ pub fn parse_cases(
     })
 }
 
-/// The energy-sink outputs written after a row's input columns (T in the unit of 1/Omega or in
-/// seconds, as the kernel gives it), and then its flags.
-const OUTPUTS: [&str; 5] = ["lambda", "Lambda", "T", "T_abs_min", "P"];
-
-/// The first line of the output CSV: the input columns, then the outputs.
-fn header_line(header: &[String]) -> String {
-    cases::output_header(
-        header,
-        &format!("{},stable,unrealizable", OUTPUTS.join(",")),
-    )
-}
-
-/// The output rows of evaluated cases: each row as read, then the outputs of its record.
-fn render_rows(rows: &[String], records: &[u32], words: usize, n_inputs: usize) -> String {
-    let words_of = OUTPUTS.map(|name| {
-        n_inputs
-            + OUTPUT_NAMES
-                .iter()
-                .position(|n| *n == name)
-                .expect("an energy-sink output")
-    });
-    let mut s = String::new();
-    for (row, rec) in rows.iter().zip(records.chunks_exact(words)) {
-        s.push_str(row);
-        for w in words_of {
-            s.push(',');
-            crate::report::push_f32(&mut s, f32::from_bits(rec[w]));
-        }
-        let fl = rec[n_inputs + N_OUTPUTS - 1];
-        s.push_str(&format!(
-            ",{},{}\n",
-            u8::from(fl & flags::STABLE != 0),
-            fl >> flags::UNREALIZABLE_SHIFT
-        ));
-    }
-    s
-}
-
 /// The evaluating side of `eval dualspin`: valid rows gathered into chunks, each evaluated and
 /// written to the pending output when full.
 struct Chunks {
@@ -224,7 +185,7 @@ impl Chunks {
         let words = kernel.record_words();
         let mut records = vec![0u32; self.rows.len() * words];
         backend.eval(&kernel, 0, self.rows.len() as u64, &mut records)?;
-        let text = render_rows(&self.rows, &records, words, self.n_inputs);
+        let text = report::dualspin_rows(&self.rows, &records, words, self.n_inputs);
         self.out.append(text.as_bytes())
     }
 }
@@ -239,7 +200,7 @@ pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
         .then_some("must be in [0, 1] (pass --allow-r-outside-unit to explore beyond)");
     let cols = CaseColumns::read(&mut rdr, &source, r_rule)?;
     let mut out = PendingOutput::create(args.output.as_deref())?;
-    out.append(header_line(&cols.header).as_bytes())?;
+    out.append(report::dualspin_header(&cols.header).as_bytes())?;
     let mut chunks = Chunks {
         choice: args.backend,
         ec: EnergySinkConsts {
@@ -259,7 +220,7 @@ pub fn eval_dualspin(args: &EvalArgs) -> anyhow::Result<()> {
     let Ok(rows) = cases::for_each_row(&mut rdr, &source, &mut problems, |line, rec, problems| {
         if cols.parse_row(line, rec, &mut chunks.values, problems) && problems.is_empty() {
             let mut row = String::new();
-            cases::push_row(&mut row, rec);
+            report::push_row(&mut row, rec);
             chunks.rows.push(row);
             if chunks.rows.len() == CHUNK_ROWS {
                 chunks.flush();

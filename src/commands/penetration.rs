@@ -7,9 +7,9 @@ use crate::error::{InputError, InputProblem};
 use crate::model::penetration::curves::Alloy;
 use crate::model::penetration::inputs::G_SLOT;
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options, evaluate};
+use crate::report::cases as report;
 use crate::report::curves;
 use crate::study::inputs::PENETRATION_SPECS as SPECS;
-use std::fmt::Write as _;
 
 /// Options from the flags.
 pub fn options(a: &EvalPenetrationArgs) -> Result<Options, InputError> {
@@ -66,9 +66,6 @@ pub fn options(a: &EvalPenetrationArgs) -> Result<Options, InputError> {
     })
 }
 
-/// Output columns after the input columns.
-pub const OUTPUT_COLUMNS: &str = "u_p,eps_l,rho_l,B1,B2,p_s,mu,v0,q_t,q_t_over_D,shallow_stop";
-
 /// Evaluate the case file `input` row by row into `out` (which the caller commits): every row
 /// is checked (line and column in each message); once one is bad, the rest are only checked.
 pub fn eval_stream<R: std::io::Read>(
@@ -83,7 +80,7 @@ pub fn eval_stream<R: std::io::Read>(
     let col = cases::check_header(source, &header, &specs, "unknown column", |s| {
         s.name == SPECS[G_SLOT].name
     })?;
-    out.append(cases::output_header(&header, OUTPUT_COLUMNS).as_bytes())?;
+    out.append(report::output_header(&header, report::PENETRATION_OUTPUTS).as_bytes())?;
     let mut problems = Vec::new();
     let mut row = String::new();
     let rows = cases::for_each_row(&mut rdr, source, &mut problems, |line, rec, problems| {
@@ -109,22 +106,8 @@ pub fn eval_stream<R: std::io::Read>(
         match evaluate(&crate::model::penetration::inputs::model_inputs(&x), opts) {
             Ok(o) => {
                 row.clear();
-                cases::push_row(&mut row, rec);
-                for v in [
-                    o.u_p.unwrap_or(f64::NAN),
-                    o.eps_l,
-                    o.rho_l,
-                    o.b1,
-                    o.b2,
-                    o.p_s,
-                    o.mu,
-                    o.v0,
-                    o.q_t,
-                    o.q_t_over_d,
-                ] {
-                    let _ = write!(row, ",{v}");
-                }
-                let _ = writeln!(row, ",{}", u8::from(o.shallow_stop));
+                report::push_row(&mut row, rec);
+                report::push_penetration(&mut row, &o);
                 out.append(row.as_bytes())
             }
             Err(e) => {

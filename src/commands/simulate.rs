@@ -27,16 +27,13 @@ use crate::model::dualspin::history;
 use crate::model::dualspin::inputs::{self as ds, Form};
 use crate::model::dualspin::outcome::Outcome;
 use crate::model::dualspin::sim::SimOptions;
-use crate::report::history::{TimeUnit, describe, history_csv, history_svg};
-use crate::report::status_name;
+use crate::report::cases as report;
+use crate::report::history::{TimeUnit, history_csv, history_svg};
 use crate::run::sim::integrate;
 use crate::sampling::dist::Distribution;
 use crate::study::inputs::specs;
 use crate::study::{Input, check_dualspin_nominal};
 use std::fmt::Write as _;
-
-/// The columns appended to the input columns of a batch.
-const OUTPUT_COLUMNS: &str = "T,T_lin,T_fit,T_37,P,P_star,status,steps";
 
 /// Simulates every case through the f32 twin on the chosen backend. The records, hence the
 /// outcomes, are the same bits on either.
@@ -190,20 +187,7 @@ fn simulate_one(a: &SimulateArgs, opts: &SimOptions) -> anyhow::Result<()> {
     let (g, omega) = groups_from_flags(a)?;
     let o = simulate_cases(&[g], opts, a.backend)?[0];
     let unit = if a.omega.is_some() { "s" } else { "1/Omega" };
-    let s = &o.sim;
-    let mut text = format!("dualspin trajectory (f32 twin): {}\n", describe(&o.groups));
-    for (name, v) in [
-        ("T (Eq. 5)", o.t_eq5),
-        ("T_lin", s.t_lin),
-        ("T*_fit", s.t_fit),
-        ("T*_37", s.t_37),
-        ("P (Eq. 27)", o.p_eq27),
-        ("P*", s.p_star),
-    ] {
-        let _ = writeln!(text, "{name:<11} = {} {unit}", v / omega);
-    }
-    let _ = writeln!(text, "{:<11} = {}", "status", status_name(s.status));
-    let _ = writeln!(text, "{:<11} = {}", "steps", s.steps);
+    let mut text = report::simulate_text(&o, omega, unit);
     if let Some(dir) = &a.out {
         let h = history::record(&o.groups, opts);
         let csv = dir.join("history.csv");
@@ -243,7 +227,7 @@ fn simulate_batch(
     let groups: Vec<Groups> = rows.iter().map(|x| groups_of(cases.form, x)).collect();
     let outcomes = simulate_cases(&groups, opts, a.backend)?;
     let omegas: Vec<f64> = rows.iter().map(|x| omega_of(cases.form, x)).collect();
-    let out = render_batch(&cases, &outcomes, &omegas);
+    let out = report::simulate_rows(&cases.header, &cases.raw, &outcomes, &omegas);
     match &a.output {
         Some(p) => super::output::write_atomic(p, out.as_bytes())?,
         None => {
@@ -276,26 +260,4 @@ fn rows_f64(cases: &Cases) -> Vec<Vec<f64>> {
                 .collect()
         })
         .collect()
-}
-
-/// The batch CSV: the input columns as read, then [`OUTPUT_COLUMNS`], times divided by Omega.
-fn render_batch(cases: &Cases, outcomes: &[Outcome], omegas: &[f64]) -> String {
-    let mut s = format!("{},{OUTPUT_COLUMNS}\n", cases.header.join(","));
-    for ((row, o), om) in cases.raw.iter().zip(outcomes).zip(omegas) {
-        let r = &o.sim;
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{}",
-            row.join(","),
-            o.t_eq5 / om,
-            r.t_lin / om,
-            r.t_fit / om,
-            r.t_37 / om,
-            o.p_eq27 / om,
-            r.p_star / om,
-            status_name(r.status),
-            r.steps
-        );
-    }
-    s
 }

@@ -342,7 +342,7 @@ pub fn eval(
     let mut x = [0.0f32; MAX_INPUTS];
     let n = dists.len();
     sample_inputs(kp, dists, given, index, &mut x[..n]);
-    let r = finish(ec, &x);
+    let r = record_outputs(ec, &x);
     for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
         *o = xi.to_bits();
     }
@@ -397,7 +397,7 @@ pub fn groups_of<R: Real>(ec: &EnergySinkConsts, x: &[R; MAX_INPUTS]) -> (Groups
 
 /// The model and limit states of one sample from its inputs: the output words of its record.
 #[inline(always)]
-fn finish(ec: &EnergySinkConsts, x: &[f32; MAX_INPUTS]) -> [u32; N_OUTPUTS] {
+fn record_outputs(ec: &EnergySinkConsts, x: &[f32; MAX_INPUTS]) -> [u32; N_OUTPUTS] {
     let (g, bad) = groups_of(ec, x);
     sink_words(ec, &g, bad).0
 }

@@ -1,5 +1,6 @@
 //! Exporters: each returns text or bytes; the command layer writes the files.
 
+pub mod cases;
 pub mod chart;
 pub mod curves;
 pub mod history;

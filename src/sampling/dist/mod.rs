@@ -350,5 +350,4 @@ pub fn normal_cdf(x: f64) -> f64 {
 }
 
 #[cfg(test)]
-#[path = "dist_tests.rs"]
 mod tests;
