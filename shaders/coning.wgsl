@@ -1,7 +1,8 @@
 // coning.wgsl: one coning trajectory per invocation: the exact dual-spin model (design/dualspin.md
 // §3) in f32, fixed-step RK4, and the measurement protocol of §6 at every grid sample. Twin of
-// src/kernels/coning.rs: the same functions in the same order, the same operations in each. The
-// record layouts (IN_*, R_*) and flag bits (F_*) are generated from that file.
+// src/kernels/coning/mod.rs: the same functions in the same order, the same operations in each.
+// The record layouts (IN_*, R_*) and flag bits (F_*) are generated from
+// src/kernels/coning/layout.rs.
 //
 // Each dispatch takes at most P.budget RK4 steps per trajectory (lavapipe's loop limiter allows
 // ~65k loop iterations per invocation; this kernel has one loop, the step loop), keeping the whole

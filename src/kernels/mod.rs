@@ -56,7 +56,7 @@ pub trait Kernel: Sync {
 /// pure function of the record. The finished record therefore does not depend on how the run
 /// was cut into calls (`engine::trajectory` runs it on either backend).
 pub trait TrajectoryKernel: Sync {
-    /// Name of the shader (`shaders/<name>.wgsl`) and of its twin (`src/kernels/<name>.rs`).
+    /// Name of the shader (`shaders/<name>.wgsl`) and of its twin (`src/kernels/<name>/mod.rs`).
     fn name(&self) -> &'static str;
     /// The complete WGSL module.
     fn shader_source(&self) -> String;

@@ -1,169 +1,26 @@
 //! Kernel `coning`: one coning trajectory of the dual-spin spacecraft with a flexible bushing,
 //! integrated in f32 with fixed-step RK4 and measured by the protocol of `docs/dualspin.md` §6.
-//! Twin of `shaders/coning.wgsl`: the same functions in the same order, each evaluated with the
-//! same operations (`crate::exact`), so CPU and GPU records are bit-identical. The host prepares
-//! each sample in f64 ([`ConingCase::new`]) and measures the finished record ([`finish`]); the
-//! kernel ([`advance`]) keeps a trajectory's whole progress in its record, so any cut into calls
-//! gives the same result. The design (fit window without a history, compensated sums):
-//! `docs/dualspin.md` §10.
+//! This file is the twin of `shaders/coning.wgsl`: the same functions in the same order, each
+//! evaluated with the same operations (`crate::exact`), so CPU and GPU records are
+//! bit-identical. The kernel ([`advance`]) keeps a trajectory's whole progress in its record, so
+//! any cut into calls gives the same result. Beside it: the record layouts (`layout.rs`), the
+//! host's f64 precompute and reduction ([`ConingCase::new`], [`finish`]; `host.rs`) and the CPU
+//! lane runner (`lanes.rs`). The design: `docs/dualspin.md` §10.
 
+mod host;
 mod lanes;
+mod layout;
 
+pub use host::{ConingCase, finish, work_steps};
 pub use lanes::WIDTH as LANE_WIDTH;
+pub use layout::{flags, input, rec, sim_record};
 
 use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};
 use crate::exact::{Real, atan2, finite, ln, mad, mul, rcp, select, sincos};
-use crate::model::dualspin::eom::Groups;
-use crate::model::dualspin::sim::{self, SimOptions, SimResult, Status};
+use crate::model::dualspin::sim::SimOptions;
 
-/// The record of a simulated (`dualspin-sim`) sample, which the host assembles from the
-/// energy-sink record and the [`finish`]ed trajectory: the energy-sink words, [`COLUMNS`], then
-/// one flag word holding the energy-sink flags and [`flags`].
-///
-/// [`COLUMNS`]: sim_record::COLUMNS
-/// [`flags`]: sim_record::flags
-pub mod sim_record {
-    use crate::model::dualspin::sim::Status;
-
-    /// Columns after the energy-sink record, in the unit of T where time-like.
-    pub const COLUMNS: [&str; 8] = [
-        "T_lin",
-        "P_lin",
-        "T_fit",
-        "T_37",
-        "P_star",
-        "T_over_Tfit",
-        "steps",
-        "status",
-    ];
-
-    /// Flag bits added to the energy-sink flags (bits 0-3, 8-21, 24-26 are taken).
-    pub mod flags {
-        /// The simulated coning grows (T*_fit < 0, or the run diverged): the limit state.
-        pub const SIM_GROWS: u32 = 1 << 4;
-        /// The linear cubic has a root with a positive real part.
-        pub const LIN_UNSTABLE: u32 = 1 << 5;
-        /// Eq. 6 and the cubic disagree on stability.
-        pub const EQ6_VS_LIN: u32 = 1 << 6;
-        /// Eq. 6 and the simulation disagree (determined runs only).
-        pub const EQ6_VS_SIM: u32 = 1 << 7;
-        /// The cubic and the simulation disagree (determined runs only).
-        pub const LIN_VS_SIM: u32 = 1 << 27;
-        /// Limit state 2: not (0 < T*_fit < t_max).
-        pub const FAIL_T_STAR: u32 = 1 << 28;
-        /// The run could not measure T* (status undetermined).
-        pub const UNDETERMINED: u32 = 1 << 29;
-        /// The run hit the step cap (T*_fit from a partial window).
-        pub const CAPPED: u32 = 1 << 30;
-    }
-
-    /// Status codes of the `status` column (0 ok, 1 capped, 2 undetermined, 3 diverged).
-    pub fn status_code(s: Status) -> u32 {
-        match s {
-            Status::Ok => 0,
-            Status::Capped => 1,
-            Status::Undetermined => 2,
-            Status::Diverged => 3,
-        }
-    }
-}
-
-/// Word offsets of the read-only input record of one trajectory.
-pub mod input {
-    /// The groups (f32): alpha, beta1, beta2, gamma, rho, r, sigma, eta.
-    pub const GROUPS: usize = 0;
-    /// `h/2`, `h`, `h/6` (f32).
-    pub const H2: usize = 8;
-    pub const H: usize = 9;
-    pub const H6: usize = 10;
-    /// RK4 steps per sample (u32, >= 1).
-    pub const SUBSTEPS: usize = 11;
-    /// Last sample of the planned run: the horizon or the step cap, whichever comes first (u32).
-    pub const K_LAST: usize = 12;
-    /// First sample of the planned fit window, `ceil(2 k_last / 5)` (u32).
-    pub const K1_PRE: usize = 13;
-    /// Centre of the sums' abscissa `j = k - centre` (u32).
-    pub const CENTRE: usize = 14;
-    /// `ln xi0` (f32).
-    pub const Y0: usize = 15;
-    /// Initial state `(th2, th3, du1, u2, u3, u4, u5)` (7 f32).
-    pub const Y_INIT: usize = 16;
-    /// Words per input record (one pad word).
-    pub const WORDS: usize = 24;
-}
-
-/// Word offsets of the record (working state and result) of one trajectory.
-pub mod rec {
-    /// Flag bits, see [`super::flags`] (u32).
-    pub const FLAGS: usize = 0;
-    /// Sample index the integrator has reached in the current pass (u32).
-    pub const K: usize = 1;
-    /// RK4 steps taken since sample `K` (u32).
-    pub const SUB: usize = 2;
-    /// Integrator state (7 f32).
-    pub const Y: usize = 3;
-    /// Kahan compensation of the state (7 f32).
-    pub const C: usize = 10;
-    /// Raw phase `atan2(u3, u2)` of sample `K` (f32).
-    pub const PREV_RAW: usize = 17;
-    /// Unwrapping turns of sample `K` (i32).
-    pub const TURNS: usize = 18;
-    /// `ln(|w|/xi0)` of sample `K`, pass A (f32).
-    pub const LW_PREV: usize = 19;
-    /// Largest `th2² + th3²` over the samples of pass A (f32).
-    pub const MAXB2: usize = 20;
-    /// Last sample of the run, valid once stopped (u32).
-    pub const K_STOP: usize = 21;
-    /// First sample of the fit window: `k1_pre`, or `ceil(2 k_stop / 5)` after a growth stop (u32).
-    pub const K1: usize = 22;
-    /// Last sample pass B integrates to (u32).
-    pub const KB_END: usize = 23;
-    /// First sample `k >= 1` with `|lw| >= 1` (u32).
-    pub const K_CROSS: usize = 24;
-    /// `lw` at `K_CROSS - 1` and at `K_CROSS` (f32).
-    pub const LW_C0: usize = 25;
-    pub const LW_C1: usize = 26;
-    /// `lw` and `phi` of sample `K1` as summed, so that the host can drop that sample when its
-    /// f64 window rule (`sim.rs`) puts the boundary one sample later (f32).
-    pub const LW_FIRST: usize = 27;
-    pub const PHI_FIRST: usize = 28;
-    /// The window sums as (hi, lo) pairs: `Σ lw`, `Σ j lw`, `Σ phi`, `Σ j phi` (8 f32).
-    pub const SUMS: usize = 29;
-    /// State at `K_STOP` (7 f32).
-    pub const Y_STOP: usize = 37;
-    /// RK4 steps taken, both passes (u32).
-    pub const STEPS: usize = 44;
-    /// Words per record.
-    pub const WORDS: usize = 45;
-}
-
-const _: () = assert!(input::Y_INIT + 7 <= input::WORDS, "input layout overflows");
-const _: () = assert!(
-    rec::Y_STOP + 7 <= rec::STEPS && rec::STEPS < rec::WORDS,
-    "record layout overflows"
-);
-
-/// Bits of the `FLAGS` word.
-pub mod flags {
-    /// The record has been initialized from its input.
-    pub const INIT: u32 = 1 << 0;
-    /// Nothing left to do.
-    pub const DONE: u32 = 1 << 1;
-    /// Pass A has ended (`K_STOP` valid); pass B runs if `DONE` is not set.
-    pub const STOPPED: u32 = 1 << 2;
-    /// Stopped on growth: `|w| >= e² xi0`.
-    pub const GREW: u32 = 1 << 3;
-    /// The state became non-finite.
-    pub const DIVERGED: u32 = 1 << 4;
-    /// `K_CROSS`, `LW_C0`, `LW_C1` are valid.
-    pub const CROSSED: u32 = 1 << 5;
-    /// Pass B was needed.
-    pub const RESTARTED: u32 = 1 << 6;
-    /// `|w|` fell below 2^-100 at some sample: f32 underflow is near, treat the fit with care.
-    pub const TINY: u32 = 1 << 7;
-}
-
-/// The groups of one sample in f32, in the order of `model::dualspin::eom::Groups`.
+/// The groups of one sample in f32, in the order of `model::dualspin::eom::Groups` (twin of WGSL
+/// `Groups32`; the f64 conversions are the host's, in `host.rs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Groups32 {
     pub alpha: f32,
@@ -177,34 +34,6 @@ pub struct Groups32 {
 }
 
 impl Groups32 {
-    /// Round f64 groups to f32 (once, to nearest).
-    pub fn from_f64(g: &Groups) -> Self {
-        Self {
-            alpha: g.alpha as f32,
-            beta1: g.beta1 as f32,
-            beta2: g.beta2 as f32,
-            gamma: g.gamma as f32,
-            rho: g.rho as f32,
-            r: g.r as f32,
-            sigma: g.sigma as f32,
-            eta: g.eta as f32,
-        }
-    }
-
-    /// The same values in f64 (exact), for the host-side precompute.
-    pub fn to_f64(&self) -> Groups {
-        Groups {
-            alpha: f64::from(self.alpha),
-            beta1: f64::from(self.beta1),
-            beta2: f64::from(self.beta2),
-            gamma: f64::from(self.gamma),
-            rho: f64::from(self.rho),
-            r: f64::from(self.r),
-            sigma: f64::from(self.sigma),
-            eta: f64::from(self.eta),
-        }
-    }
-
     pub fn to_array(self) -> [f32; 8] {
         [
             self.alpha, self.beta1, self.beta2, self.gamma, self.rho, self.r, self.sigma, self.eta,
@@ -279,90 +108,6 @@ impl Input {
             w[input::Y_INIT + i] = v.to_bits();
         }
         w
-    }
-}
-
-/// Largest sample index a run may plan: `k - centre` must stay an exact f32 integer.
-pub const MAX_SAMPLES: u64 = (1 << 24) - 1;
-
-/// `ceil(2 k / 5)`: the first sample of the fit window of a run that ends at sample `k`.
-#[inline(always)]
-pub fn window_start(k: u32) -> u32 {
-    (2 * k).div_ceil(5)
-}
-
-/// One trajectory as the host sees it: the kernel input plus the f64 grid that the results are
-/// reported on. Built once per sample, identically for both backends.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ConingCase {
-    /// What the kernel reads.
-    pub input: Input,
-    /// Initial transverse rate (Omega units).
-    pub xi0: f64,
-    /// Sample spacing (tau).
-    pub dtau: f64,
-    /// RK4 step (tau).
-    pub h: f64,
-    /// RK4 steps per sample.
-    pub substeps: u64,
-    /// Index of the last sample before the horizon, ignoring the step cap.
-    pub last_sample: u64,
-    /// `T_lin`, `P_lin` of the cubic (tau).
-    pub t_lin: f64,
-    pub p_lin: f64,
-}
-
-impl ConingCase {
-    /// The precompute of one sample from its f32 groups: grid, step, horizon and cap
-    /// (`sim::grid`, `opts.step_cap`), the quasi-static initial state (`sim::initial_state`), all
-    /// in f64 from the exact f32 values, then rounded once to f32. Never panics: non-finite
-    /// groups give a degenerate plan (one step per sample, few samples) that the kernel flags.
-    pub fn new(groups: Groups32, opts: &SimOptions) -> Self {
-        let g = groups.to_f64();
-        let grid = sim::grid(&g);
-        let substeps = grid.substeps.clamp(1, u64::from(u32::MAX));
-        let reachable = opts.step_cap / substeps;
-        let k_last = grid.last_sample.min(reachable).min(MAX_SAMPLES) as u32;
-        let k1_pre = window_start(k_last);
-        let mut y = sim::initial_state(&g, opts.xi0);
-        y[2] = 0.0;
-        let input = Input {
-            groups,
-            h2: (0.5 * grid.h) as f32,
-            h: grid.h as f32,
-            h6: (grid.h / 6.0) as f32,
-            substeps: substeps as u32,
-            k_last,
-            k1_pre,
-            centre: (k1_pre + k_last) / 2,
-            y0: opts.xi0.ln() as f32,
-            y_init: y.map(|v| v as f32),
-        };
-        Self {
-            input,
-            xi0: opts.xi0,
-            dtau: grid.dtau,
-            h: grid.h,
-            substeps,
-            last_sample: grid.last_sample,
-            t_lin: grid.mode.t_lin,
-            p_lin: grid.mode.p_lin,
-        }
-    }
-
-    /// Whether the step cap (or [`MAX_SAMPLES`]) cut the run short of the horizon.
-    pub fn capped(&self) -> bool {
-        u64::from(self.input.k_last) < self.last_sample
-    }
-
-    /// Most RK4 steps the kernel can take on this case: pass A plus the longest pass B.
-    pub fn max_steps(&self) -> u64 {
-        Self::max_steps_of(&self.input)
-    }
-
-    /// [`Self::max_steps`] from the input alone.
-    pub fn max_steps_of(inp: &Input) -> u64 {
-        (u64::from(inp.k_last) + u64::from(inp.k1_pre)) * u64::from(inp.substeps.max(1))
     }
 }
 
@@ -808,6 +553,12 @@ fn begin(inp: &Input, s: &mut Trajectory) -> (f32, f32) {
     (lw, raw)
 }
 
+/// `ceil(2 k / 5)`: the first sample of the fit window of a run that ends at sample `k`.
+#[inline(always)]
+pub fn window_start(k: u32) -> u32 {
+    (2 * k).div_ceil(5)
+}
+
 /// Pass A ends at sample `s.k`: stop, or restart for pass B when a growth stop left the head of
 /// the window unsummed.
 #[inline(always)]
@@ -939,155 +690,7 @@ pub fn advance_words(input_words: &[u32], record: &mut [u32], budget: u32) {
     s.store(record);
 }
 
-// ---- Host: the reduction of a finished record (f64, shared by both backends) ----
-
-/// Results of one record, in `sim.rs` terms. A record that is not `DONE` (a runner fault) is
-/// reported as `Undetermined`.
-pub fn finish(case: &ConingCase, record: &[u32]) -> SimResult {
-    let s = Trajectory::load(record);
-    let done = (s.flags & flags::DONE) != 0;
-    let diverged = (s.flags & flags::DIVERGED) != 0;
-    let grew = (s.flags & flags::GREW) != 0;
-    let m = if done && !diverged {
-        measures(case, &s)
-    } else {
-        None
-    };
-    let status = match m {
-        _ if done && diverged => Status::Diverged,
-        None => Status::Undetermined,
-        Some(_) if !grew && case.capped() => Status::Capped,
-        Some(_) => Status::Ok,
-    };
-    let (t_37, t_fit, p_star) = m.unwrap_or((f64::NAN, f64::NAN, f64::NAN));
-    let k_stop = u64::from(s.k_stop);
-    SimResult {
-        t_fit,
-        t_37,
-        p_star,
-        status,
-        steps: k_stop * case.substeps,
-        tau_stop: k_stop as f64 * case.dtau,
-        dtau: case.dtau,
-        h: case.h,
-        t_lin: case.t_lin,
-        p_lin: case.p_lin,
-        max_bending: f64::from(s.maxb2).sqrt(),
-    }
-}
-
-/// RK4 steps the kernel actually took on this record (both passes).
-pub fn work_steps(record: &[u32]) -> u64 {
-    u64::from(record[rec::STEPS])
-}
-
-/// `sim.rs`'s fit window starts at the first sample with `k dtau >= FIT_FROM tau_stop` (f64).
-const FIT_FROM: f64 = 0.4;
-
-/// `(T*_37, T*_fit, P*)`, or `None` when the window holds fewer than three samples or a fit is not
-/// finite (`sim::measure`).
-fn measures(case: &ConingCase, s: &Trajectory) -> Option<(f64, f64, f64)> {
-    let k_stop = f64::from(s.k_stop);
-    let mut sums: [f64; 4] =
-        std::array::from_fn(|i| f64::from(s.sums[i][0]) + f64::from(s.sums[i][1]));
-    // The kernel sums from k1 = ceil(2 k_stop / 5). sim.rs compares rounded f64 times, and when
-    // 5 divides k_stop its window can start one sample later: drop sample k1 then, subtracting
-    // the very f32 terms the kernel added.
-    let mut k1 = f64::from(s.k1);
-    if k1 * case.dtau < FIT_FROM * (k_stop * case.dtau) {
-        let j = (i64::from(s.k1) - i64::from(case.input.centre)) as f32;
-        sums[0] -= f64::from(s.lw_first);
-        sums[1] -= f64::from(j * s.lw_first);
-        sums[2] -= f64::from(s.phi_first);
-        sums[3] -= f64::from(j * s.phi_first);
-        k1 += 1.0;
-    }
-    let n = k_stop - k1 + 1.0;
-    if n < 3.0 {
-        return None;
-    }
-    let jbar = 0.5 * (k1 + k_stop) - f64::from(case.input.centre);
-    let sxx = n * (n * n - 1.0) / 12.0;
-    let sxy_lw = sums[1] - jbar * sums[0];
-    let sxy_phi = sums[3] - jbar * sums[2];
-    let t_fit = -case.dtau * sxx / sxy_lw;
-    let p_star = std::f64::consts::TAU * case.dtau * sxx / sxy_phi.abs();
-    if !(t_fit.is_finite() && p_star.is_finite()) {
-        return None;
-    }
-    let t_37 = if (s.flags & flags::CROSSED) != 0 {
-        let (lw0, lw1) = (f64::from(s.lw_c0), f64::from(s.lw_c1));
-        let (target, sign) = if lw1 <= -1.0 {
-            (-1.0, 1.0)
-        } else {
-            (1.0, -1.0)
-        };
-        let frac = (target - lw0) / (lw1 - lw0);
-        sign * (f64::from(s.k_cross - 1) + frac) * case.dtau
-    } else {
-        f64::NAN
-    };
-    Some((t_37, t_fit, p_star))
-}
-
 // ---- The kernel object for the trajectory runner ----
-
-/// WGSL `const` declarations of the record layouts and flags, prepended to `coning.wgsl`.
-pub fn wgsl_layout() -> String {
-    let mut s =
-        String::from("// Generated from src/kernels/coning.rs: record layouts and flags.\n");
-    let words = [
-        ("IN_GROUPS", input::GROUPS),
-        ("IN_H2", input::H2),
-        ("IN_H", input::H),
-        ("IN_H6", input::H6),
-        ("IN_SUBSTEPS", input::SUBSTEPS),
-        ("IN_K_LAST", input::K_LAST),
-        ("IN_K1_PRE", input::K1_PRE),
-        ("IN_CENTRE", input::CENTRE),
-        ("IN_Y0", input::Y0),
-        ("IN_Y_INIT", input::Y_INIT),
-        ("IN_WORDS", input::WORDS),
-        ("R_FLAGS", rec::FLAGS),
-        ("R_K", rec::K),
-        ("R_SUB", rec::SUB),
-        ("R_Y", rec::Y),
-        ("R_C", rec::C),
-        ("R_PREV_RAW", rec::PREV_RAW),
-        ("R_TURNS", rec::TURNS),
-        ("R_LW_PREV", rec::LW_PREV),
-        ("R_MAXB2", rec::MAXB2),
-        ("R_K_STOP", rec::K_STOP),
-        ("R_K1", rec::K1),
-        ("R_KB_END", rec::KB_END),
-        ("R_K_CROSS", rec::K_CROSS),
-        ("R_LW_C0", rec::LW_C0),
-        ("R_LW_C1", rec::LW_C1),
-        ("R_LW_FIRST", rec::LW_FIRST),
-        ("R_PHI_FIRST", rec::PHI_FIRST),
-        ("R_SUMS", rec::SUMS),
-        ("R_Y_STOP", rec::Y_STOP),
-        ("R_STEPS", rec::STEPS),
-        ("R_WORDS", rec::WORDS),
-    ];
-    for (name, v) in words {
-        s.push_str(&format!("const {name}: u32 = {v}u;\n"));
-    }
-    let bits = [
-        ("F_INIT", flags::INIT),
-        ("F_DONE", flags::DONE),
-        ("F_STOPPED", flags::STOPPED),
-        ("F_GREW", flags::GREW),
-        ("F_DIVERGED", flags::DIVERGED),
-        ("F_CROSSED", flags::CROSSED),
-        ("F_RESTARTED", flags::RESTARTED),
-        ("F_TINY", flags::TINY),
-    ];
-    for (name, v) in bits {
-        s.push_str(&format!("const {name}: u32 = {v}u;\n"));
-    }
-    s
-}
 
 /// The coning trajectory kernel: stateless, every per-sample value is in the input record.
 #[derive(Debug, Clone, Copy, Default)]
@@ -1095,8 +698,8 @@ pub struct ConingKernel;
 
 /// The complete WGSL module of this kernel (as [`super::TrajectoryKernel::shader_source`]).
 pub fn module_source() -> String {
-    let mut s = wgsl_layout();
-    s.push_str(include_str!("../../shaders/coning.wgsl"));
+    let mut s = layout::wgsl_layout();
+    s.push_str(include_str!("../../../shaders/coning.wgsl"));
     crate::shaders::module(&s)
 }
 
@@ -1150,6 +753,7 @@ impl crate::kernels::TrajectoryKernel for ConingKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::dualspin::eom::Groups;
 
     #[test]
     fn window_start_is_ceil_two_fifths() {
