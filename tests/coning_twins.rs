@@ -9,7 +9,7 @@ use common::golden::Case as Golden;
 use dispersion::engine::trajectory::{GpuRunOptions, TrajectoryPipeline, run_cpu, run_gpu};
 use dispersion::kernels::TrajectoryKernel;
 use dispersion::kernels::coning::{
-    self, ConingCase, ConingKernel, Groups32, Input, advance_words, finish, flags, rec,
+    self, ConingCase, ConingKernel, Groups32, Input, advance_words, flags, rec, result_of,
 };
 use dispersion::model::dualspin::eom::Groups;
 use dispersion::model::dualspin::sim::{self, SimOptions, Status};
@@ -184,7 +184,7 @@ fn golden_f32_twin_matches_the_f64_reference() {
     let secs = t0.elapsed().as_secs_f64();
     let mut work = 0;
     for ((g, c), r) in cases.iter().zip(records.chunks_exact(rec::WORDS)) {
-        let res = finish(c, r);
+        let res = result_of(c, r);
         work += coning::work_steps(r);
         assert_eq!(res.status, Status::Ok, "{}: {res:?}", g.id);
         let got = [res.t_37, res.t_fit, res.p_star];
@@ -238,7 +238,7 @@ fn golden_f32_twin_matches_the_f64_reference() {
     );
 }
 
-/// The kernel's record, reduced by `finish`, against `sim::measure` on the samples of the same
+/// The kernel's record, reduced by `result_of`, against `sim::measure` on the samples of the same
 /// f32 trajectory recorded step by step: this checks the window sums, the restart after a growth
 /// stop (G07, G10, G11 grow), the unwrapping and the T*_37 bookkeeping, apart from the arithmetic.
 #[test]
@@ -276,7 +276,7 @@ fn record_reduces_like_sim_measure_of_its_own_samples() {
         if r[rec::FLAGS] & flags::RESTARTED != 0 {
             restarted += 1;
         }
-        let got = finish(c, &r);
+        let got = result_of(c, &r);
         assert_eq!(
             got.steps,
             (samples.len() as u64 - 1) * c.substeps,
@@ -358,7 +358,7 @@ fn statuses_match_sim() {
     for (g32, opts, want) in cases {
         let c = ConingCase::new(g32, &opts);
         let r = run_cases_cpu(&[c], u32::MAX);
-        let got = finish(&c, &r);
+        let got = result_of(&c, &r);
         let reference = sim::simulate(&g32.to_f64(), &opts);
         assert_eq!(got.status, want, "{opts:?}: {got:?}");
         assert_eq!(reference.status, want, "{opts:?}: reference {reference:?}");
@@ -464,7 +464,7 @@ fn gpu_parity(cases: &[ConingCase], what: &str) {
     let mut by_status = std::collections::BTreeMap::new();
     for (c, r) in cases.iter().zip(cpu.chunks_exact(rec::WORDS)) {
         *by_status
-            .entry(format!("{:?}", finish(c, r).status))
+            .entry(format!("{:?}", result_of(c, r).status))
             .or_insert(0) += 1;
     }
     eprintln!(
@@ -660,7 +660,7 @@ fn wide_random_twin_agrees_with_f64_reference() {
     let mut devs = [Vec::new(), Vec::new(), Vec::new()];
     let mut status_diff = 0;
     for ((c, r), want) in cases.iter().zip(cpu.chunks_exact(rec::WORDS)).zip(&refs) {
-        let got = finish(c, r);
+        let got = result_of(c, r);
         if got.status != want.status || got.steps != want.steps {
             status_diff += 1;
             eprintln!(

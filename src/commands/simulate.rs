@@ -20,7 +20,7 @@ use super::eval::{Cases, parse_cases};
 use crate::cli::SimulateArgs;
 use crate::engine::{Backend, BackendChoice};
 use crate::error::{InputError, InputProblem};
-use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, finish, rec};
+use crate::kernels::coning::{ConingCase, ConingKernel, Groups32, rec, result_of};
 use crate::model::dualspin::energy_sink as es;
 use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::history;
@@ -65,7 +65,7 @@ pub fn simulate_cases(
             groups: g,
             t_eq5: es::time_constant(&g),
             p_eq27: es::period(&g),
-            sim: finish(c, r),
+            sim: result_of(c, r),
         })
         .collect())
 }

@@ -87,7 +87,7 @@ impl Evaluator for SimEval {
         for ((case, tr), &j) in cases.iter().zip(traj.chunks_exact(rw)).zip(&rows) {
             let o = &mut out[j * w..(j + 1) * w];
             let omega = f64::from(f32::from_bits(o[self.omega_slot]));
-            let r = crate::kernels::coning::finish(case, tr);
+            let r = crate::kernels::coning::result_of(case, tr);
             let t = f64::from(f32::from_bits(
                 o[n + es::OUTPUT_NAMES
                     .iter()

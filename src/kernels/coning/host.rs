@@ -1,6 +1,6 @@
 //! The host side of the coning kernel, in f64 and the same for both backends: the precompute of
 //! a trajectory's input ([`ConingCase::new`]) and the reduction of its finished record
-//! ([`finish`]).
+//! ([`result_of`]).
 
 use super::{Groups32, Input, Trajectory, flags, rec, window_start};
 use crate::model::dualspin::eom::Groups;
@@ -117,9 +117,9 @@ impl ConingCase {
 
 // ---- Host: the reduction of a finished record (f64, shared by both backends) ----
 
-/// Results of one record, in `sim.rs` terms. A record that is not `DONE` (a runner fault) is
-/// reported as `Undetermined`.
-pub fn finish(case: &ConingCase, record: &[u32]) -> SimResult {
+/// The result of a finished record, in `sim.rs` terms. A record that is not `DONE` (a runner
+/// fault) is reported as `Undetermined`.
+pub fn result_of(case: &ConingCase, record: &[u32]) -> SimResult {
     let s = Trajectory::load(record);
     let done = (s.flags & flags::DONE) != 0;
     let diverged = (s.flags & flags::DIVERGED) != 0;

@@ -3,10 +3,10 @@
 //! [`wgsl_layout`]), and the record of a simulated sample that the host assembles.
 
 /// The record of a simulated (`dualspin-sim`) sample, which the host assembles from the
-/// energy-sink record and the [`finish`]ed trajectory: the energy-sink words, [`COLUMNS`], then
-/// one flag word holding the energy-sink flags and [`flags`].
+/// energy-sink record and the trajectory's result ([`result_of`]): the energy-sink words,
+/// [`COLUMNS`], then one flag word holding the energy-sink flags and [`flags`].
 ///
-/// [`finish`]: super::finish
+/// [`result_of`]: super::result_of
 /// [`COLUMNS`]: sim_record::COLUMNS
 /// [`flags`]: sim_record::flags
 pub mod sim_record {

@@ -4,14 +4,14 @@
 //! evaluated with the same operations (`crate::exact`), so CPU and GPU records are
 //! bit-identical. The kernel ([`advance`]) keeps a trajectory's whole progress in its record, so
 //! any cut into calls gives the same result. Beside it: the record layouts (`layout.rs`), the
-//! host's f64 precompute and reduction ([`ConingCase::new`], [`finish`]; `host.rs`) and the CPU
+//! host's f64 precompute and reduction ([`ConingCase::new`], [`result_of`]; `host.rs`) and the CPU
 //! lane runner (`lanes.rs`). The design: `docs/dualspin.md` §10.
 
 mod host;
 mod lanes;
 mod layout;
 
-pub use host::{ConingCase, finish, work_steps};
+pub use host::{ConingCase, result_of, work_steps};
 pub use lanes::WIDTH as LANE_WIDTH;
 pub use layout::{flags, input, rec, sim_record};
 
