@@ -55,6 +55,7 @@ fn cross3(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     );
 }
 
+// Eqs. 2-4: the paper's groups, plus gamma = M a b / J (§2).
 struct Groups32 {
     alpha: f32,
     beta1: f32,
@@ -66,7 +67,7 @@ struct Groups32 {
     eta: f32,
 }
 
-// Realization a = b = 1/2, M = 4 gamma (exact products; gamma = 0 gives M = 0).
+// The realization of §2: a = b = 1/2, M = 4 gamma (exact products; gamma = 0 gives M = 0).
 struct Model {
     a1: f32,
     a2: f32,
@@ -83,6 +84,7 @@ struct Model {
 }
 
 fn model(g: Groups32) -> Model {
+    // §2, with M a² = M b² = gamma: A2 = 1 - beta2 - 2 gamma, B2 = beta2 - 2 gamma.
     let g2 = 2.0 * g.gamma;
     let b2 = g.beta2 - g2;
     var md: Model;
@@ -101,10 +103,12 @@ fn model(g: Groups32) -> Model {
     return md;
 }
 
+// Eq. 17: IA v, the platform's central inertia.
 fn inertia_a(md: Model, v: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(mul(md.a1, v.x), mul(md.a2, v.y), mul(md.a2, v.z));
 }
 
+// §3 step 5: IB v = B2 v + (B1 - B2)(v . d1) d1, the rotor's central inertia.
 fn inertia_b(md: Model, v: vec3<f32>, d1: vec3<f32>) -> vec3<f32> {
     return mad3(mul(md.db, dot3(v, d1)), d1, scale3(md.b2, v));
 }
@@ -230,6 +234,7 @@ fn solve5(a: Sym5, f: array<f32, 5>) -> array<f32, 5> {
 }
 
 fn rhs(md: Model, x: array<f32, 7>) -> array<f32, 7> {
+    // §7: the state holds du1 = u1 - rho.
     let u1 = md.rho + x[2];
     let u2 = x[3];
     let u3 = x[4];
@@ -585,6 +590,7 @@ fn bend2(y: array<f32, 7>) -> f32 {
 }
 
 fn begin(inp: Input, s: ptr<function, Trajectory>) -> vec2<f32> {
+    // Eqs. 25-26 at tau = 0, as the host rounded them.
     (*s).y = inp.y_init;
     (*s).c = array<f32, 7>(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     (*s).k = 0u;

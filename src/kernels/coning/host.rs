@@ -73,6 +73,7 @@ impl ConingCase {
         let reachable = opts.step_cap / substeps;
         let k_last = grid.last_sample.min(reachable).min(MAX_SAMPLES) as u32;
         let k1_pre = window_start(k_last);
+        // Eqs. 25-26 at tau = 0: the quasi-static start of §6, with du1 = 0 (§7).
         let mut y = sim::initial_state(&g, opts.xi0);
         y[2] = 0.0;
         let input = Input {

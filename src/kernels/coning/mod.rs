@@ -19,8 +19,9 @@ use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};
 use crate::exact::{Real, atan2, finite, ln, mad, mul, rcp, select, sincos};
 use crate::model::dualspin::sim::SimOptions;
 
-/// The groups of one sample in f32, in the order of `model::dualspin::eom::Groups` (twin of WGSL
-/// `Groups32`; the f64 conversions are the host's, in `host.rs`).
+/// The groups of one sample in f32 (Eqs. 2-4 plus gamma, §2), in the order of
+/// `model::dualspin::eom::Groups` (twin of WGSL `Groups32`; the f64 conversions are the host's,
+/// in `host.rs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Groups32 {
     pub alpha: f32,
@@ -191,6 +192,7 @@ pub struct Model<R> {
 pub fn model<R: Real>(g: [R; 8]) -> Model<R> {
     let [alpha, beta1, beta2, gamma, rho, r, sigma, eta] = g;
     let c = R::splat;
+    // §2, with M a² = M b² = gamma: A2 = 1 - beta2 - 2 gamma, B2 = beta2 - 2 gamma.
     let g2 = c(2.0) * gamma;
     let b2 = beta2 - g2;
     Model {
@@ -209,13 +211,13 @@ pub fn model<R: Real>(g: [R; 8]) -> Model<R> {
     }
 }
 
-/// `IA v` (platform central inertia).
+/// `IA v`, the platform's central inertia (Eq. 17).
 #[inline(always)]
 fn inertia_a<R: Real>(md: &Model<R>, v: V3<R>) -> V3<R> {
     [mul(md.a1, v[0]), mul(md.a2, v[1]), mul(md.a2, v[2])]
 }
 
-/// `IB v = B2 v + (B1 - B2)(v . d1) d1` (rotor central inertia).
+/// `IB v = B2 v + (B1 - B2)(v . d1) d1`, the rotor's central inertia (§3 step 5).
 #[inline(always)]
 fn inertia_b<R: Real>(md: &Model<R>, v: V3<R>, d1: V3<R>) -> V3<R> {
     mad3(mul(md.db, dot3(v, d1)), d1, scale3(md.b2, v))
@@ -258,6 +260,7 @@ fn solve5<R: Real>(mut m: [[R; 5]; 5], mut f: [R; 5]) -> [R; 5] {
 #[inline(always)]
 pub fn rhs<R: Real>(md: &Model<R>, x: &[R; 7]) -> [R; 7] {
     let zero = R::splat(0.0);
+    // §7: the state holds du1 = u1 - rho.
     let u1 = md.rho + x[2];
     let (u2, u3, u4, u5) = (x[3], x[4], x[5], x[6]);
     let (s2, c2) = sincos(x[0]);
@@ -543,6 +546,7 @@ fn bend2(y: &[f32; 7]) -> f32 {
 /// Starts a pass at sample 0 from the initial state; returns `lw` and the phase of sample 0.
 #[inline(always)]
 fn begin(inp: &Input, s: &mut Trajectory) -> (f32, f32) {
+    // Eqs. 25-26 at tau = 0, as the host rounded them.
     s.y = inp.y_init;
     s.c = [0.0; 7];
     s.k = 0;
