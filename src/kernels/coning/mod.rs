@@ -360,8 +360,8 @@ fn kahan<R: Real>(y: R, d: R, c: R) -> (R, R) {
 /// of a nearly neutral coning mode) is then not lost step after step. Returns `(y, c)`.
 ///
 /// The four stages are one loop, so that the right-hand side is compiled once, not four times:
-/// four inlined copies made the lane runner's step 77 KB of code (34 KB now) and its build
-/// slower, for no measured gain in speed.
+/// four inlined copies more than double the lane runner's code and slow its build, and run no
+/// faster.
 #[inline(always)]
 pub fn rk4_step<R: Real>(
     md: &Model<R>,
