@@ -171,6 +171,8 @@ fn cross3<R: Real>(a: V3<R>, b: V3<R>) -> V3<R> {
 /// `A2 + M a² = 1 - beta2 - gamma`, `B2 + M b² = beta2 - gamma` and `M a b = gamma` for every
 /// gamma >= 0 without a branch (gamma = 0 gives M = 0). Every product here is exact.
 /// Generic over [`Real`]: `f32` for one trajectory, [`Lanes`] for several in lockstep.
+///
+/// [`Lanes`]: crate::exact::Lanes
 #[derive(Debug, Clone, Copy)]
 pub struct Model<R> {
     a1: R,
