@@ -67,8 +67,14 @@ fn every_shader_pairs_with_the_rust_twin_of_its_stem() {
         stems.push(stem.to_string());
     }
     for e in std::fs::read_dir(format!("{root}/src/kernels")).expect("kernels folder") {
-        let name = e.expect("entry").file_name().to_string_lossy().into_owned();
-        if let Some(stem) = name.strip_suffix(".rs").filter(|s| *s != "mod") {
+        let e = e.expect("entry");
+        let name = e.file_name().to_string_lossy().into_owned();
+        let stem = if e.path().is_dir() {
+            Some(name.as_str())
+        } else {
+            name.strip_suffix(".rs").filter(|s| *s != "mod")
+        };
+        if let Some(stem) = stem {
             assert!(
                 stems.iter().any(|s| s == stem),
                 "src/kernels/{name} has no shaders/{stem}.wgsl"
