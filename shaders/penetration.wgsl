@@ -1,7 +1,8 @@
 // penetration.wgsl: one invocation per sample: sampling, locking state, cavity-expansion
 // coefficients, shallow and deep phases, terminal depth and limit states of the rigid sphere
-// (design/penetration.md). Twin of src/kernels/penetration.rs (same functions, same order of
-// operations); the PEN_* constants are generated from that file as exact hex floats.
+// (design/penetration.md). Twin of src/kernels/penetration/mod.rs (same functions, same order
+// of operations); the PEN_* constants are generated from src/kernels/penetration/layout.rs as
+// exact hex floats.
 //
 // Loop budget (lavapipe exits loops silently after 65 535 iterations per invocation): at most
 // 4 + 8 + 64 (projected) or 256 + 64 (cosine) iterations; every other loop-like sum is unrolled.

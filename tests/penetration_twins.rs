@@ -1,4 +1,4 @@
-//! The f32 penetration kernel (`src/kernels/penetration.rs` + `shaders/penetration.wgsl`):
+//! The f32 penetration kernel (`src/kernels/penetration/` + `shaders/penetration.wgsl`):
 //! golden rows G1-G9 of `tests/data/penetration_cases.md` §4 on the CPU twin and the GPU, agreement with the
 //! f64 reference model over random inputs spanning the design's ranges, CPU vs GPU bit identity
 //! on a dispersed study and on every model option, invalid samples, and the shader's op policy.
@@ -8,10 +8,11 @@ mod common;
 use dispersion::engine::cpu::CpuBackend;
 use dispersion::kernels::Kernel;
 use dispersion::kernels::common::KernelParams;
-use dispersion::kernels::penetration::{
-    self as pen, INVALID_RULES, LimitState, MAX_INPUTS, N_BASE_INPUTS, PenetrationConsts,
-    PenetrationKernel, flags,
+use dispersion::kernels::penetration as pen;
+use dispersion::kernels::penetration::layout::{
+    self, INVALID_RULES, MAX_INPUTS, N_BASE_INPUTS, N_OUTPUTS, flags,
 };
+use dispersion::kernels::penetration::setup::{LimitState, PenetrationConsts, PenetrationKernel};
 use dispersion::model::penetration::{
     self as model, AddedMass, ForceModel, LockingMode, Options, Projectile, ProjectileMass, Target,
 };
@@ -785,7 +786,7 @@ fn every_option_cpu_gpu_identical() {
             let c = flag_counts(&rec, w);
             let mu_above_1 = rec
                 .chunks_exact(w)
-                .filter(|r| f32::from_bits(r[w - pen::N_OUTPUTS + MU]) > 1.0)
+                .filter(|r| f32::from_bits(r[w - N_OUTPUTS + MU]) > 1.0)
                 .count();
             eprintln!(
                 "{o:?} G={with_g}: identical; shallow {}, invalid {}, mu > 1: {mu_above_1}",
@@ -1038,8 +1039,8 @@ fn parse_hex_f32(s: &str) -> f32 {
 
 #[test]
 fn generated_constants_are_exact_and_in_the_module() {
-    let wgsl = pen::wgsl_constants();
-    let table = pen::consts::table();
+    let wgsl = layout::wgsl_constants();
+    let table = layout::consts::table();
     for (name, v) in &table {
         let line = wgsl
             .lines()

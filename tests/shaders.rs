@@ -26,12 +26,15 @@ fn modules() -> Vec<(String, String)> {
 /// The shader files that are parts of the prelude of every module rather than modules.
 const PRELUDE_STEMS: [&str; 4] = ["exact", "philox", "dist", "common"];
 
-/// The Rust twin of `shaders/<stem>.wgsl`: `src/kernels/<stem>.rs`, except for the op set and
-/// the sampling, whose Rust sits below the kernels in a file of the same stem.
-fn rust_twin(stem: &str) -> String {
+/// The Rust twin of `shaders/<stem>.wgsl`: `src/kernels/<stem>.rs`, or `src/kernels/<stem>/mod.rs`
+/// for a kernel that is a folder, except for the op set and the sampling, whose Rust sits below
+/// the kernels in a file of the same stem.
+fn rust_twin(root: &str, stem: &str) -> String {
+    let folder = format!("src/kernels/{stem}/mod.rs");
     match stem {
         "exact" => "src/exact/mod.rs".to_string(),
         "philox" | "dist" => format!("src/sampling/{stem}.rs"),
+        _ if std::path::Path::new(&format!("{root}/{folder}")).exists() => folder,
         _ => format!("src/kernels/{stem}.rs"),
     }
 }
@@ -46,7 +49,7 @@ fn every_shader_pairs_with_the_rust_twin_of_its_stem() {
         let Some(stem) = name.strip_suffix(".wgsl") else {
             continue;
         };
-        let twin = rust_twin(stem);
+        let twin = rust_twin(root, stem);
         let rust = read(&twin).unwrap_or_else(|_| panic!("{name} has no Rust twin {twin}"));
         let wgsl = read(&format!("shaders/{name}")).expect("read");
         assert!(
@@ -57,8 +60,14 @@ fn every_shader_pairs_with_the_rust_twin_of_its_stem() {
         stems.push(stem.to_string());
     }
     for e in std::fs::read_dir(format!("{root}/src/kernels")).expect("kernels folder") {
-        let name = e.expect("entry").file_name().to_string_lossy().into_owned();
-        if let Some(stem) = name.strip_suffix(".rs").filter(|s| *s != "mod") {
+        let e = e.expect("entry");
+        let name = e.file_name().to_string_lossy().into_owned();
+        let stem = if e.path().join("mod.rs").exists() {
+            Some(name.as_str())
+        } else {
+            name.strip_suffix(".rs").filter(|s| *s != "mod")
+        };
+        if let Some(stem) = stem {
             assert!(
                 stems.iter().any(|s| s == stem),
                 "src/kernels/{name} has no shaders/{stem}.wgsl"

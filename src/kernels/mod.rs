@@ -1,8 +1,8 @@
-//! Shader-shaped Rust twins of the GPU kernels: each file has the name of its
-//! `shaders/<name>.wgsl` twin and the same functions, evaluated with the same operations in the
-//! same order (`crate::exact`), so the CPU and GPU records are bit-identical. Here too the
-//! contract every kernel keeps, [`Kernel`] and [`TrajectoryKernel`], which the engine's backends
-//! evaluate.
+//! Shader-shaped Rust twins of the GPU kernels: each file (or folder, whose `mod.rs` is the
+//! twin) has the name of its `shaders/<name>.wgsl` twin and the same functions, evaluated with
+//! the same operations in the same order (`crate::exact`), so the CPU and GPU records are
+//! bit-identical. Here too the contract every kernel keeps, [`Kernel`] and [`TrajectoryKernel`],
+//! which the engine's backends evaluate.
 
 pub mod common;
 pub mod coning;
@@ -15,7 +15,7 @@ pub mod penetration;
 pub fn all_modules() -> Vec<(&'static str, String)> {
     vec![
         ("energy_sink", energy_sink::module_source()),
-        ("penetration", penetration::module_source()),
+        ("penetration", penetration::layout::module_source()),
         ("cubic", cubic::module_source()),
         ("coning", coning::module_source()),
     ]
@@ -23,7 +23,8 @@ pub fn all_modules() -> Vec<(&'static str, String)> {
 
 /// A closed-form kernel: its WGSL source, its per-study constants and its CPU twin.
 pub trait Kernel: Sync {
-    /// Name of the shader (`shaders/<name>.wgsl`) and of its Rust twin (`src/kernels/<name>.rs`).
+    /// Name of the shader (`shaders/<name>.wgsl`) and of its Rust twin (`src/kernels/<name>.rs`
+    /// or `src/kernels/<name>/mod.rs`).
     fn name(&self) -> &'static str;
     /// The complete WGSL module: generated constants, prelude, kernel.
     fn shader_source(&self) -> String;

@@ -3,7 +3,8 @@
 use super::{LimitState, RunSpec};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::common::KernelParams;
-use crate::kernels::penetration::{INVALID_RULES, PenetrationKernel, flags};
+use crate::kernels::penetration::layout::{INVALID_RULES, flags};
+use crate::kernels::penetration::setup::PenetrationKernel;
 use crate::report::samples_csv::{FlagColumn, SampleColumns};
 use crate::sampling::philox::key_of_seed;
 use crate::study::Study;

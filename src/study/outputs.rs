@@ -101,7 +101,7 @@ fn record_columns(
         inputs.iter().map(|i| i.name).enumerate().collect();
     match model {
         ModelKind::Penetration => columns.extend(
-            penetration::OUTPUT_NAMES
+            penetration::layout::OUTPUT_NAMES
                 .into_iter()
                 .enumerate()
                 .map(after_inputs),

@@ -1,14 +1,14 @@
 //! The `[options]` and `[limit_state]` tables of a penetration study, both ways. Messages name the field, the value and what is allowed.
 
 use crate::error::{F32_RANGE_RULE, InputProblem, within_f32};
-use crate::kernels::penetration::LimitState;
+use crate::kernels::penetration::setup::LimitState;
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
 
 /// Model options and limit states of a penetration study.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PenetrationSetup {
     pub options: crate::model::penetration::Options,
-    pub limits: crate::kernels::penetration::LimitState,
+    pub limits: crate::kernels::penetration::setup::LimitState,
 }
 
 fn problem(
