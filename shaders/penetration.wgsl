@@ -132,6 +132,7 @@ fn li2_complement(x: f32) -> f32 {
 // ---- Model steps (design §0, in the order of §6) ----
 
 fn impedance_match(rho: f32, c0: f32, s: f32, rho_p: f32, c0p: f32, sp: f32, v: f32) -> f32 {
+    // §0 step 1 (§3): the planar impedance match u_p = 2c/(b + sqrt(b^2 + 4ac)).
     let rps = mul(rho_p, sp);
     let a = mad(rho, s, -rps);
     let b = mad(rps + rps, v, mad(rho, c0, mul(rho_p, c0p)));
@@ -142,6 +143,7 @@ fn impedance_match(rho: f32, c0: f32, s: f32, rho_p: f32, c0p: f32, sp: f32, v: 
 }
 
 fn sphere_particle_velocity(c0: f32, s: f32, v: f32) -> f32 {
+    // §3, option sphere: Newton on S lam^3 + (C0/V) lam - 1 = 0, then u_p = lam^2 V.
     let q = div(c0, v);
     let start = div(v, c0);
     var lam = select(1.0, start, start < 1.0);
@@ -182,6 +184,7 @@ fn locking_state(x: Inputs) -> vec2<f32> {
         if mode == 2u {
             u_p = sphere_particle_velocity(x.c0, x.s, x.v);
         }
+        // §0 step 2 (§3): eps_l = u_p/(C0 + S u_p).
         eps = div(u_p, mad(x.s, u_p, x.c0));
     }
     if mode == 4u {
@@ -199,10 +202,13 @@ struct Cavity {
 }
 
 fn plastic_shell(x: f32, y: f32, et: f32) -> f32 {
+    // §4.5: (2Y/3) ln(1/x) + (4Et/9) (pi^2/6 - Li2(x)).
     return mad(mul(y, PEN_TWO_THIRDS), -ln_e(x), mul(mul(et, PEN_FOUR_NINTHS), li2_complement(x)));
 }
 
 fn static_pressure(eps: f32, x_b: f32, y: f32, g: f32, et: f32) -> f32 {
+    // §0 step 4 (§4.5): p_s, the plastic shell alone when eps_l >= x_b, else with the
+    // locked-elastic zone (4G/3) [Li2(x_b) - Li2(eps_l)].
     if eps >= x_b {
         return plastic_shell(eps, y, et);
     }
@@ -211,10 +217,12 @@ fn static_pressure(eps: f32, x_b: f32, y: f32, g: f32, et: f32) -> f32 {
 
 fn cavity(eps: f32, y: f32, g: f32, et: f32) -> Cavity {
     var o: Cavity;
+    // §0 step 3: lam = eps_l^(1/3), B1 = 1/(1 + lam + lam^2), B2 = 1.5 B1 + lam/2.
     let lam = cbrt_e(eps);
     o.lam = lam;
     o.b1 = div(1.0, mad(lam, lam, 1.0 + lam));
     o.b2 = mad(1.5, o.b1, 0.5 * lam);
+    // §0 step 4: x_b = 1 - exp(-Y/(2G)) (§4.4), then p_s.
     o.x_b = -expm1_e(-div(y, 2.0 * g));
     o.p_s = static_pressure(eps, o.x_b, y, g, et);
     return o;
@@ -227,6 +235,7 @@ fn j_term(zeta: f32, mu: f32, x: f32, w: f32, acc: f32) -> f32 {
 }
 
 fn j_integral(zeta: f32, mu: f32) -> f32 {
+    // §0 step 5 (§5.1): j(zeta; mu) = int_0^zeta s/(1 + mu s) dz, s = z(2 - z).
     var acc = 0.0;
     acc = j_term(zeta, mu, PEN_GL_X1, PEN_GL_W1, acc);
     acc = j_term(zeta, mu, PEN_GL_X2, PEN_GL_W2, acc);
@@ -272,6 +281,7 @@ fn j_one_series(x: f32) -> f32 {
 }
 
 fn j_one(mu: f32) -> f32 {
+    // §5.1: j(1; mu), the energy integral of the whole shallow phase.
     let y = div(1.0, 1.0 + mu);
     let x = mul(mu, y);
     if x <= 0.5 {
@@ -308,15 +318,19 @@ struct Penetration {
 
 fn projected(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration {
     var o: Penetration;
+    // §0 step 5 (§5.1): L = ln(1 + K V^2/p_s), E_R = (3K/(2 rho_p)) j(1; mu).
     let rate = mul(1.5, div(k, rho_p));
     let l = log1p_e(div(mul(k, mul(v, v)), p_s));
     let e_r = mul(rate, j_one(mu));
     if l > e_r {
+        // Deep (L > E_R): v0^2 = (p_s/K) (exp(L - E_R) - 1),
+        // q_t/D = 1/2 + (rho_p (1 + mu)/(3K)) (L - E_R).
         let deep = l - e_r;
         o.v0 = sqrt_e(mul(div(p_s, k), expm1_e(deep)));
         o.q_over_d = mad(div(mul(rho_p, 1.0 + mu), 3.0 * k), deep, 0.5);
         o.shallow = false;
     } else {
+        // Shallow (L <= E_R): q_t/D = zeta*/2, where (3K/(2 rho_p)) j(zeta*; mu) = L.
         let zeta = bisect_j(div(l, rate), mu);
         o.v0 = 0.0;
         o.q_over_d = 0.5 * zeta;
@@ -326,6 +340,8 @@ fn projected(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration {
 }
 
 fn cosine_slope(z: f32, w: f32, sr: f32, dr: f32, mu: f32) -> f32 {
+    // §5.3: du/dzeta = -(3/(2 rho_p)) [p_s (1-c^2) + (rho B2/2)(1-c^4) u]/(1 + mu_c (1-c^3)),
+    // here in w = u/V^2.
     let c = 1.0 - z;
     let cap2 = mul(z, 2.0 - z);
     let cap3 = mul(z, mad(z, z - 3.0, 3.0));
@@ -364,6 +380,8 @@ fn cosine(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration {
     let v2 = mul(v, v);
     let sr = div(mul(1.5, p_s), mul(rho_p, v2));
     let dr = mul(0.75, div(k, rho_p));
+    // §5.3 shallow phase: from w(0) = 1 (u(0) = V^2) to zeta = 1, or to the stop,
+    // q_t/D = zeta/2.
     let h = PEN_COSINE_H;
     var w = 1.0;
     for (var step = 0u; step < 256u; step++) {
@@ -378,6 +396,7 @@ fn cosine(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration {
         }
         w = next;
     }
+    // §5.3 deep phase: q_t/D = 1/2 + (2 rho_p (1 + mu_c)/(3K)) ln(1 + K v0^2/(2 p_s)).
     let v0_sq = mul(w, v2);
     let coef = div(mul(2.0 * rho_p, 1.0 + mu), 3.0 * k);
     let deep = mul(coef, log1p_e(div(mul(k, v0_sq), 2.0 * p_s)));
@@ -442,12 +461,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     var bad = 0u;
     let inp = inputs(x, n, &bad);
     let sh = 8u;
+    // §3: locking state (steps 1-2).
     let lock = locking_state(inp);
     let u_p_raw = lock.x;
     let eps = lock.y;
     bad = bad | bit(bad == 0u && !(eps >= 0.0 && eps < 1.0), sh + 12u);
+    // §3: rho_l = rho/(1 - eps_l).
     let rho_l = div(inp.rho, 1.0 - eps);
+    // §4.5: cavity-pressure coefficients (steps 3-4).
     let cav = cavity(eps, inp.y, inp.g, inp.et);
+    // §5: added mass, shallow and deep phases (step 5). mu = (3/4) B1 rho/rho_p (projected,
+    // §5.1) or B1 rho/(2 rho_p) (cosine, §5.3), 0 without the B1 term; K = rho B2.
     let ratio = div(inp.rho, inp.rho_p);
     let am = P.added_mass != 0u;
     let coef = select(0.75, 0.5, P.force == 1u);
@@ -476,6 +500,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let nan = f32_nan();
     let q_t = select(nan, q_t_raw, ok);
 
+    // §10: the limit states q_t > h and the perforation and spall proxies q_t > h/k.
     let fl = bad
         | bit(ok && P.h > 0.0 && q_t > P.h, 0u)
         | bit(ok && P.h_perforation > 0.0 && q_t > P.h_perforation, 1u)

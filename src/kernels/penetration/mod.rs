@@ -127,6 +127,7 @@ pub fn li2_complement<R: Real>(x: R) -> R {
 #[inline(always)]
 pub fn impedance_match<R: Real>(rho: R, c0: R, s: R, rho_p: R, c0p: R, sp: R, v: R) -> R {
     let k = R::splat;
+    // §0 step 1 (§3): the planar impedance match u_p = 2c/(b + sqrt(b^2 + 4ac)).
     let rps = mul(rho_p, sp);
     let a = mad(rho, s, -rps);
     let b = mad(rps + rps, v, mad(rho, c0, mul(rho_p, c0p)));
@@ -143,6 +144,7 @@ pub fn impedance_match<R: Real>(rho: R, c0: R, s: R, rho_p: R, c0p: R, sp: R, v:
 #[inline(always)]
 pub fn sphere_particle_velocity<R: Real>(c0: R, s: R, v: R) -> R {
     let k = R::splat;
+    // §3, option sphere: Newton on S lam^3 + (C0/V) lam - 1 = 0, then u_p = lam^2 V.
     let q = div(c0, v);
     let start = div(v, c0);
     let mut lam = select(start.lt(k(1.0)), start, k(1.0));
@@ -170,6 +172,7 @@ pub fn locking_state<R: Real>(pc: &PenetrationConsts, x: &Inputs<R>) -> (R, R) {
         if mode == LOCK_SPHERE {
             u_p = sphere_particle_velocity(x.c0, x.s, x.v);
         }
+        // §0 step 2 (§3): eps_l = u_p/(C0 + S u_p).
         eps = div(u_p, mad(x.s, u_p, x.c0));
     }
     if mode == LOCK_GIVEN {
@@ -197,6 +200,7 @@ pub struct Cavity<R = f32> {
 #[inline(always)]
 pub fn plastic_shell<R: Real>(x: R, y: R, et: R) -> R {
     let c = R::splat;
+    // §4.5: (2Y/3) ln(1/x) + (4Et/9) (pi^2/6 - Li2(x)).
     mad(
         mul(y, c(PEN_TWO_THIRDS)),
         -ln(x),
@@ -208,6 +212,8 @@ pub fn plastic_shell<R: Real>(x: R, y: R, et: R) -> R {
 /// locked-elastic zone `(4G/3)[Li2(x_b) - Li2(eps)]`.
 #[inline(always)]
 pub fn static_pressure<R: Real>(eps: R, x_b: R, y: R, g: R, et: R) -> R {
+    // §0 step 4 (§4.5): p_s, the plastic shell alone when eps_l >= x_b, else with the
+    // locked-elastic zone (4G/3) [Li2(x_b) - Li2(eps_l)].
     crate::select_lazy!(eps.ge(x_b), plastic_shell(eps, y, et), {
         mad(
             mul(g, R::splat(PEN_FOUR_THIRDS)),
@@ -221,9 +227,11 @@ pub fn static_pressure<R: Real>(eps: R, x_b: R, y: R, g: R, et: R) -> R {
 #[inline(always)]
 pub fn cavity<R: Real>(eps: R, y: R, g: R, et: R) -> Cavity<R> {
     let c = R::splat;
+    // §0 step 3: lam = eps_l^(1/3), B1 = 1/(1 + lam + lam^2), B2 = 1.5 B1 + lam/2.
     let lam = cbrt(eps);
     let b1 = div(c(1.0), mad(lam, lam, c(1.0) + lam));
     let b2 = mad(c(1.5), b1, c(0.5) * lam);
+    // §0 step 4: x_b = 1 - exp(-Y/(2G)) (§4.4), then p_s.
     let x_b = -expm1(-div(y, c(2.0) * g));
     let p_s = static_pressure(eps, x_b, y, g, et);
     Cavity {
@@ -240,6 +248,7 @@ pub fn cavity<R: Real>(eps: R, y: R, g: R, et: R) -> Cavity<R> {
 #[inline(always)]
 pub fn j_integral<R: Real>(zeta: R, mu: R) -> R {
     let c = R::splat;
+    // §0 step 5 (§5.1): j(zeta; mu) = int_0^zeta s/(1 + mu s) dz, s = z(2 - z).
     let mut acc = c(0.0);
     for k in 0..16 {
         let z = mul(zeta, c(PEN_GL_X[k]));
@@ -259,6 +268,7 @@ pub fn j_integral<R: Real>(zeta: R, mu: R) -> R {
 #[inline(always)]
 pub fn j_one<R: Real>(mu: R) -> R {
     let c = R::splat;
+    // §5.1: j(1; mu), the energy integral of the whole shallow phase.
     let y = div(c(1.0), c(1.0) + mu);
     let x = mul(mu, y);
     crate::select_lazy!(x.le(c(0.5)), mul(y, horner(&PEN_J1_C, x)), {
@@ -304,13 +314,17 @@ pub struct Penetration<R: Real = f32> {
 #[inline(always)]
 pub fn projected<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
     let c = R::splat;
+    // §0 step 5 (§5.1): L = ln(1 + K V^2/p_s), E_R = (3K/(2 rho_p)) j(1; mu).
     let rate = mul(c(1.5), div(k, rho_p));
     let l = log1p(div(mul(k, mul(v, v)), p_s));
     let e_r = mul(rate, j_one(mu));
     let deep = l.gt(e_r);
     let excess = l - e_r;
+    // Deep (L > E_R): v0^2 = (p_s/K) (exp(L - E_R) - 1),
+    // q_t/D = 1/2 + (rho_p (1 + mu)/(3K)) (L - E_R).
     let v0 = sqrt(mul(div(p_s, k), expm1(excess)));
     let q_deep = mad(div(mul(rho_p, c(1.0) + mu), c(3.0) * k), excess, c(0.5));
+    // Shallow (L <= E_R): q_t/D = zeta*/2, where (3K/(2 rho_p)) j(zeta*; mu) = L.
     let goal = div(l, rate);
     let zeta = c(0.0).patch(!deep, |i| bisect_j(goal.lane(i), mu.lane(i)));
     Penetration {
@@ -326,6 +340,8 @@ pub fn projected<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R>
 #[inline(always)]
 pub fn cosine_slope<R: Real>(z: R, w: R, sr: R, dr: R, mu: R) -> R {
     let k = R::splat;
+    // §5.3: du/dzeta = -(3/(2 rho_p)) [p_s (1-c^2) + (rho B2/2)(1-c^4) u]/(1 + mu_c (1-c^3)),
+    // here in w = u/V^2.
     let c = k(1.0) - z;
     let cap2 = mul(z, k(2.0) - z);
     let cap3 = mul(z, mad(z, z - k(3.0), k(3.0)));
@@ -375,6 +391,8 @@ pub fn cosine<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
     let v2 = mul(v, v);
     let sr = div(mul(c(1.5), p_s), mul(rho_p, v2));
     let dr = mul(c(0.75), div(k, rho_p));
+    // §5.3 shallow phase: from w(0) = 1 (u(0) = V^2) to zeta = 1, or to the stop,
+    // q_t/D = zeta/2.
     let h = PEN_COSINE_H;
     let mut w = c(1.0);
     let mut stopped = <R::Mask as Mask>::splat(false);
@@ -391,6 +409,7 @@ pub fn cosine<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
             break;
         }
     }
+    // §5.3 deep phase: q_t/D = 1/2 + (2 rho_p (1 + mu_c)/(3K)) ln(1 + K v0^2/(2 p_s)).
     let v0_sq = mul(w, v2);
     let coef = div(mul(c(2.0) * rho_p, c(1.0) + mu), c(3.0) * k);
     let deep = mul(coef, log1p(div(mul(k, v0_sq), c(2.0) * p_s)));
@@ -490,14 +509,19 @@ pub fn model<R: Real>(pc: &PenetrationConsts, x: &[R; MAX_INPUTS], n_inputs: usi
     let c = R::splat;
     let (inp, mut bad, mut ok) = inputs(x, n_inputs);
     let sh = flags::INVALID_SHIFT;
+    // §3: locking state (steps 1-2).
     let (u_p, eps) = locking_state(pc, &inp);
     // Rules 12 and 13 are checked only for valid inputs: on invalid inputs they would depend on
     // arithmetic with NaN and inf, which GPU compilers may treat differently.
     let eps_ok = eps.ge(c(0.0)) & eps.lt(c(1.0));
     bad = bad | R::bit(ok & !eps_ok, sh + RULE_EPS);
     ok = ok & eps_ok;
+    // §3: rho_l = rho/(1 - eps_l).
     let rho_l = div(inp.rho, c(1.0) - eps);
+    // §4.5: cavity-pressure coefficients (steps 3-4).
     let cav = cavity(eps, inp.y, inp.g, inp.et);
+    // §5: added mass, shallow and deep phases (step 5). mu = (3/4) B1 rho/rho_p (projected,
+    // §5.1) or B1 rho/(2 rho_p) (cosine, §5.3), 0 without the B1 term; K = rho B2.
     let ratio = div(inp.rho, inp.rho_p);
     let coef = if pc.force == FORCE_COSINE { 0.5 } else { 0.75 };
     let mu = if pc.added_mass != 0 {
@@ -544,6 +568,7 @@ pub fn model<R: Real>(pc: &PenetrationConsts, x: &[R; MAX_INPUTS], n_inputs: usi
     ];
     let q = values[8];
     let mut fl = bad | R::bit(ok & pen.shallow, 3);
+    // §10: the limit states q_t > h and the perforation and spall proxies q_t > h/k.
     for (bit, h) in [(0, pc.h), (1, pc.h_perforation), (2, pc.h_spall)] {
         if h > 0.0 {
             fl = fl | R::bit(ok & q.gt(c(h)), bit);
