@@ -41,8 +41,14 @@ struct Cubic {
 }
 
 fn cubic_coefficients(g: Groups, lambda: f32, cap_lambda: f32) -> Cubic {
+    // §3b about the rigid nutation root, w = s - i lambda (docs/dualspin.md §9):
+    // I_b w^3 + (eta + i B) w^2 + (C + i lambda eta) w + i h1 Lambda^2 = 0.
+    // h1 = alpha rho + beta1 = lambda + q, the factor of Eq. 6.
     let h1 = mad(g.alpha, g.rho, g.beta1);
+    // §2: I_b = beta2 (1 - beta2) - gamma, the free-free bending inertia.
     let ib = mad(g.beta2, 1.0 - g.beta2, -g.gamma);
+    // B = (I_b - gamma) h1 + Lambda (1 - 2 beta2),
+    // C = sigma + h1 (gamma h1 - Lambda (1 - 2 beta2)) + Lambda^2.
     let u = mad(-2.0, g.beta2, 1.0);
     let lu = mul(cap_lambda, u);
     let b = mad(ib - g.gamma, h1, lu);
@@ -70,6 +76,8 @@ fn horner(k: Cubic, z: vec2<f32>) -> vec4<f32> {
 }
 
 fn cubic_coefficients_s(g: Groups, lambda: f32, ib: f32) -> Cubic {
+    // §3b in s, with q = r + rho, p = 1 + rho, E = beta2 q - beta1 p, G = E + beta2 q:
+    // I_b s^3 + (eta + i B0) s^2 + (C0 - i lambda eta) s + i D0 = 0.
     let q = g.r + g.rho;
     let p = 1.0 + g.rho;
     let e = mad(g.beta2, q, -mul(g.beta1, p));
@@ -173,6 +181,7 @@ fn dominant(
         && finite(z1.y)
         && finite(z2.x)
         && finite(z2.y);
+    // §3b: the dominant mode is the root with the largest real part; s = i lambda + w.
     let up1 = z1.x > z0.x;
     let wr1 = select(z0.x, z1.x, up1);
     let wi1 = select(z0.y, z1.y, up1);
@@ -185,6 +194,7 @@ fn dominant(
     var m: LinearMode;
     m.re_s = select(s0.x, sp.x, near0);
     m.im_s = select(s0.y, sp.y, near0);
+    // §3b: T_lin = -1/Re s, P_lin = 2 pi/|Im s|.
     m.t_lin_tau = select(div(-1.0, m.re_s), f32_inf(), m.re_s == 0.0);
     m.p_lin_tau = select(div(TAU, abs(m.im_s)), f32_inf(), m.im_s == 0.0);
     m.degenerate = !(coef_ok && roots_ok);
@@ -220,6 +230,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
 
     let m = linear_mode(g, sr);
     let dg = m.degenerate;
+    // The cubic's stability (Re s < 0) against Eq. 6's (the energy-sink STABLE bit).
     let c_stable = m.re_s < 0.0;
     let sink_stable = (fl & 1u) != 0u;
     let cfl = (fl & CUBIC_COPIED_MASK)

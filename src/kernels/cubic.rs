@@ -206,8 +206,14 @@ pub struct Cubic {
 /// The shifted cubic from the groups and the energy-sink `lambda`, `Lambda`.
 #[inline(always)]
 pub fn cubic_coefficients(g: &Groups, lambda: f32, cap_lambda: f32) -> Cubic {
+    // §3b about the rigid nutation root, w = s - i lambda (docs/dualspin.md §9):
+    // I_b w^3 + (eta + i B) w^2 + (C + i lambda eta) w + i h1 Lambda^2 = 0.
+    // h1 = alpha rho + beta1 = lambda + q, the factor of Eq. 6.
     let h1 = mad(g.alpha, g.rho, g.beta1);
+    // §2: I_b = beta2 (1 - beta2) - gamma, the free-free bending inertia.
     let ib = mad(g.beta2, 1.0 - g.beta2, -g.gamma);
+    // B = (I_b - gamma) h1 + Lambda (1 - 2 beta2),
+    // C = sigma + h1 (gamma h1 - Lambda (1 - 2 beta2)) + Lambda^2.
     let u = mad(-2.0, g.beta2, 1.0);
     let lu = mul(cap_lambda, u);
     let b = mad(ib - g.gamma, h1, lu);
@@ -249,6 +255,8 @@ pub fn horner(k: &Cubic, z: Cx) -> (Cx, Cx) {
 /// `I_b s^3 + (eta + i B0) s^2 + (C0 - i lambda eta) s + i D0`.
 #[inline(always)]
 pub fn cubic_coefficients_s(g: &Groups, lambda: f32, ib: f32) -> Cubic {
+    // §3b in s, with q = r + rho, p = 1 + rho, E = beta2 q - beta1 p, G = E + beta2 q:
+    // I_b s^3 + (eta + i B0) s^2 + (C0 - i lambda eta) s + i D0 = 0.
     let q = g.r + g.rho;
     let p = 1.0 + g.rho;
     let e = mad(g.beta2, q, -mul(g.beta1, p));
@@ -378,6 +386,7 @@ pub fn dominant(k: &Cubic, ks: &Cubic, z: &[Cx; 3], lambda: f32) -> LinearModeF3
         && finite(z[1].im)
         && finite(z[2].re)
         && finite(z[2].im);
+    // §3b: the dominant mode is the root with the largest real part; s = i lambda + w.
     let up1 = z[1].re > z[0].re;
     let wr = select(up1, z[1].re, z[0].re);
     let wi = select(up1, z[1].im, z[0].im);
@@ -389,6 +398,7 @@ pub fn dominant(k: &Cubic, ks: &Cubic, z: &[Cx; 3], lambda: f32) -> LinearModeF3
     let sp = polish_s(ks, s0);
     let re_s = select(near0, sp.re, s0.re);
     let im_s = select(near0, sp.im, s0.im);
+    // §3b: T_lin = -1/Re s, P_lin = 2 pi/|Im s|.
     let t_lin_tau = select(re_s == 0.0, f32::INFINITY, div(-1.0, re_s));
     let p_lin_tau = select(im_s == 0.0, f32::INFINITY, div(TAU, im_s.abs()));
     LinearModeF32 {
@@ -425,6 +435,7 @@ fn cubic_words(m: &LinearModeF32, rw: f32, sink_flags: u32) -> [u32; 7] {
         select(dg, nan, mul(m.t_lin_tau, rw)),
         select(dg, nan, mul(m.p_lin_tau, rw)),
     ];
+    // The cubic's stability (Re s < 0) against Eq. 6's (the energy-sink STABLE bit).
     let stable = m.re_s < 0.0;
     let sink_stable = (sink_flags & es::flags::STABLE) != 0;
     let fl = (sink_flags & flags::COPIED_MASK)
