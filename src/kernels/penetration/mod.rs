@@ -1,264 +1,25 @@
-//! Kernel `penetration`: the f32 twin of the rigid-sphere penetration model of
-//! `docs/penetration.md` (f64 reference: [`crate::model::penetration`]): sampling, locking
-//! state, cavity-expansion coefficients, shallow and deep phases, terminal depth and the limit
-//! states. Twin of `shaders/penetration.wgsl`: the same functions in the same order, built only
-//! from [`crate::exact`] and written once over [`Real`] (`f32` for one sample, [`Lanes`] for the
-//! CPU fast path). Record: the inputs in slot order, then [`OUTPUT_NAMES`], then one flag word
-//! ([`flags`]). The twins of functions the exact op set lacks, the quadrature, the invalid
-//! records and the compiler guard: `docs/penetration.md` §11.
+//! Kernel `penetration`: the f32 twin of the rigid-sphere penetration model (f64 reference:
+//! [`crate::model::penetration`]), so that a sample's record is bit-identical on the CPU and the
+//! GPU. This file is the twin of `shaders/penetration.wgsl`: the same functions in the same order,
+//! built only from [`crate::exact`] and written once over [`Real`] (`f32` for one sample,
+//! [`Lanes`] for the CPU fast path). What both twins share is in [`layout`], a study's kernel in
+//! [`setup`]. The numerics (the functions the exact op set lacks, the quadrature, the invalid
+//! records, the compiler guard): `docs/penetration.md` §11.
+
+pub mod layout;
+pub mod setup;
 
 use crate::exact::consts::{EXP_P3, EXP_P4, EXP_P5, EXP_P6, EXP_P7};
-use crate::exact::{
-    Lanes, Mask, Real, div, exp, finite, hex_f32, horner, ln, mad, mul, select, sqrt,
-};
+use crate::exact::{Lanes, Mask, Real, div, exp, finite, horner, ln, mad, mul, select, sqrt};
 use crate::kernels::common::{KernelParams, sample_inputs};
-use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
 use crate::sampling::dist::Descriptor;
-use std::fmt;
-
-/// Input slots without the optional shear modulus.
-pub const N_BASE_INPUTS: usize = 11;
-/// Input slots with the optional shear modulus `G` (slot 11).
-pub const MAX_INPUTS: usize = 12;
-/// Input names in slot order; `G` is optional.
-pub const INPUT_NAMES: [&str; MAX_INPUTS] = [
-    "D", "rho_p", "rho", "Y", "E", "Et", "C0", "S", "C0p", "Sp", "V", "G",
-];
-/// Input units in slot order.
-pub const INPUT_UNITS: [&str; MAX_INPUTS] = [
-    "m", "kg/m^3", "kg/m^3", "Pa", "Pa", "Pa", "m/s", "-", "m/s", "-", "m/s", "Pa",
-];
-
-/// Output names, in record order after the inputs (the flag word follows them).
-pub const OUTPUT_NAMES: [&str; 11] = [
-    "u_p",
-    "eps_l",
-    "rho_l",
-    "B1",
-    "B2",
-    "p_s",
-    "mu",
-    "v0",
-    "q_t",
-    "q_t_over_D",
-    "shallow_stop",
-];
-/// Output units, in record order.
-pub const OUTPUT_UNITS: [&str; 11] = [
-    "m/s", "-", "kg/m^3", "-", "-", "Pa", "-", "m/s", "m", "-", "-",
-];
-/// Output words after the inputs: the 11 outputs and the flag word.
-pub const N_OUTPUTS: usize = 12;
-
-/// Flag bits of the last word of a record.
-pub mod flags {
-    /// Limit state: `q_t > h` (penetration deeper than the plate thickness; only with `h > 0`).
-    pub const DEPTH_EXCEEDS_H: u32 = 1 << 0;
-    /// Perforation proxy: `q_t > perforation_factor * h` (only with a factor > 0).
-    pub const PERFORATION: u32 = 1 << 1;
-    /// Spall proxy: `q_t > spall_factor * h` (only with a factor > 0).
-    pub const SPALL: u32 = 1 << 2;
-    /// Informational: the sphere stops within the shallow phase (`q_t < D/2`).
-    pub const SHALLOW_STOP: u32 = 1 << 3;
-    /// First invalid-input bit; rule `i` of [`super::INVALID_RULES`] is bit `INVALID_SHIFT + i`.
-    pub const INVALID_SHIFT: u32 = 8;
-    /// All invalid-input bits.
-    pub const INVALID_MASK: u32 = ((1 << super::INVALID_RULES.len()) - 1) << INVALID_SHIFT;
-}
-
-/// The rules whose violation makes a sample meaningless (bit `flags::INVALID_SHIFT + i`); the
-/// first twelve are the input slots (a finite value with the stated sign), as in the f64 model's
-/// validation, and every failing slot sets its bit. Rule 12 is checked only when the slots pass,
-/// rule 13 only when rules 0-12 pass, so no flag depends on arithmetic with NaN or inf.
-pub const INVALID_RULES: [&str; 14] = [
-    "D > 0",
-    "rho_p > 0",
-    "rho > 0",
-    "Y > 0",
-    "E > 0",
-    "Et >= 0",
-    "C0 > 0",
-    "S > 0",
-    "C0p > 0",
-    "Sp > 0",
-    "V > 0",
-    "G > 0",
-    "eps_l < 1 (the Hugoniot locking state; possible only with S < 1)",
-    "results finite in f32 (input magnitudes overflow; check units)",
-];
-/// Bit index (after `INVALID_SHIFT`) of the locking-strain rule.
-const RULE_EPS: u32 = 12;
-/// Bit index (after `INVALID_SHIFT`) of the finite-results rule.
-const RULE_FINITE: u32 = 13;
-
-/// Locking-mode codes of the uniform.
-pub const LOCK_IMPEDANCE: u32 = 0;
-pub const LOCK_RIGID: u32 = 1;
-pub const LOCK_SPHERE: u32 = 2;
-pub const LOCK_INCOMPRESSIBLE: u32 = 3;
-pub const LOCK_GIVEN: u32 = 4;
-/// Force-model codes of the uniform.
-pub const FORCE_PROJECTED: u32 = 0;
-pub const FORCE_COSINE: u32 = 1;
-
-/// RK4 steps over `zeta` in `[0, 1]` of the cosine shallow phase: a power of two, so that
-/// `h = 1/N` and every `zeta = h * step` are exact. f32 rounding, not truncation (~1e-11),
-/// dominates at this count.
-pub const COSINE_RK4_STEPS: u32 = 256;
-const _: () = assert!(
-    consts::PEN_COSINE_H * COSINE_RK4_STEPS as f32 == 1.0,
-    "PEN_COSINE_H must be 1/COSINE_RK4_STEPS"
-);
-/// Largest number of bisection halvings (the loop stops when the midpoint hits an end point,
-/// after ~25 halvings unless the root is tiny).
-pub const BISECTION_STEPS: u32 = 64;
-/// Newton steps of the `sphere` locking cubic (quadratic convergence from `min(V/C0, 1)`).
-pub const SPHERE_NEWTON_STEPS: u32 = 8;
-
-/// Kernel-specific f32 constants, emitted into the WGSL module as exact hex floats by
-/// [`wgsl_constants`] (the global table `exact::consts` is not touched).
-pub mod consts {
-    /// 1/8! and 1/9!, the top coefficients of `expm1` (1/3! .. 1/7! come from `exact::consts`).
-    pub const PEN_INV_FACT8: f32 = (1.0 / 40_320.0) as f32;
-    pub const PEN_INV_FACT9: f32 = (1.0 / 362_880.0) as f32;
-    /// pi^2/6 = Li2(1).
-    pub const PEN_PI2_6: f32 = (std::f64::consts::PI * std::f64::consts::PI / 6.0) as f32;
-    /// 1/3, 2/3, 4/3, 4/9 and 1/6.
-    pub const PEN_THIRD: f32 = (1.0 / 3.0) as f32;
-    pub const PEN_TWO_THIRDS: f32 = (2.0 / 3.0) as f32;
-    pub const PEN_FOUR_THIRDS: f32 = (4.0 / 3.0) as f32;
-    pub const PEN_FOUR_NINTHS: f32 = (4.0 / 9.0) as f32;
-    pub const PEN_SIXTH: f32 = (1.0 / 6.0) as f32;
-    /// 2^-90, 2^90 and 2^-30: `cbrt` scales arguments below 2^-90 by 2^90 and its result
-    /// by 2^-30 (exact).
-    pub const PEN_TWO_M90: f32 = f32::from_bits(0x1280_0000);
-    pub const PEN_TWO_P90: f32 = f32::from_bits(0x6C80_0000);
-    pub const PEN_TWO_M30: f32 = f32::from_bits(0x3080_0000);
-    /// Step `h = 1/COSINE_RK4_STEPS` of the cosine shallow phase (2^-8, exact).
-    pub const PEN_COSINE_H: f32 = f32::from_bits(0x3B80_0000);
-
-    /// Li2 power-series coefficients 1/n^2, n = 1..=20 (f32: the tail after 20 terms is below
-    /// 1e-8 of Li2(x) for x <= 1/2).
-    pub const PEN_LI2_C: [f32; 20] = {
-        let mut c = [0.0f32; 20];
-        let mut n = 0;
-        while n < 20 {
-            let k = (n + 1) as f64;
-            c[n] = (1.0 / (k * k)) as f32;
-            n += 1;
-        }
-        c
-    };
-
-    /// Coefficients `2/(4n^2 - 1)`, n = 1..=20, of the series of `j(1; mu)` in
-    /// `x = mu/(1 + mu)` ([`super::j_one`]); after 20 terms the tail is below 1e-8 of `j` for
-    /// `x <= 1/2`.
-    pub const PEN_J1_C: [f32; 20] = {
-        let mut c = [0.0f32; 20];
-        let mut n = 0;
-        while n < 20 {
-            let k = (n + 1) as f64;
-            c[n] = (2.0 / (4.0 * k * k - 1.0)) as f32;
-            n += 1;
-        }
-        c
-    };
-
-    /// 16-point Gauss-Legendre rule on [0, 1], nodes in ascending order (computed in 50-digit
-    /// arithmetic, rounded once to f64 here and once to f32).
-    const GL_X64: [f64; 16] = [
-        0.005_299_532_504_175_033,
-        0.027_712_488_463_383_71,
-        0.067_184_398_806_084_12,
-        0.122_297_795_822_498_49,
-        0.191_061_877_798_678_11,
-        0.270_991_611_171_386_3,
-        0.359_198_224_610_370_54,
-        0.452_493_745_081_181_3,
-        0.547_506_254_918_818_8,
-        0.640_801_775_389_629_5,
-        0.729_008_388_828_613_7,
-        0.808_938_122_201_321_9,
-        0.877_702_204_177_501_6,
-        0.932_815_601_193_915_8,
-        0.972_287_511_536_616_3,
-        0.994_700_467_495_825,
-    ];
-    const GL_W64: [f64; 8] = [
-        0.013_576_229_705_877_048,
-        0.031_126_761_969_323_947,
-        0.047_579_255_841_246_39,
-        0.062_314_485_627_766_94,
-        0.074_797_994_408_288_37,
-        0.084_578_259_697_501_27,
-        0.091_301_707_522_461_79,
-        0.094_725_305_227_534_25,
-    ];
-    /// The Gauss-Legendre nodes on [0, 1] in f32.
-    pub const PEN_GL_X: [f32; 16] = {
-        let mut a = [0.0f32; 16];
-        let mut i = 0;
-        while i < 16 {
-            a[i] = GL_X64[i] as f32;
-            i += 1;
-        }
-        a
-    };
-    /// Weights of [`PEN_GL_X`] (symmetric: weight `k` belongs to nodes `k` and `15 - k`).
-    pub const PEN_GL_W: [f32; 8] = {
-        let mut a = [0.0f32; 8];
-        let mut i = 0;
-        while i < 8 {
-            a[i] = GL_W64[i] as f32;
-            i += 1;
-        }
-        a
-    };
-
-    /// Every constant by its WGSL name.
-    pub fn table() -> Vec<(String, f32)> {
-        let mut t: Vec<(String, f32)> = [
-            ("PEN_INV_FACT8", PEN_INV_FACT8),
-            ("PEN_INV_FACT9", PEN_INV_FACT9),
-            ("PEN_PI2_6", PEN_PI2_6),
-            ("PEN_THIRD", PEN_THIRD),
-            ("PEN_TWO_THIRDS", PEN_TWO_THIRDS),
-            ("PEN_FOUR_THIRDS", PEN_FOUR_THIRDS),
-            ("PEN_FOUR_NINTHS", PEN_FOUR_NINTHS),
-            ("PEN_SIXTH", PEN_SIXTH),
-            ("PEN_TWO_M90", PEN_TWO_M90),
-            ("PEN_TWO_P90", PEN_TWO_P90),
-            ("PEN_TWO_M30", PEN_TWO_M30),
-            ("PEN_COSINE_H", PEN_COSINE_H),
-        ]
-        .iter()
-        .map(|(n, v)| ((*n).to_owned(), *v))
-        .collect();
-        for (i, c) in PEN_LI2_C.iter().enumerate() {
-            t.push((format!("PEN_LI2_C{}", i + 1), *c));
-        }
-        for (i, c) in PEN_J1_C.iter().enumerate() {
-            t.push((format!("PEN_J1_C{}", i + 1), *c));
-        }
-        for (i, x) in PEN_GL_X.iter().enumerate() {
-            t.push((format!("PEN_GL_X{}", i + 1), *x));
-        }
-        for (i, w) in PEN_GL_W.iter().enumerate() {
-            t.push((format!("PEN_GL_W{}", i + 1), *w));
-        }
-        t
-    }
-}
-use consts::*;
-
-/// WGSL `const` declarations of this kernel's constants (exact hex floats).
-pub fn wgsl_constants() -> String {
-    let mut s = String::from("// Generated from src/kernels/penetration.rs: exact bit patterns.\n");
-    for (name, v) in consts::table() {
-        s.push_str(&format!("const {name}: f32 = {};\n", hex_f32(v)));
-    }
-    s
-}
+use layout::consts::*;
+use layout::{
+    BISECTION_STEPS, COSINE_RK4_STEPS, FORCE_COSINE, LOCK_GIVEN, LOCK_IMPEDANCE, LOCK_RIGID,
+    LOCK_SPHERE, MAX_INPUTS, N_BASE_INPUTS, N_OUTPUTS, RULE_EPS, RULE_FINITE, SPHERE_NEWTON_STEPS,
+    flags,
+};
+use setup::PenetrationConsts;
 
 // ---------------------------------------------------------------------------------------------
 // Functions the exact op set lacks.
@@ -366,6 +127,7 @@ pub fn li2_complement<R: Real>(x: R) -> R {
 #[inline(always)]
 pub fn impedance_match<R: Real>(rho: R, c0: R, s: R, rho_p: R, c0p: R, sp: R, v: R) -> R {
     let k = R::splat;
+    // §0 step 1 (§3): the planar impedance match u_p = 2c/(b + sqrt(b^2 + 4ac)).
     let rps = mul(rho_p, sp);
     let a = mad(rho, s, -rps);
     let b = mad(rps + rps, v, mad(rho, c0, mul(rho_p, c0p)));
@@ -382,6 +144,7 @@ pub fn impedance_match<R: Real>(rho: R, c0: R, s: R, rho_p: R, c0p: R, sp: R, v:
 #[inline(always)]
 pub fn sphere_particle_velocity<R: Real>(c0: R, s: R, v: R) -> R {
     let k = R::splat;
+    // §3, option sphere: Newton on S lam^3 + (C0/V) lam - 1 = 0, then u_p = lam^2 V.
     let q = div(c0, v);
     let start = div(v, c0);
     let mut lam = select(start.lt(k(1.0)), start, k(1.0));
@@ -409,6 +172,7 @@ pub fn locking_state<R: Real>(pc: &PenetrationConsts, x: &Inputs<R>) -> (R, R) {
         if mode == LOCK_SPHERE {
             u_p = sphere_particle_velocity(x.c0, x.s, x.v);
         }
+        // §0 step 2 (§3): eps_l = u_p/(C0 + S u_p).
         eps = div(u_p, mad(x.s, u_p, x.c0));
     }
     if mode == LOCK_GIVEN {
@@ -436,6 +200,7 @@ pub struct Cavity<R = f32> {
 #[inline(always)]
 pub fn plastic_shell<R: Real>(x: R, y: R, et: R) -> R {
     let c = R::splat;
+    // §4.5: (2Y/3) ln(1/x) + (4Et/9) (pi^2/6 - Li2(x)).
     mad(
         mul(y, c(PEN_TWO_THIRDS)),
         -ln(x),
@@ -447,6 +212,8 @@ pub fn plastic_shell<R: Real>(x: R, y: R, et: R) -> R {
 /// locked-elastic zone `(4G/3)[Li2(x_b) - Li2(eps)]`.
 #[inline(always)]
 pub fn static_pressure<R: Real>(eps: R, x_b: R, y: R, g: R, et: R) -> R {
+    // §0 step 4 (§4.5): p_s, the plastic shell alone when eps_l >= x_b, else with the
+    // locked-elastic zone (4G/3) [Li2(x_b) - Li2(eps_l)].
     crate::select_lazy!(eps.ge(x_b), plastic_shell(eps, y, et), {
         mad(
             mul(g, R::splat(PEN_FOUR_THIRDS)),
@@ -460,9 +227,11 @@ pub fn static_pressure<R: Real>(eps: R, x_b: R, y: R, g: R, et: R) -> R {
 #[inline(always)]
 pub fn cavity<R: Real>(eps: R, y: R, g: R, et: R) -> Cavity<R> {
     let c = R::splat;
+    // §0 step 3: lam = eps_l^(1/3), B1 = 1/(1 + lam + lam^2), B2 = 1.5 B1 + lam/2.
     let lam = cbrt(eps);
     let b1 = div(c(1.0), mad(lam, lam, c(1.0) + lam));
     let b2 = mad(c(1.5), b1, c(0.5) * lam);
+    // §0 step 4: x_b = 1 - exp(-Y/(2G)) (§4.4), then p_s.
     let x_b = -expm1(-div(y, c(2.0) * g));
     let p_s = static_pressure(eps, x_b, y, g, et);
     Cavity {
@@ -479,6 +248,7 @@ pub fn cavity<R: Real>(eps: R, y: R, g: R, et: R) -> Cavity<R> {
 #[inline(always)]
 pub fn j_integral<R: Real>(zeta: R, mu: R) -> R {
     let c = R::splat;
+    // §0 step 5 (§5.1): j(zeta; mu) = int_0^zeta s/(1 + mu s) dz, s = z(2 - z).
     let mut acc = c(0.0);
     for k in 0..16 {
         let z = mul(zeta, c(PEN_GL_X[k]));
@@ -498,6 +268,7 @@ pub fn j_integral<R: Real>(zeta: R, mu: R) -> R {
 #[inline(always)]
 pub fn j_one<R: Real>(mu: R) -> R {
     let c = R::splat;
+    // §5.1: j(1; mu), the energy integral of the whole shallow phase.
     let y = div(c(1.0), c(1.0) + mu);
     let x = mul(mu, y);
     crate::select_lazy!(x.le(c(0.5)), mul(y, horner(&PEN_J1_C, x)), {
@@ -543,13 +314,17 @@ pub struct Penetration<R: Real = f32> {
 #[inline(always)]
 pub fn projected<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
     let c = R::splat;
+    // §0 step 5 (§5.1): L = ln(1 + K V^2/p_s), E_R = (3K/(2 rho_p)) j(1; mu).
     let rate = mul(c(1.5), div(k, rho_p));
     let l = log1p(div(mul(k, mul(v, v)), p_s));
     let e_r = mul(rate, j_one(mu));
     let deep = l.gt(e_r);
     let excess = l - e_r;
+    // Deep (L > E_R): v0^2 = (p_s/K) (exp(L - E_R) - 1),
+    // q_t/D = 1/2 + (rho_p (1 + mu)/(3K)) (L - E_R).
     let v0 = sqrt(mul(div(p_s, k), expm1(excess)));
     let q_deep = mad(div(mul(rho_p, c(1.0) + mu), c(3.0) * k), excess, c(0.5));
+    // Shallow (L <= E_R): q_t/D = zeta*/2, where (3K/(2 rho_p)) j(zeta*; mu) = L.
     let goal = div(l, rate);
     let zeta = c(0.0).patch(!deep, |i| bisect_j(goal.lane(i), mu.lane(i)));
     Penetration {
@@ -565,6 +340,8 @@ pub fn projected<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R>
 #[inline(always)]
 pub fn cosine_slope<R: Real>(z: R, w: R, sr: R, dr: R, mu: R) -> R {
     let k = R::splat;
+    // §5.3: du/dzeta = -(3/(2 rho_p)) [p_s (1-c^2) + (rho B2/2)(1-c^4) u]/(1 + mu_c (1-c^3)),
+    // here in w = u/V^2.
     let c = k(1.0) - z;
     let cap2 = mul(z, k(2.0) - z);
     let cap3 = mul(z, mad(z, z - k(3.0), k(3.0)));
@@ -614,6 +391,8 @@ pub fn cosine<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
     let v2 = mul(v, v);
     let sr = div(mul(c(1.5), p_s), mul(rho_p, v2));
     let dr = mul(c(0.75), div(k, rho_p));
+    // §5.3 shallow phase: from w(0) = 1 (u(0) = V^2) to zeta = 1, or to the stop,
+    // q_t/D = zeta/2.
     let h = PEN_COSINE_H;
     let mut w = c(1.0);
     let mut stopped = <R::Mask as Mask>::splat(false);
@@ -630,6 +409,7 @@ pub fn cosine<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R> {
             break;
         }
     }
+    // §5.3 deep phase: q_t/D = 1/2 + (2 rho_p (1 + mu_c)/(3K)) ln(1 + K v0^2/(2 p_s)).
     let v0_sq = mul(w, v2);
     let coef = div(mul(c(2.0) * rho_p, c(1.0) + mu), c(3.0) * k);
     let deep = mul(coef, log1p(div(mul(k, v0_sq), c(2.0) * p_s)));
@@ -716,7 +496,7 @@ pub fn inputs<R: Real>(x: &[R; MAX_INPUTS], n_inputs: usize) -> (Inputs<R>, R::B
 /// All outputs of one sample plus the flag word.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outputs<R: Real = f32> {
-    /// In [`OUTPUT_NAMES`] order.
+    /// In [`OUTPUT_NAMES`](layout::OUTPUT_NAMES) order.
     pub values: [R; 11],
     /// [`flags`] bits.
     pub flags: R::Bits,
@@ -729,14 +509,19 @@ pub fn model<R: Real>(pc: &PenetrationConsts, x: &[R; MAX_INPUTS], n_inputs: usi
     let c = R::splat;
     let (inp, mut bad, mut ok) = inputs(x, n_inputs);
     let sh = flags::INVALID_SHIFT;
+    // §3: locking state (steps 1-2).
     let (u_p, eps) = locking_state(pc, &inp);
     // Rules 12 and 13 are checked only for valid inputs: on invalid inputs they would depend on
     // arithmetic with NaN and inf, which GPU compilers may treat differently.
     let eps_ok = eps.ge(c(0.0)) & eps.lt(c(1.0));
     bad = bad | R::bit(ok & !eps_ok, sh + RULE_EPS);
     ok = ok & eps_ok;
+    // §3: rho_l = rho/(1 - eps_l).
     let rho_l = div(inp.rho, c(1.0) - eps);
+    // §4.5: cavity-pressure coefficients (steps 3-4).
     let cav = cavity(eps, inp.y, inp.g, inp.et);
+    // §5: added mass, shallow and deep phases (step 5). mu = (3/4) B1 rho/rho_p (projected,
+    // §5.1) or B1 rho/(2 rho_p) (cosine, §5.3), 0 without the B1 term; K = rho B2.
     let ratio = div(inp.rho, inp.rho_p);
     let coef = if pc.force == FORCE_COSINE { 0.5 } else { 0.75 };
     let mu = if pc.added_mass != 0 {
@@ -783,6 +568,7 @@ pub fn model<R: Real>(pc: &PenetrationConsts, x: &[R; MAX_INPUTS], n_inputs: usi
     ];
     let q = values[8];
     let mut fl = bad | R::bit(ok & pen.shallow, 3);
+    // §10: the limit states q_t > h and the perforation and spall proxies q_t > h/k.
     for (bit, h) in [(0, pc.h), (1, pc.h_perforation), (2, pc.h_spall)] {
         if h > 0.0 {
             fl = fl | R::bit(ok & q.gt(c(h)), bit);
@@ -836,248 +622,4 @@ pub fn eval_lanes(
         *cols.column(n + w) = v.0.map(f32::to_bits);
     }
     *cols.column(n + N_OUTPUTS - 1) = o.flags.0;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Study constants and the kernel.
-
-/// Limit-state thresholds of a study (SI, m); 0 switches a limit state off.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LimitState {
-    /// Plate thickness `h` (m): flag bit 0 is `q_t > h`.
-    pub h: f64,
-    /// Perforation proxy factor `f` (-): flag bit 1 is `q_t > f h` (e.g. 1/1.8).
-    pub perforation_factor: f64,
-    /// Spall proxy factor `f` (-): flag bit 2 is `q_t > f h` (e.g. 1/3).
-    pub spall_factor: f64,
-}
-
-/// Study constants of this kernel beyond the common ones (f32 bits in the uniform).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PenetrationConsts {
-    /// One of the `LOCK_*` codes.
-    pub locking: u32,
-    /// Locking strain of `LOCK_GIVEN` (-), in [0, 1); 0 otherwise.
-    pub eps_given: f32,
-    /// One of the `FORCE_*` codes.
-    pub force: u32,
-    /// 1 keeps the added mass (the B1 term), 0 drops it.
-    pub added_mass: u32,
-    /// Threshold of flag bit 0 (m); 0 = off.
-    pub h: f32,
-    /// Threshold of flag bit 1, `perforation_factor * h` rounded once from f64 (m); 0 = off.
-    pub h_perforation: f32,
-    /// Threshold of flag bit 2, `spall_factor * h` rounded once from f64 (m); 0 = off.
-    pub h_spall: f32,
-}
-
-/// A kernel set-up the kernel cannot run with; each message names the field and the value.
-#[derive(Debug, Clone, PartialEq)]
-pub enum SetupError {
-    /// Not 11 (or 12, with `G`) input distributions.
-    InputCount {
-        /// Number of descriptors given.
-        got: usize,
-    },
-    /// `LockingMode::Given(eps_l)` outside [0, 1).
-    GivenLockingStrain {
-        /// The value.
-        value: f64,
-    },
-    /// A limit-state field that is not a finite number >= 0.
-    LimitState {
-        /// `limit_state.h`, `limit_state.perforation_factor` or `limit_state.spall_factor`.
-        field: &'static str,
-        /// The value.
-        value: f64,
-    },
-}
-
-impl fmt::Display for SetupError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::InputCount { got } => write!(
-                f,
-                "inputs: {got} distributions: the penetration kernel takes 11 \
-                 (D, rho_p, rho, Y, E, Et, C0, S, C0p, Sp, V) or 12 (with G)"
-            ),
-            Self::GivenLockingStrain { value } => {
-                write!(
-                    f,
-                    "options.eps_l: {value}: must be a finite number in [0, 1)"
-                )
-            }
-            Self::LimitState { field, value } => {
-                write!(
-                    f,
-                    "{field}: {value}: must be a finite number >= 0 (0 = off)"
-                )
-            }
-        }
-    }
-}
-
-impl std::error::Error for SetupError {}
-
-impl PenetrationConsts {
-    /// The kernel constants of the model options and limit state.
-    ///
-    /// # Errors
-    /// [`SetupError`] for a given locking strain outside [0, 1) or a limit-state field that is
-    /// negative or not finite.
-    pub fn new(options: &Options, limits: &LimitState) -> Result<Self, SetupError> {
-        let (locking, eps_given) = match options.locking {
-            LockingMode::Impedance => (LOCK_IMPEDANCE, 0.0),
-            LockingMode::Rigid => (LOCK_RIGID, 0.0),
-            LockingMode::Sphere => (LOCK_SPHERE, 0.0),
-            LockingMode::Incompressible => (LOCK_INCOMPRESSIBLE, 0.0),
-            LockingMode::Given(e) => {
-                // The f32 value must be < 1 too.
-                if !((0.0..1.0).contains(&e) && (e as f32) < 1.0) {
-                    return Err(SetupError::GivenLockingStrain { value: e });
-                }
-                (LOCK_GIVEN, e as f32)
-            }
-        };
-        for (field, value) in [
-            ("limit_state.h", limits.h),
-            ("limit_state.perforation_factor", limits.perforation_factor),
-            ("limit_state.spall_factor", limits.spall_factor),
-        ] {
-            if !(value.is_finite() && value >= 0.0 && (value as f32).is_finite()) {
-                return Err(SetupError::LimitState { field, value });
-            }
-        }
-        let (h_perf, h_spall) = (
-            limits.perforation_factor * limits.h,
-            limits.spall_factor * limits.h,
-        );
-        if !(h_perf as f32).is_finite() || !(h_spall as f32).is_finite() {
-            return Err(SetupError::LimitState {
-                field: "limit_state.h",
-                value: limits.h,
-            });
-        }
-        Ok(Self {
-            locking,
-            eps_given,
-            force: match options.force {
-                ForceModel::Projected => FORCE_PROJECTED,
-                ForceModel::Cosine => FORCE_COSINE,
-            },
-            added_mass: u32::from(options.added_mass == AddedMass::Included),
-            h: limits.h as f32,
-            h_perforation: h_perf as f32,
-            h_spall: h_spall as f32,
-        })
-    }
-}
-
-/// The penetration kernel of one study: constants and input distributions.
-#[derive(Debug, Clone)]
-pub struct PenetrationKernel {
-    /// Philox key and stream.
-    pub kp: KernelParams,
-    /// Model options and thresholds.
-    pub pc: PenetrationConsts,
-    /// One descriptor per input slot, in slot order (11, or 12 with `G`).
-    pub dists: Vec<Descriptor>,
-    bytes: Vec<u8>,
-}
-
-impl PenetrationKernel {
-    /// A kernel over `dists` (slot order `D, rho_p, rho, Y, E, Et, C0, S, C0p, Sp, V[, G]`).
-    ///
-    /// # Errors
-    /// [`SetupError`] for a wrong number of distributions, a given locking strain outside
-    /// [0, 1) or a bad limit-state field.
-    pub fn new(
-        kp: KernelParams,
-        dists: Vec<Descriptor>,
-        options: &Options,
-        limits: &LimitState,
-    ) -> Result<Self, SetupError> {
-        if dists.len() != N_BASE_INPUTS && dists.len() != MAX_INPUTS {
-            return Err(SetupError::InputCount { got: dists.len() });
-        }
-        let pc = PenetrationConsts::new(options, limits)?;
-        let bytes = bytemuck::cast_slice(&dists).to_vec();
-        Ok(Self {
-            kp,
-            pc,
-            dists,
-            bytes,
-        })
-    }
-
-    /// Names of the record's words: inputs, outputs, `flags`.
-    pub fn column_names(&self) -> Vec<&'static str> {
-        let mut v: Vec<&'static str> = INPUT_NAMES[..self.dists.len()].to_vec();
-        v.extend_from_slice(&OUTPUT_NAMES);
-        v.push("flags");
-        v
-    }
-}
-
-/// The complete WGSL module of this kernel (as [`crate::kernels::Kernel::shader_source`]).
-pub fn module_source() -> String {
-    let mut kernel = wgsl_constants();
-    kernel.push_str(include_str!("../../shaders/penetration.wgsl"));
-    crate::shaders::module(&kernel)
-}
-
-impl crate::kernels::Kernel for PenetrationKernel {
-    fn name(&self) -> &'static str {
-        "penetration"
-    }
-    fn shader_source(&self) -> String {
-        module_source()
-    }
-    fn record_words(&self) -> usize {
-        self.dists.len() + N_OUTPUTS
-    }
-    fn uniform(&self, base: u64, count: u32) -> [u32; 16] {
-        [
-            self.kp.key[0],
-            self.kp.key[1],
-            0,
-            self.dists.len() as u32,
-            base as u32,
-            (base >> 32) as u32,
-            count,
-            self.record_words() as u32,
-            self.kp.stream,
-            self.pc.locking,
-            self.pc.force,
-            self.pc.added_mass,
-            self.pc.eps_given.to_bits(),
-            self.pc.h.to_bits(),
-            self.pc.h_perforation.to_bits(),
-            self.pc.h_spall.to_bits(),
-        ]
-    }
-    fn storage(&self) -> &[u8] {
-        &self.bytes
-    }
-    fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        eval(&self.kp, &self.pc, &self.dists, index, out);
-    }
-    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
-        crate::lanes::with_simd(self, first, cols);
-    }
-}
-
-impl crate::lanes::LaneBlock for PenetrationKernel {
-    #[inline(always)]
-    fn words(&self) -> usize {
-        self.dists.len().min(MAX_INPUTS) + N_OUTPUTS
-    }
-    #[inline(always)]
-    fn one(&self, index: u64, rec: &mut [u32]) {
-        eval(&self.kp, &self.pc, &self.dists, index, rec);
-    }
-    #[inline(always)]
-    fn lanes(&self, base: u64, cols: crate::lanes::LaneColumns<'_>) {
-        eval_lanes(&self.kp, &self.pc, &self.dists, base, cols);
-    }
 }
