@@ -10,30 +10,12 @@ use crate::model::dualspin::sim::{self, SimOptions, SimResult, Status};
 impl Groups32 {
     /// Round f64 groups to f32 (once, to nearest).
     pub fn from_f64(g: &Groups) -> Self {
-        Self {
-            alpha: g.alpha as f32,
-            beta1: g.beta1 as f32,
-            beta2: g.beta2 as f32,
-            gamma: g.gamma as f32,
-            rho: g.rho as f32,
-            r: g.r as f32,
-            sigma: g.sigma as f32,
-            eta: g.eta as f32,
-        }
+        g.map(|v| v as f32)
     }
 
     /// The same values in f64 (exact), for the host-side precompute.
     pub fn to_f64(&self) -> Groups {
-        Groups {
-            alpha: f64::from(self.alpha),
-            beta1: f64::from(self.beta1),
-            beta2: f64::from(self.beta2),
-            gamma: f64::from(self.gamma),
-            rho: f64::from(self.rho),
-            r: f64::from(self.r),
-            sigma: f64::from(self.sigma),
-            eta: f64::from(self.eta),
-        }
+        self.map(f64::from)
     }
 }
 

@@ -19,42 +19,9 @@ use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};
 use crate::exact::{Real, atan2, finite, ln, mad, mul, rcp, select, sincos};
 use crate::model::dualspin::sim::SimOptions;
 
-/// The groups of one sample in f32 (Eqs. 2-4 plus gamma, §2), in the order of
-/// `model::dualspin::eom::Groups` (twin of WGSL `Groups32`; the f64 conversions are the host's,
-/// in `host.rs`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Groups32 {
-    pub alpha: f32,
-    pub beta1: f32,
-    pub beta2: f32,
-    pub gamma: f32,
-    pub rho: f32,
-    pub r: f32,
-    pub sigma: f32,
-    pub eta: f32,
-}
-
-impl Groups32 {
-    pub fn to_array(self) -> [f32; 8] {
-        [
-            self.alpha, self.beta1, self.beta2, self.gamma, self.rho, self.r, self.sigma, self.eta,
-        ]
-    }
-
-    fn from_array(a: [f32; 8]) -> Self {
-        let [alpha, beta1, beta2, gamma, rho, r, sigma, eta] = a;
-        Self {
-            alpha,
-            beta1,
-            beta2,
-            gamma,
-            rho,
-            r,
-            sigma,
-            eta,
-        }
-    }
-}
+/// The groups of one sample in f32 (Eqs. 2-4 plus gamma, §2), the twin of WGSL `Groups32`; the
+/// f64 conversions are the host's, in `host.rs`.
+pub type Groups32 = crate::model::dualspin::eom::Groups<f32>;
 
 /// The input record of one trajectory (twin of WGSL `Input`).
 #[derive(Debug, Clone, Copy, PartialEq)]

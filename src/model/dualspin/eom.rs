@@ -19,25 +19,55 @@ type V3 = [f64; 3];
 /// The state `(th2, th3, u1, u2, u3, u4, u5)`; see the module docs.
 pub type State = [f64; 7];
 
-/// The nondimensional groups of the paper (Eqs. 2-4) plus `gamma = M a b / J` (§2).
+/// The nondimensional groups of the paper (Eqs. 2-4) plus `gamma = M a b / J` (§2): `f64` in
+/// the models, `f32` in the coning kernel's input (`kernels::coning::Groups32`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Groups {
+pub struct Groups<F = f64> {
     /// `I / J = (A1 + B1) / J`, axial over transverse inertia.
-    pub alpha: f64,
+    pub alpha: F,
     /// `B1 / J`, rotor axial inertia.
-    pub beta1: f64,
+    pub beta1: F,
     /// `[B2 + M b (a + b)] / J`.
-    pub beta2: f64,
+    pub beta2: F,
     /// `M a b / J`, the one extra group the full model needs (§2); 0 puts the hinge at a mass centre.
-    pub gamma: f64,
+    pub gamma: F,
     /// `s / Omega`, the platform spin rate.
-    pub rho: f64,
+    pub rho: F,
     /// Apportioning factor: the bushing spins at `r Omega` relative to the platform.
-    pub r: f64,
+    pub r: F,
     /// `k / (J Omega^2)`, bending stiffness.
-    pub sigma: f64,
+    pub sigma: F,
     /// `c / (J Omega)`, bending damping.
-    pub eta: f64,
+    pub eta: F,
+}
+
+impl<F: Copy> Groups<F> {
+    /// Each group through `f`, in the field order.
+    pub fn map<G: Copy>(self, f: impl Fn(F) -> G) -> Groups<G> {
+        Groups::from_array(self.to_array().map(f))
+    }
+
+    /// The groups in the field order.
+    pub fn to_array(self) -> [F; 8] {
+        [
+            self.alpha, self.beta1, self.beta2, self.gamma, self.rho, self.r, self.sigma, self.eta,
+        ]
+    }
+
+    /// The groups from an array in the field order.
+    pub fn from_array(a: [F; 8]) -> Self {
+        let [alpha, beta1, beta2, gamma, rho, r, sigma, eta] = a;
+        Self {
+            alpha,
+            beta1,
+            beta2,
+            gamma,
+            rho,
+            r,
+            sigma,
+            eta,
+        }
+    }
 }
 
 /// Anything that gives `x' = f(x)` for the integrator (exact or bending-linearized model).
