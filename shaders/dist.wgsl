@@ -61,23 +61,36 @@ fn inv_norm_cdf(p: f32) -> f32 {
     return select(z, -z, neg);
 }
 
-fn dist_sample(d: Dist, u: f32) -> f32 {
+fn normal_quantile(t: f32, upper: bool) -> f32 {
+    let z = inv_norm_cdf(t);
+    return select(z, -z, upper);
+}
+
+fn dist_sample(d: Dist, t: f32, upper: bool) -> f32 {
     let p0 = d.p[0];
     let p1 = d.p[1];
     switch d.kind {
         case 0u: { return p0.x; }
-        case 1u: { return mad(u, p0.y, p0.x); }
-        case 2u: { return mad(p0.y, inv_norm_cdf(u), p0.x); }
-        case 3u: { return exp_e(mad(p0.y, inv_norm_cdf(u), p0.x)); }
+        case 1u: { return select(mad(t, p0.y, p0.x), p0.z - mul(t, p0.y), upper); }
+        case 2u: { return mad(p0.y, normal_quantile(t, upper), p0.x); }
+        case 3u: { return exp_e(mad(p0.y, normal_quantile(t, upper), p0.x)); }
         case 4u: {
-            let q = clamp(mad(u, p0.w, p0.z), P_MIN, P_MAX);
-            var z = inv_norm_cdf(q);
+            var z: f32;
+            if p1.w >= 0.0 {
+                let q = select(mad(t, p0.w, p0.z), mad(t, p0.w, p1.w), upper);
+                z = normal_quantile(clamp(q, P_MIN, P_MAX), upper);
+            } else {
+                let u = select(t, 1.0 - t, upper);
+                z = inv_norm_cdf(clamp(mad(u, p0.w, p0.z), P_MIN, P_MAX));
+            }
             z = select(z, -z, p1.x != 0.0);
             return clamp(mad(p0.y, z, p0.x), p1.y, p1.z);
         }
         case 5u: {
+            let u = select(t, 1.0 - t, upper);
+            let v = select(1.0 - t, t, upper);
             let left = u < p1.x;
-            let s = sqrt_e(mul(select(1.0 - u, u, left), select(p0.w, p0.z, left)));
+            let s = sqrt_e(mul(select(v, u, left), select(p0.w, p0.z, left)));
             return select(p0.y - s, p0.x + s, left);
         }
         default: { return f32_nan(); }

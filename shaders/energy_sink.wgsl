@@ -190,7 +190,7 @@ fn sink_record(local: u32) -> SinkRecord {
             words = philox_words(P.key, lo, hi, b, P.stream);
             block = b;
         }
-        x[i] = dist_sample(d, u01(words[d.slot % 4u]));
+        x[i] = draw_input(d, words, P.key, lo, hi, P.stream);
     }
     var bad = 0u;
     var g: Groups;

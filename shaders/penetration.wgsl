@@ -455,7 +455,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
             words = philox_words(P.key, lo, hi, b, P.stream);
             block = b;
         }
-        x[i] = dist_sample(d, u01(words[d.slot & 3u]));
+        x[i] = draw_input(d, words, P.key, lo, hi, P.stream);
     }
 
     var bad = 0u;

@@ -43,6 +43,20 @@ fn philox4x32_10(ctr: vec4<u32>, key: vec2<u32>) -> vec4<u32> {
     return philox_round(c, k);
 }
 
-fn u01(w: u32) -> f32 {
-    return f32((w >> 8u) | 1u) * TWO_M24;
+fn needs_refine(w: u32) -> bool {
+    return (w & 0x7FFFFFFFu) < REFINE_BELOW;
+}
+
+fn is_upper(w: u32) -> bool {
+    return (w >> 31u) != 0u;
+}
+
+// The tail mass in (0, 1/2] of word w, refined by w2 when needs_refine(w).
+fn tail_mass(w: u32, w2: u32) -> f32 {
+    let m = w & 0x7FFFFFFFu;
+    if m >= REFINE_BELOW {
+        return mul(f32(m >> 8u), TWO_M24) + mul(f32(((m & 0xFFu) << 1u) | 1u), TWO_M33);
+    }
+    let low = mul(f32(w2 >> 8u), TWO_M56) + mul(f32(((w2 & 0xFFu) << 1u) | 1u), TWO_M65);
+    return mul(f32(m), TWO_M32) + low;
 }

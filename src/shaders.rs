@@ -11,11 +11,13 @@ pub const PRELUDE: [&str; 4] = [
 
 /// The Philox constants of the generated table, by WGSL name (`sampling` sits above `exact`,
 /// so its constants join the table here).
-pub const PHILOX_CONSTANTS: [(&str, u32); 4] = [
+pub const PHILOX_CONSTANTS: [(&str, u32); 6] = [
     ("PHILOX_M0", crate::sampling::philox::M0),
     ("PHILOX_M1", crate::sampling::philox::M1),
     ("PHILOX_W0", crate::sampling::philox::W0),
     ("PHILOX_W1", crate::sampling::philox::W1),
+    ("REFINE_STREAM", crate::sampling::philox::REFINE_STREAM),
+    ("REFINE_BELOW", crate::sampling::philox::REFINE_BELOW),
 ];
 
 /// Constants (exact hex floats from `exact::consts`, Philox's words and `sampling::dist`'s

@@ -72,7 +72,7 @@ fn run_writes_summary_samples_and_resolved_study() {
         "human summary: {stdout}"
     );
     let summary: serde_json::Value = summary_of(&out);
-    assert_eq!(summary["rng"], "philox4x32-10/v2", "rng contract recorded");
+    assert_eq!(summary["rng"], "philox4x32-10/v3", "rng contract recorded");
     assert_eq!(summary["samples_done"], 3000, "all samples");
     let ls = &summary["limit_states"][0];
     let (k, n) = (

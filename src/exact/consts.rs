@@ -69,8 +69,13 @@ pub const PI: f32 = std::f32::consts::PI;
 pub const TAU: f32 = std::f32::consts::TAU;
 /// Smallest normal f32 (the subnormal threshold of `ln`).
 pub const F32_MIN_POSITIVE: f32 = f32::MIN_POSITIVE;
-/// 2^-24, the scale of the uniform map `u01`.
+/// 2^-24, 2^-32, 2^-33, 2^-56, 2^-65: the scales of the tail mass of a Philox word
+/// (`sampling::philox::tail_mass`).
 pub const TWO_M24: f32 = 5.960_464_5e-8;
+pub const TWO_M32: f32 = 2.328_306_4e-10;
+pub const TWO_M33: f32 = 1.164_153_2e-10;
+pub const TWO_M56: f32 = 1.387_778_8e-17;
+pub const TWO_M65: f32 = 2.710_505_4e-20;
 
 /// Every f32 constant that a shader may use, by its WGSL name.
 pub const CONSTANTS: &[(&str, f32)] = &[
@@ -116,6 +121,10 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("PI", PI),
     ("TAU", TAU),
     ("TWO_M24", TWO_M24),
+    ("TWO_M32", TWO_M32),
+    ("TWO_M33", TWO_M33),
+    ("TWO_M56", TWO_M56),
+    ("TWO_M65", TWO_M65),
     ("F32_MIN_POSITIVE", F32_MIN_POSITIVE),
 ];
 

@@ -4,7 +4,7 @@
 
 use crate::lanes::LANES;
 use crate::sampling::dist::{Descriptor, KIND_GIVEN, sample};
-use crate::sampling::philox::{draw, u01};
+use crate::sampling::philox::{REFINE_STREAM, draw, is_upper, needs_refine, tail_mass};
 
 /// Constants of every kernel: the Philox key of the study seed and the stream.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -16,8 +16,9 @@ pub struct KernelParams {
 }
 
 /// Draw the inputs of sample `index`: input `p` takes word `slot % 4` of Philox block
-/// `slot / 4`. One Philox call serves four consecutive slots. Inputs of kind `KIND_GIVEN`
-/// are read from `given` (row `index`) instead.
+/// `slot / 4`. One Philox call serves four consecutive slots; a word with too few tail bits
+/// takes the same word of the block in [`REFINE_STREAM`]. Inputs of kind `KIND_GIVEN` are read
+/// from `given` (row `index`) instead.
 #[inline(always)]
 pub fn sample_inputs(
     kp: &KernelParams,
@@ -39,13 +40,20 @@ pub fn sample_inputs(
             words = draw(kp.key, index, b, kp.stream);
             block = b;
         }
-        *xi = sample(d, u01(words[(d.slot % 4) as usize]));
+        let k = (d.slot % 4) as usize;
+        let w = words[k];
+        let w2 = if needs_refine(w) {
+            draw(kp.key, index, b, kp.stream | REFINE_STREAM)[k]
+        } else {
+            0
+        };
+        *xi = sample(d, tail_mass(w, w2), is_upper(w));
     }
 }
 
 /// [`sample_inputs`] for `LANES` consecutive samples from `first`, input-major: `x[p][l]` is
 /// input `p` of sample `first + l`. The same scalar transforms in the same order, arranged so
-/// the compiler can vectorize across samples.
+/// the compiler can vectorize across samples; the rare refinements are drawn lane by lane.
 #[inline(always)]
 pub fn sample_inputs_lanes(
     kp: &KernelParams,
@@ -80,7 +88,16 @@ pub fn sample_inputs_lanes(
             }
             block = b;
         }
-        let u = words[(d.slot % 4) as usize].map(u01);
-        crate::sampling::dist::sample_lanes(d, &u, xp);
+        let k = (d.slot % 4) as usize;
+        let w = &words[k];
+        let mut t = w.map(|w| tail_mass(w, 0));
+        for (l, tl) in t.iter_mut().enumerate() {
+            if needs_refine(w[l]) {
+                let w2 = draw(kp.key, first + l as u64, b, kp.stream | REFINE_STREAM)[k];
+                *tl = tail_mass(w[l], w2);
+            }
+        }
+        let upper = w.map(|w| if is_upper(w) { u32::MAX } else { 0 });
+        crate::sampling::dist::sample_lanes(d, &t, &upper, xp);
     }
 }

@@ -16,10 +16,18 @@ pub const W0: u32 = 0x9E37_79B9;
 pub const W1: u32 = 0xBB67_AE85;
 
 /// Version string of the sampling contract, written into every output: the generator, the
-/// counter layout and the transforms of `super::dist`. v2 changed the inverse normal CDF (v1:
-/// Wichura's PPND7 rational functions), so normal, lognormal and truncated normal draws differ
-/// from v1's in the last bits.
-pub const RNG_CONTRACT: &str = "philox4x32-10/v2";
+/// counter layout and the transforms of `super::dist`. v3 builds each uniform from a sign bit
+/// and 31 bits of tail mass, refined by a word of the [`REFINE_STREAM`] when its leading 16
+/// bits are zero, so each tail resolves probabilities down to 2^-65 (v2: 24 bits, both tails
+/// cut at 6e-8); v2 changed the inverse normal CDF (v1: Wichura's PPND7).
+pub const RNG_CONTRACT: &str = "philox4x32-10/v3";
+
+/// Counter word 3 of the refinement words: the sample's stream with its top bit set, a stream
+/// no study draws its inputs from.
+pub const REFINE_STREAM: u32 = 1 << 31;
+/// A word whose 31 tail bits are below this is refined (probability 2^-16): above it, the tail
+/// mass already has at least 16 significant bits.
+pub const REFINE_BELOW: u32 = 1 << 15;
 
 #[inline(always)]
 fn mulhilo(a: u32, b: u32) -> (u32, u32) {
@@ -55,10 +63,31 @@ pub fn draw(key: [u32; 2], index: u64, dim_block: u32, stream: u32) -> [u32; 4] 
     philox4x32_10([index as u32, (index >> 32) as u32, dim_block, stream], key)
 }
 
-/// Exact map of a word to (0, 1): the top 24 bits made odd, times 2^-24. Never 0 or 1.
+/// Whether the tail mass of word `w` takes a refinement word.
 #[inline(always)]
-pub fn u01(w: u32) -> f32 {
-    ((w >> 8) | 1) as f32 * crate::exact::consts::TWO_M24
+pub fn needs_refine(w: u32) -> bool {
+    (w & 0x7FFF_FFFF) < REFINE_BELOW
+}
+
+/// Whether word `w` draws from the upper tail: `u = 1 - t` rather than `u = t`.
+#[inline(always)]
+pub fn is_upper(w: u32) -> bool {
+    w >> 31 != 0
+}
+
+/// The tail mass `t` in (0, 1/2] of word `w` (its low 31 bits `m`): `(m + 1/2) 2^-32`, or, when
+/// [`needs_refine`], `(m 2^32 + w2 + 1/2) 2^-64` with the refinement word `w2` (ignored
+/// otherwise). Sums of exact products of integers below 2^24 and powers of two, rounded in
+/// the same order by the WGSL twin (`tail_mass` in `shaders/philox.wgsl`).
+#[inline(always)]
+pub fn tail_mass(w: u32, w2: u32) -> f32 {
+    use crate::exact::consts::{TWO_M24, TWO_M32, TWO_M33, TWO_M56, TWO_M65};
+    let m = w & 0x7FFF_FFFF;
+    if m >= REFINE_BELOW {
+        return (m >> 8) as f32 * TWO_M24 + ((((m & 0xFF) << 1) | 1) as f32 * TWO_M33);
+    }
+    let low = (w2 >> 8) as f32 * TWO_M56 + ((((w2 & 0xFF) << 1) | 1) as f32 * TWO_M65);
+    m as f32 * TWO_M32 + low
 }
 
 /// A sequential Philox stream for host-side work (bootstrap resampling, tests) that plugs into
@@ -148,14 +177,67 @@ mod tests {
     }
 
     #[test]
-    fn u01_is_open_interval_and_exact() {
-        assert_eq!(u01(0), 2f32.powi(-24), "smallest value");
-        assert_eq!(u01(u32::MAX), 1.0 - 2f32.powi(-24), "largest value");
-        assert!(u01(u32::MAX) < 1.0, "never 1");
+    fn tail_mass_is_the_cell_midpoint() {
+        use crate::exact::consts::{TWO_M24, TWO_M32, TWO_M33, TWO_M56, TWO_M65};
         assert_eq!(
-            u01(0x8000_0000),
-            0.5 + 2f32.powi(-24),
-            "midpoint is odd-shifted"
+            tail_mass(REFINE_BELOW, 0),
+            (32768.5 * 2f64.powi(-32)) as f32,
+            "at the split"
+        );
+        assert_eq!(tail_mass(0x7FFF_FFFF, 0), 0.5, "largest, rounded to 1/2");
+        assert_eq!(
+            tail_mass(0, 0),
+            2f32.powi(-65),
+            "smallest: the refined floor"
+        );
+        assert_eq!(
+            tail_mass(0x8000_0000, u32::MAX),
+            tail_mass(0, u32::MAX),
+            "the sign bit is not tail"
+        );
+        // Refined: (m 2^32 + w2 + 1/2) 2^-64 to f32 rounding (two roundings at most).
+        for (m, w2) in [
+            (1u32, 0u32),
+            (REFINE_BELOW - 1, u32::MAX),
+            (123, 0xDEAD_BEEF),
+            (0, 1),
+        ] {
+            let exact = (f64::from(m) * 2f64.powi(32) + f64::from(w2) + 0.5) * 2f64.powi(-64);
+            let t = f64::from(tail_mass(m, w2));
+            assert!(
+                (t - exact).abs() <= exact * 2f64.powi(-23),
+                "m {m} w2 {w2}: {t:e} vs {exact:e}"
+            );
+        }
+        // Unrefined: exact to f32 rounding, and at least 16 significant bits of resolution.
+        for m in [REFINE_BELOW, 1 << 20, (1 << 23) + 77, 0x7FFF_FF00] {
+            let exact = (f64::from(m) + 0.5) * 2f64.powi(-32);
+            let t = f64::from(tail_mass(m, 0));
+            assert!(
+                (t - exact).abs() <= exact * 2f64.powi(-24),
+                "m {m}: {t:e} vs {exact:e}"
+            );
+            assert!(
+                tail_mass(m + 1, 0) > tail_mass(m, 0) || m >= 1 << 23,
+                "m {m} resolved"
+            );
+        }
+        for (c, k) in [
+            (TWO_M24, -24),
+            (TWO_M32, -32),
+            (TWO_M33, -33),
+            (TWO_M56, -56),
+            (TWO_M65, -65),
+        ] {
+            assert_eq!(c, 2f32.powi(k), "2^{k}");
+        }
+        assert!(
+            needs_refine(REFINE_BELOW - 1) && !needs_refine(REFINE_BELOW),
+            "split"
+        );
+        assert!(
+            needs_refine(0x8000_0000) && is_upper(0x8000_0000) && !is_upper(0x7FFF_FFFF),
+            "sign"
         );
     }
 

@@ -1,12 +1,12 @@
 //! Input distributions: the validated host-side specification ([`Distribution`], f64), its
 //! kernel form ([`Descriptor`], f32 constants precomputed once on the host) and the inverse-CDF
-//! transform [`sample`] of one uniform word, written in the exact op set.
+//! transform [`sample`] of one draw's tail mass, written in the exact op set.
 //!
 //! The WGSL twin of [`sample`] and [`inv_norm_cdf`] is in `shaders/dist.wgsl`. Every
 //! distribution consumes exactly one 32-bit word of its parameter's slot, so adding a parameter
 //! never changes the draws of the others.
 
-use crate::exact::{Lanes, Real, horner, ln, mad, mul, select, sqrt};
+use crate::exact::{LaneMask, Lanes, Real, horner, ln, mad, mul, select, sqrt};
 use bytemuck::{Pod, Zeroable};
 
 /// A distribution of one input, as written in a study (f64, validated).
@@ -141,7 +141,8 @@ pub fn wgsl_constants() -> Vec<(String, f32)> {
 /// `w = -ln(1 - x^2) = -ln(4 p' (1 - p'))`, `x = 1 - 2 p'`, `p' = min(p, 1 - p)`: `z = x g(w)`
 /// with `g = sqrt(2) erfinv(x)/x` smooth in `w`, so one logarithm and one polynomial serve 99.7%
 /// of the draws (`w < 5`), with no division. The tails use `s = sqrt(w)`: `s < 17/4` holds every
-/// draw of a 24-bit uniform, the far tail down to `p' = 1e-30` serves truncated normals.
+/// tail mass down to 3.6e-9, the far tail the rarer ones (the tail mass of a draw reaches
+/// 2^-65) and truncated normals, down to `p' = 1e-30`.
 ///
 /// The polynomials are this project's Chebyshev fits of an f64 `erfinv`
 /// (`tools/fit_polynomials.py`), rounded to f32; evaluated by Horner's rule in f32, `g` is within
@@ -170,49 +171,75 @@ pub fn inv_norm_cdf<R: Real>(p: R) -> R {
     select(neg, -z, z)
 }
 
-/// Transform uniform `u` in (0, 1) by descriptor `d`. Identical op sequence in WGSL.
+/// The standard normal quantile of the probability `t` below (`upper` false) or above (`upper`
+/// true) it, `t` in (0, 1): the upper quantile is the negated lower one, so a small upper
+/// probability keeps all its digits instead of being rounded as `1 - t`.
 #[inline(always)]
-pub fn sample<R: Real>(d: &Descriptor, u: R) -> R {
+pub fn normal_quantile<R: Real>(t: R, upper: R::Mask) -> R {
+    let z = inv_norm_cdf(t);
+    select(upper, -z, z)
+}
+
+/// Transform the uniform `u = t` (`upper` false) or `u = 1 - t` (`upper` true), `t` in
+/// (0, 1/2] the tail mass of `sampling::philox::tail_mass`, by descriptor `d`. Each transform
+/// reads a tail from `t` directly, so both ends keep the resolution of `t`. Identical op
+/// sequence in WGSL.
+#[inline(always)]
+pub fn sample<R: Real>(d: &Descriptor, t: R, upper: R::Mask) -> R {
     let p = &d.p;
     let c = R::splat;
     match d.kind {
         KIND_FIXED => c(p[0]),
-        KIND_UNIFORM => mad(u, c(p[1]), c(p[0])),
-        KIND_NORMAL => mad(c(p[1]), inv_norm_cdf(u), c(p[0])),
-        KIND_LOGNORMAL => crate::exact::exp(mad(c(p[1]), inv_norm_cdf(u), c(p[0]))),
-        KIND_TRUNCNORMAL => truncated_normal(p, u),
-        KIND_TRIANGULAR => triangular(p, u),
+        KIND_UNIFORM => select(upper, c(p[2]) - mul(t, c(p[1])), mad(t, c(p[1]), c(p[0]))),
+        KIND_NORMAL => mad(c(p[1]), normal_quantile(t, upper), c(p[0])),
+        KIND_LOGNORMAL => crate::exact::exp(mad(c(p[1]), normal_quantile(t, upper), c(p[0]))),
+        KIND_TRUNCNORMAL => truncated_normal(p, t, upper),
+        KIND_TRIANGULAR => triangular(p, t, upper),
         _ => c(f32::NAN),
     }
 }
 
-/// [`sample`] of `N` uniforms with one descriptor, evaluated as [`Lanes`].
+/// [`sample`] of `N` draws with one descriptor, evaluated as [`Lanes`]: tail masses `t` and
+/// the upper-tail masks `upper` (all ones or zero).
 #[inline(always)]
-pub fn sample_lanes<const N: usize>(d: &Descriptor, u: &[f32; N], x: &mut [f32; N]) {
-    *x = sample(d, Lanes(*u)).0;
+pub fn sample_lanes<const N: usize>(
+    d: &Descriptor,
+    t: &[f32; N],
+    upper: &[u32; N],
+    x: &mut [f32; N],
+) {
+    *x = sample(d, Lanes(*t), LaneMask(*upper)).0;
 }
 
-/// p = [mean, sd, cdf_lo, cdf_width, reflect (0/1), min, max]; `reflect` samples the mirrored
-/// interval so that upper-tail truncation keeps full f32 resolution.
+/// p = [mean, sd, cdf_lo, cdf_width, reflect (0/1), min, max, sf_hi]. The interval is
+/// mirrored (`reflect`) so that its lower end is below the mean; then a draw is the quantile
+/// of `cdf_lo + t cdf_width` (lower) or of the upper probability `sf_hi + t cdf_width`
+/// (upper), both small numbers when the interval holds the mean. When it lies wholly below
+/// (`sf_hi < 0` marks it), every probability in it is small and `u` is used directly.
 #[inline(always)]
-fn truncated_normal<R: Real>(p: &[f32; 8], u: R) -> R {
+fn truncated_normal<R: Real>(p: &[f32; 8], t: R, upper: R::Mask) -> R {
     let c = R::splat;
-    let q = mad(u, c(p[3]), c(p[2])).clamp(P_MIN, P_MAX);
-    let z = inv_norm_cdf(q);
-    // A study constant: the same choice for every lane.
+    // Study constants: the same choice for every lane.
+    let z = if p[7] >= 0.0 {
+        let q = select(upper, mad(t, c(p[3]), c(p[7])), mad(t, c(p[3]), c(p[2])));
+        normal_quantile(q.clamp(P_MIN, P_MAX), upper)
+    } else {
+        let u = select(upper, c(1.0) - t, t);
+        inv_norm_cdf(mad(u, c(p[3]), c(p[2])).clamp(P_MIN, P_MAX))
+    };
     let z = if p[4] != 0.0 { -z } else { z };
     mad(c(p[1]), z, c(p[0])).clamp(p[5], p[6])
 }
 
-/// p = [min, max, (max-min)(mode-min), (max-min)(max-mode), F(mode)].
+/// p = [min, max, (max-min)(mode-min), (max-min)(max-mode), F(mode)]: `u` and `1 - u` from the
+/// tail mass, so that each end is reached through a small number.
 #[inline(always)]
-fn triangular<R: Real>(p: &[f32; 8], u: R) -> R {
+fn triangular<R: Real>(p: &[f32; 8], t: R, upper: R::Mask) -> R {
     let c = R::splat;
+    let u = select(upper, c(1.0) - t, t);
+    let v = select(upper, t, c(1.0) - t);
     let left = u.lt(c(p[4]));
-    let s = sqrt(mul(
-        select(left, u, c(1.0) - u),
-        select(left, c(p[2]), c(p[3])),
-    ));
+    let s = sqrt(mul(select(left, u, v), select(left, c(p[2]), c(p[3]))));
     select(left, c(p[0]) + s, c(p[1]) - s)
 }
 
@@ -285,8 +312,7 @@ impl Distribution {
                 KIND_FIXED
             }
             Distribution::Uniform { min, max } => {
-                p[0] = min;
-                p[1] = max - min;
+                p[..3].copy_from_slice(&[min, max - min, max]);
                 KIND_UNIFORM
             }
             Distribution::Normal { mean, sd } => {
@@ -305,7 +331,9 @@ impl Distribution {
                 let reflect = a > 0.0;
                 let (lo, hi) = if reflect { (-b, -a) } else { (a, b) };
                 let (flo, fhi) = (normal_cdf(lo), normal_cdf(hi));
-                p[..7].copy_from_slice(&[
+                // Above the mean, the upper probability of `hi` without cancellation.
+                let sf_hi = if hi > 0.0 { normal_cdf(-hi) } else { -1.0 };
+                p.copy_from_slice(&[
                     mean,
                     sd,
                     flo,
@@ -313,6 +341,7 @@ impl Distribution {
                     f64::from(u8::from(reflect)),
                     min.max(-f64::from(f32::MAX)),
                     max.min(f64::from(f32::MAX)),
+                    sf_hi,
                 ]);
                 KIND_TRUNCNORMAL
             }

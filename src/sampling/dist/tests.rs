@@ -2,15 +2,26 @@
 //! at 10^6 draws) and its edges.
 
 use super::*;
-use crate::sampling::philox::{draw, u01};
+use crate::sampling::philox::{REFINE_STREAM, draw, is_upper, needs_refine, tail_mass};
 
 const N: usize = 1_000_000;
 
 fn draws(d: &Distribution) -> Vec<f64> {
     let desc = d.descriptor(0);
     (0..N as u64)
-        .map(|i| f64::from(sample(&desc, u01(draw([11, 12], i, 0, 0)[0]))))
+        .map(|i| f64::from(sample_word(&desc, i)))
         .collect()
+}
+
+/// The draw of sample `i` from word 0 of its block, refined as the kernels refine it.
+fn sample_word(desc: &Descriptor, i: u64) -> f32 {
+    let w = draw([11, 12], i, 0, 0)[0];
+    let w2 = if needs_refine(w) {
+        draw([11, 12], i, 0, REFINE_STREAM)[0]
+    } else {
+        0
+    };
+    sample(desc, tail_mass(w, w2), is_upper(w))
 }
 
 /// Kolmogorov-Smirnov statistic of `x` against `d`'s exact CDF.
@@ -116,7 +127,13 @@ fn triangular() {
 
 #[test]
 fn edges_of_the_unit_interval() {
-    let (lo, hi) = (u01(0), u01(u32::MAX));
+    // The smallest tail mass (2^-65) and the largest (1/2), on either side.
+    let ends = [
+        (tail_mass(0, 0), false),
+        (tail_mass(0, 0), true),
+        (0.5, false),
+        (0.5, true),
+    ];
     let tn = Distribution::TruncatedNormal {
         mean: 10.0,
         sd: 2.0,
@@ -124,19 +141,28 @@ fn edges_of_the_unit_interval() {
         max: 12.0,
     }
     .descriptor(0);
-    for u in [lo, hi] {
-        let v = sample(&tn, u);
+    for (t, upper) in ends {
+        let v = sample(&tn, t, upper);
         assert!(
             (9.0..=12.0).contains(&v),
-            "truncated normal stays in bounds at u = {u}: {v}"
+            "truncated normal stays in bounds at t = {t:e}, upper {upper}: {v}"
         );
     }
     let n = Distribution::Normal { mean: 0.0, sd: 1.0 }.descriptor(0);
-    let (zl, zh) = (sample(&n, lo), sample(&n, hi));
-    // Phi^-1(2^-24) = -5.2946...: the most extreme normal the 24-bit uniform map can give.
+    let lo = tail_mass(0, 0);
+    let (zl, zh) = (sample(&n, lo, false), sample(&n, lo, true));
+    // Phi^-1(2^-65) = -9.15529...: the most extreme normal a draw can give, on both sides.
     assert!(
-        (zl + 5.2946).abs() < 1e-3 && zh == -zl,
-        "normal extremes ±5.2946: {zl}, {zh}"
+        (zl + 9.15529).abs() < 1e-4 && zh == -zl,
+        "normal extremes ±9.15529: {zl}, {zh}"
+    );
+    assert_eq!(sample(&n, 0.5, false), 0.0, "the median");
+    let u = Distribution::Uniform { min: 2.0, max: 6.0 }.descriptor(0);
+    assert_eq!(sample(&u, lo, false), 2.0, "uniform at its lower end");
+    assert_eq!(sample(&u, lo, true), 6.0, "uniform at its upper end");
+    assert!(
+        sample(&u, 0.25, true) == 5.0 && sample(&u, 0.25, false) == 3.0,
+        "quartiles"
     );
     let tri = Distribution::Triangular {
         min: 0.0,
@@ -144,20 +170,71 @@ fn edges_of_the_unit_interval() {
         max: 1.0,
     }
     .descriptor(0);
+    for (t, upper) in ends {
+        let v = sample(&tri, t, upper);
+        assert!((0.0..=1.0).contains(&v), "triangular with mode at min: {v}");
+    }
+    // 1 - u = 2^-65 resolves at the upper end: max - sqrt(2^-65), not max.
+    let tri0 = Distribution::Triangular {
+        min: -1.0,
+        mode: -1.0,
+        max: 0.0,
+    }
+    .descriptor(0);
+    let top = sample(&tri0, lo, true);
     assert!(
-        sample(&tri, lo) >= 0.0 && sample(&tri, hi) <= 1.0,
-        "triangular with mode at min"
+        top < 0.0 && (f64::from(top) + 2f64.powf(-32.5)).abs() < 1e-15,
+        "the upper tail of the triangular is resolved: {top:e}"
     );
     let fixed = Distribution::Fixed(3.25).descriptor(0);
-    assert_eq!(sample(&fixed, 0.5), 3.25, "fixed value");
+    assert_eq!(sample(&fixed, 0.5, false), 3.25, "fixed value");
     let ln = Distribution::LogNormal {
         mu: 0.0,
         sigma: 2.0,
     }
     .descriptor(0);
     assert!(
-        sample(&ln, lo) > 0.0,
+        sample(&ln, lo, false) > 0.0,
         "lognormal positive at the lowest draw"
+    );
+}
+
+/// A truncated normal's tails from the tail mass: beyond 5 sd on the lower side of an
+/// interval that holds the mean, and 7 sd into an upper truncation, the f64 quantile of the
+/// same probability to 1e-5.
+#[test]
+fn truncated_normal_tails() {
+    let inside = Distribution::TruncatedNormal {
+        mean: 0.0,
+        sd: 1.0,
+        min: -20.0,
+        max: 20.0,
+    };
+    let d = inside.descriptor(0);
+    for t in [1e-8f32, 1e-12, 1e-15] {
+        for upper in [false, true] {
+            let z = f64::from(sample(&d, t, upper));
+            let p = if upper { normal_cdf(-z) } else { normal_cdf(z) };
+            assert!(
+                ((p - f64::from(t)) / f64::from(t)).abs() < 1e-5,
+                "t {t:e} upper {upper}: z {z}, tail {p:e}"
+            );
+        }
+    }
+    let above = Distribution::TruncatedNormal {
+        mean: 0.0,
+        sd: 1.0,
+        min: 7.0,
+        max: f64::INFINITY,
+    };
+    // Sampled mirrored: the far end is the lower draws, the truncation point the upper ones.
+    let d = above.descriptor(0);
+    let z = f64::from(sample(&d, 1e-12, false));
+    let want = normal_cdf(-7.0) * 1e-12;
+    assert_eq!(sample(&d, 1e-12, true), 7.0, "the truncation point");
+    assert!(
+        ((normal_cdf(-z) - want) / want).abs() < 1e-4,
+        "7 sd truncation, upper tail 1e-12: z {z}"
     );
 }
 
