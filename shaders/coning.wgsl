@@ -296,6 +296,7 @@ fn rhs(md: Model, x: array<f32, 7>) -> array<f32, 7> {
         -mad(m, dot3(v0, acc), t_a.x + t_b.x),
         -mad(m, dot3(v1, acc), t_a.y + t_b.y),
         -mad(m, dot3(v2, acc), t_a.z + t_b.z),
+        // Eq. 21: the bushing's restoring and damping moment in the bending rows.
         -mad(md.sigma, x[0], mul(md.eta, u4)) - mad(m, dot3(v3, acc), t_b.y),
         -mad(md.sigma, x[1], mul(md.eta, u5)) - mad(m, dot3(v4, acc), dot3(d3, t_b)),
     );

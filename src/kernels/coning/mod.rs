@@ -295,6 +295,7 @@ pub fn rhs<R: Real>(md: &Model<R>, x: &[R; 7]) -> [R; 7] {
         -mad(m, dot3(v0, acc), t_a[0] + t_b[0]),
         -mad(m, dot3(v1, acc), t_a[1] + t_b[1]),
         -mad(m, dot3(v2, acc), t_a[2] + t_b[2]),
+        // Eq. 21: the bushing's restoring and damping moment in the bending rows.
         -mad(md.sigma, x[0], mul(md.eta, u4)) - mad(m, dot3(v3, acc), t_b[1]),
         -mad(md.sigma, x[1], mul(md.eta, u5)) - mad(m, dot3(v4, acc), dot3(d3, t_b)),
     ];

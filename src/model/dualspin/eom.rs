@@ -230,6 +230,7 @@ impl ExactModel {
                 mm[s][r] = e;
             }
         }
+        // Eq. 21: the bushing's restoring and damping moment, `-(sigma th + eta th')`.
         let q = [
             0.0,
             0.0,
@@ -343,6 +344,7 @@ impl BendingLinearModel {
             + (g.alpha - 1.0) * u1 * u2
             + (g.beta1 - g.r) * u2
             + (g.beta1 * p - 2.0 * g.beta2 * q) * u4;
+        // Eq. 21: the bending moment enters the th2, th3 rows.
         let f4 = -g.sigma * th2 - g.eta * u4
             + th2 * (b2g * q * q - bpq + db * u3 * u3 - g.gamma * u2 * u2)
             - (db + g.gamma) * th3 * u2 * u3
