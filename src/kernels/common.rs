@@ -4,7 +4,9 @@
 
 use crate::lanes::LANES;
 use crate::sampling::dist::{Descriptor, KIND_GIVEN, sample};
-use crate::sampling::philox::{REFINE_STREAM, draw, is_upper, needs_refine, tail_mass};
+use crate::sampling::philox::{
+    REFINE_STREAM, coarse_tail_mass, draw, is_upper, needs_refine, tail_mass,
+};
 
 /// Constants of every kernel: the Philox key of the study seed and the stream.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -90,11 +92,14 @@ pub fn sample_inputs_lanes(
         }
         let k = (d.slot % 4) as usize;
         let w = &words[k];
-        let mut t = w.map(|w| tail_mass(w, 0));
-        for (l, tl) in t.iter_mut().enumerate() {
-            if needs_refine(w[l]) {
-                let w2 = draw(kp.key, first + l as u64, b, kp.stream | REFINE_STREAM)[k];
-                *tl = tail_mass(w[l], w2);
+        let mut t = w.map(coarse_tail_mass);
+        // A vectorized test first: most blocks have no lane to refine.
+        if w.iter().fold(false, |any, &w| any | needs_refine(w)) {
+            for (l, tl) in t.iter_mut().enumerate() {
+                if needs_refine(w[l]) {
+                    let w2 = draw(kp.key, first + l as u64, b, kp.stream | REFINE_STREAM)[k];
+                    *tl = tail_mass(w[l], w2);
+                }
             }
         }
         let upper = w.map(|w| if is_upper(w) { u32::MAX } else { 0 });

@@ -81,13 +81,27 @@ pub fn is_upper(w: u32) -> bool {
 /// the same order by the WGSL twin (`tail_mass` in `shaders/philox.wgsl`).
 #[inline(always)]
 pub fn tail_mass(w: u32, w2: u32) -> f32 {
-    use crate::exact::consts::{TWO_M24, TWO_M32, TWO_M33, TWO_M56, TWO_M65};
-    let m = w & 0x7FFF_FFFF;
-    if m >= REFINE_BELOW {
-        return (m >> 8) as f32 * TWO_M24 + ((((m & 0xFF) << 1) | 1) as f32 * TWO_M33);
+    use crate::exact::consts::{TWO_M32, TWO_M56, TWO_M65};
+    if !needs_refine(w) {
+        return coarse_tail_mass(w);
     }
-    let low = (w2 >> 8) as f32 * TWO_M56 + ((((w2 & 0xFF) << 1) | 1) as f32 * TWO_M65);
-    m as f32 * TWO_M32 + low
+    let low = small_int(w2 >> 8) * TWO_M56 + small_int(((w2 & 0xFF) << 1) | 1) * TWO_M65;
+    small_int(w & 0x7FFF_FFFF) * TWO_M32 + low
+}
+
+/// [`tail_mass`] of a word that needs no refinement, without a branch, so that lanes of words
+/// vectorize (the rare refined lanes are patched after).
+#[inline(always)]
+pub fn coarse_tail_mass(w: u32) -> f32 {
+    use crate::exact::consts::{TWO_M24, TWO_M33};
+    let m = w & 0x7FFF_FFFF;
+    small_int(m >> 8) * TWO_M24 + small_int(((m & 0xFF) << 1) | 1) * TWO_M33
+}
+
+/// An integer below 2^24, exactly, through the signed conversion that every vector unit has.
+#[inline(always)]
+fn small_int(v: u32) -> f32 {
+    v as i32 as f32
 }
 
 /// A sequential Philox stream for host-side work (bootstrap resampling, tests) that plugs into
