@@ -14,7 +14,7 @@ pub const WIDTH: f64 = 900.0;
 pub const HEIGHT: f64 = 600.0;
 
 const FONT: &str = "DejaVu Sans, Helvetica, Arial, sans-serif";
-pub(super) const TITLE_SIZE: f64 = 16.0;
+const TITLE_SIZE: f64 = 16.0;
 const LABEL_SIZE: f64 = 14.0;
 const TICK_SIZE: f64 = 12.0;
 const MARGIN_TOP: f64 = 45.0;
@@ -367,7 +367,7 @@ impl Plot {
         let mid_y = 0.5 * (a.y0 + a.y1);
         text_svg(s, (mid_x, HEIGHT - 18.0), &self.x.label, &axis_label, None);
         text_svg(s, (20.0, mid_y), &self.y.label, &axis_label, Some(-90.0));
-        let (x, size) = title_place(&self.title, mid_x);
+        let (x, size) = title_place(&self.title, mid_x, WIDTH, TITLE_SIZE);
         let title = TextStyle {
             size,
             anchor: Anchor::Middle,
