@@ -34,6 +34,12 @@ pub struct Interval {
 }
 
 impl Interval {
+    /// Half the width: over `p_hat` the summary's `rel_half_width95`, and what `[stopping]
+    /// target_half_width` bounds (one expression for both, so they agree to the bit).
+    pub fn half_width(&self) -> f64 {
+        0.5 * (self.hi - self.lo)
+    }
+
     /// The vacuous interval, returned when there is no trial at all.
     const FULL: Interval = Interval { lo: 0.0, hi: 1.0 };
     /// Returned for invalid input (`k > n`, confidence outside `(0, 1)`).
@@ -95,7 +101,7 @@ pub fn summarize(k: u64, n: u64) -> ProportionSummary {
         clopper_pearson95: clopper_pearson(k, n, SUMMARY_CONFIDENCE),
         upper95_one_sided,
         cov: cov(k, n),
-        rel_half_width95: 0.5 * (wilson95.hi - wilson95.lo) / p_hat,
+        rel_half_width95: wilson95.half_width() / p_hat,
         samples_for_target: samples_for_relative_half_width(
             if k == 0 { upper95_one_sided } else { p_hat },
             TARGET_REL_HALF_WIDTH,
