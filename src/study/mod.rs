@@ -15,6 +15,7 @@ mod penetration;
 mod problems;
 mod resolve;
 mod sim_options;
+mod stopping;
 
 pub use distributions::parse_distribution_value;
 pub use limit_state::LimitState;
@@ -22,6 +23,7 @@ pub use nominal::check_dualspin_nominal;
 pub use outputs::{DEFAULT_PENETRATION_STATISTICS, DEFAULT_SIM_STATISTICS, DEFAULT_STATISTICS};
 pub use parse::parse;
 pub use penetration::PenetrationSetup;
+pub use stopping::Stopping;
 
 use crate::engine::BackendChoice;
 use crate::model::dualspin::inputs::Form;
@@ -88,6 +90,7 @@ pub struct Study {
     limit_state: LimitState,
     penetration: Option<PenetrationSetup>,
     sim_options: Option<SimOptions>,
+    stopping: Option<Stopping>,
     samples_csv: bool,
     statistics: Vec<String>,
 }
@@ -127,6 +130,14 @@ impl Study {
     /// Integration options of the simulated model (`model = "dualspin-sim"` only).
     pub fn sim_options(&self) -> Option<SimOptions> {
         self.sim_options
+    }
+    /// When the run may stop before `samples` (`[stopping]`); `samples` is then the ceiling.
+    pub fn stopping(&self) -> Option<&Stopping> {
+        self.stopping.as_ref()
+    }
+    /// The ids of the limit states the summary reports, in its order.
+    pub fn limit_state_ids(&self) -> Vec<&'static str> {
+        stopping::limit_state_ids(self.model, &self.limit_state, self.penetration.as_ref())
     }
     /// Write samples.csv.
     pub fn samples_csv(&self) -> bool {

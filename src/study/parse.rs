@@ -4,7 +4,7 @@
 use super::problems::{Ctx, int_field, type_name};
 use super::{
     LimitState, MAX_SAMPLES, ModelKind, Overrides, Study, check_dualspin_nominal, inputs,
-    limit_state, nominal, outputs, penetration, sim_options,
+    limit_state, nominal, outputs, penetration, sim_options, stopping,
 };
 use crate::engine::BackendChoice;
 use crate::error::{InputError, InputProblem};
@@ -31,6 +31,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         "limit_state",
         "outputs",
         "options",
+        "stopping",
     ];
     for k in table.keys() {
         if !known.contains(&k.as_str()) {
@@ -114,6 +115,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             (Form::Groups, Vec::new())
         }
     };
+    let before_limits = cx.problems.len();
     let (limit_state, penetration) = if model == ModelKind::Penetration {
         let setup = penetration::parse(
             table.get("options"),
@@ -141,6 +143,13 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             None,
         )
     };
+    let limits_read = cx.problems.len() == before_limits;
+    let stopping = stopping::parse_stopping(
+        &mut cx,
+        table.get("stopping"),
+        &stopping::limit_state_ids(model, &limit_state, penetration.as_ref()),
+        limits_read,
+    );
     let sim_options = (model == ModelKind::DualSpinSim)
         .then(|| sim_options::parse_sim_options(&mut cx, table.get("options")));
     let (written_csv, statistics) = outputs::parse_outputs(&mut cx, table.get("outputs"));
@@ -168,6 +177,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             limit_state,
             penetration,
             sim_options,
+            stopping,
             samples_csv,
             statistics,
         })

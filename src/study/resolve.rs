@@ -64,6 +64,9 @@ impl Study {
             opts.insert("xi0".into(), o.xi0.into());
             root.insert("options".into(), opts.into());
         }
+        if let Some(s) = &self.stopping {
+            root.insert("stopping".into(), s.to_toml().into());
+        }
         let mut out = toml::Table::new();
         out.insert("samples_csv".into(), self.samples_csv.into());
         let stats: Vec<toml::Value> = self.statistics.iter().map(|s| s.clone().into()).collect();

@@ -299,3 +299,141 @@ fn syntax_errors_keep_their_location() {
     let msg = e.to_string();
     assert!(msg.contains("line 1"), "TOML location kept: {msg}");
 }
+
+#[test]
+fn stopping_defaults_to_the_only_limit_state_and_round_trips() {
+    let s = parse_str(&format!("{GROUPS}\n[stopping]\ntarget_cov = 0.05\n")).expect("valid");
+    let rule = s.stopping().expect("a stopping rule");
+    assert_eq!(rule.limit_state(), "eq6_unstable", "the only limit state");
+    assert_eq!(
+        (
+            rule.target_cov(),
+            rule.target_half_width(),
+            rule.min_samples()
+        ),
+        (Some(0.05), None, None),
+        "as written"
+    );
+    let again = parse_str(&s.resolved_toml()).expect("resolved study parses");
+    assert_eq!(again, s, "resolved study keeps the rule");
+    assert!(
+        s.resolved_toml().contains("limit_state = \"eq6_unstable\""),
+        "the default is written out: {}",
+        s.resolved_toml()
+    );
+    let other = parse_str(&format!("{GROUPS}\n[stopping]\ntarget_cov = 0.04\n")).expect("valid");
+    assert_ne!(
+        s.results_toml(),
+        other.results_toml(),
+        "the rule decides the results, so the hash covers it"
+    );
+    let none = parse_str(GROUPS).expect("valid");
+    assert!(none.stopping().is_none() && !none.results_toml().contains("stopping"));
+}
+
+#[test]
+fn stopping_holds_only_when_every_target_does() {
+    use crate::stats::summarize;
+    let text = format!(
+        "{GROUPS}\n[limit_state]\nt_max = 50.0\n[stopping]\nlimit_state = \"t_max\"\n\
+         target_cov = 0.1\ntarget_half_width = 0.01\nmin_samples = 2000\n"
+    );
+    let s = parse_str(&text).expect("valid");
+    let rule = s.stopping().expect("a stopping rule");
+    // 200 of 2000: CoV 0.067, Wilson half-width 0.013; 800 of 8000: 0.034 and 0.0066.
+    assert!(
+        !rule.holds(&summarize(200, 2000), 2000),
+        "half-width too wide"
+    );
+    assert!(rule.holds(&summarize(800, 8000), 8000), "both targets hold");
+    assert!(
+        !rule.holds(&summarize(800, 8000), 1999),
+        "before min_samples"
+    );
+    let rel = parse_str(&format!(
+        "{GROUPS}\n[stopping]\ntarget_rel_half_width = 0.5\ntarget_cov = 0.9\n"
+    ))
+    .expect("valid");
+    let rule = rel.stopping().expect("a stopping rule");
+    for (k, n) in [(0, 1_000_000), (0, 0)] {
+        assert!(
+            !rule.holds(&summarize(k, n), n),
+            "no failure (p_hat = 0 or no sample): relative targets are not met"
+        );
+    }
+    assert!(rule.holds(&summarize(100, 1000), 1000), "met");
+    let abs = parse_str(&format!(
+        "{GROUPS}\n[stopping]\ntarget_half_width = 0.001\n"
+    ))
+    .expect("valid");
+    let rule = abs.stopping().expect("a stopping rule");
+    assert!(
+        rule.holds(&summarize(0, 10_000), 10_000),
+        "an absolute half-width can hold without a failure"
+    );
+    assert!(!rule.holds(&summarize(0, 0), 0), "but not without a sample");
+}
+
+#[test]
+fn bad_stopping_tables_name_the_field() {
+    let with = |table: &str| format!("{GROUPS}\n[limit_state]\nt_max = 50.0\n[stopping]\n{table}");
+    for (table, needle) in [
+        (
+            "limit_state = \"t_max\"\ntarget_cov = -1",
+            "stopping.target_cov = -1: must be in (0, 1)",
+        ),
+        (
+            "limit_state = \"t_max\"\ntarget_cov = \"small\"",
+            "stopping.target_cov = \"small\": must be a number, not a string",
+        ),
+        (
+            "limit_state = \"t_max\"\ntarget_half_width = 0.5",
+            "stopping.target_half_width = 0.5: must be in (0, 0.5)",
+        ),
+        (
+            "limit_state = \"t_max\"\ntarget_rel_half_width = 1",
+            "stopping.target_rel_half_width = 1: must be in (0, 1)",
+        ),
+        (
+            "limit_state = \"t_max\"\ntarget_cov = 0.1\nmin_samples = 0",
+            "stopping.min_samples = 0: must be an integer in 1..=",
+        ),
+        (
+            "limit_state = \"t_max\"\ntarget_cov = 0.1\nmin_samples = 1.5",
+            "stopping.min_samples = 1.5: must be an integer",
+        ),
+        (
+            "limit_state = \"t_max\"\ntarget_cov = 0.1\nceiling = 3",
+            "stopping.ceiling = (key): unknown key; allowed: limit_state, target_cov",
+        ),
+        (
+            "limit_state = \"depth\"\ntarget_cov = 0.1",
+            "stopping.limit_state = \"depth\": not a limit state of this study; choose from \
+             eq6_unstable, t_max",
+        ),
+        (
+            "limit_state = 3\ntarget_cov = 0.1",
+            "stopping.limit_state = 3: must be a string",
+        ),
+        (
+            "target_cov = 0.1",
+            "stopping.limit_state = (missing): required when the study has more than one \
+             limit state; choose from eq6_unstable, t_max",
+        ),
+        (
+            "limit_state = \"t_max\"",
+            "stopping = (table): give at least one of target_cov",
+        ),
+    ] {
+        assert_problem(&with(table), needle);
+    }
+    assert_problem(
+        &format!("stopping = 3\n{GROUPS}"),
+        "stopping = an integer: must be a table",
+    );
+    // A rejected t_max is reported once, not again as an unknown id.
+    let ps = problems(&format!(
+        "{GROUPS}\n[limit_state]\nt_max = -5\n[stopping]\nlimit_state = \"t_max\"\ntarget_cov = 0.1\n"
+    ));
+    assert_eq!(ps.len(), 1, "{ps:?}");
+}
