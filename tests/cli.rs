@@ -669,6 +669,10 @@ fn an_interrupted_run_keeps_what_it_computed() {
     assert_eq!(status.code(), Some(130), "interrupted runs exit 130");
     let summary: serde_json::Value = summary_of(&out);
     assert_eq!(summary["interrupted"], true, "marked interrupted");
+    assert_eq!(
+        summary["stopping"]["reason"], "interrupted",
+        "and says why it stopped"
+    );
     let done = summary["samples_done"].as_u64().expect("samples_done");
     assert!(
         done > 0 && done.is_multiple_of(65_536),

@@ -130,6 +130,50 @@ impl OutputStats {
     }
 }
 
+/// Why a run stopped where it did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum StopReason {
+    /// Every `[stopping]` target held after a block.
+    #[serde(rename = "target reached")]
+    TargetReached,
+    /// All `samples` were done (no `[stopping]`, or its targets never held).
+    #[serde(rename = "sample ceiling")]
+    SampleCeiling,
+    /// A signal stopped it after a block.
+    #[serde(rename = "interrupted")]
+    Interrupted,
+}
+
+/// Why and where the run stopped, and, with a `[stopping]` table, its targets and what the
+/// estimate they bound reached there.
+#[derive(Debug, Clone, Serialize)]
+pub struct StoppingReport {
+    pub reason: StopReason,
+    pub samples_done: u64,
+    #[serde(flatten)]
+    pub rule: Option<StopRule>,
+}
+
+/// A `[stopping]` table and the precision of its limit state where the run stopped (the
+/// values of that limit state's report: `cov`, its Wilson half-width and `rel_half_width95`).
+#[derive(Debug, Clone, Serialize)]
+pub struct StopRule {
+    pub limit_state: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_cov: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_half_width: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_rel_half_width: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_samples: Option<u64>,
+    /// Null with no failure (infinite).
+    pub cov: f64,
+    pub half_width95: f64,
+    /// Null with no failure (infinite).
+    pub rel_half_width95: f64,
+}
+
 /// Everything summary.json holds.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -147,9 +191,11 @@ pub struct Summary {
     pub form: Option<Form>,
     pub seed: u64,
     pub samples: u64,
-    /// Samples evaluated (less than `samples` after an interrupt).
+    /// Samples evaluated (less than `samples` after an interrupt or an early stop).
     pub samples_done: u64,
     pub interrupted: bool,
+    /// Why the run stopped after `samples_done` samples.
+    pub stopping: StoppingReport,
     pub backend: String,
     pub adapter: AdapterDescription,
     /// Input name of each Philox slot, in slot order.
@@ -356,6 +402,47 @@ impl ProportionReport {
     }
 }
 
+impl StopRule {
+    /// The human line: where the run stopped and why, and each target beside what it bounds.
+    fn human(&self, reason: StopReason, done: u64) -> String {
+        let why = match reason {
+            StopReason::TargetReached => "target reached",
+            StopReason::SampleCeiling => "sample ceiling (target not reached)",
+            StopReason::Interrupted => "interrupted (target not reached)",
+        };
+        let shown = |x: f64, as_percent: bool| match (x.is_finite(), as_percent) {
+            (false, _) => "-".to_string(),
+            (true, true) => percent(x),
+            (true, false) => sig(x),
+        };
+        let targets: Vec<String> = [
+            ("CoV", self.target_cov, self.cov, true),
+            (
+                "half-width",
+                self.target_half_width,
+                self.half_width95,
+                false,
+            ),
+            (
+                "relative half-width",
+                self.target_rel_half_width,
+                self.rel_half_width95,
+                true,
+            ),
+        ]
+        .into_iter()
+        .filter_map(|(name, target, x, pc)| {
+            target.map(|t| format!("{name} {} (target {})", shown(x, pc), shown(t, pc)))
+        })
+        .collect();
+        format!(
+            "  stopping on {} after {done} samples: {why}; {}\n",
+            self.limit_state,
+            targets.join(", ")
+        )
+    }
+}
+
 /// The unit an output prints with (after a space), from the study's unit of time.
 fn unit_of(name: &str, t_unit: &str) -> String {
     let unit = match name {
@@ -414,6 +501,9 @@ impl Summary {
         );
         if self.interrupted {
             s.push_str("  INTERRUPTED: the statistics cover the samples done\n");
+        }
+        if let Some(r) = &self.stopping.rule {
+            s.push_str(&r.human(self.stopping.reason, self.stopping.samples_done));
         }
         if self.invalid > 0 {
             s.push_str(&format!("  {} samples invalid (excluded):", self.invalid));
@@ -497,6 +587,11 @@ mod tests {
             samples: 0,
             samples_done: 0,
             interrupted: false,
+            stopping: StoppingReport {
+                reason: StopReason::SampleCeiling,
+                samples_done: 0,
+                rule: None,
+            },
             backend: "cpu".into(),
             adapter: AdapterDescription {
                 name: String::new(),

@@ -1,6 +1,7 @@
 //! A study run: evaluate the kernel block by block, accumulate the statistics in block order,
 //! stream the rows to a sample sink (samples.csv: `report::samples_csv`), and build the summary. An interrupt stops after the current block and
-//! keeps everything computed so far (the summary says how many samples it covers).
+//! keeps everything computed so far (the summary says how many samples it covers); a
+//! `[stopping]` rule stops after the first block where its targets hold.
 //!
 //! The loop is model-independent: each model describes its records by a [`RunSpec`]
 //! (`dualspin.rs`, `penetration.rs`).
@@ -16,10 +17,12 @@ use crate::engine::{Backend, BackendChoice};
 use crate::error::{GpuError, InputError};
 use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::report::samples_csv::{SampleColumns, SampleSink};
-use crate::report::summary::{OutputStats, ProportionReport, Summary};
+use crate::report::summary::{
+    OutputStats, ProportionReport, StopReason, StopRule, StoppingReport, Summary,
+};
 use crate::sampling::philox::RNG_CONTRACT;
-use crate::stats::Moments;
-use crate::study::{ModelKind, Study};
+use crate::stats::{Moments, summarize as summarize_counts};
+use crate::study::{ModelKind, Stopping, Study};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Samples per statistics block; blocks are merged in index order.
@@ -245,10 +248,11 @@ pub fn run(
     };
     let mut records = vec![0u32; block as usize * words];
     let mut start = 0u64;
-    let mut interrupted = false;
+    let watched = stop_watch(study, spec);
+    let mut reason = StopReason::SampleCeiling;
     while start < study.samples() {
         if stop.load(Ordering::Relaxed) {
-            interrupted = true;
+            reason = StopReason::Interrupted;
             break;
         }
         let count = (study.samples() - start).min(block);
@@ -271,15 +275,34 @@ pub fn run(
         }
         start += count;
         progress(start, study.samples());
+        // After each whole block, before the interrupt is polled: where a run stops depends
+        // on the block size of the model and the counts only.
+        if let Some((rule, i)) = watched
+            && rule.holds(&summarize_counts(acc.limit[i], acc.valid), acc.n)
+        {
+            reason = StopReason::TargetReached;
+            break;
+        }
     }
     let summary = in_pool(&backend, || {
-        summarize(study, spec, &backend, &acc, &stat_cols, interrupted)
+        summarize(study, spec, &backend, &acc, &stat_cols, reason)
     });
     Ok(RunOutcome {
         summary,
-        interrupted,
+        interrupted: reason == StopReason::Interrupted,
         backend_note: note,
     })
+}
+
+/// The study's `[stopping]` rule and the index of its limit state in the spec's.
+fn stop_watch<'a>(study: &'a Study, spec: &RunSpec) -> Option<(&'a Stopping, usize)> {
+    let rule = study.stopping()?;
+    let i = spec
+        .limit_states
+        .iter()
+        .position(|l| l.id == rule.limit_state())
+        .expect("the study checked the id against its model's limit states");
+    Some((rule, i))
 }
 
 /// Run `f` in the CPU backend's thread pool (the global pool for a GPU backend).
@@ -519,7 +542,7 @@ fn summarize(
     backend: &Backend,
     acc: &Accum,
     cols: &[(usize, String)],
-    interrupted: bool,
+    reason: StopReason,
 ) -> Summary {
     let mut part_counts = acc.parts.iter().copied();
     let limit_states = spec
@@ -565,7 +588,24 @@ fn summarize(
         seed: study.seed(),
         samples: study.samples(),
         samples_done: acc.n,
-        interrupted,
+        interrupted: reason == StopReason::Interrupted,
+        stopping: StoppingReport {
+            reason,
+            samples_done: acc.n,
+            rule: stop_watch(study, spec).map(|(rule, i)| {
+                let s = summarize_counts(acc.limit[i], acc.valid);
+                StopRule {
+                    limit_state: rule.limit_state().to_string(),
+                    target_cov: rule.target_cov(),
+                    target_half_width: rule.target_half_width(),
+                    target_rel_half_width: rule.target_rel_half_width(),
+                    min_samples: rule.min_samples(),
+                    cov: s.cov,
+                    half_width95: s.wilson95.half_width(),
+                    rel_half_width95: s.rel_half_width95,
+                }
+            }),
+        },
         backend: backend.kind().to_string(),
         adapter: backend.description(),
         slots: study.inputs().iter().map(|i| i.name.to_string()).collect(),
