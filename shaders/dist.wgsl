@@ -3,8 +3,8 @@
 struct Dist {
     kind: u32,
     slot: u32,
-    pad0: u32,
-    pad1: u32,
+    row: u32,
+    pad: u32,
     p: array<vec4<f32>, 2>,
 }
 
@@ -66,6 +66,27 @@ fn normal_quantile(t: f32, upper: bool) -> f32 {
     return select(z, -z, upper);
 }
 
+fn normal_tail(x0: f32) -> f32 {
+    let x = clamp(x0, 0.0, NORM_Q_X_MAX);
+    let xh = bitcast<f32>(bitcast<u32>(x) & 0xFFFFF000u);
+    let xl = x - xh;
+    let r = rcp(4.0 + x);
+    let u = mul(x, r) - NORM_Q_MID;
+    var h = NORM_Q10;
+    h = mad(h, u, NORM_Q9);
+    h = mad(h, u, NORM_Q8);
+    h = mad(h, u, NORM_Q7);
+    h = mad(h, u, NORM_Q6);
+    h = mad(h, u, NORM_Q5);
+    h = mad(h, u, NORM_Q4);
+    h = mad(h, u, NORM_Q3);
+    h = mad(h, u, NORM_Q2);
+    h = mad(h, u, NORM_Q1);
+    h = mad(h, u, NORM_Q0);
+    let e = mul(exp_e(-0.5 * mul(xh, xh)), exp_e(-mul(0.5 * xl, x + xh)));
+    return clamp(mul(e, mul(4.0 * r, h)), TWO_M65, 0.5);
+}
+
 fn dist_sample(d: Dist, t: f32, upper: bool) -> f32 {
     let p0 = d.p[0];
     let p1 = d.p[1];
@@ -94,5 +115,14 @@ fn dist_sample(d: Dist, t: f32, upper: bool) -> f32 {
             return select(p0.y - s, p0.x + s, left);
         }
         default: { return f32_nan(); }
+    }
+}
+
+fn dist_score(d: Dist, z: f32) -> f32 {
+    let p0 = d.p[0];
+    switch d.kind {
+        case 2u: { return mad(p0.y, z, p0.x); }
+        case 3u: { return exp_e(mad(p0.y, z, p0.x)); }
+        default: { return dist_sample(d, normal_tail(abs(z)), z > 0.0); }
     }
 }

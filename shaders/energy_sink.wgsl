@@ -176,6 +176,7 @@ fn sink_record(local: u32) -> SinkRecord {
     let lo = P.base_lo + local;
     let hi = P.base_hi + select(0u, 1u, lo < local);
     var x: array<f32, 13>;
+    var z: array<f32, 16>;
     var block = 0xFFFFFFFFu;
     var words = vec4<u32>(0u);
     for (var i = 0u; i < P.n_inputs; i++) {
@@ -190,7 +191,20 @@ fn sink_record(local: u32) -> SinkRecord {
             words = philox_words(P.key, lo, hi, b, P.stream);
             block = b;
         }
-        x[i] = draw_input(d, words, P.key, lo, hi, P.stream);
+        let v = draw_input(d, words, P.key, lo, hi, P.stream);
+        if d.row == 0u {
+            x[i] = v;
+        } else {
+            z[d.row - 1u] = v;
+        }
+    }
+    // The correlated inputs, once every score is drawn (the copula's records follow the inputs).
+    for (var i = 0u; i < P.n_inputs; i++) {
+        let d = dists[i];
+        if d.row != 0u {
+            let r = P.n_inputs + 2u * (d.row - 1u);
+            x[i] = correlated_input(d, z, dists[r], dists[r + 1u]);
+        }
     }
     var bad = 0u;
     var g: Groups;

@@ -445,6 +445,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let lo = P.base_lo + local;
     let hi = P.base_hi + select(0u, 1u, lo < local);
     var x: array<f32, 12>;
+    var z: array<f32, 16>;
     var block = 0xFFFFFFFFu;
     var words = vec4<u32>(0u);
     let n = min(P.n_inputs, 12u);
@@ -455,7 +456,20 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
             words = philox_words(P.key, lo, hi, b, P.stream);
             block = b;
         }
-        x[i] = draw_input(d, words, P.key, lo, hi, P.stream);
+        let v = draw_input(d, words, P.key, lo, hi, P.stream);
+        if d.row == 0u {
+            x[i] = v;
+        } else {
+            z[d.row - 1u] = v;
+        }
+    }
+    // The correlated inputs, once every score is drawn (the copula's records follow the inputs).
+    for (var i = 0u; i < n; i++) {
+        let d = dists[i];
+        if d.row != 0u {
+            let r = P.n_inputs + 2u * (d.row - 1u);
+            x[i] = correlated_input(d, z, dists[r], dists[r + 1u]);
+        }
     }
 
     var bad = 0u;

@@ -29,7 +29,7 @@ fn tail_counts_of_2_28_draws_match_the_exact_normal_tail() {
             || ([0u64; 5], 0.0f32),
             |(mut counts, mut largest), block| {
                 let mut x = [[0.0f32; LANES]; 1];
-                sample_inputs_lanes(&kp, &dists, &[], block * LANES as u64, &mut x);
+                sample_inputs_lanes(&kp, &dists, &[], &[], block * LANES as u64, &mut x);
                 for z in x[0] {
                     let a = z.abs();
                     largest = largest.max(a);

@@ -1,14 +1,17 @@
 #!/usr/bin/env python3
-"""Fits the polynomials of the exact op set's `ln` (LN_Q, src/exact/consts.rs) and of the
-inverse normal CDF (NORM_CENTRAL, NORM_TAIL, NORM_FAR_TAIL, src/sampling/dist.rs) and prints
-them with their worst error when the f32 coefficients are evaluated by Horner's rule in f32.
-Pure Python (math, struct), no packages.
+"""Fits the polynomials of the exact op set's `ln` (LN_Q, src/exact/consts.rs), of the
+inverse normal CDF (NORM_CENTRAL, NORM_TAIL, NORM_FAR_TAIL, src/sampling/dist/mod.rs) and of the
+normal tail (NORM_Q, same file) and prints them with their worst error when the f32
+coefficients are evaluated by Horner's rule in f32. Pure Python (math, struct), no packages.
 
 ln(1 + f) = f + f^2 Q(f), f in [sqrt(1/2) - 1, sqrt(2) - 1], Q of degree 8 in powers of f.
 
 Inverse normal: z = x g, x = 1 - 2 p', w = -ln(1 - x^2), g = sqrt(2) erfinv(x) / x; central
 g(w) for w in [0, 5) in powers of w - 5/2, tails g(s), s = sqrt(w), in powers of s - 13/4 and
 s - 25/4.
+
+Normal tail: Q(x) = e^(-x^2/2) t P(s), t = 4/(4 + x), s = x/(4 + x), x in [0, 9.5] (s in
+[0, 19/27]), P in powers of s - 3/8.
 """
 import math
 import struct
@@ -118,3 +121,11 @@ report_ln()
 report("NORM_CENTRAL", g_of_w, 0.0, 5.0, 10, 2.5)
 report("NORM_TAIL", lambda s: g_of_w(s * s), math.sqrt(5.0), 4.25, 9, 3.25)
 report("NORM_FAR_TAIL", lambda s: g_of_w(s * s), 4.25, 8.3, 8, 6.25)
+
+
+def tail_p(s):
+    x = 4.0 * s / (1.0 - s)
+    return 0.5 * math.erfc(x / math.sqrt(2.0)) * math.exp(0.5 * x * x) / (1.0 - s)
+
+
+report("NORM_Q", tail_p, 0.0, 9.5 / 13.5, 10, 0.375)

@@ -1,9 +1,12 @@
 //! What every kernel shares: the study constants common to all kernels and the sampling of a
 //! sample's inputs from its Philox words. Twin of `shaders/common.wgsl`
-//! (`philox_words`) and of the sampling loops of the kernels' shaders.
+//! (`philox_words`, `draw_input`, `correlated_input`) and of the sampling loops of the
+//! kernels' shaders.
 
+use crate::exact::{LaneMask, Lanes, Real, mad, mul};
 use crate::lanes::LANES;
-use crate::sampling::dist::{Descriptor, KIND_GIVEN, sample};
+use crate::sampling::copula::MAX_SCORES;
+use crate::sampling::dist::{Descriptor, KIND_GIVEN, normal_quantile, sample, sample_score};
 use crate::sampling::philox::{REFINE_STREAM, draw, is_upper, needs_refine, tail_mass};
 
 /// Constants of every kernel: the Philox key of the study seed and the stream.
@@ -15,20 +18,39 @@ pub struct KernelParams {
     pub stream: u32,
 }
 
+/// The draw of correlated input `d` (`d.row = 1 + j`) from the normal scores `z` of its
+/// sample: row `j` of the Cholesky factor in `copula` (`sampling::copula::Copula::records`)
+/// mixes the scores of rows `0..=j` in one `mad` chain of ascending `k`, the same in the WGSL
+/// twin, and the marginal reads the mixed score.
+#[inline(always)]
+pub fn correlated_input<R: Real>(d: &Descriptor, z: &[R; MAX_SCORES], copula: &[Descriptor]) -> R {
+    let j = d.row as usize - 1;
+    let l = |k: usize| R::splat(copula[2 * j + k / 8].p[k % 8]);
+    let mut acc = mul(l(0), z[0]);
+    for (k, zk) in z.iter().enumerate().take(j + 1).skip(1) {
+        acc = mad(l(k), *zk, acc);
+    }
+    sample_score(d, acc)
+}
+
 /// Draw the inputs of sample `index`: input `p` takes word `slot % 4` of Philox block
 /// `slot / 4`. One Philox call serves four consecutive slots; a word with too few tail bits
 /// takes the same word of the block in [`REFINE_STREAM`]. Inputs of kind `KIND_GIVEN` are read
-/// from `given` (row `index`) instead.
+/// from `given` (row `index`) instead. A correlated input's word gives its normal score, and
+/// once every word is drawn the scores are mixed ([`correlated_input`]) by the factor in
+/// `copula` (empty when no input is correlated).
 #[inline(always)]
 pub fn sample_inputs(
     kp: &KernelParams,
     dists: &[Descriptor],
+    copula: &[Descriptor],
     given: &[f32],
     index: u64,
     x: &mut [f32],
 ) {
     let mut block = u32::MAX;
     let mut words = [0u32; 4];
+    let mut z = [0.0f32; MAX_SCORES];
     let n = dists.len();
     for (xi, d) in x.iter_mut().zip(dists) {
         if d.kind == KIND_GIVEN {
@@ -47,7 +69,15 @@ pub fn sample_inputs(
         } else {
             0
         };
-        *xi = sample(d, tail_mass(w, w2), is_upper(w));
+        let (t, upper) = (tail_mass(w, w2), is_upper(w));
+        if d.row == 0 {
+            *xi = sample(d, t, upper);
+        } else {
+            z[d.row as usize - 1] = normal_quantile(t, upper);
+        }
+    }
+    for (xi, d) in x.iter_mut().zip(dists).filter(|(_, d)| d.row != 0) {
+        *xi = correlated_input(d, &z, copula);
     }
 }
 
@@ -58,6 +88,7 @@ pub fn sample_inputs(
 pub fn sample_inputs_lanes(
     kp: &KernelParams,
     dists: &[Descriptor],
+    copula: &[Descriptor],
     given: &[f32],
     first: u64,
     x: &mut [[f32; LANES]],
@@ -67,6 +98,7 @@ pub fn sample_inputs_lanes(
     // the transforms load whole vectors.
     let mut words = [[0u32; LANES]; 4];
     let mut block = u32::MAX;
+    let mut z = [Lanes([0.0f32; LANES]); MAX_SCORES];
     for (xp, d) in x.iter_mut().zip(dists) {
         if d.kind == KIND_GIVEN {
             for (l, v) in xp.iter_mut().enumerate() {
@@ -98,6 +130,13 @@ pub fn sample_inputs_lanes(
             }
         }
         let upper = w.map(|w| if is_upper(w) { u32::MAX } else { 0 });
-        crate::sampling::dist::sample_lanes(d, &t, &upper, xp);
+        if d.row == 0 {
+            crate::sampling::dist::sample_lanes(d, &t, &upper, xp);
+        } else {
+            z[d.row as usize - 1] = normal_quantile(Lanes(t), LaneMask(upper));
+        }
+    }
+    for (xp, d) in x.iter_mut().zip(dists).filter(|(_, d)| d.row != 0) {
+        *xp = correlated_input(d, &z, copula).0;
     }
 }

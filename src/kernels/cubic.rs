@@ -468,13 +468,14 @@ pub fn eval(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
+    copula: &[Descriptor],
     given: &[f32],
     index: u64,
     out: &mut [u32],
 ) {
     let mut x = [0.0f32; MAX_INPUTS];
     let n = dists.len();
-    sample_inputs(kp, dists, given, index, &mut x[..n]);
+    sample_inputs(kp, dists, copula, given, index, &mut x[..n]);
     let r = finish_groups(ec, es::groups_of(ec, &x));
     for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
         *o = xi.to_bits();
@@ -491,13 +492,14 @@ pub fn eval_lanes(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
+    copula: &[Descriptor],
     given: &[f32],
     base: u64,
     mut cols: LaneColumns<'_>,
 ) {
     let n = dists.len();
     let xs = cols.inputs::<MAX_INPUTS>();
-    sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+    sample_inputs_lanes(kp, dists, copula, given, base, &mut xs[..n]);
     let xs = *xs;
     let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
     let mut lam = [0.0f32; LANES];
@@ -602,7 +604,7 @@ impl crate::kernels::Kernel for CubicKernel {
     }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         let k = &self.sink;
-        eval(&k.kp, &k.ec, &k.dists, &k.given, index, out);
+        eval(&k.kp, &k.ec, &k.dists, &k.copula, &k.given, index, out);
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
         crate::lanes::with_simd(self, first, cols);
@@ -617,11 +619,11 @@ impl crate::lanes::LaneBlock for CubicKernel {
     #[inline(always)]
     fn one(&self, index: u64, rec: &mut [u32]) {
         let k = &self.sink;
-        eval(&k.kp, &k.ec, &k.dists, &k.given, index, rec);
+        eval(&k.kp, &k.ec, &k.dists, &k.copula, &k.given, index, rec);
     }
     #[inline(always)]
     fn lanes(&self, base: u64, cols: LaneColumns<'_>) {
         let k = &self.sink;
-        eval_lanes(&k.kp, &k.ec, &k.dists, &k.given, base, cols);
+        eval_lanes(&k.kp, &k.ec, &k.dists, &k.copula, &k.given, base, cols);
     }
 }

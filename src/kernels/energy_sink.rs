@@ -11,6 +11,7 @@ use crate::exact::{Lanes, Mask, Real, div, finite, mad, mul, normal_or_zero, sel
 use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
 use crate::lanes::LaneColumns;
 use crate::model::dualspin::inputs::Form;
+use crate::sampling::copula::Copula;
 use crate::sampling::dist::Descriptor;
 
 /// Input form: the nondimensional groups (alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma).
@@ -335,13 +336,14 @@ pub fn eval(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
+    copula: &[Descriptor],
     given: &[f32],
     index: u64,
     out: &mut [u32],
 ) {
     let mut x = [0.0f32; MAX_INPUTS];
     let n = dists.len();
-    sample_inputs(kp, dists, given, index, &mut x[..n]);
+    sample_inputs(kp, dists, copula, given, index, &mut x[..n]);
     let r = record_outputs(ec, &x);
     for (o, xi) in out.iter_mut().zip(x[..n].iter()) {
         *o = xi.to_bits();
@@ -356,13 +358,14 @@ pub fn eval_lanes(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
+    copula: &[Descriptor],
     given: &[f32],
     base: u64,
     mut cols: LaneColumns<'_>,
 ) {
     let n = dists.len();
     let xs = cols.inputs::<MAX_INPUTS>();
-    sample_inputs_lanes(kp, dists, given, base, &mut xs[..n]);
+    sample_inputs_lanes(kp, dists, copula, given, base, &mut xs[..n]);
     let xs = *xs;
     let (vals, fl, _, _) = sink_values(ec, groups_of(ec, &xs.map(Lanes)));
     for (w, x) in xs[..n].iter().enumerate() {
@@ -475,6 +478,8 @@ pub struct EnergySinkKernel {
     pub kp: KernelParams,
     pub ec: EnergySinkConsts,
     pub dists: Vec<Descriptor>,
+    /// The copula's records (`sampling::copula::Copula::records`); empty without one.
+    pub copula: Vec<Descriptor>,
     /// Given cases (row-major, `dists.len()` values a row) for batch evaluation.
     pub given: Vec<f32>,
     bytes: Vec<u8>,
@@ -488,9 +493,19 @@ impl EnergySinkKernel {
             kp,
             ec,
             dists,
+            copula: Vec::new(),
             given: Vec::new(),
             bytes,
         }
+    }
+
+    /// The kernel with its inputs correlated by `copula`: the storage binding carries the
+    /// copula's records after the input descriptors.
+    pub fn with_copula(mut self, copula: &Copula) -> Self {
+        copula.mark(&mut self.dists);
+        self.copula = copula.records();
+        self.bytes = bytemuck::cast_slice(&[&self.dists[..], &self.copula[..]].concat()).to_vec();
+        self
     }
 
     /// A batch kernel: every input of row `i` of `given` (`n_inputs` values a row) is used as is.
@@ -499,7 +514,8 @@ impl EnergySinkKernel {
             .map(|slot| Descriptor {
                 kind: crate::sampling::dist::KIND_GIVEN,
                 slot,
-                pad: [0; 2],
+                row: 0,
+                pad: 0,
                 p: [0.0; 8],
             })
             .collect();
@@ -584,7 +600,15 @@ impl crate::kernels::Kernel for EnergySinkKernel {
         }
     }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        eval(&self.kp, &self.ec, &self.dists, &self.given, index, out);
+        eval(
+            &self.kp,
+            &self.ec,
+            &self.dists,
+            &self.copula,
+            &self.given,
+            index,
+            out,
+        );
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
         crate::lanes::with_simd(self, first, cols);
@@ -598,10 +622,26 @@ impl crate::lanes::LaneBlock for EnergySinkKernel {
     }
     #[inline(always)]
     fn one(&self, index: u64, rec: &mut [u32]) {
-        eval(&self.kp, &self.ec, &self.dists, &self.given, index, rec);
+        eval(
+            &self.kp,
+            &self.ec,
+            &self.dists,
+            &self.copula,
+            &self.given,
+            index,
+            rec,
+        );
     }
     #[inline(always)]
     fn lanes(&self, base: u64, cols: LaneColumns<'_>) {
-        eval_lanes(&self.kp, &self.ec, &self.dists, &self.given, base, cols);
+        eval_lanes(
+            &self.kp,
+            &self.ec,
+            &self.dists,
+            &self.copula,
+            &self.given,
+            base,
+            cols,
+        );
     }
 }

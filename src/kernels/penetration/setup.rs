@@ -9,6 +9,7 @@ use super::layout::{
 use super::{eval, eval_lanes};
 use crate::kernels::common::KernelParams;
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options};
+use crate::sampling::copula::Copula;
 use crate::sampling::dist::Descriptor;
 use std::fmt;
 
@@ -153,6 +154,8 @@ pub struct PenetrationKernel {
     pub pc: PenetrationConsts,
     /// One descriptor per input slot, in slot order (11, or 12 with `G`).
     pub dists: Vec<Descriptor>,
+    /// The copula's records (`sampling::copula::Copula::records`); empty without one.
+    pub copula: Vec<Descriptor>,
     bytes: Vec<u8>,
 }
 
@@ -177,8 +180,18 @@ impl PenetrationKernel {
             kp,
             pc,
             dists,
+            copula: Vec::new(),
             bytes,
         })
+    }
+
+    /// The kernel with its inputs correlated by `copula`: the storage binding carries the
+    /// copula's records after the input descriptors.
+    pub fn with_copula(mut self, copula: &Copula) -> Self {
+        copula.mark(&mut self.dists);
+        self.copula = copula.records();
+        self.bytes = bytemuck::cast_slice(&[&self.dists[..], &self.copula[..]].concat()).to_vec();
+        self
     }
 
     /// Names of the record's words: inputs, outputs, `flags`.
@@ -224,7 +237,7 @@ impl crate::kernels::Kernel for PenetrationKernel {
         &self.bytes
     }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        eval(&self.kp, &self.pc, &self.dists, index, out);
+        eval(&self.kp, &self.pc, &self.dists, &self.copula, index, out);
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
         crate::lanes::with_simd(self, first, cols);
@@ -238,10 +251,10 @@ impl crate::lanes::LaneBlock for PenetrationKernel {
     }
     #[inline(always)]
     fn one(&self, index: u64, rec: &mut [u32]) {
-        eval(&self.kp, &self.pc, &self.dists, index, rec);
+        eval(&self.kp, &self.pc, &self.dists, &self.copula, index, rec);
     }
     #[inline(always)]
     fn lanes(&self, base: u64, cols: crate::lanes::LaneColumns<'_>) {
-        eval_lanes(&self.kp, &self.pc, &self.dists, base, cols);
+        eval_lanes(&self.kp, &self.pc, &self.dists, &self.copula, base, cols);
     }
 }

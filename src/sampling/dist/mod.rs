@@ -2,11 +2,12 @@
 //! kernel form ([`Descriptor`], f32 constants precomputed once on the host) and the inverse-CDF
 //! transform [`sample`] of one draw's tail mass, written in the exact op set.
 //!
-//! The WGSL twin of [`sample`] and [`inv_norm_cdf`] is in `shaders/dist.wgsl`. Every
-//! distribution consumes exactly one 32-bit word of its parameter's slot, so adding a parameter
-//! never changes the draws of the others.
+//! The WGSL twin of [`sample`], [`inv_norm_cdf`], [`normal_tail`] and [`sample_score`] is in
+//! `shaders/dist.wgsl`. Every distribution consumes exactly one 32-bit word of its parameter's
+//! slot, so adding a parameter never changes the draws of the others.
 
-use crate::exact::{LaneMask, Lanes, Real, horner, ln, mad, mul, select, sqrt};
+use crate::exact::consts::TWO_M65;
+use crate::exact::{LaneMask, Lanes, Real, exp, horner, ln, mad, mul, rcp, select, sqrt};
 use bytemuck::{Pod, Zeroable};
 
 /// A distribution of one input, as written in a study (f64, validated).
@@ -41,6 +42,9 @@ pub const KIND_TRIANGULAR: u32 = 5;
 /// Not a distribution: the value is read from the kernel's table of given cases (batch
 /// evaluation), at `given[index * n_inputs + slot]`.
 pub const KIND_GIVEN: u32 = 6;
+/// Not a distribution: a record of the copula's Cholesky factor, after the input descriptors
+/// in the storage binding (`super::copula::Copula::records`).
+pub const KIND_COPULA: u32 = 7;
 
 /// The kernel form of a distribution: kind code and eight f32 constants (meaning per kind in
 /// [`Distribution::descriptor`]). Layout matches `struct Dist` in WGSL (48 bytes).
@@ -51,8 +55,11 @@ pub struct Descriptor {
     pub kind: u32,
     /// Parameter slot: Philox dim block `slot / 4`, word `slot % 4`.
     pub slot: u32,
+    /// 0 for an input drawn alone; `1 + j` for a correlated input, whose normal score is row
+    /// `j` of the copula ([`super::copula`]).
+    pub row: u32,
     /// Padding to 16 bytes.
-    pub pad: [u32; 2],
+    pub pad: u32,
     /// Precomputed f32 constants.
     pub p: [f32; 8],
 }
@@ -106,6 +113,24 @@ const NORM_W_MID: f32 = 2.5;
 const NORM_S_SPLIT: f32 = 4.25;
 const NORM_S_TAIL_MID: f32 = 3.25;
 const NORM_S_FAR_MID: f32 = 6.25;
+/// `P(s) = Q(x) e^(x^2/2) / t` of [`normal_tail`], `t = 4/(4 + x)`, `s = x/(4 + x)` in
+/// [0, 19/27] (x in [0, 9.5]), in powers of `s - 3/8` (`tools/fit_polynomials.py`).
+const NORM_Q: [f32; 11] = [
+    0.233_653_02,
+    -0.420_168_58,
+    0.550_619_7,
+    -0.500_665_37,
+    0.262_927_9,
+    -0.003_242_113,
+    -0.093_022_17,
+    0.028_303_998,
+    0.036_055_166,
+    -0.013_919_559,
+    -0.016_515_337,
+];
+const NORM_Q_MID: f32 = 0.375;
+/// Largest argument of [`normal_tail`]: Q(9.5) = 1.0e-21 is below the smallest tail mass 2^-65.
+const NORM_Q_X_MAX: f32 = 9.5;
 /// Probability clamp of the truncated normal, keeping `ln` finite.
 pub const P_MIN: f32 = 1.0e-30;
 /// Largest f32 below 1.
@@ -118,6 +143,7 @@ pub fn wgsl_constants() -> Vec<(String, f32)> {
         ("NORM_CENTRAL", &NORM_CENTRAL[..]),
         ("NORM_TAIL", &NORM_TAIL[..]),
         ("NORM_FAR_TAIL", &NORM_FAR_TAIL[..]),
+        ("NORM_Q", &NORM_Q[..]),
     ] {
         for (i, c) in arr.iter().enumerate() {
             v.push((format!("{name}{i}"), *c));
@@ -129,6 +155,8 @@ pub fn wgsl_constants() -> Vec<(String, f32)> {
         ("NORM_S_SPLIT", NORM_S_SPLIT),
         ("NORM_S_TAIL_MID", NORM_S_TAIL_MID),
         ("NORM_S_FAR_MID", NORM_S_FAR_MID),
+        ("NORM_Q_MID", NORM_Q_MID),
+        ("NORM_Q_X_MAX", NORM_Q_X_MAX),
     ] {
         v.push((name.into(), c));
     }
@@ -180,6 +208,40 @@ pub fn normal_quantile<R: Real>(t: R, upper: R::Mask) -> R {
     select(upper, -z, z)
 }
 
+/// The standard normal tail `Q(x) = Phi(-x)` of `x >= 0` as a tail mass, in [2^-65, 1/2] (the
+/// range of `philox::tail_mass`): the inverse of [`normal_quantile`], which takes a correlated
+/// input's mixed normal score back to the tail mass its marginal reads. `Q = e^(-x^2/2) t P(s)`
+/// with `t = 4/(4 + x)` and `s = x/(4 + x)`, smooth on the whole half-line, and `e^(-x^2/2)` as
+/// `e^(-xh^2/2) e^(-xl (x + xh)/2)`, `xh` the leading 12 bits of `x`: `xh^2` is exact, so the
+/// exponent up to 45 carries no rounding into the tail. Within 4e-7 relative of the f64 tail
+/// down to 2^-65 (`tests.rs`).
+#[inline(always)]
+pub fn normal_tail<R: Real>(x: R) -> R {
+    let c = R::splat;
+    let x = x.clamp(0.0, NORM_Q_X_MAX);
+    let xh = x.map(|v| f32::from_bits(v.to_bits() & 0xFFFF_F000));
+    let xl = x - xh;
+    let r = rcp(c(4.0) + x);
+    let p = horner(&NORM_Q, mul(x, r) - c(NORM_Q_MID));
+    let e = mul(exp(c(-0.5) * mul(xh, xh)), exp(-mul(c(0.5) * xl, x + xh)));
+    mul(e, mul(c(4.0) * r, p)).clamp(TWO_M65, 0.5)
+}
+
+/// The draw of a correlated input from its mixed normal score `z` (`kernels::common`): a normal
+/// or lognormal marginal takes `z` itself, any other the tail mass `Q(|z|)` on the side
+/// `z > 0` through [`sample`], so every marginal stays the study's. Identical op sequence in
+/// WGSL (`dist_score`).
+#[inline(always)]
+pub fn sample_score<R: Real>(d: &Descriptor, z: R) -> R {
+    let p = &d.p;
+    let c = R::splat;
+    match d.kind {
+        KIND_NORMAL => mad(c(p[1]), z, c(p[0])),
+        KIND_LOGNORMAL => exp(mad(c(p[1]), z, c(p[0]))),
+        _ => sample(d, normal_tail(z.abs()), z.gt(c(0.0))),
+    }
+}
+
 /// Transform the uniform `u = t` (`upper` false) or `u = 1 - t` (`upper` true), `t` in
 /// (0, 1/2] the tail mass of `sampling::philox::tail_mass`, by descriptor `d`. Each transform
 /// reads a tail from `t` directly, so both ends keep the resolution of `t`. Identical op
@@ -192,7 +254,7 @@ pub fn sample<R: Real>(d: &Descriptor, t: R, upper: R::Mask) -> R {
         KIND_FIXED => c(p[0]),
         KIND_UNIFORM => select(upper, c(p[2]) - mul(t, c(p[1])), mad(t, c(p[1]), c(p[0]))),
         KIND_NORMAL => mad(c(p[1]), normal_quantile(t, upper), c(p[0])),
-        KIND_LOGNORMAL => crate::exact::exp(mad(c(p[1]), normal_quantile(t, upper), c(p[0]))),
+        KIND_LOGNORMAL => exp(mad(c(p[1]), normal_quantile(t, upper), c(p[0]))),
         KIND_TRUNCNORMAL => truncated_normal(p, t, upper),
         KIND_TRIANGULAR => triangular(p, t, upper),
         _ => c(f32::NAN),
@@ -359,7 +421,8 @@ impl Distribution {
         Descriptor {
             kind,
             slot,
-            pad: [0; 2],
+            row: 0,
+            pad: 0,
             p: p.map(|x| x as f32),
         }
     }

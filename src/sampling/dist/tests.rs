@@ -290,3 +290,77 @@ fn inverse_normal_cdf_accuracy() {
         );
     }
 }
+
+/// The normal tail against the f64 one, on a fine grid of f32 arguments from 0 to the 2^-65
+/// tail mass (x = 9.155) and beyond, where it stays at 2^-65: within the 4e-7 relative that
+/// `normal_tail` documents, and never outside [2^-65, 1/2].
+#[test]
+fn normal_tail_accuracy_down_to_2_to_the_minus_65() {
+    let lo = f64::from(tail_mass(0, 0));
+    let mut worst = (0.0f64, 0.0f32);
+    for i in 0..=200_000 {
+        let x = i as f32 * 5e-5;
+        let q = normal_tail(x);
+        assert!((TWO_M65..=0.5).contains(&q), "Q({x}) = {q:e} in range");
+        let want = normal_cdf(-f64::from(x));
+        if want < lo {
+            assert_eq!(q, TWO_M65, "Q({x}) below the smallest tail mass");
+            continue;
+        }
+        let e = (f64::from(q) / want - 1.0).abs();
+        if e > worst.0 {
+            worst = (e, x);
+        }
+    }
+    eprintln!(
+        "normal tail: worst relative error {:.2e} at x = {}",
+        worst.0, worst.1
+    );
+    assert!(
+        worst.0 < 4e-7,
+        "worst relative error {:.2e} at x = {}",
+        worst.0,
+        worst.1
+    );
+    assert_eq!(normal_tail(0.0), 0.5, "the median");
+    assert_eq!(normal_tail(20.0f32), TWO_M65, "far beyond the clamp");
+}
+
+/// A normal score taken back by the tail function: the same draw, bit for bit, for a normal
+/// or lognormal marginal (they read the score itself); for the others the same side and a
+/// tail mass within the two functions' accuracy, `4e-7 + 3e-7 z^2` relative (the inverse
+/// CDF's 3e-7 relative in `z` moves `Q(z)` by about `z^2` times that).
+#[test]
+fn sample_score_inverts_the_normal_score() {
+    let normal = Distribution::Normal { mean: 1.0, sd: 2.0 }.descriptor(0);
+    let lognormal = Distribution::LogNormal {
+        mu: 0.5,
+        sigma: 0.3,
+    }
+    .descriptor(0);
+    let mut worst = 0.0f64;
+    for k in 0..=65 {
+        let t = tail_mass(0, 0).max(0.5 * 2f32.powi(-k));
+        for upper in [false, true] {
+            let z = normal_quantile(t, upper);
+            for d in [&normal, &lognormal] {
+                assert_eq!(
+                    sample_score(d, z).to_bits(),
+                    sample(d, t, upper).to_bits(),
+                    "kind {} at t {t:e}",
+                    d.kind
+                );
+            }
+            assert!(z == 0.0 || (z > 0.0) == upper, "side of t {t:e}");
+            let back = f64::from(normal_tail(z.abs()));
+            let e = (back / f64::from(t) - 1.0).abs();
+            worst = worst.max(e);
+            let z = f64::from(z);
+            assert!(
+                e <= 4e-7 + 3e-7 * z * z,
+                "t {t:e} upper {upper}: z {z}, back {back:e}"
+            );
+        }
+    }
+    eprintln!("tail mass through the score and back: worst relative error {worst:.2e}");
+}
