@@ -9,7 +9,7 @@ use crate::report::samples_csv::{FlagColumn, SampleColumns};
 use crate::sampling::philox::key_of_seed;
 use crate::study::Study;
 
-/// The energy-sink kernel of a study.
+/// The energy-sink kernel of a study (the linear and simulated models draw through it too).
 pub fn kernel(study: &Study) -> EnergySinkKernel {
     let dists = study
         .inputs()
@@ -17,7 +17,7 @@ pub fn kernel(study: &Study) -> EnergySinkKernel {
         .enumerate()
         .map(|(i, x)| x.dist.descriptor(i as u32))
         .collect();
-    EnergySinkKernel::new(
+    let k = EnergySinkKernel::new(
         KernelParams {
             key: key_of_seed(study.seed()),
             stream: 0,
@@ -29,7 +29,11 @@ pub fn kernel(study: &Study) -> EnergySinkKernel {
             allow_r: u32::from(study.limit_state().allow_r_outside_unit),
         },
         dists,
-    )
+    );
+    match study.correlation() {
+        Some(c) => k.with_copula(c.copula()),
+        None => k,
+    }
 }
 
 const EQ5_POLE: &str =

@@ -32,6 +32,10 @@ pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
         &setup.options,
         &setup.limits,
     )
+    .map(|k| match study.correlation() {
+        Some(c) => k.with_copula(c.copula()),
+        None => k,
+    })
     .map_err(|e| {
         InputError::one(
             "study",

@@ -5,6 +5,7 @@
 //! types and out-of-range values in different fields all appear in one report, with the path
 //! the user wrote.
 
+mod correlation;
 mod distributions;
 pub mod inputs;
 mod limit_state;
@@ -16,6 +17,7 @@ mod problems;
 mod resolve;
 mod sim_options;
 
+pub use correlation::Correlation;
 pub use distributions::parse_distribution_value;
 pub use limit_state::LimitState;
 pub use nominal::check_dualspin_nominal;
@@ -85,6 +87,7 @@ pub struct Study {
     backend: BackendChoice,
     form: Form,
     inputs: Vec<Input>,
+    correlation: Option<Correlation>,
     limit_state: LimitState,
     penetration: Option<PenetrationSetup>,
     sim_options: Option<SimOptions>,
@@ -115,6 +118,11 @@ impl Study {
     /// Inputs in slot order (slot = position).
     pub fn inputs(&self) -> &[Input] {
         &self.inputs
+    }
+    /// The correlation of the inputs (`[correlation]`); `None` when they are drawn
+    /// independently.
+    pub fn correlation(&self) -> Option<&Correlation> {
+        self.correlation.as_ref()
     }
     /// Limit states of the dual-spin model.
     pub fn limit_state(&self) -> &LimitState {

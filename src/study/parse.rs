@@ -3,8 +3,8 @@
 
 use super::problems::{Ctx, int_field, type_name};
 use super::{
-    LimitState, MAX_SAMPLES, ModelKind, Overrides, Study, check_dualspin_nominal, inputs,
-    limit_state, nominal, outputs, penetration, sim_options,
+    LimitState, MAX_SAMPLES, ModelKind, Overrides, Study, check_dualspin_nominal, correlation,
+    inputs, limit_state, nominal, outputs, penetration, sim_options,
 };
 use crate::engine::BackendChoice;
 use crate::error::{InputError, InputProblem};
@@ -28,6 +28,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         "seed",
         "backend",
         "inputs",
+        "correlation",
         "limit_state",
         "outputs",
         "options",
@@ -114,6 +115,11 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             (Form::Groups, Vec::new())
         }
     };
+    let correlation = if inputs.is_empty() {
+        None
+    } else {
+        correlation::parse_correlation(&mut cx, table.get("correlation"), &inputs)
+    };
     let (limit_state, penetration) = if model == ModelKind::Penetration {
         let setup = penetration::parse(
             table.get("options"),
@@ -165,6 +171,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             backend,
             form,
             inputs,
+            correlation,
             limit_state,
             penetration,
             sim_options,

@@ -48,6 +48,9 @@ impl Study {
             inputs.insert(i.name.into(), dist_value(&i.dist));
         }
         root.insert("inputs".into(), inputs.into());
+        if let Some(c) = &self.correlation {
+            root.insert("correlation".into(), c.to_toml(&self.inputs).into());
+        }
         if let Some(p) = &self.penetration {
             let (ls, opts) = super::penetration::to_toml(p);
             root.insert("limit_state".into(), ls.into());
