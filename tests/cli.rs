@@ -330,6 +330,55 @@ fn bad_inputs_exit_2_and_name_the_field() {
     );
 }
 
+/// Bad `[correlation]` tables: each exits 2 and names its field (the parser's unit tests go
+/// through every rule).
+#[test]
+fn bad_correlation_tables_exit_2_and_name_the_field() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let x = dir.path().join("x");
+    let cases = [
+        (
+            "pairs = [[\"alpha\", \"rho\", 0.5], [\"rho\", \"alpha\", 0.4]]",
+            "correlation.pairs[1] = [\"rho\", \"alpha\", 0.4]: asymmetric",
+        ),
+        (
+            "pairs = [[\"alpha\", \"rho\", -1.0]]",
+            "correlation.pairs[0][2] = -1: must be in (-1, 1)",
+        ),
+        (
+            "pairs = [[\"alpha\", \"Q\", 0.5]]",
+            "correlation.pairs[0][1] = Q: not an input of this study",
+        ),
+        (
+            "pairs = [[\"eta\", \"rho\", 0.5]]",
+            "correlation.pairs[0][0] = eta: is fixed (3.75)",
+        ),
+        (
+            "method = \"spearman\"\npairs = [[\"alpha\", \"rho\", 0.9], [\"rho\", \"sigma\", 0.9], [\"alpha\", \"sigma\", -0.9]]",
+            "correlation.pairs = (matrix): must be positive definite: the smallest eigenvalue",
+        ),
+    ];
+    for (i, (table, needle)) in cases.iter().enumerate() {
+        let s = write(
+            dir.path(),
+            &format!("c{i}.toml"),
+            &format!("{SMALL}[correlation]\n{table}\n"),
+        );
+        assert_bad(
+            &[
+                "run",
+                &s,
+                "--backend",
+                "cpu",
+                "--out",
+                x.to_str().expect("utf8"),
+            ],
+            needle,
+        );
+    }
+    assert!(!x.exists(), "nothing written");
+}
+
 /// The defects a user review found: each input is refused with its rule, and nothing is
 /// silently ignored or reported twice.
 #[test]

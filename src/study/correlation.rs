@@ -238,7 +238,15 @@ fn read_pair(
             .filter(|x| !x.dist.is_fixed())
             .map(|x| x.name)
             .collect();
+        let own_problem = format!("inputs.{name}");
         match inputs.iter().position(|x| x.name == name) {
+            // An input left out for a problem of its own, already reported.
+            None if cx.problems.iter().any(|p| {
+                p.field == own_problem || p.field.starts_with(&format!("{own_problem}."))
+            }) =>
+            {
+                None
+            }
             None => {
                 cx.push(
                     format!("{f}[{k}]"),

@@ -149,6 +149,18 @@ pub static PENETRATION_SPECS: [InputSpec; 12] = [
     spec("G", "Pa", positive),
 ];
 
+/// The rule of an unknown key of `[inputs]`: `allowed`, and for `correlation` where the short
+/// form of the table goes (TOML puts a key written after `[inputs]` into it).
+fn unknown_input(k: &str, allowed: String) -> String {
+    if k == "correlation" {
+        format!(
+            "{allowed}; the array form `correlation = [...]` must come before the first table (or write a [correlation] table)"
+        )
+    } else {
+        allowed
+    }
+}
+
 pub(super) fn parse_inputs(cx: &mut Ctx, t: &toml::Table) -> (Form, Vec<Input>) {
     let form = detect_form(t.keys().map(String::as_str));
     let specs = specs(form);
@@ -158,10 +170,13 @@ pub(super) fn parse_inputs(cx: &mut Ctx, t: &toml::Table) -> (Form, Vec<Input>) 
             cx.push(
                 format!("inputs.{k}"),
                 "(key)",
-                &format!(
-                    "unknown input for the {} form; allowed: {}",
-                    form.name(),
-                    names.join(", ")
+                &unknown_input(
+                    k,
+                    format!(
+                        "unknown input for the {} form; allowed: {}",
+                        form.name(),
+                        names.join(", ")
+                    ),
                 ),
             );
         }
@@ -214,7 +229,7 @@ pub(super) fn parse_penetration_inputs(cx: &mut Ctx, t: &toml::Table) -> Vec<Inp
             cx.push(
                 format!("inputs.{k}"),
                 "(key)",
-                &format!("unknown input; allowed: {}", names.join(", ")),
+                &unknown_input(k, format!("unknown input; allowed: {}", names.join(", "))),
             );
         }
     }

@@ -299,3 +299,157 @@ fn syntax_errors_keep_their_location() {
     let msg = e.to_string();
     assert!(msg.contains("line 1"), "TOML location kept: {msg}");
 }
+
+/// Five dispersed groups (the others fixed), for the `[correlation]` tests.
+const DISPERSED: &str = r#"
+samples = 1000
+seed = 5
+[inputs]
+alpha = { dist = "uniform", min = 0.85, max = 1.9 }
+beta1 = 0.8
+beta2 = 0.6
+rho = { dist = "normal", mean = 0.0, sd = 0.5 }
+sigma = { dist = "lognormal", mu = 1.0, sigma = 0.4 }
+eta = { dist = "triangular", min = 1.0, mode = 2.0, max = 4.0 }
+r = { dist = "uniform", min = 0.0, max = 1.0 }
+"#;
+
+fn with_correlation(table: &str) -> String {
+    format!("{DISPERSED}{table}")
+}
+
+#[test]
+fn correlation_pairs_make_the_copula_and_round_trip() {
+    let s = parse_str(&with_correlation(
+        "[correlation]\npairs = [[\"r\", \"alpha\", -0.5], [\"rho\", \"sigma\", 0.3], [\"eta\", \"sigma\", 0.0]]\n",
+    ))
+    .expect("valid");
+    let c = s.correlation().expect("a correlation");
+    // alpha, rho, sigma, r: eta's only pair is 0, so it is drawn alone.
+    assert_eq!(c.copula().inputs(), [0, 3, 4, 6], "the correlated slots");
+    let resolved = s.resolved_toml();
+    assert!(
+        resolved.contains(
+            "[correlation]\nmethod = \"pearson\"\npairs = [[\"alpha\", \"r\", -0.5], [\"rho\", \"sigma\", 0.3]]"
+        ),
+        "nonzero pairs in slot order: {resolved}"
+    );
+    assert_eq!(parse_str(&resolved).expect("parses"), s, "round trip");
+    // The short form is the Pearson table: a top-level key, before the first table.
+    let short =
+        format!("correlation = [[\"alpha\", \"r\", -0.5], [\"rho\", \"sigma\", 0.3]]\n{DISPERSED}");
+    assert_eq!(parse_str(&short).expect("valid"), s, "the array alone");
+    assert_problem(
+        &with_correlation("correlation = [[\"alpha\", \"r\", -0.5]]\n"),
+        "inputs.correlation = (key): unknown input for the nondimensional (groups) form; allowed: alpha, beta1, beta2, rho, sigma, eta, r, omega, gamma; the array form `correlation = [...]` must come before the first table",
+    );
+    let spearman = parse_str(&with_correlation(
+        "[correlation]\nmethod = \"spearman\"\npairs = [[\"alpha\", \"r\", -0.5], [\"rho\", \"sigma\", 0.3]]\n",
+    ))
+    .expect("valid");
+    assert!(
+        spearman.resolved_toml().contains("method = \"spearman\""),
+        "method resolved"
+    );
+    assert_ne!(
+        spearman.results_toml(),
+        s.results_toml(),
+        "the method decides results"
+    );
+}
+
+#[test]
+fn a_correlation_of_zeros_is_no_correlation() {
+    let base = parse_str(DISPERSED).expect("valid");
+    assert!(base.correlation().is_none(), "none by default");
+    assert!(
+        !base.results_toml().contains("correlation"),
+        "a study without the table hashes as before"
+    );
+    let zeros = parse_str(&with_correlation(
+        "[correlation]\nmethod = \"spearman\"\npairs = [[\"alpha\", \"r\", 0.0]]\n",
+    ))
+    .expect("valid");
+    assert_eq!(zeros, base, "all pairs 0: drawn as without the table");
+    assert_eq!(zeros.results_toml(), base.results_toml(), "same hash");
+}
+
+#[test]
+fn bad_correlation_tables_name_the_field() {
+    let cases = [
+        (
+            "[correlation]\npairs = [[\"alpha\", \"r\", -0.5], [\"r\", \"alpha\", -0.4]]\n",
+            "correlation.pairs[1] = [\"r\", \"alpha\", -0.4]: asymmetric: correlation.pairs[0] gives the same pair -0.5",
+        ),
+        (
+            "[correlation]\npairs = [[\"alpha\", \"r\", -0.5], [\"r\", \"alpha\", -0.5]]\n",
+            "correlation.pairs[1] = [\"r\", \"alpha\", -0.5]: repeats correlation.pairs[0]",
+        ),
+        (
+            "[correlation]\npairs = [[\"alpha\", \"r\", 1.0]]\n",
+            "correlation.pairs[0][2] = 1: must be in (-1, 1)",
+        ),
+        (
+            "[correlation]\npairs = [[\"alpha\", \"A1\", 0.5]]\n",
+            "correlation.pairs[0][1] = A1: not an input of this study; its dispersed inputs: alpha, rho, sigma, eta, r",
+        ),
+        (
+            "[correlation]\npairs = [[\"beta1\", \"r\", 0.5]]\n",
+            "correlation.pairs[0][0] = beta1: is fixed (0.8): only dispersed inputs can be correlated",
+        ),
+        (
+            "[correlation]\npairs = [[\"r\", \"r\", 0.5]]\n",
+            "must name two different inputs",
+        ),
+        (
+            "[correlation]\npairs = [[\"r\", 0.5]]\n",
+            "correlation.pairs[0] = [\"r\", 0.5]: must be [name, name, coefficient]",
+        ),
+        (
+            "[correlation]\nmethod = \"kendall\"\npairs = [[\"alpha\", \"r\", 0.5]]\n",
+            "correlation.method = \"kendall\": must be \"pearson\" or \"spearman\"",
+        ),
+        (
+            "[correlation]\npair = [[\"alpha\", \"r\", 0.5]]\n",
+            "correlation.pair = (key): unknown key; allowed: pairs, method",
+        ),
+        (
+            "[correlation]\npairs = [[\"alpha\", \"rho\", -0.9], [\"rho\", \"r\", -0.9], [\"alpha\", \"r\", -0.9]]\n",
+            "correlation.pairs = (matrix): must be positive definite: the smallest eigenvalue of the correlation matrix is -0.8000, along alpha (",
+        ),
+    ];
+    for (table, needle) in cases {
+        assert_problem(&with_correlation(table), needle);
+    }
+    for (top, needle) in [
+        (
+            "correlation = [[\"alpha\", \"r\", -1.5]]\n",
+            "correlation[0][2] = -1.5: must be in (-1, 1)",
+        ),
+        (
+            "correlation = 0.5\n",
+            "correlation = a float: must be a table",
+        ),
+    ] {
+        assert_problem(&format!("{top}{DISPERSED}"), needle);
+    }
+    // An input with a problem of its own is not reported again as unknown.
+    let ps = problems(
+        &with_correlation("[correlation]\npairs = [[\"alpha\", \"rho\", 0.5]]\n")
+            .replace("sd = 0.5", "sd = -0.5"),
+    );
+    assert_eq!(ps, ["inputs.rho.sd = -0.5: must be >= 0"], "one problem");
+    let ps = problems(&with_correlation(
+        "[correlation]\nmethod = \"spearman\"\npairs = [[\"alpha\", \"rho\", -0.9], [\"rho\", \"r\", -0.9], [\"alpha\", \"r\", -0.9], [\"sigma\", \"eta\", 0.2]]\n",
+    ));
+    assert_eq!(ps.len(), 1, "one problem: {ps:?}");
+    assert!(
+        ps[0].contains("normal-score matrix 2 sin(pi rho_s / 6)")
+            && ps[0].contains(
+                "pairs among them: (alpha, rho) = -0.9, (alpha, r) = -0.9, (rho, r) = -0.9"
+            )
+            && !ps[0].contains("sigma ("),
+        "the pairs that break it, not the others: {}",
+        ps[0]
+    );
+}
