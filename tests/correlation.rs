@@ -225,46 +225,11 @@ fn inputs_outside_the_copula_draw_exactly_as_without_it() {
     assert!(refined > 0, "refined words taken");
 }
 
-/// The normal tail and the score transforms of every marginal kind, fed chosen scores from
-/// 0 to beyond the clamp on both sides: the GPU's bits are the CPU's.
-struct ScoreProbe {
-    dists: Vec<Descriptor>,
-    bytes: Vec<u8>,
-    given: Vec<f32>,
-}
-
-const PROBE_WGSL: &str = "
-struct Params {
-    key: vec2<u32>,
-    zero: u32,
-    n_inputs: u32,
-    base_lo: u32,
-    base_hi: u32,
-    count: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-    pad3: u32,
-    pad4: u32,
-    pad5: u32,
-    pad6: u32,
-    pad7: u32,
-    pad8: u32,
-}
-
-@group(0) @binding(0) var<uniform> P: Params;
-@group(0) @binding(1) var<storage, read> dists: array<Dist>;
-@group(0) @binding(2) var<storage, read_write> records: array<u32>;
-@group(0) @binding(3) var<storage, read> given: array<f32>;
-
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let local = gid.x + gid.y * nwg.x * 64u;
-    if local >= P.count {
-        return;
-    }
-    let z = given[P.base_lo + local];
-    let base = local * (P.n_inputs + 1u);
+/// The probe's WGSL: row `row` is a score z; its record is the normal tail of |z| and each
+/// distribution's value at z.
+const SCORE_PROBE: &str = "
+fn probe(row: u32, base: u32) {
+    let z = given[row];
     records[base] = bitcast<u32>(normal_tail(abs(z)));
     for (var i = 0u; i < P.n_inputs; i++) {
         records[base + 1u + i] = bitcast<u32>(dist_score(dists[i], z));
@@ -272,53 +237,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
 }
 ";
 
-impl Kernel for ScoreProbe {
-    fn name(&self) -> &'static str {
-        "score_probe"
-    }
-    fn shader_source(&self) -> String {
-        dispersion::shaders::module(PROBE_WGSL)
-    }
-    fn record_words(&self) -> usize {
-        self.dists.len() + 1
-    }
-    fn uniform(&self, base: u64, count: u32) -> [u32; 16] {
-        let mut u = [0u32; 16];
-        u[3] = self.dists.len() as u32;
-        u[4] = base as u32;
-        u[5] = (base >> 32) as u32;
-        u[6] = count;
-        u
-    }
-    fn storage(&self) -> &[u8] {
-        &self.bytes
-    }
-    fn given(&self) -> &[f32] {
-        &self.given
-    }
-    fn samples(&self) -> u64 {
-        self.given.len() as u64
-    }
-    fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        let z = self.given[index as usize];
-        out[0] = normal_tail(z.abs()).to_bits();
-        for (o, d) in out[1..].iter_mut().zip(&self.dists) {
-            *o = sample_score(d, z).to_bits();
-        }
-    }
-    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
-        let words = self.record_words();
-        let n = cols.len() / words;
-        let mut rec = vec![0u32; words];
-        for j in 0..n {
-            self.eval_cpu(first + j as u64, &mut rec);
-            for (w, v) in rec.iter().enumerate() {
-                cols[w * n + j] = *v;
-            }
-        }
-    }
-}
-
+/// The normal tail and the score transforms of every marginal kind, fed chosen scores from
+/// 0 to beyond the clamp on both sides: the GPU's bits are the CPU's.
 #[test]
 fn normal_tail_and_score_transforms_are_identical_on_the_gpu() {
     let dists: Vec<Descriptor> = [
@@ -357,11 +277,21 @@ fn normal_tail_and_score_transforms_are_identical_on_the_gpu() {
     given.extend((0..=600).map(|i| 5.0 + i as f32 * 0.0125));
     given.extend((0..=600).map(|i| -5.0 - i as f32 * 0.0125));
     given.extend([0.0, -0.0, 9.155, -9.155, 9.5, 12.0, -30.0, 1e-30, -1e-30]);
-    let probe = ScoreProbe {
-        bytes: bytemuck::cast_slice(&dists).to_vec(),
+    let twin = dists.clone();
+    let probe = common::probe::Probe::new(
+        "score_probe",
+        SCORE_PROBE,
         dists,
         given,
-    };
+        1,
+        move |g, out| {
+            let z = g[0];
+            out[0] = normal_tail(z.abs()).to_bits();
+            for (o, d) in out[1..].iter_mut().zip(&twin) {
+                *o = sample_score(d, z).to_bits();
+            }
+        },
+    );
     common::twin_parity(
         &probe,
         0,

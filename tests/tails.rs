@@ -62,51 +62,16 @@ fn tail_counts_of_2_28_draws_match_the_exact_normal_tail() {
     );
 }
 
-/// Rows of the probe: two Philox words each, as four 16-bit halves (exact in f32).
-struct TailProbe {
-    dists: Vec<Descriptor>,
-    bytes: Vec<u8>,
-    given: Vec<f32>,
-}
-
-const PROBE_WGSL: &str = "
-struct Params {
-    key: vec2<u32>,
-    zero: u32,
-    n_inputs: u32,
-    base_lo: u32,
-    base_hi: u32,
-    count: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-    pad3: u32,
-    pad4: u32,
-    pad5: u32,
-    pad6: u32,
-    pad7: u32,
-    pad8: u32,
-}
-
-@group(0) @binding(0) var<uniform> P: Params;
-@group(0) @binding(1) var<storage, read> dists: array<Dist>;
-@group(0) @binding(2) var<storage, read_write> records: array<u32>;
-@group(0) @binding(3) var<storage, read> given: array<f32>;
-
+/// The probe's WGSL: row `row` holds two Philox words as four 16-bit halves (exact in f32); its
+/// record is the tail mass and each distribution's draw.
+const TAIL_PROBE: &str = "
 fn probe_word(i: u32) -> u32 {
     return (u32(given[i]) << 16u) | u32(given[i + 1u]);
 }
 
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let local = gid.x + gid.y * nwg.x * 64u;
-    if local >= P.count {
-        return;
-    }
-    let row = P.base_lo + local;
+fn probe(row: u32, base: u32) {
     let w = probe_word(row * 4u);
     let t = tail_mass(w, probe_word(row * 4u + 2u));
-    let base = local * (P.n_inputs + 1u);
     records[base] = bitcast<u32>(t);
     for (var i = 0u; i < P.n_inputs; i++) {
         records[base + 1u + i] = bitcast<u32>(dist_sample(dists[i], t, is_upper(w)));
@@ -114,76 +79,38 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
 }
 ";
 
-impl TailProbe {
-    fn new(dists: &[Distribution], words: &[(u32, u32)]) -> Self {
-        let dists: Vec<Descriptor> = dists
-            .iter()
-            .enumerate()
-            .map(|(i, d)| d.descriptor(i as u32))
-            .collect();
-        let halves = |w: u32| [(w >> 16) as f32, (w & 0xFFFF) as f32];
-        Self {
-            bytes: bytemuck::cast_slice(&dists).to_vec(),
-            dists,
-            given: words
-                .iter()
-                .flat_map(|&(w, w2)| [halves(w), halves(w2)].concat())
-                .collect(),
-        }
-    }
-
-    fn word(&self, i: usize) -> u32 {
-        ((self.given[i] as u32) << 16) | self.given[i + 1] as u32
-    }
-}
-
-impl Kernel for TailProbe {
-    fn name(&self) -> &'static str {
-        "tail_probe"
-    }
-    fn shader_source(&self) -> String {
-        dispersion::shaders::module(PROBE_WGSL)
-    }
-    fn record_words(&self) -> usize {
-        self.dists.len() + 1
-    }
-    fn uniform(&self, base: u64, count: u32) -> [u32; 16] {
-        let mut u = [0u32; 16];
-        u[3] = self.dists.len() as u32;
-        u[4] = base as u32;
-        u[5] = (base >> 32) as u32;
-        u[6] = count;
-        u
-    }
-    fn storage(&self) -> &[u8] {
-        &self.bytes
-    }
-    fn given(&self) -> &[f32] {
-        &self.given
-    }
-    fn samples(&self) -> u64 {
-        (self.given.len() / 4) as u64
-    }
-    fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        let row = index as usize * 4;
-        let w = self.word(row);
-        let t = tail_mass(w, self.word(row + 2));
-        out[0] = t.to_bits();
-        for (o, d) in out[1..].iter_mut().zip(&self.dists) {
-            *o = sample(d, t, is_upper(w)).to_bits();
-        }
-    }
-    fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
-        let words = self.record_words();
-        let n = cols.len() / words;
-        let mut rec = vec![0u32; words];
-        for j in 0..n {
-            self.eval_cpu(first + j as u64, &mut rec);
-            for (w, v) in rec.iter().enumerate() {
-                cols[w * n + j] = *v;
+/// The tail probe of `dists` at `words`, with its Rust twin.
+fn tail_probe(
+    dists: &[Distribution],
+    words: &[(u32, u32)],
+) -> common::probe::Probe<impl Fn(&[f32], &mut [u32]) + Sync> {
+    let descriptors: Vec<Descriptor> = dists
+        .iter()
+        .enumerate()
+        .map(|(i, d)| d.descriptor(i as u32))
+        .collect();
+    let halves = |w: u32| [(w >> 16) as f32, (w & 0xFFFF) as f32];
+    let given = words
+        .iter()
+        .flat_map(|&(w, w2)| [halves(w), halves(w2)].concat())
+        .collect();
+    let twin = descriptors.clone();
+    common::probe::Probe::new(
+        "tail_probe",
+        TAIL_PROBE,
+        descriptors,
+        given,
+        4,
+        move |g, out| {
+            let word = |i: usize| ((g[i] as u32) << 16) | g[i + 1] as u32;
+            let w = word(0);
+            let t = tail_mass(w, word(2));
+            out[0] = t.to_bits();
+            for (o, d) in out[1..].iter_mut().zip(&twin) {
+                *o = sample(d, t, is_upper(w)).to_bits();
             }
-        }
-    }
+        },
+    )
 }
 
 /// The words whose tail mass is nearest `t` from below, on the side `upper`.
@@ -254,7 +181,7 @@ fn inverse_cdf_down_to_1e_15_on_both_backends() {
             max: 4.0,
         },
     ];
-    let probe = TailProbe::new(&dists, &words);
+    let probe = tail_probe(&dists, &words);
     let n = words.len() as u64;
     let mut cpu = vec![0u32; n as usize * probe.record_words()];
     dispersion::engine::cpu::CpuBackend::new(None).eval(&probe, 0, n, &mut cpu);

@@ -3,6 +3,7 @@
 #![allow(dead_code, reason = "each test binary uses a different subset")]
 
 pub mod golden;
+pub mod probe;
 
 use dispersion::engine::{AdapterPolicy, GpuContext, cpu::CpuBackend};
 use dispersion::kernels::Kernel;
