@@ -132,7 +132,7 @@ fn li2_complement(x: f32) -> f32 {
 // ---- Model steps (design §0, in the order of §6) ----
 
 fn impedance_match(rho: f32, c0: f32, s: f32, rho_p: f32, c0p: f32, sp: f32, v: f32) -> f32 {
-    // §0 step 1 (§3): the planar impedance match u_p = 2c/(b + sqrt(b^2 + 4ac)).
+    // §0 step 1 (§3): the planar impedance match u_p = 2c/(b + √(b^2 + 4ac)).
     let rps = mul(rho_p, sp);
     let a = mad(rho, s, -rps);
     let b = mad(rps + rps, v, mad(rho, c0, mul(rho_p, c0p)));
@@ -222,7 +222,7 @@ fn cavity(eps: f32, y: f32, g: f32, et: f32) -> Cavity {
     o.lam = lam;
     o.b1 = div(1.0, mad(lam, lam, 1.0 + lam));
     o.b2 = mad(1.5, o.b1, 0.5 * lam);
-    // §0 step 4: x_b = 1 - exp(-Y/(2G)) (§4.4), then p_s.
+    // §0 step 4: x_b = 1 - e^(-Y/(2G)) (§4.4), then p_s.
     o.x_b = -expm1_e(-div(y, 2.0 * g));
     o.p_s = static_pressure(eps, o.x_b, y, g, et);
     return o;
@@ -323,7 +323,7 @@ fn projected(p_s: f32, k: f32, rho_p: f32, mu: f32, v: f32) -> Penetration {
     let l = log1p_e(div(mul(k, mul(v, v)), p_s));
     let e_r = mul(rate, j_one(mu));
     if l > e_r {
-        // Deep (L > E_R): v0^2 = (p_s/K) (exp(L - E_R) - 1),
+        // Deep (L > E_R): v0^2 = (p_s/K) (e^(L - E_R) - 1),
         // q_t/D = 1/2 + (rho_p (1 + mu)/(3K)) (L - E_R).
         let deep = l - e_r;
         o.v0 = sqrt_e(mul(div(p_s, k), expm1_e(deep)));

@@ -127,7 +127,7 @@ pub fn li2_complement<R: Real>(x: R) -> R {
 #[inline(always)]
 pub fn impedance_match<R: Real>(rho: R, c0: R, s: R, rho_p: R, c0p: R, sp: R, v: R) -> R {
     let k = R::splat;
-    // §0 step 1 (§3): the planar impedance match u_p = 2c/(b + sqrt(b^2 + 4ac)).
+    // §0 step 1 (§3): the planar impedance match u_p = 2c/(b + √(b^2 + 4ac)).
     let rps = mul(rho_p, sp);
     let a = mad(rho, s, -rps);
     let b = mad(rps + rps, v, mad(rho, c0, mul(rho_p, c0p)));
@@ -231,7 +231,7 @@ pub fn cavity<R: Real>(eps: R, y: R, g: R, et: R) -> Cavity<R> {
     let lam = cbrt(eps);
     let b1 = div(c(1.0), mad(lam, lam, c(1.0) + lam));
     let b2 = mad(c(1.5), b1, c(0.5) * lam);
-    // §0 step 4: x_b = 1 - exp(-Y/(2G)) (§4.4), then p_s.
+    // §0 step 4: x_b = 1 - e^(-Y/(2G)) (§4.4), then p_s.
     let x_b = -expm1(-div(y, c(2.0) * g));
     let p_s = static_pressure(eps, x_b, y, g, et);
     Cavity {
@@ -320,7 +320,7 @@ pub fn projected<R: Real>(p_s: R, k: R, rho_p: R, mu: R, v: R) -> Penetration<R>
     let e_r = mul(rate, j_one(mu));
     let deep = l.gt(e_r);
     let excess = l - e_r;
-    // Deep (L > E_R): v0^2 = (p_s/K) (exp(L - E_R) - 1),
+    // Deep (L > E_R): v0^2 = (p_s/K) (e^(L - E_R) - 1),
     // q_t/D = 1/2 + (rho_p (1 + mu)/(3K)) (L - E_R).
     let v0 = sqrt(mul(div(p_s, k), expm1(excess)));
     let q_deep = mad(div(mul(rho_p, c(1.0) + mu), c(3.0) * k), excess, c(0.5));
