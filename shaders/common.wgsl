@@ -6,20 +6,21 @@ fn philox_words(key: vec2<u32>, index_lo: u32, index_hi: u32, block: u32, stream
 }
 
 // Input `d` of sample (index_lo, index_hi) from the words of its Philox block: the tail mass of
-// its word, refined by the same word of the block in the refinement stream when needed. For a
+// its word (or of the design's word in its place), refined by the same word of the block in
+// the refinement stream when needed, and put in its stratum by a Latin hypercube. For a
 // correlated input (d.row != 0), the normal score that `correlated_input` mixes.
 fn draw_input(d: Dist, words: vec4<u32>, key: vec2<u32>, index_lo: u32, index_hi: u32, stream: u32) -> f32 {
     let k = d.slot % 4u;
-    let w = words[k];
+    let w = design_word(index_lo, d.slot, words[k]);
     var w2 = 0u;
     if needs_refine(w) {
         w2 = philox_words(key, index_lo, index_hi, d.slot / 4u, stream | REFINE_STREAM)[k];
     }
-    let t = tail_mass(w, w2);
+    let dt = design_tail(index_lo, d.slot, tail_mass(w, w2), is_upper(w));
     if d.row != 0u {
-        return normal_quantile(t, is_upper(w));
+        return normal_quantile(dt.t, dt.upper);
     }
-    return dist_sample(d, t, is_upper(w));
+    return dist_sample(d, dt.t, dt.upper);
 }
 
 // Correlated input `d` from the normal scores `z` of its sample: row d.row - 1 of the Cholesky

@@ -2,22 +2,34 @@
 
 /// The prelude shared by every kernel, in order: the op set and the sampling of inputs (each
 /// file is the twin of the Rust file of its stem).
-pub const PRELUDE: [&str; 4] = [
+pub const PRELUDE: [&str; 5] = [
     include_str!("../shaders/exact.wgsl"),
     include_str!("../shaders/philox.wgsl"),
+    include_str!("../shaders/design.wgsl"),
     include_str!("../shaders/dist.wgsl"),
     include_str!("../shaders/common.wgsl"),
 ];
 
-/// The Philox constants of the generated table, by WGSL name (`sampling` sits above `exact`,
-/// so its constants join the table here).
-pub const PHILOX_CONSTANTS: [(&str, u32); 6] = [
+/// The integer constants of the sampling (Philox and the designs) in the generated table, by
+/// WGSL name (`sampling` sits above `exact`, so its constants join the table here).
+pub const PHILOX_CONSTANTS: [(&str, u32); 11] = [
     ("PHILOX_M0", crate::sampling::philox::M0),
     ("PHILOX_M1", crate::sampling::philox::M1),
     ("PHILOX_W0", crate::sampling::philox::W0),
     ("PHILOX_W1", crate::sampling::philox::W1),
     ("REFINE_STREAM", crate::sampling::philox::REFINE_STREAM),
     ("REFINE_BELOW", crate::sampling::philox::REFINE_BELOW),
+    ("DESIGN_LHS", crate::sampling::design::DESIGN_LHS),
+    ("DESIGN_SOBOL", crate::sampling::design::DESIGN_SOBOL),
+    ("DESIGN_HEADER", crate::sampling::design::HEADER as u32),
+    (
+        "DESIGN_KEY_WORDS",
+        crate::sampling::design::KEY_WORDS as u32,
+    ),
+    (
+        "DESIGN_SOBOL_BITS",
+        crate::sampling::design::SOBOL_BITS as u32,
+    ),
 ];
 
 /// Constants (exact hex floats from `exact::consts`, Philox's words and `sampling::dist`'s

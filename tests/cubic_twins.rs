@@ -396,10 +396,7 @@ fn sampled_groups_kernel() -> CubicKernel {
         },
     ];
     CubicKernel::new(
-        KernelParams {
-            key: [7, 9],
-            stream: 0,
-        },
+        KernelParams::new([7, 9], 0),
         EnergySinkConsts {
             form: FORM_GROUPS,
             t0: 100.0,

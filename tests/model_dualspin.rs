@@ -294,10 +294,7 @@ fn study_kernel(seed: u64) -> EnergySinkKernel {
         D::Fixed(0.0),
     ];
     EnergySinkKernel::new(
-        KernelParams {
-            key: dispersion::sampling::philox::key_of_seed(seed),
-            stream: 0,
-        },
+        KernelParams::new(dispersion::sampling::philox::key_of_seed(seed), 0),
         groups_consts(),
         dists
             .iter()

@@ -345,16 +345,7 @@ fn fixed_kernel(o: &Options, x: &[f64], limits: &LimitState) -> PenetrationKerne
         .enumerate()
         .map(|(i, v)| D::Fixed(*v).descriptor(i as u32))
         .collect();
-    PenetrationKernel::new(
-        KernelParams {
-            key: [5, 6],
-            stream: 0,
-        },
-        dists,
-        o,
-        limits,
-    )
-    .expect("valid kernel")
+    PenetrationKernel::new(KernelParams::new([5, 6], 0), dists, o, limits).expect("valid kernel")
 }
 
 fn cpu_records(k: &dyn Kernel, start: u64, n: u64, threads: Option<usize>) -> Vec<u32> {
@@ -638,16 +629,8 @@ const PLATE: LimitState = LimitState {
 };
 
 fn study_kernel(o: &Options, dists: Vec<Descriptor>) -> PenetrationKernel {
-    PenetrationKernel::new(
-        KernelParams {
-            key: [20_261_214, 0],
-            stream: 0,
-        },
-        dists,
-        o,
-        &PLATE,
-    )
-    .expect("valid kernel")
+    PenetrationKernel::new(KernelParams::new([20_261_214, 0], 0), dists, o, &PLATE)
+        .expect("valid kernel")
 }
 
 /// Counts of the flag bits over records.
@@ -935,10 +918,7 @@ fn limit_state_bits_follow_thresholds() {
         spall_factor: 0.0,
     };
     let k = PenetrationKernel::new(
-        KernelParams {
-            key: [1, 2],
-            stream: 0,
-        },
+        KernelParams::new([1, 2], 0),
         steel_on_2024_dists(),
         &DEFAULT,
         &off,
@@ -957,15 +937,18 @@ fn limit_state_bits_follow_thresholds() {
 
 #[test]
 fn setup_errors_name_field_and_value() {
-    let kp = KernelParams {
-        key: [0, 0],
-        stream: 0,
-    };
-    let e = PenetrationKernel::new(kp, steel_on_2024_dists()[..10].to_vec(), &DEFAULT, &PLATE)
-        .expect_err("10 inputs");
+    let kp = KernelParams::new([0, 0], 0);
+    let e = PenetrationKernel::new(
+        kp.clone(),
+        steel_on_2024_dists()[..10].to_vec(),
+        &DEFAULT,
+        &PLATE,
+    )
+    .expect_err("10 inputs");
     assert!(e.to_string().starts_with("inputs: 10 distributions"), "{e}");
     let bad = LimitState { h: -1.0, ..PLATE };
-    let e = PenetrationKernel::new(kp, steel_on_2024_dists(), &DEFAULT, &bad).expect_err("h < 0");
+    let e = PenetrationKernel::new(kp.clone(), steel_on_2024_dists(), &DEFAULT, &bad)
+        .expect_err("h < 0");
     assert_eq!(
         e.to_string(),
         "limit_state.h: -1: must be a finite number >= 0 (0 = off)"

@@ -24,7 +24,7 @@ fn modules() -> Vec<(String, String)> {
 }
 
 /// The shader files that are parts of the prelude of every module rather than modules.
-const PRELUDE_STEMS: [&str; 4] = ["exact", "philox", "dist", "common"];
+const PRELUDE_STEMS: [&str; 5] = ["exact", "philox", "design", "dist", "common"];
 
 /// The Rust twin of `shaders/<stem>.wgsl`: `src/kernels/<stem>.rs` (or `<stem>/mod.rs` when it
 /// is a folder), except for the op set and the sampling, whose Rust sits below the kernels in a
@@ -32,7 +32,7 @@ const PRELUDE_STEMS: [&str; 4] = ["exact", "philox", "dist", "common"];
 fn rust_twin(stem: &str) -> String {
     let room = match stem {
         "exact" => "src",
-        "philox" | "dist" => "src/sampling",
+        "philox" | "design" | "dist" => "src/sampling",
         _ => "src/kernels",
     };
     let file = format!("{room}/{stem}.rs");

@@ -19,10 +19,7 @@ fn tail_counts_of_2_28_draws_match_the_exact_normal_tail() {
     const N: u64 = 1 << 28;
     const THRESHOLDS: [f32; 5] = [4.0, 5.0, 5.4, 5.8, 6.2];
     let dists = [Distribution::Normal { mean: 0.0, sd: 1.0 }.descriptor(0)];
-    let kp = KernelParams {
-        key: key_of_seed(2026),
-        stream: 0,
-    };
+    let kp = KernelParams::new(key_of_seed(2026), 0);
     let (counts, largest) = (0..N / LANES as u64)
         .into_par_iter()
         .fold(

@@ -42,10 +42,7 @@ fn groups_kernel() -> EnergySinkKernel {
         },
     ];
     EnergySinkKernel::new(
-        KernelParams {
-            key: [7, 9],
-            stream: 0,
-        },
+        KernelParams::new([7, 9], 0),
         EnergySinkConsts {
             form: FORM_GROUPS,
             t0: 100.0,

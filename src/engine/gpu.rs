@@ -166,7 +166,8 @@ impl GpuContext {
                 has_dynamic_offset: false,
                 min_binding_size: None,
             };
-            // One layout for every closed-form kernel: params, distributions, records, given.
+            // One layout for every closed-form kernel: params, distributions, records, given,
+            // design.
             let layout = self
                 .device
                 .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -176,6 +177,7 @@ impl GpuContext {
                         entry(1, storage(true)),
                         entry(2, storage(false)),
                         entry(3, storage(true)),
+                        entry(4, storage(true)),
                     ],
                 });
             let pl = self
@@ -247,6 +249,14 @@ impl GpuContext {
             mapped_at_creation: false,
         });
         queue.write_buffer(&given, 0, &given_bytes);
+        let design_bytes: &[u8] = bytemuck::cast_slice(kernel.design());
+        let design = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("design"),
+            size: design_bytes.len() as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        queue.write_buffer(&design, 0, design_bytes);
         let uniform = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("params"),
             size: 64,
@@ -272,6 +282,10 @@ impl GpuContext {
                 wgpu::BindGroupEntry {
                     binding: 3,
                     resource: given.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: design.as_entire_binding(),
                 },
             ],
         });

@@ -22,6 +22,8 @@ pub const EXP_P6: f32 = (1.0 / 720.0) as f32;
 pub const EXP_P7: f32 = (1.0 / 5040.0) as f32;
 /// 2^24, to scale subnormal arguments of `ln` into the normal range.
 pub const TWO_P24: f32 = 16_777_216.0;
+/// 2^16, to build an index above 2^24 from its two halves.
+pub const TWO_P16: f32 = 65_536.0;
 /// Bits of the largest mantissa kept unfolded by `ln` (sqrt 2 rounded down).
 pub const SQRT2_BITS: u32 = 0x3FB5_04F3;
 /// `ln(1 + f) = f + f^2 Q(f)` for the folded mantissa, `f` in [sqrt(1/2) - 1, sqrt(2) - 1]:
@@ -90,6 +92,7 @@ pub const CONSTANTS: &[(&str, f32)] = &[
     ("EXP_P6", EXP_P6),
     ("EXP_P7", EXP_P7),
     ("TWO_P24", TWO_P24),
+    ("TWO_P16", TWO_P16),
     ("LN_Q0", LN_Q[0]),
     ("LN_Q1", LN_Q[1]),
     ("LN_Q2", LN_Q[2]),

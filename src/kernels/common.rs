@@ -1,23 +1,43 @@
 //! What every kernel shares: the study constants common to all kernels and the sampling of a
-//! sample's inputs from its Philox words. Twin of `shaders/common.wgsl`
+//! sample's inputs from its Philox words and the study's design. Twin of `shaders/common.wgsl`
 //! (`philox_words`, `draw_input`, `correlated_input`) and of the sampling loops of the
 //! kernels' shaders.
 
 use crate::exact::{LaneMask, Lanes, Real, mad, mul};
 use crate::lanes::LANES;
 use crate::sampling::copula::MAX_SCORES;
+use crate::sampling::design::{DESIGN_LHS, DESIGN_SOBOL, HEADER, design_tail, design_word};
 use crate::sampling::dist::{Descriptor, KIND_GIVEN, normal_quantile, sample, sample_score};
 use crate::sampling::philox::{
     REFINE_STREAM, coarse_tail_mass, draw, is_upper, needs_refine, tail_mass,
 };
 
-/// Constants of every kernel: the Philox key of the study seed and the stream.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Constants of every kernel: the Philox key of the study seed, the stream and the design.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct KernelParams {
     /// Philox key: the study seed's low and high words.
     pub key: [u32; 2],
-    /// Philox stream (counter word 3); 0 for the inputs of a study.
+    /// Philox stream (counter word 3): the replicate of a study, 0 without replicates.
     pub stream: u32,
+    /// The design's table (`sampling::design::table`), storage binding 4 on the GPU.
+    pub design: std::sync::Arc<[u32]>,
+}
+
+impl KernelParams {
+    /// Monte Carlo draws of `stream` under `key`.
+    pub fn new(key: [u32; 2], stream: u32) -> Self {
+        Self {
+            key,
+            stream,
+            design: vec![0; HEADER].into(),
+        }
+    }
+
+    /// These parameters with the design of `table`.
+    pub fn with_design(mut self, table: Vec<u32>) -> Self {
+        self.design = table.into();
+        self
+    }
 }
 
 /// The draw of correlated input `d` (`d.row = 1 + j`) from the normal scores `z` of its
@@ -36,8 +56,10 @@ pub fn correlated_input<R: Real>(d: &Descriptor, z: &[R; MAX_SCORES], copula: &[
 }
 
 /// Draw the inputs of sample `index`: input `p` takes word `slot % 4` of Philox block
-/// `slot / 4`. One Philox call serves four consecutive slots; a word with too few tail bits
-/// takes the same word of the block in [`REFINE_STREAM`]. Inputs of kind `KIND_GIVEN` are read
+/// `slot / 4`, or the design's word in its place (`sampling::design::design_word`). One Philox
+/// call serves four consecutive slots; a word with too few tail bits takes the same word of
+/// the block in [`REFINE_STREAM`], and a Latin hypercube then puts the tail mass in its
+/// stratum (`design_tail`). Inputs of kind `KIND_GIVEN` are read
 /// from `given` (row `index`) instead. A correlated input's word gives its normal score, and
 /// once every word is drawn the scores are mixed ([`correlated_input`]) by the factor in
 /// `copula` (empty when no input is correlated).
@@ -65,13 +87,19 @@ pub fn sample_inputs(
             block = b;
         }
         let k = (d.slot % 4) as usize;
-        let w = words[k];
+        let w = design_word(&kp.design, index as u32, d.slot, words[k]);
         let w2 = if needs_refine(w) {
             draw(kp.key, index, b, kp.stream | REFINE_STREAM)[k]
         } else {
             0
         };
-        let (t, upper) = (tail_mass(w, w2), is_upper(w));
+        let (t, upper) = design_tail(
+            &kp.design,
+            index as u32,
+            d.slot,
+            tail_mass(w, w2),
+            is_upper(w),
+        );
         if d.row == 0 {
             *xi = sample(d, t, upper);
         } else {
@@ -123,7 +151,12 @@ pub fn sample_inputs_lanes(
             block = b;
         }
         let k = (d.slot % 4) as usize;
-        let w = &words[k];
+        let mut w = words[k];
+        if kp.design[0] == DESIGN_SOBOL {
+            for (l, wl) in w.iter_mut().enumerate() {
+                *wl = design_word(&kp.design, (first + l as u64) as u32, d.slot, *wl);
+            }
+        }
         let mut t = w.map(coarse_tail_mass);
         // A vectorized test first: most blocks have no lane to refine.
         if w.iter().fold(false, |any, &w| any | needs_refine(w)) {
@@ -134,7 +167,14 @@ pub fn sample_inputs_lanes(
                 }
             }
         }
-        let upper = w.map(|w| if is_upper(w) { u32::MAX } else { 0 });
+        let mut upper = w.map(|w| if is_upper(w) { u32::MAX } else { 0 });
+        if kp.design[0] == DESIGN_LHS {
+            for (l, (tl, ul)) in t.iter_mut().zip(&mut upper).enumerate() {
+                let i = (first + l as u64) as u32;
+                let (ts, us) = design_tail(&kp.design, i, d.slot, *tl, *ul != 0);
+                (*tl, *ul) = (ts, if us { u32::MAX } else { 0 });
+            }
+        }
         if d.row == 0 {
             crate::sampling::dist::sample_lanes(d, &t, &upper, xp);
         } else {

@@ -596,6 +596,9 @@ impl crate::kernels::Kernel for CubicKernel {
     fn storage(&self) -> &[u8] {
         crate::kernels::Kernel::storage(&self.sink)
     }
+    fn design(&self) -> &[u32] {
+        crate::kernels::Kernel::design(&self.sink)
+    }
     fn given(&self) -> &[f32] {
         &self.sink.given
     }

@@ -519,14 +519,7 @@ impl EnergySinkKernel {
                 p: [0.0; 8],
             })
             .collect();
-        let mut k = Self::new(
-            KernelParams {
-                key: [0; 2],
-                stream: 0,
-            },
-            ec,
-            dists,
-        );
+        let mut k = Self::new(KernelParams::new([0; 2], 0), ec, dists);
         k.given = given;
         k
     }
@@ -584,6 +577,9 @@ impl crate::kernels::Kernel for EnergySinkKernel {
     }
     fn storage(&self) -> &[u8] {
         &self.bytes
+    }
+    fn design(&self) -> &[u32] {
+        &self.kp.design
     }
     fn given(&self) -> &[f32] {
         &self.given

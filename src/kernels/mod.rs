@@ -34,6 +34,8 @@ pub trait Kernel: Sync {
     fn uniform(&self, base: u64, count: u32) -> [u32; 16];
     /// The bytes of the read-only storage binding (input distributions).
     fn storage(&self) -> &[u8];
+    /// The design's table (binding 4, `sampling::design::table`).
+    fn design(&self) -> &[u32];
     /// Given input values (binding 3) for batch evaluation; empty for sampled studies.
     fn given(&self) -> &[f32] {
         &[]

@@ -1,7 +1,9 @@
-//! Counter-based sampling: Philox4x32-10 words, their inverse-CDF transforms and the Gaussian
+//! Counter-based sampling: Philox4x32-10 words, the designs that place the samples (Monte
+//! Carlo, Latin hypercube, scrambled Sobol'), their inverse-CDF transforms and the Gaussian
 //! copula of correlated inputs.
 
 pub mod copula;
+pub mod design;
 pub mod dist;
 pub mod philox;
 pub mod special;

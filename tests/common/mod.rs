@@ -138,10 +138,7 @@ pub fn physical_sink() -> dispersion::kernels::energy_sink::EnergySinkKernel {
         D::Uniform { min: 0.0, max: 1.0 },
     ];
     EnergySinkKernel::new(
-        KernelParams {
-            key: [1, 0],
-            stream: 0,
-        },
+        KernelParams::new([1, 0], 0),
         EnergySinkConsts {
             form: FORM_PHYSICAL_A,
             t0: 300.0,

@@ -95,6 +95,9 @@ impl<F: Fn(&[f32], &mut [u32]) + Sync> Kernel for Probe<F> {
     fn storage(&self) -> &[u8] {
         &self.bytes
     }
+    fn design(&self) -> &[u32] {
+        &[0; dispersion::sampling::design::HEADER]
+    }
     fn given(&self) -> &[f32] {
         &self.given
     }

@@ -236,6 +236,9 @@ impl crate::kernels::Kernel for PenetrationKernel {
     fn storage(&self) -> &[u8] {
         &self.bytes
     }
+    fn design(&self) -> &[u32] {
+        &self.kp.design
+    }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
         eval(&self.kp, &self.pc, &self.dists, &self.copula, index, out);
     }
