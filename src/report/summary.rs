@@ -2,6 +2,7 @@
 
 use crate::engine::AdapterDescription;
 use crate::model::dualspin::inputs::Form;
+use crate::stats::replicates::ReplicateInterval;
 use crate::stats::{Moments, ProportionSummary, QuantileStore, REPORT_QUANTILES, summarize};
 use serde::Serialize;
 
@@ -36,6 +37,79 @@ pub struct ProportionReport {
     pub parts: Vec<PartReport>,
 }
 
+/// How the samples were placed, and the intervals over the replicates of the design.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignReport {
+    /// `mc`, `lhs` or `sobol`.
+    pub design: String,
+    pub replicates: u32,
+    /// Replicates run to their end (an interrupted run may leave the last one short; its
+    /// samples are in the pooled statistics, not in the intervals).
+    pub replicates_done: u32,
+    pub samples_per_replicate: u64,
+    /// Whether the limit states' binomial intervals apply: only to independent samples (`mc`).
+    pub binomial_intervals: bool,
+    /// With two or more replicates done: each limit state's probability and each output's
+    /// mean, per replicate, with the t interval of their mean.
+    pub estimates: Vec<ReplicateEstimate>,
+}
+
+/// One estimate over the replicates.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReplicateEstimate {
+    /// `p(<limit state id>)` or `mean(<output>)`.
+    pub estimate: String,
+    /// The estimate of each replicate, in replicate order.
+    pub values: Vec<f64>,
+    #[serde(flatten)]
+    pub interval: ReplicateInterval,
+    /// Why the mean of this output need not exist (`RunSpec::heavy_tailed`), if it need not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+impl DesignReport {
+    /// The human lines: the design, then the interval of each limit state and of each
+    /// `headline` output's mean (summary.json has them all).
+    fn human(&self, headline: &[String]) -> String {
+        if self.design == "mc" && self.replicates == 1 {
+            return String::new();
+        }
+        let mut s = format!(
+            "  design {}, {} of {} replicates of {} samples (statistics below pool them)
+",
+            self.design, self.replicates_done, self.replicates, self.samples_per_replicate
+        );
+        if !self.binomial_intervals {
+            s.push_str(
+                "    binomial intervals omitted: the samples of a design are not independent;                  quote the t intervals over the replicates
+",
+            );
+        }
+        let shown = |e: &&ReplicateEstimate| {
+            e.estimate.starts_with("p(")
+                || headline.iter().any(|h| e.estimate == format!("mean({h})"))
+        };
+        for e in self.estimates.iter().filter(shown) {
+            let i = &e.interval;
+            s.push_str(&format!(
+                "    {} = {} +- {} (95% t interval over {} replicates [{}, {}]), replicate sd {}\n",
+                e.estimate,
+                sig(i.mean),
+                sig(i.half_width95),
+                e.values.len(),
+                sig(i.interval95[0]),
+                sig(i.interval95[1]),
+                sig(i.sd)
+            ));
+            if let Some(n) = &e.note {
+                s.push_str(&format!("      heavy-tailed output ({n})\n"));
+            }
+        }
+        s
+    }
+}
+
 /// One failure mode of a compound limit state.
 #[derive(Debug, Clone, Serialize)]
 pub struct PartReport {
@@ -47,6 +121,18 @@ pub struct PartReport {
 }
 
 impl ProportionReport {
+    /// The report without the binomial intervals and the precision read from them (null in
+    /// summary.json), for samples that are not independent.
+    pub fn without_binomial(mut self) -> Self {
+        self.wilson95 = [f64::NAN; 2];
+        self.clopper_pearson95 = [f64::NAN; 2];
+        self.upper95 = f64::NAN;
+        self.cov = f64::NAN;
+        self.rel_half_width95 = f64::NAN;
+        self.samples_for_10pct = None;
+        self
+    }
+
     /// The report of `failures` out of `n`, with the (id, description, count) of its parts.
     pub fn new(
         id: &str,
@@ -186,6 +272,7 @@ pub struct Summary {
     #[serde(flatten)]
     pub run: Option<RunRecord>,
     pub rng: String,
+    pub design: DesignReport,
     pub model: String,
     /// Input form (dual-spin studies).
     pub form: Option<Form>,
@@ -357,6 +444,17 @@ impl ProportionReport {
     /// The human lines of this limit state: estimate and count, the intervals named, the
     /// precision and what a 10% relative half-width needs, and the parts.
     fn human(&self) -> String {
+        if self.upper95.is_nan() {
+            let exp = (self.p_hat.log10().floor() as i32 - 3).min(-4);
+            return format!(
+                "  P({}) = {} ({} of {}) [{}]\n",
+                self.limit_state,
+                probability(self.p_hat, exp),
+                self.failures,
+                self.n,
+                self.id
+            );
+        }
         let exp = resolution(self);
         let p = |x: f64| probability(x, exp);
         let mut s = format!(
@@ -505,6 +603,7 @@ impl Summary {
         if let Some(r) = &self.stopping.rule {
             s.push_str(&r.human(self.stopping.reason, self.stopping.samples_done));
         }
+        s.push_str(&self.design.human(&self.headline));
         if self.invalid > 0 {
             s.push_str(&format!("  {} samples invalid (excluded):", self.invalid));
             for (r, c) in &self.invalid_rules {
@@ -581,6 +680,14 @@ mod tests {
             tool_version: String::new(),
             run: None,
             rng: String::new(),
+            design: DesignReport {
+                design: "mc".into(),
+                replicates: 1,
+                replicates_done: 1,
+                samples_per_replicate: 0,
+                binomial_intervals: true,
+                estimates: Vec::new(),
+            },
             model: "dualspin".into(),
             form: None,
             seed: 0,

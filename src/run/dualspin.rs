@@ -18,10 +18,8 @@ pub fn kernel(study: &Study) -> EnergySinkKernel {
         .map(|(i, x)| x.dist.descriptor(i as u32))
         .collect();
     let k = EnergySinkKernel::new(
-        KernelParams {
-            key: key_of_seed(study.seed()),
-            stream: 0,
-        },
+        KernelParams::new(key_of_seed(study.seed()), study.stream())
+            .with_design(study.design_table()),
         EnergySinkConsts {
             form: study.form().code(),
             t0: study.limit_state().t0.unwrap_or(0.0) as f32,

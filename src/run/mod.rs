@@ -18,9 +18,12 @@ use crate::error::{GpuError, InputError};
 use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::report::samples_csv::{SampleColumns, SampleSink};
 use crate::report::summary::{
-    OutputStats, ProportionReport, StopReason, StopRule, StoppingReport, Summary,
+    DesignReport, OutputStats, ProportionReport, ReplicateEstimate, StopReason, StopRule,
+    StoppingReport, Summary,
 };
+use crate::sampling::design::Design;
 use crate::sampling::philox::RNG_CONTRACT;
+use crate::stats::replicates::t_interval;
 use crate::stats::{Moments, summarize as summarize_counts};
 use crate::study::{ModelKind, Stopping, Study};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -213,7 +216,10 @@ pub struct RunOutcome {
 /// Progress callback: (samples done, total).
 pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
 
-/// Run `study` on `choice`, streaming rows to `sink`; `stop` is polled between blocks.
+/// Run `study` on `choice`, streaming rows to `sink`; `stop` is polled between blocks. A study
+/// with replicates runs them one after another (each from its own spec, `spec` being the
+/// first's); the statistics pool them, samples.csv holds the first, and the summary adds the
+/// t intervals over the replicates.
 pub fn run(
     study: &Study,
     spec: &RunSpec,
@@ -229,8 +235,6 @@ pub fn run(
         &spec.eval.kernels(),
         &spec.eval.trajectories(),
     )?;
-    let words = spec.eval.record_words();
-    let block = spec.eval.block_samples();
     let stat_cols = stat_columns(study, spec);
     let mut acc = Accum {
         n: 0,
@@ -246,14 +250,90 @@ pub fn run(
             .map(|_| crate::stats::QuantileStore::default())
             .collect(),
     };
+    let total = study.samples() * u64::from(study.replicates());
+    let mut tallies = Vec::new();
+    let mut reason = StopReason::SampleCeiling;
+    for r in 0..study.replicates() {
+        let other;
+        let spec_r = if r == 0 {
+            spec
+        } else {
+            other = spec_of(&study.replicate(r))
+                .expect("invariant: a replicate's spec builds as the first one's did");
+            &other
+        };
+        let before = u64::from(r) * study.samples();
+        let mut tally = Tally::new(spec, stat_cols.len());
+        let rows = if r == 0 { sink.take() } else { None };
+        let mut replicate_progress = |done: u64, _: u64| progress(before + done, total);
+        reason = run_replicate(
+            study,
+            spec_r,
+            &mut backend,
+            rows,
+            stop,
+            &mut replicate_progress,
+            (&mut acc, &mut tally),
+            &stat_cols,
+        )?;
+        tallies.push(tally);
+        if reason == StopReason::Interrupted {
+            break;
+        }
+    }
+    let summary = in_pool(&backend, || {
+        summarize(study, spec, &backend, &acc, &tallies, &stat_cols, reason)
+    });
+    Ok(RunOutcome {
+        summary,
+        interrupted: reason == StopReason::Interrupted,
+        backend_note: note,
+    })
+}
+
+/// The counts and moments of one replicate, for the intervals over replicates.
+struct Tally {
+    n: u64,
+    valid: u64,
+    limit: Vec<u64>,
+    moments: Vec<Moments>,
+}
+
+impl Tally {
+    fn new(spec: &RunSpec, columns: usize) -> Self {
+        Self {
+            n: 0,
+            valid: 0,
+            limit: vec![0; spec.limit_states.len()],
+            moments: vec![Moments::new(); columns],
+        }
+    }
+}
+
+/// One replicate's samples, block by block, into the pooled `acc` and its own tally; the
+/// reason it stopped.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the run's state, passed down unchanged"
+)]
+fn run_replicate(
+    study: &Study,
+    spec: &RunSpec,
+    backend: &mut Backend,
+    mut sink: Option<&mut dyn SampleSink>,
+    stop: &AtomicBool,
+    progress: Progress<'_>,
+    (acc, tally): (&mut Accum, &mut Tally),
+    stat_cols: &[(usize, String)],
+) -> Result<StopReason, RunError> {
+    let words = spec.eval.record_words();
+    let block = spec.eval.block_samples();
     let mut records = vec![0u32; block as usize * words];
     let mut start = 0u64;
     let watched = stop_watch(study, spec);
-    let mut reason = StopReason::SampleCeiling;
     while start < study.samples() {
         if stop.load(Ordering::Relaxed) {
-            reason = StopReason::Interrupted;
-            break;
+            return Ok(StopReason::Interrupted);
         }
         let count = (study.samples() - start).min(block);
         let recs = &mut records[..count as usize * words];
@@ -262,16 +342,24 @@ pub fn run(
             Backend::Gpu(_) => None,
         };
         if fused.is_none() {
-            spec.eval.eval(&mut backend, start, count, recs)?;
+            spec.eval.eval(backend, start, count, recs)?;
         }
         // Host statistics run on the backend's threads too (`--threads` bounds the whole run).
         let records = sink.is_some();
-        in_pool(&backend, || {
-            accumulate(&mut acc, spec, start, recs, fused, records, &stat_cols)
+        in_pool(backend, || {
+            accumulate(
+                (&mut *acc, &mut *tally),
+                spec,
+                start,
+                recs,
+                fused,
+                records,
+                stat_cols,
+            )
         });
         let recs = &*recs;
         if let Some(s) = sink.as_deref_mut() {
-            in_pool(&backend, || s.block(start, recs, words)).map_err(RunError::Write)?;
+            in_pool(backend, || s.block(start, recs, words)).map_err(RunError::Write)?;
         }
         start += count;
         progress(start, study.samples());
@@ -280,18 +368,10 @@ pub fn run(
         if let Some((rule, i)) = watched
             && rule.holds(&summarize_counts(acc.limit[i], acc.valid), acc.n)
         {
-            reason = StopReason::TargetReached;
-            break;
+            return Ok(StopReason::TargetReached);
         }
     }
-    let summary = in_pool(&backend, || {
-        summarize(study, spec, &backend, &acc, &stat_cols, reason)
-    });
-    Ok(RunOutcome {
-        summary,
-        interrupted: reason == StopReason::Interrupted,
-        backend_note: note,
-    })
+    Ok(StopReason::SampleCeiling)
 }
 
 /// The study's `[stopping]` rule and the index of its limit state in the spec's.
@@ -474,11 +554,11 @@ fn add(into: &mut [u64], from: &[u64]) {
     }
 }
 
-/// Fold the records of the block from `start` into `acc`. With `fused`, each sub-block is first
+/// Fold the records of the block from `start` into `acc` and the replicate's `tally`. With `fused`, each sub-block is first
 /// computed by that kernel in the same task, in columns, and written to `recs` only when
 /// `records` (a sink needs them); otherwise `recs` holds the records.
 fn accumulate(
-    acc: &mut Accum,
+    (acc, tally): (&mut Accum, &mut Tally),
     spec: &RunSpec,
     start: u64,
     recs: &mut [u32],
@@ -519,6 +599,12 @@ fn accumulate(
         })
         .collect();
     for p in parts {
+        tally.n += p.n;
+        tally.valid += p.valid;
+        add(&mut tally.limit, &p.limit);
+        for (m, pm) in tally.moments.iter_mut().zip(&p.moments) {
+            m.merge(pm);
+        }
         acc.n += p.n;
         acc.valid += p.valid;
         add(&mut acc.limit, &p.limit);
@@ -541,9 +627,11 @@ fn summarize(
     spec: &RunSpec,
     backend: &Backend,
     acc: &Accum,
+    tallies: &[Tally],
     cols: &[(usize, String)],
     reason: StopReason,
 ) -> Summary {
+    let binomial = study.design() == Design::Mc;
     let mut part_counts = acc.parts.iter().copied();
     let limit_states = spec
         .limit_states
@@ -556,7 +644,8 @@ fn summarize(
                 .zip(part_counts.by_ref())
                 .map(|(p, c)| (p.id, p.prose.as_str(), c))
                 .collect();
-            ProportionReport::new(l.id, &l.prose, *k, acc.valid, &parts)
+            let r = ProportionReport::new(l.id, &l.prose, *k, acc.valid, &parts);
+            if binomial { r } else { r.without_binomial() }
         })
         .collect();
     use rayon::prelude::*;
@@ -583,6 +672,7 @@ fn summarize(
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
         run: None,
         rng: RNG_CONTRACT.to_string(),
+        design: design_report(study, spec, tallies, cols, binomial),
         model: study.model().name().to_string(),
         form: (study.model() != ModelKind::Penetration).then_some(study.form()),
         seed: study.seed(),
@@ -625,6 +715,51 @@ fn summarize(
         outputs,
         t_unit: spec.t_unit.to_string(),
         headline: spec.headline.iter().map(|s| s.to_string()).collect(),
+    }
+}
+
+/// The design and, with two or more replicates run to their end, the t interval of each limit
+/// state's probability and of each output's mean over them (an output whose mean need not
+/// exist says why: its interval holds only where the study's inputs keep it finite).
+fn design_report(
+    study: &Study,
+    spec: &RunSpec,
+    tallies: &[Tally],
+    cols: &[(usize, String)],
+    binomial: bool,
+) -> DesignReport {
+    let done: Vec<&Tally> = tallies.iter().filter(|t| t.n == study.samples()).collect();
+    let mut estimates = Vec::new();
+    if done.len() >= 2 {
+        let mut push = |estimate: String, values: Vec<f64>, note: Option<&str>| {
+            let interval = t_interval(&values);
+            estimates.push(ReplicateEstimate {
+                estimate,
+                values,
+                interval,
+                note: note.map(str::to_string),
+            });
+        };
+        for (i, l) in spec.limit_states.iter().enumerate() {
+            let p = done
+                .iter()
+                .map(|t| t.limit[i] as f64 / t.valid as f64)
+                .collect();
+            push(format!("p({})", l.id), p, None);
+        }
+        for (c, (_, name)) in cols.iter().enumerate() {
+            let heavy = spec.heavy_tailed.iter().find(|h| h.0 == name).map(|h| h.1);
+            let means = done.iter().map(|t| t.moments[c].mean()).collect();
+            push(format!("mean({name})"), means, heavy);
+        }
+    }
+    DesignReport {
+        design: study.design().name().to_string(),
+        replicates: study.replicates(),
+        replicates_done: done.len() as u32,
+        samples_per_replicate: study.samples(),
+        binomial_intervals: binomial,
+        estimates,
     }
 }
 

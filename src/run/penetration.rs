@@ -24,10 +24,8 @@ pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
         .map(|(i, x)| x.dist.descriptor(i as u32))
         .collect();
     PenetrationKernel::new(
-        KernelParams {
-            key: key_of_seed(study.seed()),
-            stream: 0,
-        },
+        KernelParams::new(key_of_seed(study.seed()), study.stream())
+            .with_design(study.design_table()),
         dists,
         &setup.options,
         &setup.limits,

@@ -9,6 +9,8 @@
 //! * [`moments`]: mergeable count / mean / standard deviation / extremes,
 //!   with NaN and infinities counted apart;
 //! * [`quantile`]: exact type-7 sample quantiles;
+//! * [`replicates`]: the Student t interval over the replicates of a
+//!   randomized design;
 //! * [`proportion`]: Wilson and Clopper-Pearson intervals and the exact
 //!   one-sided upper bound on a failure probability (their special
 //!   functions are in [`crate::sampling::special`]).
@@ -16,6 +18,7 @@
 pub mod moments;
 pub mod proportion;
 pub mod quantile;
+pub mod replicates;
 
 pub use moments::Moments;
 pub use proportion::{

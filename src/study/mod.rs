@@ -6,6 +6,7 @@
 //! the user wrote.
 
 mod correlation;
+mod design;
 mod distributions;
 pub mod inputs;
 mod limit_state;
@@ -19,6 +20,7 @@ mod sim_options;
 mod stopping;
 
 pub use correlation::Correlation;
+pub use design::MAX_REPLICATES;
 pub use distributions::parse_distribution_value;
 pub use limit_state::LimitState;
 pub use nominal::check_dualspin_nominal;
@@ -30,6 +32,7 @@ pub use stopping::Stopping;
 use crate::engine::BackendChoice;
 use crate::model::dualspin::inputs::Form;
 use crate::model::dualspin::sim::SimOptions;
+use crate::sampling::design::Design;
 use crate::sampling::dist::Distribution;
 
 /// The embedded default study (a realistic dual-spin design), run when no file is given.
@@ -90,6 +93,10 @@ pub struct Study {
     form: Form,
     inputs: Vec<Input>,
     correlation: Option<Correlation>,
+    design: Design,
+    replicates: u32,
+    /// The replicate this study draws (Philox stream): 0 as parsed, `r` for [`Study::replicate`].
+    stream: u32,
     limit_state: LimitState,
     penetration: Option<PenetrationSetup>,
     sim_options: Option<SimOptions>,
@@ -126,6 +133,36 @@ impl Study {
     /// independently.
     pub fn correlation(&self) -> Option<&Correlation> {
         self.correlation.as_ref()
+    }
+    /// How the samples are placed (`design`).
+    pub fn design(&self) -> Design {
+        self.design
+    }
+    /// Independent randomizations of the design (`replicates`), each of `samples` samples.
+    pub fn replicates(&self) -> u32 {
+        self.replicates
+    }
+    /// Replicate `r` of the study: the same study drawing from Philox stream `r`, with its
+    /// design keyed by that stream (an independent scramble or permutation).
+    pub fn replicate(&self, r: u32) -> Study {
+        Study {
+            stream: r,
+            ..self.clone()
+        }
+    }
+    /// The Philox stream of the study's draws: its replicate.
+    pub fn stream(&self) -> u32 {
+        self.stream
+    }
+    /// The kernels' design table (`sampling::design::table`) of this replicate.
+    pub fn design_table(&self) -> Vec<u32> {
+        crate::sampling::design::table_of_seed(
+            self.design,
+            self.samples,
+            self.seed,
+            self.stream,
+            &design::dims(&self.inputs),
+        )
     }
     /// Limit states of the dual-spin model.
     pub fn limit_state(&self) -> &LimitState {

@@ -4,7 +4,7 @@
 use super::problems::{Ctx, int_field, type_name};
 use super::{
     LimitState, MAX_SAMPLES, ModelKind, Overrides, Study, check_dualspin_nominal, correlation,
-    inputs, limit_state, nominal, outputs, penetration, sim_options, stopping,
+    design, inputs, limit_state, nominal, outputs, penetration, sim_options, stopping,
 };
 use crate::engine::BackendChoice;
 use crate::error::{InputError, InputProblem};
@@ -29,6 +29,8 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         "backend",
         "inputs",
         "correlation",
+        "design",
+        "replicates",
         "limit_state",
         "outputs",
         "options",
@@ -156,6 +158,13 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         &stopping::limit_state_ids(model, &limit_state, penetration.as_ref()),
         limits_read,
     );
+    let (design, replicates) = design::parse_design(
+        &mut cx,
+        &table,
+        samples,
+        &inputs,
+        table.contains_key("stopping"),
+    );
     let sim_options = (model == ModelKind::DualSpinSim)
         .then(|| sim_options::parse_sim_options(&mut cx, table.get("options")));
     let (written_csv, statistics) = outputs::parse_outputs(&mut cx, table.get("outputs"));
@@ -181,6 +190,9 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             form,
             inputs,
             correlation,
+            design,
+            replicates,
+            stream: 0,
             limit_state,
             penetration,
             sim_options,

@@ -51,6 +51,13 @@ impl Study {
         if let Some(c) = &self.correlation {
             root.insert("correlation".into(), c.to_toml(&self.inputs).into());
         }
+        // Written only when not the default, so that a Monte Carlo study keeps its hash.
+        if self.design != crate::sampling::design::Design::Mc {
+            root.insert("design".into(), self.design.name().into());
+        }
+        if self.replicates > 1 {
+            root.insert("replicates".into(), i64::from(self.replicates).into());
+        }
         if let Some(p) = &self.penetration {
             let (ls, opts) = super::penetration::to_toml(p);
             root.insert("limit_state".into(), ls.into());
