@@ -236,6 +236,14 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         }
     }
     println!("{}", table(&rows));
+    let kernel_1 = rows
+        .iter()
+        .find(|r| r.study == "dualspin" && r.stage == "kernel" && r.threads == "1")
+        .map(|r| r.seconds);
+    println!(
+        "\n{}\n",
+        super::draw_bench::draw_table(a.samples, 1, a.repeat, kernel_1)?
+    );
     if a.trajectories > 0 {
         trajectory_table(a)
     } else {

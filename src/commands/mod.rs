@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod cases;
 pub mod chart;
+pub mod draw_bench;
 pub mod eval;
 pub mod output;
 pub mod penetration;

@@ -1,0 +1,119 @@
+//! The sampling table of `dispersion bench`: the inputs of the default study drawn alone, with
+//! the v2 uniform and with each v3 design, in one run, and what the v3 draw costs the
+//! closed-form kernel.
+//!
+//! The v2 row is a reference kept here only: v2's 24-bit uniform `((w >> 8) | 1) 2^-24` fed
+//! to the v3 transforms at `(min(u, 1 - u), u > 1/2)`, so that it differs from the v3 Monte
+//! Carlo row exactly by what v3 changed in a draw (the tail mass, its refinement test and the
+//! rare refinement word).
+
+use crate::exact::consts::TWO_M24;
+use crate::kernels::common::{KernelParams, sample_inputs_lanes};
+use crate::lanes::LANES;
+use crate::sampling::dist::{Descriptor, sample_lanes};
+use crate::sampling::philox::draw;
+use crate::study::{DEFAULT_STUDY, Overrides, parse};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// The draws timed, by name: the v2 reference and the three v3 designs.
+const VARIANTS: [(&str, &str); 4] = [
+    ("v2 uniform", "mc"),
+    ("v3", "mc"),
+    ("v3", "lhs"),
+    ("v3", "sobol"),
+];
+
+/// The v2 draws of `LANES` samples from `first` (see the module comment).
+fn v2_inputs_lanes(kp: &KernelParams, dists: &[Descriptor], first: u64, x: &mut [[f32; LANES]]) {
+    let mut words = [[0u32; LANES]; 4];
+    let mut block = u32::MAX;
+    for (xp, d) in x.iter_mut().zip(dists) {
+        let b = d.slot / 4;
+        if b != block {
+            for (l, _) in xp.iter().enumerate() {
+                for (k, w) in draw(kp.key, first + l as u64, b, kp.stream)
+                    .into_iter()
+                    .enumerate()
+                {
+                    words[k][l] = w;
+                }
+            }
+            block = b;
+        }
+        let u = words[(d.slot % 4) as usize].map(|w| ((w >> 8) | 1) as i32 as f32 * TWO_M24);
+        let t = u.map(|u| if u > 0.5 { 1.0 - u } else { u });
+        let upper = u.map(|u| if u > 0.5 { u32::MAX } else { 0 });
+        sample_lanes(d, &t, &upper, xp);
+    }
+}
+
+/// Seconds to draw the inputs of `samples` samples of `kp`'s study on the current pool, the
+/// v2 reference when `v2`; the sum of the draws' bits keeps the work alive.
+fn time_draws(kp: &KernelParams, dists: &[Descriptor], samples: u64, v2: bool) -> (f64, u64) {
+    let t = Instant::now();
+    let sum = (0..samples / LANES as u64)
+        .into_par_iter()
+        .map(|b| {
+            let mut x = vec![[0.0f32; LANES]; dists.len()];
+            if v2 {
+                v2_inputs_lanes(kp, dists, b * LANES as u64, &mut x);
+            } else {
+                sample_inputs_lanes(kp, dists, &[], &[], b * LANES as u64, &mut x);
+            }
+            x.iter()
+                .flatten()
+                .map(|v| u64::from(v.to_bits()))
+                .sum::<u64>()
+        })
+        .sum();
+    (t.elapsed().as_secs_f64(), sum)
+}
+
+/// The sampling table on `threads` threads, each figure the fastest of `repeat`, and the
+/// closed-form kernel's cost of v3 (`kernel_seconds`: the kernel rows' time for `samples`).
+pub fn draw_table(
+    samples: u64,
+    threads: usize,
+    repeat: u32,
+    kernel_seconds: Option<f64>,
+) -> anyhow::Result<String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let mut lines = vec![
+        "| draws | design | threads | samples | seconds | samples/s | ratio to v2 |".to_string(),
+        "|---|---|---|---|---|---|---|".to_string(),
+    ];
+    let mut secs = Vec::new();
+    for (draws, design) in VARIANTS {
+        let text = format!("design = \"{design}\"\n{DEFAULT_STUDY}");
+        let ov = Overrides {
+            samples: Some(samples.min(crate::sampling::design::MAX_DESIGN_SAMPLES)),
+            ..Overrides::default()
+        };
+        let study = parse(&text, "bench study", &ov)?;
+        let k = crate::run::dualspin_kernel(&study);
+        let v2 = draws.starts_with("v2");
+        let s = (0..repeat)
+            .map(|_| pool.install(|| time_draws(&k.kp, &k.dists, samples, v2)).0)
+            .fold(f64::INFINITY, f64::min);
+        secs.push(s);
+        lines.push(format!(
+            "| {draws} | {design} | {threads} | {samples} | {s:.3} | {:.3e} | {:.2} |",
+            samples as f64 / s,
+            secs[0] / s
+        ));
+    }
+    if let Some(k) = kernel_seconds {
+        let extra = secs[1] - secs[0];
+        lines.push(format!(
+            "\nclosed-form dualspin kernel, {threads} thread(s): {k:.3} s with v3 draws, {:.3} s \
+             with v2's (the kernel less the draws' difference, {extra:+.3} s): v3 runs at {:.2} \
+             of v2's throughput",
+            k - extra,
+            (k - extra) / k
+        ));
+    }
+    Ok(lines.join("\n"))
+}
