@@ -57,7 +57,8 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     } else {
         None
     };
-    let bar = progress_bar(study.samples());
+    // Replicates run one after another; samples.csv holds the first.
+    let bar = progress_bar(study.samples() * u64::from(study.replicates()));
     let say = |text: &str| match &bar {
         Some(b) => b.suspend(|| eprintln!("{text}")),
         None => eprintln!("{text}"),
@@ -66,7 +67,8 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
     let mut log = LogProgress::new();
     let mut progress = |done: u64, total: u64| {
         if std::mem::take(&mut size_unchecked)
-            && let Some(note) = big_csv_note(csv_bytes.load(Ordering::Relaxed), done, total)
+            && let Some(note) =
+                big_csv_note(csv_bytes.load(Ordering::Relaxed), done, study.samples())
         {
             say(&note);
         }

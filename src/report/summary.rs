@@ -69,26 +69,25 @@ pub struct ReplicateEstimate {
 }
 
 impl DesignReport {
-    /// The human lines: the design, then the interval of each limit state and of each
-    /// `headline` output's mean (summary.json has them all).
+    /// The human lines: the design, then the interval of each limit state and of the mean of
+    /// each `headline` output that has one (summary.json has them all).
     fn human(&self, headline: &[String]) -> String {
         if self.design == "mc" && self.replicates == 1 {
             return String::new();
         }
         let mut s = format!(
-            "  design {}, {} of {} replicates of {} samples (statistics below pool them)
-",
+            "  design {}, {} of {} replicates of {} samples (statistics below pool them)\n",
             self.design, self.replicates_done, self.replicates, self.samples_per_replicate
         );
         if !self.binomial_intervals {
             s.push_str(
-                "    binomial intervals omitted: the samples of a design are not independent;                  quote the t intervals over the replicates
-",
+                "    binomial intervals omitted: the samples of a design are not independent; \
+                 quote the t intervals over the replicates\n",
             );
         }
         let shown = |e: &&ReplicateEstimate| {
             e.estimate.starts_with("p(")
-                || headline.iter().any(|h| e.estimate == format!("mean({h})"))
+                || (e.note.is_none() && headline.iter().any(|h| e.estimate == format!("mean({h})")))
         };
         for e in self.estimates.iter().filter(shown) {
             let i = &e.interval;
@@ -102,9 +101,6 @@ impl DesignReport {
                 sig(i.interval95[1]),
                 sig(i.sd)
             ));
-            if let Some(n) = &e.note {
-                s.push_str(&format!("      heavy-tailed output ({n})\n"));
-            }
         }
         s
     }
@@ -584,7 +580,7 @@ impl Summary {
     /// A short human summary for the terminal.
     pub fn human(&self) -> String {
         let mut s = format!(
-            "{}\n  model {} ({}), {} of {} samples, seed {}, backend {} ({})\n",
+            "{}\n  model {} ({}), {} of {} samples{}, seed {}, backend {} ({})\n",
             self.study,
             self.model,
             self.form
@@ -592,7 +588,15 @@ impl Summary {
                 .and_then(|v| v.as_str().map(String::from))
                 .unwrap_or_else(|| "-".into()),
             self.samples_done,
-            self.samples,
+            self.samples * u64::from(self.design.replicates),
+            if self.design.replicates > 1 {
+                format!(
+                    " ({} replicates of {})",
+                    self.design.replicates, self.samples
+                )
+            } else {
+                String::new()
+            },
             self.seed,
             self.backend,
             self.adapter.name

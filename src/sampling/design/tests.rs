@@ -154,7 +154,10 @@ fn strata_are_a_permutation_for_any_count() {
                 seen[s as usize] = true;
             }
             for i in (n..n.saturating_add(64)).chain([u32::MAX]) {
-                assert!(stratum(i, n, h, &keys) < n, "n {n}: padding index {i} ends in range");
+                assert!(
+                    stratum(i, n, h, &keys) < n,
+                    "n {n}: padding index {i} ends in range"
+                );
             }
         }
     }
