@@ -9,13 +9,13 @@ struct DesignTail {
     upper: bool,
 }
 
-// Point i of the plain Sobol' sequence whose direction numbers start at design_table[v].
+// Point i of the plain Sobol' sequence whose direction numbers start at design_table[v]: the
+// XOR of those at the set bits of the Gray code, over all 32 bits (no divergent loop).
 fn sobol_unit(i: u32, v: u32) -> u32 {
-    var g = i ^ (i >> 1u);
+    let g = i ^ (i >> 1u);
     var x = 0u;
-    while g != 0u {
-        x = x ^ design_table[v + countTrailingZeros(g)];
-        g = g & (g - 1u);
+    for (var k = 0u; k < DESIGN_SOBOL_BITS; k++) {
+        x = x ^ (design_table[v + k] & (0u - ((g >> k) & 1u)));
     }
     return x;
 }
@@ -77,13 +77,9 @@ fn stratify(s: u32, n: u32, inv_n: f32, t: f32, upper: bool) -> DesignTail {
     let lower = s < m;
     let middle = s == m;
     let sp = index_f32(min(s, m));
-    var base: f32;
-    if middle || lower != upper {
-        base = sp + t;
-    } else {
-        base = (sp + 1.0) - t;
-    }
-    let tail = mul(base, inv_n);
+    let near = sp + t;
+    let far = (sp + 1.0) - t;
+    let tail = mul(select(far, near, middle || lower != upper), inv_n);
     var side = !lower;
     if middle {
         side = upper;

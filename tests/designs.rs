@@ -5,7 +5,7 @@
 
 mod common;
 
-use dispersion::kernels::common::sample_inputs_lanes;
+use dispersion::kernels::common::{sample_inputs, sample_inputs_lanes};
 use dispersion::lanes::LANES;
 use dispersion::run::{dualspin_kernel, run, spec_of};
 use dispersion::study::{Overrides, Study, parse};
@@ -85,6 +85,32 @@ fn a_latin_hypercube_visits_every_stratum_once_in_every_input() {
                     n as usize,
                     &format!("lhs n {n} replicate {replicate} slot {p}"),
                 );
+            }
+        }
+    }
+}
+
+/// The scalar sampler (the GPU's order of operations, sample by sample) and the lanes give the
+/// same bits, padding lanes past the design included.
+#[test]
+fn scalar_and_lane_draws_agree_for_every_design() {
+    for design in ["mc", "lhs", "sobol"] {
+        let s = study(&designed(GROUPS, design, 1), 1000);
+        let k = dualspin_kernel(&s);
+        for first in (0..1024u64).step_by(LANES) {
+            let mut lanes = vec![[0.0f32; LANES]; k.dists.len()];
+            sample_inputs_lanes(&k.kp, &k.dists, &[], &[], first, &mut lanes);
+            for l in 0..LANES {
+                let mut x = vec![0.0f32; k.dists.len()];
+                sample_inputs(&k.kp, &k.dists, &[], &[], first + l as u64, &mut x);
+                for (p, xp) in x.iter().enumerate() {
+                    assert_eq!(
+                        xp.to_bits(),
+                        lanes[p][l].to_bits(),
+                        "{design}: sample {} input {p}",
+                        first + l as u64
+                    );
+                }
             }
         }
     }
@@ -194,42 +220,19 @@ fn designed_kernels_are_identical_on_cpu_and_gpu() {
 }
 
 /// The simulated model draws through the energy-sink kernel: a designed simulated study's
-/// samples.csv and summary statistics are the same on both backends.
+/// samples.csv (replicate 0 of two) is the same file on both backends.
 #[test]
 fn a_designed_simulated_study_is_byte_identical_across_backends() {
     if common::gpu().is_none() {
         return;
     }
-    let dir = tempfile::tempdir().expect("tempdir");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/studies/dualspin_sim.toml"
-    ))
-    .expect("study file");
-    let path = dir.path().join("sim.toml");
-    std::fs::write(&path, designed(&text, "sobol", 2)).expect("write study");
-    let files: Vec<Vec<u8>> = ["cpu", "gpu"]
-        .iter()
-        .map(|backend| {
-            let out = dir.path().join(backend);
-            let o = common::dispersion(&[
-                "run",
-                path.to_str().expect("utf8"),
-                "--samples",
-                "128",
-                "--backend",
-                backend,
-                "--out",
-                out.to_str().expect("utf8"),
-            ]);
-            common::output_file(&o, &out.join("samples.csv"))
-        })
-        .collect();
+    let text = designed(&common::shipped_study("dualspin_sim"), "sobol", 2);
+    let files = common::samples_csv_on_both_backends(&text, 128);
     assert!(files[0] == files[1], "CPU and GPU samples.csv differ");
 }
 
 /// The summary of a designed run: the design, replicate values with their t interval, and no
-/// binomial interval; a Monte Carlo study's summary keeps its binomial intervals.
+/// binomial interval; samples.csv holds the first replicate.
 #[test]
 fn the_summary_reports_t_intervals_over_replicates() {
     let dir = tempfile::tempdir().expect("tempdir");

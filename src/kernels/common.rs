@@ -6,7 +6,9 @@
 use crate::exact::{LaneMask, Lanes, Real, mad, mul};
 use crate::lanes::LANES;
 use crate::sampling::copula::MAX_SCORES;
-use crate::sampling::design::{DESIGN_LHS, DESIGN_SOBOL, HEADER, design_tail, design_word};
+use crate::sampling::design::{
+    HEADER, design_tail, design_tails_lanes, design_word, design_words_lanes,
+};
 use crate::sampling::dist::{Descriptor, KIND_GIVEN, normal_quantile, sample, sample_score};
 use crate::sampling::philox::{
     REFINE_STREAM, coarse_tail_mass, draw, is_upper, needs_refine, tail_mass,
@@ -152,11 +154,7 @@ pub fn sample_inputs_lanes(
         }
         let k = (d.slot % 4) as usize;
         let mut w = words[k];
-        if kp.design[0] == DESIGN_SOBOL {
-            for (l, wl) in w.iter_mut().enumerate() {
-                *wl = design_word(&kp.design, (first + l as u64) as u32, d.slot, *wl);
-            }
-        }
+        design_words_lanes(&kp.design, first as u32, d.slot, &mut w);
         let mut t = w.map(coarse_tail_mass);
         // A vectorized test first: most blocks have no lane to refine.
         if w.iter().fold(false, |any, &w| any | needs_refine(w)) {
@@ -168,13 +166,7 @@ pub fn sample_inputs_lanes(
             }
         }
         let mut upper = w.map(|w| if is_upper(w) { u32::MAX } else { 0 });
-        if kp.design[0] == DESIGN_LHS {
-            for (l, (tl, ul)) in t.iter_mut().zip(&mut upper).enumerate() {
-                let i = (first + l as u64) as u32;
-                let (ts, us) = design_tail(&kp.design, i, d.slot, *tl, *ul != 0);
-                (*tl, *ul) = (ts, if us { u32::MAX } else { 0 });
-            }
-        }
+        design_tails_lanes(&kp.design, first as u32, d.slot, &mut t, &mut upper);
         if d.row == 0 {
             crate::sampling::dist::sample_lanes(d, &t, &upper, xp);
         } else {

@@ -161,14 +161,13 @@ pub fn directions(dim: usize) -> [u32; SOBOL_BITS] {
 
 /// Point `i` of the plain (unscrambled) Sobol' sequence in one dimension, as a 32-bit binary
 /// fraction: the XOR of the direction numbers at the set bits of the Gray code `i ^ (i >> 1)`
-/// (the order of scipy's `Sobol`).
+/// (the order of scipy's `Sobol`), over all 32 bits without a branch, so that lanes vectorize.
 #[inline(always)]
 pub fn sobol_unit(i: u32, v: &[u32]) -> u32 {
-    let mut g = i ^ (i >> 1);
+    let g = i ^ (i >> 1);
     let mut x = 0;
-    while g != 0 {
-        x ^= v[g.trailing_zeros() as usize];
-        g &= g - 1;
+    for (k, vk) in v.iter().enumerate().take(SOBOL_BITS) {
+        x ^= vk & 0u32.wrapping_sub((g >> k) & 1);
     }
     x
 }
@@ -241,17 +240,15 @@ fn index_f32(s: u32) -> f32 {
 /// mass `t` and side `upper`. The stratum is counted from the nearer end of the unit interval
 /// (`sp`), and the jitter from the stratum's outer edge, so that in the outermost strata the
 /// jitter's fine tail resolves the input's. The middle stratum of an odd `n` folds in two like
-/// the unit interval, and takes its side from the jitter.
+/// the unit interval, and takes its side from the jitter. Both candidate positions are computed
+/// and one selected, without a branch.
 #[inline(always)]
 pub fn stratify(s: u32, n: u32, inv_n: f32, t: f32, upper: bool) -> (f32, bool) {
     let m = n - 1 - s;
     let (lower, middle) = (s < m, s == m);
     let sp = index_f32(s.min(m));
-    let base = if middle || lower != upper {
-        sp + t
-    } else {
-        (sp + 1.0) - t
-    };
+    let (near, far) = (sp + t, (sp + 1.0) - t);
+    let base = if middle || lower != upper { near } else { far };
     let tail = base * inv_n;
     let side = if middle { upper } else { !lower };
     (if tail > 0.5 { 0.5 } else { tail }, side)
@@ -284,6 +281,52 @@ pub fn design_tail(design: &[u32], i: u32, slot: u32, t: f32, upper: bool) -> (f
     let k = HEADER + KEY_WORDS * slot as usize;
     let s = stratum(i, design[1], design[2], &design[k..k + KEY_WORDS]);
     stratify(s, design[1], f32::from_bits(design[3]), t, upper)
+}
+
+/// [`design_word`] of the `N` samples from `first` in place of their words `w` (lanes).
+#[inline(always)]
+pub fn design_words_lanes<const N: usize>(design: &[u32], first: u32, slot: u32, w: &mut [u32; N]) {
+    if design[0] != DESIGN_SOBOL {
+        return;
+    }
+    for (l, wl) in w.iter_mut().enumerate() {
+        *wl = design_word(design, first.wrapping_add(l as u32), slot, *wl);
+    }
+}
+
+/// [`design_tail`] of the `N` samples from `first` (lanes; `upper` as all-ones masks). The
+/// cycle walks run side by side until every lane is in range, each lane's walk the same as
+/// alone.
+#[inline(always)]
+pub fn design_tails_lanes<const N: usize>(
+    design: &[u32],
+    first: u32,
+    slot: u32,
+    t: &mut [f32; N],
+    upper: &mut [u32; N],
+) {
+    if design[0] != DESIGN_LHS {
+        return;
+    }
+    let (n, h, inv_n) = (design[1], design[2], f32::from_bits(design[3]));
+    let k = HEADER + KEY_WORDS * slot as usize;
+    let keys = &design[k..k + KEY_WORDS];
+    let index = |l: usize| first.wrapping_add(l as u32);
+    let mut x: [u32; N] = if u64::from(first) + N as u64 <= u64::from(n) {
+        std::array::from_fn(|l| feistel(index(l), h, keys))
+    } else {
+        std::array::from_fn(|l| feistel(index(l) % n, h, keys))
+    };
+    while x.iter().fold(false, |any, &x| any | (x >= n)) {
+        for xl in &mut x {
+            let y = feistel(*xl, h, keys);
+            *xl = if *xl >= n { y } else { *xl };
+        }
+    }
+    for ((s, tl), ul) in x.iter().zip(t.iter_mut()).zip(upper.iter_mut()) {
+        let (ts, us) = stratify(*s, n, inv_n, *tl, *ul != 0);
+        (*tl, *ul) = (ts, if us { u32::MAX } else { 0 });
+    }
 }
 
 #[cfg(test)]
