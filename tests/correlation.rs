@@ -357,34 +357,10 @@ fn a_correlated_simulated_study_is_byte_identical_across_backends() {
     if common::gpu().is_none() {
         return;
     }
-    let dir = tempfile::tempdir().expect("tempdir");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/studies/dualspin_sim.toml"
-    ))
-    .expect("study file");
-    let path = dir.path().join("sim.toml");
-    std::fs::write(
-        &path,
-        format!("{text}\n[correlation]\npairs = [[\"k\", \"c\", 0.6], [\"Omega\", \"r\", 0.4]]\n"),
-    )
-    .expect("write study");
-    let files: Vec<Vec<u8>> = ["cpu", "gpu"]
-        .iter()
-        .map(|backend| {
-            let out = dir.path().join(backend);
-            let o = common::dispersion(&[
-                "run",
-                path.to_str().expect("utf8"),
-                "--samples",
-                "256",
-                "--backend",
-                backend,
-                "--out",
-                out.to_str().expect("utf8"),
-            ]);
-            common::output_file(&o, &out.join("samples.csv"))
-        })
-        .collect();
+    let text = format!(
+        "{}\n[correlation]\npairs = [[\"k\", \"c\", 0.6], [\"Omega\", \"r\", 0.4]]\n",
+        common::shipped_study("dualspin_sim")
+    );
+    let files = common::samples_csv_on_both_backends(&text, 256);
     assert!(files[0] == files[1], "CPU and GPU samples.csv differ");
 }

@@ -172,6 +172,35 @@ pub fn output_file(o: &std::process::Output, path: &std::path::Path) -> Vec<u8> 
     std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// The samples.csv of study `text` run for `samples` samples on the CPU and on the GPU.
+pub fn samples_csv_on_both_backends(text: &str, samples: u64) -> [Vec<u8>; 2] {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("study.toml");
+    std::fs::write(&path, text).expect("write study");
+    ["cpu", "gpu"].map(|backend| {
+        let out = dir.path().join(backend);
+        let o = dispersion(&[
+            "run",
+            path.to_str().expect("utf8"),
+            "--samples",
+            &samples.to_string(),
+            "--backend",
+            backend,
+            "--samples-csv",
+            "true",
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        output_file(&o, &out.join("samples.csv"))
+    })
+}
+
+/// The shipped study `studies/<name>.toml`.
+pub fn shipped_study(name: &str) -> String {
+    let path = format!("{}/studies/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
 /// A case file of `n` different valid cases of the groups form (`eval`, `simulate --input`).
 pub fn groups_cases(n: usize) -> String {
     let mut s = String::from("alpha,beta1,beta2,rho,sigma,eta,r\n");
