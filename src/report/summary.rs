@@ -91,18 +91,48 @@ impl DesignReport {
         };
         for e in self.estimates.iter().filter(shown) {
             let i = &e.interval;
+            let at = |x: f64| to_resolution(x, i.half_width95);
             s.push_str(&format!(
                 "    {} = {} +- {} (95% t interval over {} replicates [{}, {}]), replicate sd {}\n",
                 e.estimate,
-                sig(i.mean),
-                sig(i.half_width95),
+                at(i.mean),
+                Sig2(i.half_width95),
                 e.values.len(),
-                sig(i.interval95[0]),
-                sig(i.interval95[1]),
-                sig(i.sd)
+                at(i.interval95[0]),
+                at(i.interval95[1]),
+                Sig2(i.sd)
             ));
         }
         s
+    }
+}
+
+/// `x` printed to two significant digits of `half` (an interval's half-width), so that the
+/// ends of a narrow interval print apart; [`sig`] where `half` is not a positive number.
+fn to_resolution(x: f64, half: f64) -> String {
+    if !(half > 0.0 && half.is_finite() && x.is_finite()) {
+        return sig(x);
+    }
+    let decimals = (1 - half.log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// A spread printed with two significant digits (`{:.2}`: 3.3e-4, 0.0019, 17).
+struct Sig2(f64);
+
+impl std::fmt::Display for Sig2 {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() {
+            return write!(f, "{x}");
+        }
+        let mag = x.abs().log10().floor() as i32;
+        if (-3..5).contains(&mag) {
+            let decimals = (1 - mag).max(0) as usize;
+            write!(f, "{x:.decimals$}")
+        } else {
+            write!(f, "{x:.1e}")
+        }
     }
 }
 
@@ -723,6 +753,19 @@ mod tests {
             outputs,
             t_unit: t_unit.into(),
         }
+    }
+
+    #[test]
+    fn replicate_intervals_print_to_their_resolution() {
+        assert_eq!(to_resolution(0.446_123_45, 5.6e-7), "0.44612345");
+        assert_eq!(to_resolution(319_680.123, 0.56), "319680.12");
+        assert_eq!(to_resolution(18.23, 8.4), "18.2");
+        assert_eq!(to_resolution(0.5, f64::NAN), sig(0.5));
+        let shown: Vec<String> = [3.3265e-4, 0.0019, 17.34, 6.7e-7, 2.0e6]
+            .iter()
+            .map(|&x| Sig2(x).to_string())
+            .collect();
+        assert_eq!(shown, ["3.3e-4", "0.0019", "17", "6.7e-7", "2.0e6"]);
     }
 
     #[test]
