@@ -9,6 +9,7 @@
 
 use crate::exact::consts::TWO_M24;
 use crate::kernels::common::{KernelParams, sample_inputs_lanes};
+use crate::kernels::energy_sink::MAX_INPUTS;
 use crate::lanes::LANES;
 use crate::sampling::dist::{Descriptor, sample_lanes};
 use crate::sampling::philox::draw;
@@ -24,7 +25,9 @@ const VARIANTS: [(&str, &str); 4] = [
     ("v3", "sobol"),
 ];
 
-/// The v2 draws of `LANES` samples from `first` (see the module comment).
+/// The v2 draws of `LANES` samples from `first` (see the module comment), inlined into the
+/// vector-width task as `sample_inputs_lanes` is.
+#[inline(always)]
 fn v2_inputs_lanes(kp: &KernelParams, dists: &[Descriptor], first: u64, x: &mut [[f32; LANES]]) {
     let mut words = [[0u32; LANES]; 4];
     let mut block = u32::MAX;
@@ -48,23 +51,54 @@ fn v2_inputs_lanes(kp: &KernelParams, dists: &[Descriptor], first: u64, x: &mut 
     }
 }
 
-/// Seconds to draw the inputs of `samples` samples of `kp`'s study on the current pool, the
-/// v2 reference when `v2`; the sum of the draws' bits keeps the work alive.
-fn time_draws(kp: &KernelParams, dists: &[Descriptor], samples: u64, v2: bool) -> (f64, u64) {
-    let t = Instant::now();
-    let sum = (0..samples / LANES as u64)
-        .into_par_iter()
-        .map(|b| {
-            let mut x = vec![[0.0f32; LANES]; dists.len()];
-            if v2 {
-                v2_inputs_lanes(kp, dists, b * LANES as u64, &mut x);
+/// Samples per task: the run's statistics sub-block.
+const CHUNK: u64 = 2048;
+
+/// The draws of one chunk of samples, compiled for the CPU's vector width as the kernels are;
+/// the sum of the draws' bits keeps the work alive.
+struct Draws<'a> {
+    kp: &'a KernelParams,
+    dists: &'a [Descriptor],
+    first: u64,
+    v2: bool,
+}
+
+impl crate::lanes::SimdTask for Draws<'_> {
+    type Output = u64;
+    #[inline(always)]
+    fn run(self) -> u64 {
+        let mut buf = [[0.0f32; LANES]; MAX_INPUTS];
+        let x = &mut buf[..self.dists.len()];
+        let mut sum = 0u64;
+        for b in (self.first..self.first + CHUNK).step_by(LANES) {
+            if self.v2 {
+                v2_inputs_lanes(self.kp, self.dists, b, x);
             } else {
-                sample_inputs_lanes(kp, dists, &[], &[], b * LANES as u64, &mut x);
+                sample_inputs_lanes(self.kp, self.dists, &[], &[], b, x);
             }
-            x.iter()
+            sum += x
+                .iter()
                 .flatten()
                 .map(|v| u64::from(v.to_bits()))
-                .sum::<u64>()
+                .sum::<u64>();
+        }
+        sum
+    }
+}
+
+/// Seconds to draw the inputs of `samples` samples (whole chunks) of `kp`'s study on the
+/// current pool, the v2 reference when `v2`.
+fn time_draws(kp: &KernelParams, dists: &[Descriptor], samples: u64, v2: bool) -> (f64, u64) {
+    let t = Instant::now();
+    let sum = (0..samples / CHUNK)
+        .into_par_iter()
+        .map(|c| {
+            crate::lanes::simd(Draws {
+                kp,
+                dists,
+                first: c * CHUNK,
+                v2,
+            })
         })
         .sum();
     (t.elapsed().as_secs_f64(), sum)
