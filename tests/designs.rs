@@ -100,6 +100,10 @@ fn scalar_and_lane_draws_agree_for_every_design() {
         for first in (0..1024u64).step_by(LANES) {
             let mut lanes = vec![[0.0f32; LANES]; k.dists.len()];
             sample_inputs_lanes(&k.kp, &k.dists, &[], &[], first, &mut lanes);
+            #[allow(
+                clippy::needless_range_loop,
+                reason = "the lane also numbers the sample"
+            )]
             for l in 0..LANES {
                 let mut x = vec![0.0f32; k.dists.len()];
                 sample_inputs(&k.kp, &k.dists, &[], &[], first + l as u64, &mut x);
@@ -164,7 +168,7 @@ fn replicate_means(design: &str, n: u64, replicates: u32) -> Vec<f64> {
         .iter()
         .find(|e| e.estimate == "mean(T_abs_min)")
         .expect("the mean of T_abs_min over the replicates");
-    assert_eq!(e.values.len(), replicates as usize);
+    assert_eq!(e.values.len(), replicates as usize, "one value a replicate");
     e.values.clone()
 }
 
@@ -268,9 +272,9 @@ fn the_summary_reports_t_intervals_over_replicates() {
     let json: serde_json::Value =
         serde_json::from_slice(&common::output_file(&o, &out.join("summary.json"))).expect("json");
     let d = &json["design"];
-    assert_eq!(d["design"], "lhs");
-    assert_eq!(d["replicates_done"], 5);
-    assert_eq!(d["binomial_intervals"], false);
+    assert_eq!(d["design"], "lhs", "design");
+    assert_eq!(d["replicates_done"], 5, "replicates done");
+    assert_eq!(d["binomial_intervals"], false, "binomial intervals");
     assert_eq!(
         json["samples_done"], 20_000,
         "the pooled statistics cover every replicate"
@@ -290,7 +294,10 @@ fn the_summary_reports_t_intervals_over_replicates() {
     let mean = values.iter().sum::<f64>() / 5.0;
     let half = 2.776_445_105_197_793 * sd(&values) / 5f64.sqrt();
     let got = p["half_width95"].as_f64().expect("half width");
-    assert!((p["mean"].as_f64().expect("mean") - mean).abs() < 1e-12);
+    assert!(
+        (p["mean"].as_f64().expect("mean") - mean).abs() < 1e-12,
+        "mean of the replicates"
+    );
     assert!(
         (got - half).abs() < 1e-9 * half.max(1e-300),
         "t_(0.975, 4): {got} vs {half}"

@@ -64,12 +64,16 @@ mod tests {
     #[test]
     fn interval_of_known_values() {
         let r = t_interval(&[1.0, 2.0, 3.0, 4.0]);
-        assert_eq!(r.mean, 2.5);
+        assert_eq!(r.mean, 2.5, "mean");
         let sd = (5.0f64 / 3.0).sqrt();
-        assert!((r.sd - sd).abs() < 1e-15);
+        assert!((r.sd - sd).abs() < 1e-15, "sd {}", r.sd);
         let half = 3.182_446_305_283_708 * sd / 2.0;
         assert!((r.half_width95 - half).abs() < 1e-9, "{}", r.half_width95);
-        assert_eq!(r.interval95, [2.5 - r.half_width95, 2.5 + r.half_width95]);
+        assert_eq!(
+            r.interval95,
+            [2.5 - r.half_width95, 2.5 + r.half_width95],
+            "interval"
+        );
         assert!(
             t_interval(&[1.0]).half_width95.is_nan(),
             "one replicate has no spread"

@@ -145,7 +145,10 @@ fn scrambled_sobol_fills_every_elementary_interval_exactly() {
 fn strata_are_a_permutation_for_any_count() {
     for n in [1u32, 2, 3, 7, 64, 1000, 4097, 65_537] {
         let h = feistel_half_bits(n);
-        assert!(1u64 << (2 * h) >= u64::from(n) && (n <= 4 || 1u64 << (2 * h) < 4 * u64::from(n)));
+        assert!(
+            1u64 << (2 * h) >= u64::from(n) && (n <= 4 || 1u64 << (2 * h) < 4 * u64::from(n)),
+            "n {n}: domain 4^{h}"
+        );
         for keys in [[1, 2, 3, 4], [0xdead_beef, 0x0bad_f00d, 5, 0xffff_ffff]] {
             let mut seen = vec![false; n as usize];
             for i in 0..n {
@@ -212,10 +215,18 @@ fn table_layout_and_replicates() {
     let mc = table(Design::Mc, 100, [1, 2], 0, &dims);
     assert_eq!(mc, vec![0; HEADER], "Monte Carlo carries only its code");
     let lhs = table(Design::Lhs, 100, [1, 2], 0, &dims);
-    assert_eq!(lhs.len(), HEADER + KEY_WORDS * 3);
-    assert_eq!(&lhs[..5], &[DESIGN_LHS, 100, 4, (0.01f32).to_bits(), 3]);
+    assert_eq!(lhs.len(), HEADER + KEY_WORDS * 3, "header and keys");
+    assert_eq!(
+        &lhs[..5],
+        &[DESIGN_LHS, 100, 4, (0.01f32).to_bits(), 3],
+        "header"
+    );
     let sobol = table(Design::Sobol, 100, [1, 2], 0, &dims);
-    assert_eq!(sobol.len(), HEADER + (KEY_WORDS + SOBOL_BITS) * 3);
+    assert_eq!(
+        sobol.len(),
+        HEADER + (KEY_WORDS + SOBOL_BITS) * 3,
+        "header, keys and directions"
+    );
     let v = |slot: usize| &sobol[HEADER + KEY_WORDS * 3 + SOBOL_BITS * slot..][..SOBOL_BITS];
     assert_eq!(v(0), directions(0), "slot 0 is dimension 0");
     assert!(
@@ -241,7 +252,7 @@ fn table_layout_and_replicates() {
 #[test]
 fn design_names_round_trip() {
     for d in [Design::Mc, Design::Lhs, Design::Sobol] {
-        assert_eq!(Design::parse(d.name()), Some(d));
+        assert_eq!(Design::parse(d.name()), Some(d), "{}", d.name());
     }
-    assert_eq!(Design::parse("qmc"), None);
+    assert_eq!(Design::parse("qmc"), None, "unknown name");
 }
