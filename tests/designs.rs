@@ -172,6 +172,43 @@ fn replicate_means(design: &str, n: u64, replicates: u32) -> Vec<f64> {
     e.values.clone()
 }
 
+/// A limit state that no replicate reaches has an interval of zero width, and says that it
+/// bounds nothing.
+#[test]
+fn an_interval_without_spread_says_it_bounds_nothing() {
+    let s = study(
+        &designed(&common::shipped_study("penetration_steel_2024"), "sobol", 2),
+        4096,
+    );
+    let spec = spec_of(&s).expect("a spec");
+    let stop = AtomicBool::new(false);
+    let out = run(
+        &s,
+        &spec,
+        dispersion::engine::BackendChoice::Cpu,
+        None,
+        None,
+        &stop,
+        &mut |_, _| {},
+    )
+    .expect("a run");
+    let depth = out
+        .summary
+        .design
+        .estimates
+        .iter()
+        .find(|e| e.estimate == "p(depth)")
+        .expect("the depth limit state");
+    assert_eq!(depth.values, [0.0, 0.0], "no replicate reaches the depth");
+    let note = depth.note.as_deref().unwrap_or("");
+    assert!(note.contains("bounds nothing"), "note: {note}");
+    assert!(
+        out.summary.human().contains("bounds nothing"),
+        "{}",
+        out.summary.human()
+    );
+}
+
 fn sd(v: &[f64]) -> f64 {
     let m = v.iter().sum::<f64>() / v.len() as f64;
     (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
@@ -305,6 +342,10 @@ fn the_summary_reports_t_intervals_over_replicates() {
     assert!(
         json["limit_states"][0]["wilson95"][0].is_null(),
         "no binomial interval"
+    );
+    assert!(
+        p.get("note").is_none(),
+        "a limit state with spread has no note"
     );
     let rows = common::output_file(&o, &out.join("samples.csv"));
     assert_eq!(

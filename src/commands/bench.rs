@@ -236,14 +236,16 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         }
     }
     println!("{}", table(&rows));
-    let kernel_1 = rows
+    // The sampling table draws the default study's inputs: only when that study is timed.
+    if let Some(k) = rows
         .iter()
         .find(|r| r.study == "dualspin" && r.stage == "kernel" && r.threads == "1")
-        .map(|r| r.seconds);
-    println!(
-        "\n{}\n",
-        super::draw_bench::draw_table(a.samples, 1, a.repeat, kernel_1)?
-    );
+    {
+        println!(
+            "\n{}\n",
+            super::draw_bench::draw_table(a.samples, 1, a.repeat, k.seconds)?
+        );
+    }
     if a.trajectories > 0 {
         trajectory_table(a)
     } else {

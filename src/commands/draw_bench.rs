@@ -86,8 +86,8 @@ impl crate::lanes::SimdTask for Draws<'_> {
     }
 }
 
-/// Seconds to draw the inputs of `samples` samples (whole chunks) of `kp`'s study on the
-/// current pool, the v2 reference when `v2`.
+/// Seconds to draw the inputs of `samples` samples (a whole number of chunks) of `kp`'s study
+/// on the current pool, the v2 reference when `v2`.
 fn time_draws(kp: &KernelParams, dists: &[Descriptor], samples: u64, v2: bool) -> (f64, u64) {
     let t = Instant::now();
     let sum = (0..samples / CHUNK)
@@ -104,13 +104,14 @@ fn time_draws(kp: &KernelParams, dists: &[Descriptor], samples: u64, v2: bool) -
     (t.elapsed().as_secs_f64(), sum)
 }
 
-/// The sampling table on `threads` threads, each figure the fastest of `repeat`, and the
-/// closed-form kernel's cost of v3 (`kernel_seconds`: the kernel rows' time for `samples`).
+/// The sampling table for `requested` samples on `threads` threads, each figure the fastest of
+/// `repeat`, and the closed-form kernel's cost of v3 (`kernel_seconds`: the kernel row's time
+/// for `requested` samples).
 pub fn draw_table(
-    samples: u64,
+    requested: u64,
     threads: usize,
     repeat: u32,
-    kernel_seconds: Option<f64>,
+    kernel_seconds: f64,
 ) -> anyhow::Result<String> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -119,6 +120,8 @@ pub fn draw_table(
         "| draws | design | threads | samples | seconds | samples/s | ratio to v2 |".to_string(),
         "|---|---|---|---|---|---|---|".to_string(),
     ];
+    // Whole chunks, at least one: the samples timed (and shown).
+    let samples = requested.div_ceil(CHUNK) * CHUNK;
     let mut secs = Vec::new();
     for (draws, design) in VARIANTS {
         let text = format!("design = \"{design}\"\n{DEFAULT_STUDY}");
@@ -139,15 +142,14 @@ pub fn draw_table(
             secs[0] / s
         ));
     }
-    if let Some(k) = kernel_seconds {
-        let extra = secs[1] - secs[0];
-        lines.push(format!(
-            "\nclosed-form dualspin kernel, {threads} thread(s): {k:.3} s with v3 draws, {:.3} s \
-             with v2's (the kernel less the draws' difference, {extra:+.3} s): v3 runs at {:.2} \
-             of v2's throughput",
-            k - extra,
-            (k - extra) / k
-        ));
-    }
+    let k = kernel_seconds;
+    let extra = (secs[1] - secs[0]) * requested as f64 / samples as f64;
+    lines.push(format!(
+        "\nclosed-form dualspin kernel, {threads} thread(s), {requested} samples: {k:.3} s with \
+         v3 draws, {:.3} s with v2's (the kernel less the draws' difference, {extra:+.3} s): v3 \
+         runs at {:.2} of v2's throughput",
+        k - extra,
+        (k - extra) / k
+    ));
     Ok(lines.join("\n"))
 }

@@ -63,7 +63,8 @@ pub struct ReplicateEstimate {
     pub values: Vec<f64>,
     #[serde(flatten)]
     pub interval: ReplicateInterval,
-    /// Why the mean of this output need not exist (`RunSpec::heavy_tailed`), if it need not.
+    /// Why the mean of this output need not exist (`RunSpec::heavy_tailed`), or that every
+    /// replicate gave the same value (the interval then bounds nothing).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
 }
@@ -102,6 +103,9 @@ impl DesignReport {
                 at(i.interval95[1]),
                 Sig2(i.sd)
             ));
+            if let Some(note) = &e.note {
+                s.push_str(&format!("      {note}\n"));
+            }
         }
         s
     }

@@ -718,6 +718,10 @@ fn summarize(
     }
 }
 
+/// The note of an estimate whose replicates all agree.
+const SAME_IN_EVERY_REPLICATE: &str =
+    "the same value in every replicate: the t interval has zero width and bounds nothing";
+
 /// The design and, with two or more replicates run to their end, the t interval of each limit
 /// state's probability and of each output's mean over them (an output whose mean need not
 /// exist says why: its interval holds only where the study's inputs keep it finite).
@@ -733,11 +737,14 @@ fn design_report(
     if done.len() >= 2 {
         let mut push = |estimate: String, values: Vec<f64>, note: Option<&str>| {
             let interval = t_interval(&values);
+            // No spread (a limit state no replicate reached, or one every sample fails) gives
+            // an interval of zero width, which bounds nothing.
+            let same = (interval.sd == 0.0).then_some(SAME_IN_EVERY_REPLICATE);
             estimates.push(ReplicateEstimate {
                 estimate,
                 values,
                 interval,
-                note: note.map(str::to_string),
+                note: note.or(same).map(str::to_string),
             });
         };
         for (i, l) in spec.limit_states.iter().enumerate() {
