@@ -145,24 +145,22 @@ fn the_first_power_of_two_sobol_points_are_stratified_in_every_input() {
     }
 }
 
+/// The summary of a whole run of `s` on the CPU.
+fn cpu_summary(s: &Study) -> dispersion::report::summary::Summary {
+    let spec = spec_of(s).expect("a spec");
+    let stop = AtomicBool::new(false);
+    let cpu = dispersion::engine::BackendChoice::Cpu;
+    run(s, &spec, cpu, None, None, &stop, &mut |_, _| {})
+        .expect("a run")
+        .summary
+}
+
 /// The mean of `T_abs_min` of the default study over `replicates` replicates of `n` samples.
 fn replicate_means(design: &str, n: u64, replicates: u32) -> Vec<f64> {
     let text = designed(dispersion::study::DEFAULT_STUDY, design, replicates);
     let s = study(&text, n);
-    let spec = spec_of(&s).expect("a spec");
-    let stop = AtomicBool::new(false);
-    let out = run(
-        &s,
-        &spec,
-        dispersion::engine::BackendChoice::Cpu,
-        None,
-        None,
-        &stop,
-        &mut |_, _| {},
-    )
-    .expect("a run");
-    let e = out
-        .summary
+    let summary = cpu_summary(&s);
+    let e = summary
         .design
         .estimates
         .iter()
@@ -180,20 +178,8 @@ fn an_interval_without_spread_says_it_bounds_nothing() {
         &designed(&common::shipped_study("penetration_steel_2024"), "sobol", 2),
         4096,
     );
-    let spec = spec_of(&s).expect("a spec");
-    let stop = AtomicBool::new(false);
-    let out = run(
-        &s,
-        &spec,
-        dispersion::engine::BackendChoice::Cpu,
-        None,
-        None,
-        &stop,
-        &mut |_, _| {},
-    )
-    .expect("a run");
-    let depth = out
-        .summary
+    let summary = cpu_summary(&s);
+    let depth = summary
         .design
         .estimates
         .iter()
@@ -203,9 +189,9 @@ fn an_interval_without_spread_says_it_bounds_nothing() {
     let note = depth.note.as_deref().unwrap_or("");
     assert!(note.contains("bounds nothing"), "note: {note}");
     assert!(
-        out.summary.human().contains("bounds nothing"),
+        summary.human().contains("bounds nothing"),
         "{}",
-        out.summary.human()
+        summary.human()
     );
 }
 
