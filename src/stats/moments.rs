@@ -146,6 +146,46 @@ impl Moments {
         }
     }
 
+    /// Words of a saved accumulator (a checkpoint): [`Moments::to_words`].
+    pub const WORDS: usize = 11;
+
+    /// The accumulator as words, bit for bit (f64 as its bits, an absent extreme as a 0 flag),
+    /// for a checkpoint that must resume to the same bits.
+    pub fn to_words(&self) -> [u64; Self::WORDS] {
+        let ext = |e: Option<(f64, u64)>| match e {
+            Some((v, i)) => [1, v.to_bits(), i],
+            None => [0, 0, 0],
+        };
+        let (lo, hi) = (ext(self.min), ext(self.max));
+        [
+            self.n,
+            self.mean.to_bits(),
+            self.m2.to_bits(),
+            lo[0],
+            lo[1],
+            lo[2],
+            hi[0],
+            hi[1],
+            hi[2],
+            self.nan_count,
+            self.inf_count,
+        ]
+    }
+
+    /// The accumulator [`Moments::to_words`] saved.
+    pub fn from_words(w: &[u64; Self::WORDS]) -> Self {
+        let ext = |flag: u64, v: u64, i: u64| (flag != 0).then(|| (f64::from_bits(v), i));
+        Self {
+            n: w[0],
+            mean: f64::from_bits(w[1]),
+            m2: f64::from_bits(w[2]),
+            min: ext(w[3], w[4], w[5]),
+            max: ext(w[6], w[7], w[8]),
+            nan_count: w[9],
+            inf_count: w[10],
+        }
+    }
+
     /// Number of finite values pushed.
     pub fn n(&self) -> u64 {
         self.n
@@ -270,6 +310,29 @@ fn extreme(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn words_give_back_the_same_bits() {
+        let mut m = Moments::new();
+        for (i, x) in [0.1, f64::NAN, -3.5, f64::INFINITY, 2.25]
+            .into_iter()
+            .enumerate()
+        {
+            m.push(i as u64, x);
+        }
+        let back = Moments::from_words(&m.to_words());
+        assert_eq!(back.to_words(), m.to_words(), "every field, bit for bit");
+        assert_eq!(
+            (back.min(), back.max()),
+            (Some((-3.5, 2)), Some((2.25, 4))),
+            "extremes"
+        );
+        assert_eq!(
+            Moments::from_words(&Moments::new().to_words()),
+            Moments::new(),
+            "empty"
+        );
+    }
 
     /// Two-pass mean and sample sd, the reference for the running versions.
     fn two_pass(xs: &[f64]) -> (f64, f64) {

@@ -86,6 +86,33 @@ impl QuantileStore {
         }
     }
 
+    /// The values kept, in the order they came.
+    pub fn values(&self) -> impl Iterator<Item = f32> + '_ {
+        self.chunks.iter().flatten().copied()
+    }
+
+    /// The last `n` values kept, in order.
+    pub fn tail(&self, n: usize) -> impl Iterator<Item = f32> + '_ {
+        let mut from = self.chunks.len();
+        let mut skip = 0;
+        let mut have = 0;
+        while have < n && from > 0 {
+            from -= 1;
+            have += self.chunks[from].len();
+        }
+        if have > n {
+            skip = have - n;
+        }
+        self.chunks[from..].iter().flatten().skip(skip).copied()
+    }
+
+    /// A store holding `values` (as a checkpoint saved them).
+    pub fn from_values(values: Vec<f32>) -> Self {
+        let mut store = Self::default();
+        store.push(values, usize::MAX);
+        store
+    }
+
     /// [`quantiles`] of the values kept (the same definition and results), from a histogram
     /// of the chunks' keys and a second pass that gathers the few buckets the wanted ranks
     /// fall in ([`radix_order_stats`]).
@@ -235,6 +262,25 @@ fn interpolate(lo: f64, hi: Option<f64>, g: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tail_gives_the_last_values_across_chunks() {
+        let mut q = QuantileStore::default();
+        q.push(vec![1.0, 2.0, 3.0], 100);
+        q.push(vec![4.0], 100);
+        q.push(vec![5.0, 6.0], 100);
+        let tail = |n| q.tail(n).collect::<Vec<f32>>();
+        assert_eq!(tail(3), vec![4.0, 5.0, 6.0], "across two chunks");
+        assert_eq!(tail(4), vec![3.0, 4.0, 5.0, 6.0], "into the first");
+        assert_eq!(tail(0), Vec::<f32>::new(), "nothing");
+        assert_eq!(tail(9), vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0], "all there is");
+        let back = QuantileStore::from_values(q.values().collect());
+        assert_eq!(
+            back.values().collect::<Vec<_>>(),
+            tail(6),
+            "from_values keeps the order"
+        );
+    }
 
     #[test]
     fn one_to_ten() {
