@@ -46,6 +46,99 @@ pub enum Command {
     },
     /// Reproduce the paper's Table 1 (T/T* and P/P*) with the f32 twin on the CPU.
     Table1(Table1Args),
+    /// Continue the run in a folder from its last checkpoint (`run --resume` with its study).
+    Resume(ResumeArgs),
+    /// Merge the shards of one study into the folder one run over the whole study would write.
+    Merge(MergeArgs),
+    /// Progress of run folders (shards), and the samples no folder covers.
+    Status(StatusArgs),
+    /// Write a Slurm job array (one task per shard) and the merge job that follows it.
+    Slurm(SlurmArgs),
+    /// List the GPU adapters `--adapter` can pick.
+    Adapters,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ResumeArgs {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// Backend, overriding the study's (the results do not change).
+    #[arg(long)]
+    pub backend: Option<BackendChoice>,
+    /// CPU threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Seconds between checkpoints (0: after every block).
+    #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
+    /// GPU adapter, by index in `dispersion adapters` or by a part of its name.
+    #[arg(long, value_name = "INDEX|NAME")]
+    pub adapter: Option<String>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The shards' run folders, in any order.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Folder for the merged run.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Clear a run of another study in `--out` first.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct StatusArgs {
+    /// Run folders.
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SlurmArgs {
+    /// Study file (TOML); the embedded default study when omitted.
+    pub study: Option<PathBuf>,
+    /// Shards: array tasks 0..N-1.
+    #[arg(long)]
+    pub shards: u64,
+    /// Folder for the scripts, the shards (shard-K/) and the merged run (merged/).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Override the number of samples.
+    #[arg(long, value_parser = parse_count)]
+    pub samples: Option<u64>,
+    /// Override the seed.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=i64::MAX as u64))]
+    pub seed: Option<u64>,
+    /// Backend of the tasks (default: the study's).
+    #[arg(long)]
+    pub backend: Option<BackendChoice>,
+    /// Slurm partition (`#SBATCH --partition`).
+    #[arg(long)]
+    pub partition: Option<String>,
+    /// Time limit of each task (`#SBATCH --time`, e.g. 02:00:00).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// GPUs per task (`#SBATCH --gpus-per-task`).
+    #[arg(long)]
+    pub gpus_per_task: Option<u32>,
+    /// CPUs per task (`#SBATCH --cpus-per-task`; also the tasks' `--threads`).
+    #[arg(long)]
+    pub cpus_per_task: Option<u32>,
+    /// Account to charge (`#SBATCH --account`).
+    #[arg(long)]
+    pub account: Option<String>,
+    /// Seconds between the tasks' checkpoints (0: after every block).
+    #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
+    /// Further `#SBATCH` options, each given whole (`--sbatch=--qos=long`).
+    #[arg(long = "sbatch", value_name = "OPTION")]
+    pub sbatch: Vec<String>,
+    /// Submit with `sbatch` instead of printing the command.
+    #[arg(long)]
+    pub submit: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -71,6 +164,34 @@ pub struct RunArgs {
     /// Write samples.csv (true/false), overriding `outputs.samples_csv`.
     #[arg(long)]
     pub samples_csv: Option<bool>,
+    /// Continue the run in `--out` from its last checkpoint (or start it there).
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+    /// Clear the run files in `--out` (another study's, or an unfinished run) before starting.
+    #[arg(long)]
+    pub force: bool,
+    /// Run shard K of N (K from 0): the K-th of N runs of whole blocks, for `dispersion merge`.
+    #[arg(long, value_name = "K/N", conflicts_with = "range")]
+    pub shard: Option<String>,
+    /// Run the samples START..END only (global indexes, on block boundaries), for `merge`.
+    #[arg(long, value_name = "START..END")]
+    pub range: Option<String>,
+    /// Seconds between checkpoints (0: after every block).
+    #[arg(long, default_value_t = 30.0, value_name = "SECONDS")]
+    pub checkpoint_every: f64,
+    /// GPU adapter, by index in `dispersion adapters` or by a part of its name.
+    #[arg(long, value_name = "INDEX|NAME")]
+    pub adapter: Option<String>,
+}
+
+impl RunArgs {
+    /// `dispersion run` with every default: what `dispersion` alone runs.
+    pub fn defaults() -> Self {
+        match Cli::parse_from(["dispersion", "run"]).command {
+            Some(Command::Run(a)) => a,
+            other => panic!("`dispersion run` parses as the run command, not {other:?}"),
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
@@ -250,8 +371,7 @@ pub struct Table1Args {
     pub markdown: Option<PathBuf>,
 }
 
-/// A count: a non-negative integer, also written with `_` separators or in scientific notation
-/// (`1e5`, `2.5e6`) when that is a whole number.
+/// A positive finite number.
 fn parse_positive(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(x) if x > 0.0 && x.is_finite() => Ok(x),
@@ -259,7 +379,9 @@ fn parse_positive(text: &str) -> Result<f64, String> {
     }
 }
 
-fn parse_count(text: &str) -> Result<u64, String> {
+/// A count: a non-negative integer, also written with `_` separators or in scientific notation
+/// (`1e5`, `2.5e6`) when that is a whole number.
+pub fn parse_count(text: &str) -> Result<u64, String> {
     let t = text.replace('_', "");
     if let Ok(n) = t.parse::<u64>() {
         return Ok(n);

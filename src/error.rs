@@ -94,6 +94,9 @@ pub enum GpuError {
     /// No adapter allowed by the policy.
     #[error("no GPU adapter ({policy}); adapters seen: {seen}")]
     NoAdapter { seen: String, policy: &'static str },
+    /// No adapter is the one `--adapter` names.
+    #[error("no GPU adapter matches --adapter {pick} (index or part of a name); adapters: {seen}")]
+    AdapterNotFound { pick: String, seen: String },
     /// Device creation or a device operation failed.
     #[error("GPU device error: {0}")]
     Device(String),

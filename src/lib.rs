@@ -15,4 +15,5 @@ pub mod run;
 pub mod sampling;
 pub mod shaders;
 pub mod stats;
+pub mod store;
 pub mod study;

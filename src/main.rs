@@ -17,15 +17,7 @@ fn main() {
         std::process::exit(2);
     }
     let result = match cli.command {
-        None => commands::run::run_command(&RunArgs {
-            study: None,
-            out: "out".into(),
-            backend: None,
-            samples: None,
-            seed: None,
-            threads: None,
-            samples_csv: None,
-        }),
+        None => commands::run::run_command(&RunArgs::defaults()),
         Some(Command::Run(a)) => commands::run::run_command(&a),
         Some(Command::Eval {
             model: EvalModel::Dualspin(a),
@@ -46,6 +38,11 @@ fn main() {
             model: SimulateModel::Dualspin(a),
         }) => commands::simulate::simulate_command(&a).map(|()| 0),
         Some(Command::Table1(a)) => commands::table1::table1_command(&a).map(|()| 0),
+        Some(Command::Resume(a)) => commands::run::resume_command(&a),
+        Some(Command::Merge(a)) => commands::merge::merge_command(&a),
+        Some(Command::Status(a)) => commands::merge::status_command(&a),
+        Some(Command::Slurm(a)) => commands::slurm::slurm_command(&a),
+        Some(Command::Adapters) => commands::adapters::adapters_command(),
     };
     match result {
         Ok(code) => std::process::exit(code),

@@ -3,7 +3,7 @@
 
 use crate::cli::BenchArgs;
 use crate::engine::{AdapterPolicy, BackendChoice, GpuContext};
-use crate::run::run;
+use crate::run::{RunRequest, run};
 use crate::study::{DEFAULT_STUDY, Overrides, parse};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -65,9 +65,13 @@ fn time_run(
         },
     )?;
     let spec = crate::run::spec_of(&study)?;
-    run(&warm, &spec, choice, threads, None, &stop, &mut |_, _| {})?;
+    let whole = |s| RunRequest {
+        threads,
+        ..RunRequest::whole(s, &spec, choice, &stop)
+    };
+    run(&warm, &spec, whole(&warm))?;
     let t = Instant::now();
-    let out = run(&study, &spec, choice, threads, None, &stop, &mut |_, _| {})?;
+    let out = run(&study, &spec, whole(&study))?;
     Ok((t.elapsed().as_secs_f64(), out.summary.adapter.name))
 }
 
@@ -244,6 +248,17 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         println!(
             "\n{}\n",
             super::draw_bench::draw_table(a.samples, 1, a.repeat, k.seconds)?
+        );
+    }
+    // The run store's cost, on the fastest backend timed, for the default study.
+    if rows.iter().any(|r| r.study == "dualspin") {
+        let (choice, threads) = match gpu {
+            Some(_) => (BackendChoice::Gpu, None),
+            None => (BackendChoice::Cpu, Some(all)),
+        };
+        println!(
+            "{}\n",
+            super::store_bench::store_table(a.samples, choice, threads, a.repeat)?
         );
     }
     if a.trajectories > 0 {

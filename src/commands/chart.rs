@@ -90,10 +90,10 @@ pub fn chart_command(a: &ChartArgs) -> anyhow::Result<()> {
         let g = charts::ChartGrid::new(a.beta1, alpha, rho, na, nr).map_err(as_input)?;
         let svg = chart::chart_svg(&g)
             .map_err(|e| cl(InputProblem::new("chart", "", format!("chart plot: {e}"))))?;
-        super::output::write_atomic(p, svg.as_bytes())?;
+        crate::store::output::write_atomic(p, svg.as_bytes())?;
     }
     if let Some(p) = &a.csv {
-        super::output::write_atomic(p, chart::chart_csv(&grid).as_bytes())?;
+        crate::store::output::write_atomic(p, chart::chart_csv(&grid).as_bytes())?;
     }
     let count = |t: charts::RegionType| grid.iter().filter(|g| g.2 == t).count();
     println!(

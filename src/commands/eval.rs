@@ -3,7 +3,6 @@
 //! every row is valid, and then whole.
 
 use super::cases;
-use super::output::PendingOutput;
 use crate::cli::EvalArgs;
 use crate::engine::{Backend, BackendChoice};
 use crate::error::{InputError, InputProblem};
@@ -12,6 +11,7 @@ use crate::kernels::energy_sink::{EnergySinkConsts, EnergySinkKernel};
 use crate::model::dualspin::inputs::Form;
 use crate::report::cases as report;
 use crate::sampling::dist::Distribution;
+use crate::store::output::PendingOutput;
 use crate::study::inputs::{InputSpec, detect_form, specs};
 use crate::study::{Input, check_dualspin_nominal};
 

@@ -1,16 +1,19 @@
-//! The commands behind the CLI. This is the one layer that touches the file system and the
-//! terminal; everything below it returns values.
+//! The commands behind the CLI. This layer and the run store below it (`store`) are the ones
+//! that touch the file system; this one alone the terminal. Everything below returns values.
 
+pub mod adapters;
 pub mod bench;
 pub mod cases;
 pub mod chart;
 pub mod draw_bench;
 pub mod eval;
-pub mod output;
+pub mod merge;
 pub mod penetration;
 pub mod run;
 pub mod signals;
 pub mod simulate;
+pub mod slurm;
+pub mod store_bench;
 pub mod table1;
 
 use crate::error::{InputError, InputProblem};

@@ -1,7 +1,6 @@
 //! `dispersion eval penetration` (f64 model, one row a case) and `dispersion curves penetration`.
 
 use super::cases;
-use super::output::PendingOutput;
 use crate::cli::{CurvesArgs, EvalPenetrationArgs};
 use crate::error::{InputError, InputProblem};
 use crate::model::penetration::curves::Alloy;
@@ -9,6 +8,7 @@ use crate::model::penetration::inputs::G_SLOT;
 use crate::model::penetration::{AddedMass, ForceModel, LockingMode, Options, evaluate};
 use crate::report::cases as report;
 use crate::report::curves;
+use crate::store::output::PendingOutput;
 use crate::study::inputs::PENETRATION_SPECS as SPECS;
 
 /// Options from the flags.
@@ -167,7 +167,7 @@ pub fn curves_command(a: &CurvesArgs) -> anyhow::Result<()> {
         .map(|i| lo + (hi - lo) * i as f64 / (a.points - 1) as f64)
         .collect();
     if let Some(p) = &a.csv {
-        super::output::write_atomic(p, curves::curves_csv(&speeds).as_bytes())?;
+        crate::store::output::write_atomic(p, curves::curves_csv(&speeds).as_bytes())?;
     }
     if let Some(prefix) = &a.svg {
         for alloy in Alloy::ALL {
@@ -176,7 +176,10 @@ pub fn curves_command(a: &CurvesArgs) -> anyhow::Result<()> {
                 Alloy::Al6061T6 => "6061-T6",
             };
             let path = std::path::PathBuf::from(format!("{}_{tag}.svg", prefix.display()));
-            super::output::write_atomic(&path, curves::curves_svg(alloy, &speeds).as_bytes())?;
+            crate::store::output::write_atomic(
+                &path,
+                curves::curves_svg(alloy, &speeds).as_bytes(),
+            )?;
             println!("wrote {}", path.display());
         }
     }

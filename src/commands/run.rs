@@ -1,69 +1,95 @@
 //! `dispersion run`: load a study, run it with a progress display, write the outputs.
 
-use crate::cli::RunArgs;
-use crate::report::samples_csv::{CsvSink, SampleSink};
-use crate::run::{RunSpec, run, spec_of};
+use crate::cli::{ResumeArgs, RunArgs, parse_count};
+use crate::error::{InputError, InputProblem};
+use crate::report::samples_csv::{CsvSink, SampleSink, SyncWrite};
+use crate::run::{Plan, RunRequest, RunSpec, new_state, run, spec_of};
+use crate::store::manifest::{Identity, MANIFEST_FILE, Manifest, Phase};
+use crate::store::output::PendingOutput;
+use crate::store::{Mode, RunStore};
 use crate::study::{DEFAULT_STUDY, Overrides, Study, parse};
 use anyhow::Context;
 use std::io::{IsTerminal, Write};
+use std::ops::Range;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-/// Run a study; returns the process exit code (0, or 128 + the signal number after an
-/// interrupt: 130 SIGINT, 143 SIGTERM, 129 SIGHUP).
+/// Run a study into its run folder; returns the process exit code (0, or 128 + the signal
+/// number after an interrupt: 130 SIGINT, 143 SIGTERM, 129 SIGHUP).
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
+    let done = execute(args)?;
+    let mut stdout = std::io::stdout().lock();
+    write!(stdout, "{}", done.summary.human())?;
+    writeln!(stdout, "  outputs in {}", args.out.display())?;
+    Ok(done.exit_code)
+}
+
+/// A finished `dispersion run`.
+pub struct Executed {
+    pub summary: crate::report::summary::Summary,
+    /// 0, or 128 + the signal number that interrupted it.
+    pub exit_code: i32,
+}
+
+/// Everything `dispersion run` does but print the summary.
+pub fn execute(args: &RunArgs) -> anyhow::Result<Executed> {
     let clock = crate::report::summary::RunClock::start();
     // Every check first: a bad study leaves the output folder (and an earlier run's outputs in
     // it) as it was.
     let (study, spec) = checked_study(args)?;
-    let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("creating output folder '{}'", out.display()))?;
-    super::output::write_atomic(
-        &out.join("study.resolved.toml"),
-        study.resolved_toml().as_bytes(),
-    )?;
+    let plan = Plan::of(&study, &spec);
+    let (blocks, shard) = run_blocks(args, &plan)?;
+    let every = checkpoint_interval(args.checkpoint_every)?;
+    let mode = match (args.resume, args.force) {
+        (true, _) => Mode::Resume,
+        (_, true) => Mode::Force,
+        _ => Mode::Fresh,
+    };
+    let manifest = Manifest::new(&study, Identity::of(&study, &plan, &blocks), shard);
+    let fresh = new_state(&study, &spec, blocks.clone());
+    let (mut store, saved, notes) = RunStore::open(&args.out, manifest, mode, fresh)?;
+    for n in notes {
+        eprintln!("note: {n}");
+    }
+    let (resume, csv_done) = match saved {
+        Some(s) => (Some(s.state), Some(s.csv_bytes)),
+        None => (None, None),
+    };
+    store.write("study.resolved.toml", study.resolved_toml().as_bytes())?;
 
-    let block = spec.eval.block_samples().min(study.samples());
     let interrupt = super::signals::Interrupt::listen(format!(
-        "interrupt: stopping after the current block of up to {block} samples; \
-         the outputs will cover every block finished"
+        "interrupt: stopping after the current block of up to {} samples; the outputs will \
+         cover every block finished, and `--resume` continues",
+        plan.block.min(study.samples())
     ))
     .context("installing the signal handlers")?;
 
-    let csv_path = out.join("samples.csv");
-    if !study.samples_csv() {
-        // A samples.csv left by an earlier run would sit beside a summary it does not match.
-        match std::fs::remove_file(&csv_path) {
-            Ok(()) => eprintln!(
-                "note: removed the samples.csv of an earlier run from '{}'",
-                out.display()
-            ),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-            Err(e) => {
-                return Err(anyhow::Error::new(e)
-                    .context(format!("removing the stale '{}'", csv_path.display())));
-            }
-        }
-    }
+    let csv_path = store.dir().join("samples.csv");
     let csv_bytes = Arc::new(AtomicU64::new(0));
     let mut csv = if study.samples_csv() {
+        let inner = match csv_done {
+            Some(len) => PendingOutput::resume(&csv_path, len)?,
+            None => PendingOutput::create(Some(&csv_path))?.kept(),
+        };
         let counted = Counted {
-            inner: super::output::PendingOutput::create(Some(&csv_path))?,
+            inner,
             bytes: csv_bytes.clone(),
         };
-        Some(CsvSink::new(counted, &spec.columns)?)
+        Some(match csv_done {
+            Some(len) => CsvSink::continuing(counted, &spec.columns, len),
+            None => CsvSink::new(counted, &spec.columns)?,
+        })
     } else {
         None
     };
-    // Replicates run one after another; samples.csv holds the first.
-    let bar = progress_bar(study.samples() * u64::from(study.replicates()));
+    let range = plan.samples_of(&blocks);
+    let bar = progress_bar(range.end - range.start);
     let say = |text: &str| match &bar {
         Some(b) => b.suspend(|| eprintln!("{text}")),
         None => eprintln!("{text}"),
     };
-    let mut size_unchecked = study.samples_csv();
+    let mut size_unchecked = study.samples_csv() && csv_done.is_none();
     let mut log = LogProgress::new();
     let mut progress = |done: u64, total: u64| {
         if std::mem::take(&mut size_unchecked)
@@ -81,18 +107,37 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
             }
         }
     };
-    let mut outcome = run(
-        &study,
-        &spec,
-        study.backend(),
-        args.threads,
-        csv.as_mut().map(|c| c as &mut dyn SampleSink),
-        interrupt.flag(),
-        &mut progress,
-    )?;
+    let request = |checkpoint| RunRequest {
+        choice: study.backend(),
+        threads: args.threads,
+        adapter: args.adapter.clone(),
+        blocks: blocks.clone(),
+        resume,
+        sink: csv.as_mut().map(|c| c as &mut dyn SampleSink),
+        checkpoint: Some(checkpoint),
+        stop: interrupt.flag(),
+        progress: Some(&mut progress),
+    };
+    let outcome = run(&study, &spec, request(&mut store.checkpoints(every)));
+    let mut outcome = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            // The last checkpoint stays, for `--resume`; best effort: the error is what matters.
+            let done = store.manifest().checkpoint_samples;
+            let _ = store.mark_at(Phase::Failed, done, None);
+            return Err(e.into());
+        }
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
+    // The last checkpoint, then the outputs it matches: a kill between any two steps resumes
+    // to the same files.
+    let csv_len = match csv.as_mut() {
+        Some(c) => c.flush()?,
+        None => 0,
+    };
+    store.save(&outcome.state, &outcome.backend, csv_len, false)?;
     if let Some(c) = csv {
         let counted = c
             .into_inner()
@@ -103,18 +148,114 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
         eprintln!("note: {note}");
     }
     outcome.summary.run = Some(clock.record());
-    super::output::write_atomic(
-        &out.join("summary.json"),
-        outcome.summary.to_json().as_bytes(),
-    )?;
-    let mut stdout = std::io::stdout().lock();
-    write!(stdout, "{}", outcome.summary.human())?;
-    writeln!(stdout, "  outputs in {}", out.display())?;
-    Ok(if outcome.interrupted {
-        interrupt.exit_code()
+    store.write("summary.json", outcome.summary.to_json().as_bytes())?;
+    let phase = if outcome.interrupted {
+        Phase::Interrupted
     } else {
-        0
+        Phase::Complete
+    };
+    store.mark(phase, &outcome.state)?;
+    Ok(Executed {
+        exit_code: if outcome.interrupted {
+            interrupt.exit_code()
+        } else {
+            0
+        },
+        summary: outcome.summary,
     })
+}
+
+/// `dispersion resume DIR`: `run --resume` of the folder's own study and range.
+pub fn resume_command(args: &ResumeArgs) -> anyhow::Result<i32> {
+    let text = std::fs::read_to_string(args.dir.join(MANIFEST_FILE)).ok();
+    let Some(m) = text.as_deref().and_then(Manifest::parse) else {
+        return Err(InputError::one(
+            "command line",
+            InputProblem::new(
+                "DIR",
+                args.dir.display(),
+                format!("must be a run folder (with a readable {MANIFEST_FILE})"),
+            ),
+        )
+        .into());
+    };
+    let id = &m.identity;
+    let whole = id.blocks == [0, id.plan().blocks()];
+    let mut run = RunArgs::defaults();
+    run.study = Some(args.dir.join("study.resolved.toml"));
+    run.out = args.dir.clone();
+    run.backend = args.backend;
+    run.threads = args.threads;
+    run.checkpoint_every = args.checkpoint_every;
+    run.adapter = args.adapter.clone();
+    run.resume = true;
+    run.shard = m.shard.clone();
+    run.range = (!whole && m.shard.is_none()).then(|| format!("{}..{}", id.range[0], id.range[1]));
+    run_command(&run)
+}
+
+/// The blocks `--shard` or `--range` asks for (the whole study without either), and the shard
+/// as `K/N`.
+fn run_blocks(args: &RunArgs, plan: &Plan) -> Result<(Range<u64>, Option<String>), InputError> {
+    let bad = |field: &str, value: &str, allowed: String| {
+        InputError::one("command line", InputProblem::new(field, value, allowed))
+    };
+    let blocks = plan.blocks();
+    if let Some(text) = &args.shard {
+        let parsed = text.split_once('/').and_then(|(k, n)| {
+            Some((k.trim().parse::<u64>().ok()?, n.trim().parse::<u64>().ok()?))
+        });
+        return match parsed {
+            Some((k, n)) if n >= 1 && k < n && n <= blocks => {
+                Ok((plan.shard(k, n), Some(format!("{k}/{n}"))))
+            }
+            _ => Err(bad(
+                "--shard",
+                text,
+                format!(
+                    "must be K/N with 1 <= N <= {blocks} (the study's blocks of {} samples) \
+                     and 0 <= K < N",
+                    plan.block
+                ),
+            )),
+        };
+    }
+    if let Some(text) = &args.range {
+        let total = plan.sample_at(blocks);
+        let parsed = text.split_once("..").and_then(|(a, b)| {
+            let (a, b) = (parse_count(a.trim()).ok()?, parse_count(b.trim()).ok()?);
+            Some((plan.block_starting_at(a)?, plan.block_starting_at(b)?))
+        });
+        return match parsed {
+            Some((a, b)) if a < b => Ok((a..b, None)),
+            _ => Err(bad(
+                "--range",
+                text,
+                format!(
+                    "must be START..END with 0 <= START < END <= {total}, both on block \
+                     boundaries: r * {} + i with i a multiple of {} (or the end of a replicate)",
+                    plan.samples, plan.block
+                ),
+            )),
+        };
+    }
+    Ok((0..blocks, None))
+}
+
+/// `--checkpoint-every` as a duration.
+pub(super) fn checkpoint_interval(seconds: f64) -> Result<Duration, InputError> {
+    if seconds.is_finite() && seconds >= 0.0 && seconds <= 1e9 {
+        Ok(Duration::from_secs_f64(seconds))
+    } else {
+        Err(InputError::one(
+            "command line",
+            InputProblem::new(
+                "--checkpoint-every",
+                seconds,
+                "must be a number of seconds in 0..=1e9 (0: after every block)",
+            ),
+        ))
+    }
 }
 
 /// The study of `args` with the command line's overrides, and its run spec: every input check
@@ -134,9 +275,9 @@ fn checked_study(args: &RunArgs) -> anyhow::Result<(Study, RunSpec)> {
         samples_csv: args.samples_csv,
     };
     if args.threads == Some(0) {
-        return Err(crate::error::InputError::one(
+        return Err(InputError::one(
             "command line",
-            crate::error::InputProblem::new("--threads", 0, "must be at least 1"),
+            InputProblem::new("--threads", 0, "must be at least 1"),
         )
         .into());
     }
@@ -168,6 +309,12 @@ fn big_csv_note(bytes: u64, done: u64, total: u64) -> Option<String> {
 struct Counted<W> {
     inner: W,
     bytes: Arc<AtomicU64>,
+}
+
+impl<W: SyncWrite> SyncWrite for Counted<W> {
+    fn sync(&mut self) -> std::io::Result<()> {
+        self.inner.sync()
+    }
 }
 
 impl<W: Write> Write for Counted<W> {

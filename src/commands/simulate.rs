@@ -192,14 +192,14 @@ fn simulate_one(a: &SimulateArgs, opts: &SimOptions) -> anyhow::Result<()> {
         let h = history::record(&o.groups, opts);
         let csv = dir.join("history.csv");
         let svg = dir.join("history.svg");
-        super::output::write_atomic(&csv, history_csv(&h, &o.groups).as_bytes())?;
+        crate::store::output::write_atomic(&csv, history_csv(&h, &o.groups).as_bytes())?;
         let time = TimeUnit {
             per_tau: 1.0 / omega,
             seconds: a.omega.is_some(),
         };
         let plot = history_svg(&h, &o.groups, o.sim.t_fit, o.t_eq5, opts.xi0, &time)
             .map_err(|e| anyhow::anyhow!("history plot: {e}"))?;
-        super::output::write_atomic(&svg, plot.as_bytes())?;
+        crate::store::output::write_atomic(&svg, plot.as_bytes())?;
         let _ = writeln!(
             text,
             "wrote {} and {} (f64 reference simulation)",
@@ -229,7 +229,7 @@ fn simulate_batch(
     let omegas: Vec<f64> = rows.iter().map(|x| omega_of(cases.form, x)).collect();
     let out = report::simulate_rows(&cases.header, &cases.raw, &outcomes, &omegas);
     match &a.output {
-        Some(p) => super::output::write_atomic(p, out.as_bytes())?,
+        Some(p) => crate::store::output::write_atomic(p, out.as_bytes())?,
         None => {
             use std::io::Write;
             std::io::stdout().lock().write_all(out.as_bytes())?;

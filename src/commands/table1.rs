@@ -25,7 +25,7 @@ pub fn table1_command(a: &Table1Args) -> anyhow::Result<()> {
     let md = table1_markdown(&outcomes);
     print!("{md}");
     if let Some(p) = &a.markdown {
-        super::output::write_atomic(p, md.as_bytes())?;
+        crate::store::output::write_atomic(p, md.as_bytes())?;
     }
     Ok(())
 }

@@ -54,12 +54,43 @@ fn rank(t: wgpu::DeviceType) -> u8 {
     }
 }
 
+/// Every adapter wgpu finds, in its order.
+fn enumerate() -> Vec<wgpu::Adapter> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+}
+
+fn describe(info: &wgpu::AdapterInfo) -> AdapterDescription {
+    AdapterDescription {
+        name: info.name.clone(),
+        device_type: format!("{:?}", info.device_type),
+        backend: format!("{:?}", info.backend),
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string(),
+    }
+}
+
 impl GpuContext {
     /// Open the best adapter allowed by `policy`.
     pub fn new(policy: AdapterPolicy) -> Result<Self, GpuError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        Self::open(policy, None)
+    }
+
+    /// The adapters of this machine, in the order `--adapter INDEX` counts them.
+    pub fn adapters() -> Vec<AdapterDescription> {
+        enumerate()
+            .iter()
+            .map(|a| describe(&a.get_info()))
+            .collect()
+    }
+
+    /// Open the adapter `pick` names (an index in [`GpuContext::adapters`] or a part of a name,
+    /// any case), whatever `policy` says: it was asked for; without `pick`, the best adapter
+    /// allowed by `policy`.
+    pub fn open(policy: AdapterPolicy, pick: Option<&str>) -> Result<Self, GpuError> {
+        let mut adapters = enumerate();
         let seen: Vec<String> = adapters
             .iter()
             .map(|a| {
@@ -67,6 +98,30 @@ impl GpuContext {
                 format!("{} ({:?}, {:?})", i.name, i.device_type, i.backend)
             })
             .collect();
+        let seen = if seen.is_empty() {
+            "none".into()
+        } else {
+            seen.join("; ")
+        };
+        if let Some(pick) = pick {
+            let at = match pick.parse::<usize>() {
+                Ok(i) => (i < adapters.len()).then_some(i),
+                Err(_) => {
+                    let want = pick.to_lowercase();
+                    adapters
+                        .iter()
+                        .position(|a| a.get_info().name.to_lowercase().contains(&want))
+                }
+            };
+            let Some(at) = at else {
+                return Err(GpuError::AdapterNotFound {
+                    pick: pick.to_string(),
+                    seen,
+                });
+            };
+            let adapter = adapters.swap_remove(at);
+            return Self::on(adapter);
+        }
         adapters.retain(|a| {
             policy == AdapterPolicy::Any || a.get_info().device_type != wgpu::DeviceType::Cpu
         });
@@ -80,17 +135,18 @@ impl GpuContext {
         });
         let Some(adapter) = adapters.into_iter().next() else {
             return Err(GpuError::NoAdapter {
-                seen: if seen.is_empty() {
-                    "none".into()
-                } else {
-                    seen.join("; ")
-                },
+                seen,
                 policy: match policy {
                     AdapterPolicy::HardwareOnly => "hardware GPUs only",
                     AdapterPolicy::Any => "any adapter",
                 },
             });
         };
+        Self::on(adapter)
+    }
+
+    /// A context on `adapter`.
+    fn on(adapter: wgpu::Adapter) -> Result<Self, GpuError> {
         let info = adapter.get_info();
         let limits = adapter.limits();
         let required_limits = wgpu::Limits {
@@ -104,14 +160,7 @@ impl GpuContext {
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device(e.to_string()))?;
-        let description = AdapterDescription {
-            name: info.name.clone(),
-            device_type: format!("{:?}", info.device_type),
-            backend: format!("{:?}", info.backend),
-            driver: format!("{} {}", info.driver, info.driver_info)
-                .trim()
-                .to_string(),
-        };
+        let description = describe(&info);
         Ok(Self {
             device,
             queue,

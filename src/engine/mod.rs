@@ -60,20 +60,31 @@ impl Backend {
         kernels: &[&dyn Kernel],
         trajectories: &[&dyn TrajectoryKernel],
     ) -> Result<(Self, Option<String>), GpuError> {
+        Self::open_on(choice, threads, None, kernels, trajectories)
+    }
+
+    /// [`Backend::open`] on the GPU adapter `adapter` names (`--adapter`), when a GPU is used:
+    /// with `auto`, a named adapter is used or its failure reported, never replaced by the CPU.
+    pub fn open_on(
+        choice: BackendChoice,
+        threads: Option<usize>,
+        adapter: Option<&str>,
+        kernels: &[&dyn Kernel],
+        trajectories: &[&dyn TrajectoryKernel],
+    ) -> Result<(Self, Option<String>), GpuError> {
         let cpu = || cpu::CpuBackend::new(threads);
+        let gpu = |policy| -> Result<Self, GpuError> {
+            let mut ctx = GpuContext::open(policy, adapter)?;
+            self_test(&mut ctx, kernels, trajectories)?;
+            Ok(Backend::Gpu(Box::new(ctx)))
+        };
         match choice {
             BackendChoice::Cpu => Ok((Backend::Cpu(cpu()), None)),
-            BackendChoice::Gpu => {
-                let mut ctx = GpuContext::new(AdapterPolicy::Any)?;
-                self_test(&mut ctx, kernels, trajectories)?;
-                Ok((Backend::Gpu(Box::new(ctx)), None))
-            }
-            BackendChoice::Auto => match GpuContext::new(AdapterPolicy::HardwareOnly) {
+            BackendChoice::Gpu => Ok((gpu(AdapterPolicy::Any)?, None)),
+            BackendChoice::Auto if adapter.is_some() => Ok((gpu(AdapterPolicy::Any)?, None)),
+            BackendChoice::Auto => match gpu(AdapterPolicy::HardwareOnly) {
+                Ok(b) => Ok((b, None)),
                 Err(e) => Ok((Backend::Cpu(cpu()), Some(format!("using the CPU: {e}")))),
-                Ok(mut ctx) => match self_test(&mut ctx, kernels, trajectories) {
-                    Ok(()) => Ok((Backend::Gpu(Box::new(ctx)), None)),
-                    Err(e) => Ok((Backend::Cpu(cpu()), Some(format!("using the CPU: {e}")))),
-                },
             },
         }
     }

@@ -39,6 +39,20 @@ pub struct SampleColumns {
 pub trait SampleSink: Send {
     /// Rows of one block, in index order.
     fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()>;
+    /// Put every row written on the disk; the bytes written so far (a checkpoint records them).
+    fn sync(&mut self) -> std::io::Result<u64>;
+}
+
+/// A writer that can put what it was given on the disk.
+pub trait SyncWrite: Write {
+    fn sync(&mut self) -> std::io::Result<()>;
+}
+
+/// In memory, everything is where it will stay.
+impl SyncWrite for Vec<u8> {
+    fn sync(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
 }
 
 /// Rows formatted per parallel task; the text does not depend on it.
@@ -47,6 +61,8 @@ const TASK_ROWS: usize = 2048;
 /// The samples.csv writer, into the writer it is given.
 pub struct CsvSink<W: Write> {
     out: W,
+    /// Bytes written, the header included.
+    written: u64,
     /// Record word of each float column, and whether it is written as an integer.
     words: Vec<(usize, bool)>,
     flags: Vec<FlagColumn>,
@@ -54,23 +70,39 @@ pub struct CsvSink<W: Write> {
 
 impl<W: Write> CsvSink<W> {
     /// Write the header and return the sink.
-    pub fn new(mut out: W, columns: &SampleColumns) -> std::io::Result<Self> {
+    pub fn new(out: W, columns: &SampleColumns) -> std::io::Result<Self> {
         let names: Vec<&str> = columns
             .floats
             .iter()
             .map(|c| c.1)
             .chain(columns.flags.iter().map(|f| f.name))
             .collect();
-        writeln!(out, "index,{}", names.join(","))?;
-        Ok(Self {
+        let mut sink = Self::continuing(out, columns, 0);
+        let header = format!("index,{}\n", names.join(","));
+        sink.out.write_all(header.as_bytes())?;
+        sink.written += header.len() as u64;
+        Ok(sink)
+    }
+
+    /// The sink of a samples.csv whose first `written` bytes (header and rows) are in `out`
+    /// already: a resumed run's.
+    pub fn continuing(out: W, columns: &SampleColumns, written: u64) -> Self {
+        Self {
             out,
+            written,
             words: columns
                 .floats
                 .iter()
                 .map(|c| (c.0, columns.integers.contains(&c.1)))
                 .collect(),
             flags: columns.flags.clone(),
-        })
+        }
+    }
+
+    /// Hand every row written to the writer (flushed); the bytes written so far.
+    pub fn flush(&mut self) -> std::io::Result<u64> {
+        self.out.flush()?;
+        Ok(self.written)
     }
 
     /// Flush everything written and hand the writer back, for the caller to put in place.
@@ -80,7 +112,12 @@ impl<W: Write> CsvSink<W> {
     }
 }
 
-impl<W: Write + Send> SampleSink for CsvSink<W> {
+impl<W: SyncWrite + Send> SampleSink for CsvSink<W> {
+    fn sync(&mut self) -> std::io::Result<u64> {
+        self.out.sync()?;
+        Ok(self.written)
+    }
+
     fn block(&mut self, start: u64, records: &[u32], words: usize) -> std::io::Result<()> {
         use rayon::prelude::*;
         use std::fmt::Write as _;
@@ -113,6 +150,7 @@ impl<W: Write + Send> SampleSink for CsvSink<W> {
             .collect();
         for t in texts {
             self.out.write_all(t.as_bytes())?;
+            self.written += t.len() as u64;
         }
         Ok(())
     }

@@ -290,6 +290,15 @@ pub struct StopRule {
     pub rel_half_width95: f64,
 }
 
+/// A shard's samples: global indexes `start..end` (replicate `r`'s sample `i` is
+/// `r * samples + i`) of the study's `of`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct SampleRange {
+    pub start: u64,
+    pub end: u64,
+    pub of: u64,
+}
+
 /// Everything summary.json holds.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -311,6 +320,9 @@ pub struct Summary {
     /// Samples evaluated (less than `samples` after an interrupt or an early stop).
     pub samples_done: u64,
     pub interrupted: bool,
+    /// The samples a shard covers (`--shard`, `--range`); absent for the whole study.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub range: Option<SampleRange>,
     /// Why the run stopped after `samples_done` samples.
     pub stopping: StoppingReport,
     pub backend: String,
@@ -731,6 +743,7 @@ mod tests {
             seed: 0,
             samples: 0,
             samples_done: 0,
+            range: None,
             interrupted: false,
             stopping: StoppingReport {
                 reason: StopReason::SampleCeiling,

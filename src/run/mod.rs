@@ -1,7 +1,8 @@
-//! A study run: evaluate the kernel block by block, accumulate the statistics in block order,
-//! stream the rows to a sample sink (samples.csv: `report::samples_csv`), and build the summary. An interrupt stops after the current block and
-//! keeps everything computed so far (the summary says how many samples it covers); a
-//! `[stopping]` rule stops after the first block where its targets hold.
+//! A study run: evaluate the kernel block by block, accumulate the statistics in block order
+//! (`scan.rs`) into the run's state (`state.rs`), stream the rows to a sample sink
+//! (samples.csv: `report::samples_csv`), and build the summary. An interrupt stops after the
+//! current block and keeps everything computed so far (the summary says how many samples it
+//! covers); a `[stopping]` rule stops after the first block where its targets hold.
 //!
 //! The loop is model-independent: each model describes its records by a [`RunSpec`]
 //! (`dualspin.rs`, `penetration.rs`).
@@ -9,23 +10,27 @@
 mod dualspin;
 mod linear;
 mod penetration;
+mod scan;
 pub mod sim;
+pub mod state;
 
 pub use dualspin::kernel as dualspin_kernel;
 
-use crate::engine::{Backend, BackendChoice};
+use crate::engine::{AdapterDescription, Backend, BackendChoice};
 use crate::error::{GpuError, InputError};
 use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::report::samples_csv::{SampleColumns, SampleSink};
 use crate::report::summary::{
-    DesignReport, OutputStats, ProportionReport, ReplicateEstimate, StopReason, StopRule,
-    StoppingReport, Summary,
+    DesignReport, OutputStats, ProportionReport, ReplicateEstimate, SampleRange, StopReason,
+    StopRule, StoppingReport, Summary,
 };
 use crate::sampling::design::Design;
 use crate::sampling::philox::RNG_CONTRACT;
 use crate::stats::replicates::t_interval;
-use crate::stats::{Moments, summarize as summarize_counts};
+use crate::stats::summarize as summarize_counts;
 use crate::study::{ModelKind, Stopping, Study};
+pub use state::{Counts, Plan, RunState};
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Samples per statistics block; blocks are merged in index order.
@@ -189,21 +194,6 @@ pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
     }
 }
 
-/// Per-run accumulators, merged block by block in index order.
-struct Accum {
-    n: u64,
-    valid: u64,
-    limit: Vec<u64>,
-    /// Counts of the limit states' parts, in limit-state then part order.
-    parts: Vec<u64>,
-    counters: Vec<u64>,
-    invalid: Vec<u64>,
-    flagged: Vec<u64>,
-    flagged_any: u64,
-    moments: Vec<Moments>,
-    values: Vec<crate::stats::QuantileStore>,
-}
-
 /// How a run went.
 pub struct RunOutcome {
     pub summary: Summary,
@@ -211,167 +201,210 @@ pub struct RunOutcome {
     pub interrupted: bool,
     /// A note about the backend choice (fallback), if any.
     pub backend_note: Option<String>,
+    /// Everything computed, for the checkpoint that ends the run.
+    pub state: RunState,
+    /// The backend that ran it.
+    pub backend: BackendInfo,
 }
 
-/// Progress callback: (samples done, total).
+/// The backend of a run, as the summary names it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BackendInfo {
+    pub kind: String,
+    pub adapter: AdapterDescription,
+}
+
+/// Progress callback: (samples done, total) over the run's range.
 pub type Progress<'a> = &'a mut dyn FnMut(u64, u64);
 
-/// Run `study` on `choice`, streaming rows to `sink`; `stop` is polled between blocks. A study
-/// with replicates runs them one after another (each from its own spec, `spec` being the
-/// first's); the statistics pool them, samples.csv holds the first, and the summary adds the
-/// t intervals over the replicates.
-pub fn run(
-    study: &Study,
-    spec: &RunSpec,
-    choice: BackendChoice,
-    threads: Option<usize>,
-    mut sink: Option<&mut dyn SampleSink>,
-    stop: &AtomicBool,
-    progress: Progress<'_>,
-) -> Result<RunOutcome, RunError> {
-    let (mut backend, note) = Backend::open(
+/// What a run saves between blocks (the run store's checkpoints).
+pub trait Checkpoint {
+    /// After each block is added to `state`, before `due`: what it adds to the saved state.
+    fn block_done(&mut self, state: &RunState) -> std::io::Result<()>;
+    /// Whether a checkpoint is due, after a block.
+    fn due(&mut self) -> bool;
+    /// Save `state` and the samples.csv written so far (`sink` flushes it).
+    fn save(
+        &mut self,
+        state: &RunState,
+        backend: &BackendInfo,
+        sink: Option<&mut dyn SampleSink>,
+    ) -> std::io::Result<()>;
+}
+
+/// How to run a study: where, which blocks, from which state, and where the rows go.
+pub struct RunRequest<'a> {
+    pub choice: BackendChoice,
+    pub threads: Option<usize>,
+    /// The GPU adapter to use (`--adapter`: an index or a part of its name).
+    pub adapter: Option<String>,
+    /// The blocks to run ([`Plan`]); the whole study unless a shard.
+    pub blocks: Range<u64>,
+    /// A saved state of these blocks to continue from.
+    pub resume: Option<RunState>,
+    /// Where the rows of replicate 0 go, from the first block not in `resume`.
+    pub sink: Option<&'a mut dyn SampleSink>,
+    pub checkpoint: Option<&'a mut dyn Checkpoint>,
+    /// Polled between blocks: set, the run stops after the current one.
+    pub stop: &'a AtomicBool,
+    pub progress: Option<Progress<'a>>,
+}
+
+impl<'a> RunRequest<'a> {
+    /// The whole of `study` on `choice`, from the start, with no rows, checkpoints or progress.
+    pub fn whole(
+        study: &Study,
+        spec: &RunSpec,
+        choice: BackendChoice,
+        stop: &'a AtomicBool,
+    ) -> Self {
+        Self {
+            choice,
+            threads: None,
+            adapter: None,
+            blocks: 0..Plan::of(study, spec).blocks(),
+            resume: None,
+            sink: None,
+            checkpoint: None,
+            stop,
+            progress: None,
+        }
+    }
+}
+
+/// A state of nothing done over `blocks`, shaped for `study`'s statistics.
+pub fn new_state(study: &Study, spec: &RunSpec, blocks: Range<u64>) -> RunState {
+    let zeros = Counts::zeros(spec, stat_columns(study, spec).len());
+    RunState::new(Plan::of(study, spec), blocks, zeros)
+}
+
+/// Run the blocks of `req` in order: replicate 0's rows to the sink, each block's statistics
+/// into the state, a checkpoint whenever one is due. A study with replicates runs them one
+/// after another (each from its own spec, `spec` being the first's); the statistics pool them
+/// and the summary adds the t intervals over the replicates. `[stopping]` applies to a run of
+/// the whole study (a shard's is applied when the shards merge).
+pub fn run(study: &Study, spec: &RunSpec, req: RunRequest<'_>) -> Result<RunOutcome, RunError> {
+    let RunRequest {
         choice,
         threads,
+        adapter,
+        blocks,
+        resume,
+        mut sink,
+        mut checkpoint,
+        stop,
+        mut progress,
+    } = req;
+    let (mut backend, note) = Backend::open_on(
+        choice,
+        threads,
+        adapter.as_deref(),
         &spec.eval.kernels(),
         &spec.eval.trajectories(),
     )?;
-    let stat_cols = stat_columns(study, spec);
-    let mut acc = Accum {
-        n: 0,
-        valid: 0,
-        limit: vec![0; spec.limit_states.len()],
-        parts: vec![0; spec.limit_states.iter().map(|l| l.parts.len()).sum()],
-        counters: vec![0; spec.counters.len()],
-        invalid: vec![0; spec.invalid_rules.len()],
-        flagged: vec![0; spec.flagged_rules.len()],
-        flagged_any: 0,
-        moments: vec![Moments::new(); stat_cols.len()],
-        values: (0..stat_cols.len())
-            .map(|_| crate::stats::QuantileStore::default())
-            .collect(),
+    let info = BackendInfo {
+        kind: backend.kind().to_string(),
+        adapter: backend.description(),
     };
-    let total = study.samples() * u64::from(study.replicates());
-    let mut tallies = Vec::new();
-    let mut reason = StopReason::SampleCeiling;
-    for r in 0..study.replicates() {
-        let other;
-        let spec_r = if r == 0 {
-            spec
-        } else {
-            other = spec_of(&study.replicate(r))
-                .expect("invariant: a replicate's spec builds as the first one's did");
-            &other
-        };
-        let before = u64::from(r) * study.samples();
-        let mut tally = Tally::new(spec, stat_cols.len());
-        let rows = if r == 0 { sink.take() } else { None };
-        let mut replicate_progress = |done: u64, _: u64| progress(before + done, total);
-        reason = run_replicate(
-            study,
-            spec_r,
-            &mut backend,
-            rows,
-            stop,
-            &mut replicate_progress,
-            (&mut acc, &mut tally),
-            &stat_cols,
-        )?;
-        tallies.push(tally);
-        if reason == StopReason::Interrupted {
+    let stat_cols = stat_columns(study, spec);
+    let plan = Plan::of(study, spec);
+    let mut state = resume.unwrap_or_else(|| new_state(study, spec, blocks.clone()));
+    let zeros = state.zeros().clone();
+    let watched = blocks == (0..plan.blocks());
+    let words = spec.eval.record_words();
+    let mut records = vec![0u32; plan.block.min(plan.samples) as usize * words];
+    let first = plan.sample_at(blocks.start);
+    let total = plan.sample_at(blocks.end) - first;
+    let mut other: Option<(u32, RunSpec)> = None;
+    let mut interrupted = false;
+    while state.stopped.is_none() {
+        let g = state.next_block();
+        if g == blocks.end {
+            state.stopped = Some(StopReason::SampleCeiling);
             break;
         }
-    }
-    let summary = in_pool(&backend, || {
-        summarize(study, spec, &backend, &acc, &tallies, &stat_cols, reason)
-    });
-    Ok(RunOutcome {
-        summary,
-        interrupted: reason == StopReason::Interrupted,
-        backend_note: note,
-    })
-}
-
-/// The counts and moments of one replicate, for the intervals over replicates.
-struct Tally {
-    n: u64,
-    valid: u64,
-    limit: Vec<u64>,
-    moments: Vec<Moments>,
-}
-
-impl Tally {
-    fn new(spec: &RunSpec, columns: usize) -> Self {
-        Self {
-            n: 0,
-            valid: 0,
-            limit: vec![0; spec.limit_states.len()],
-            moments: vec![Moments::new(); columns],
-        }
-    }
-}
-
-/// One replicate's samples, block by block, into the pooled `acc` and its own tally; the
-/// reason it stopped.
-#[allow(
-    clippy::too_many_arguments,
-    reason = "the run's state, passed down unchanged"
-)]
-fn run_replicate(
-    study: &Study,
-    spec: &RunSpec,
-    backend: &mut Backend,
-    mut sink: Option<&mut dyn SampleSink>,
-    stop: &AtomicBool,
-    progress: Progress<'_>,
-    (acc, tally): (&mut Accum, &mut Tally),
-    stat_cols: &[(usize, String)],
-) -> Result<StopReason, RunError> {
-    let words = spec.eval.record_words();
-    let block = spec.eval.block_samples();
-    let mut records = vec![0u32; block as usize * words];
-    let mut start = 0u64;
-    let watched = stop_watch(study, spec);
-    while start < study.samples() {
         if stop.load(Ordering::Relaxed) {
-            return Ok(StopReason::Interrupted);
+            interrupted = true;
+            break;
         }
-        let count = (study.samples() - start).min(block);
-        let recs = &mut records[..count as usize * words];
+        let at = plan.block(g);
+        let spec_g = if at.replicate == 0 {
+            spec
+        } else {
+            if other.as_ref().map(|o| o.0) != Some(at.replicate) {
+                let replicate = spec_of(&study.replicate(at.replicate))
+                    .expect("invariant: a replicate's spec builds as the first one's did");
+                other = Some((at.replicate, replicate));
+            }
+            &other.as_ref().expect("just built").1
+        };
+        let recs = &mut records[..at.count as usize * words];
         let fused = match backend {
-            Backend::Cpu(_) => spec.eval.closed_form(),
+            Backend::Cpu(_) => spec_g.eval.closed_form(),
             Backend::Gpu(_) => None,
         };
         if fused.is_none() {
-            spec.eval.eval(backend, start, count, recs)?;
+            spec_g.eval.eval(&mut backend, at.start, at.count, recs)?;
         }
+        let rows = match &mut sink {
+            Some(s) if at.replicate == 0 => Some(&mut **s as &mut dyn SampleSink),
+            _ => None,
+        };
+        let with_rows = rows.is_some();
         // Host statistics run on the backend's threads too (`--threads` bounds the whole run).
-        let records = sink.is_some();
-        in_pool(backend, || {
-            accumulate(
-                (&mut *acc, &mut *tally),
-                spec,
-                start,
+        let (counts, values) = in_pool(&backend, || {
+            scan::accumulate(
+                spec_g,
+                at.start,
                 recs,
-                fused,
-                records,
-                stat_cols,
+                (fused, with_rows),
+                &stat_cols,
+                (zeros.clone(), state.room() > 0),
             )
         });
-        let recs = &*recs;
-        if let Some(s) = sink.as_deref_mut() {
-            in_pool(backend, || s.block(start, recs, words)).map_err(RunError::Write)?;
+        if let Some(s) = rows {
+            let recs = &*recs;
+            in_pool(&backend, || s.block(at.start, recs, words)).map_err(RunError::Write)?;
         }
-        start += count;
-        progress(start, study.samples());
+        state.push(counts, values);
+        if let Some(p) = progress.as_deref_mut() {
+            p(plan.sample_at(g + 1) - first, total);
+        }
         // After each whole block, before the interrupt is polled: where a run stops depends
         // on the block size of the model and the counts only.
-        if let Some((rule, i)) = watched
-            && rule.holds(&summarize_counts(acc.limit[i], acc.valid), acc.n)
-        {
-            return Ok(StopReason::TargetReached);
+        if watched && target_reached(study, spec, &state) {
+            state.stopped = Some(StopReason::TargetReached);
+        }
+        if let Some(c) = checkpoint.as_deref_mut() {
+            c.block_done(&state).map_err(RunError::Checkpoint)?;
+            if state.stopped.is_none() && c.due() {
+                c.save(
+                    &state,
+                    &info,
+                    sink.as_mut().map(|s| &mut **s as &mut dyn SampleSink),
+                )
+                .map_err(RunError::Checkpoint)?;
+            }
         }
     }
-    Ok(StopReason::SampleCeiling)
+    let summary = in_pool(&backend, || {
+        summarize(study, spec, &state, &info, interrupted)
+    });
+    Ok(RunOutcome {
+        summary,
+        interrupted,
+        backend_note: note,
+        state,
+        backend: info,
+    })
+}
+
+/// Whether the `[stopping]` targets of `study` hold for `state` (never without `[stopping]`).
+pub fn target_reached(study: &Study, spec: &RunSpec, state: &RunState) -> bool {
+    stop_watch(study, spec).is_some_and(|(rule, i)| {
+        let t = state.total();
+        rule.holds(&summarize_counts(t.limit[i], t.valid), t.n)
+    })
 }
 
 /// The study's `[stopping]` rule and the index of its limit state in the spec's.
@@ -408,229 +441,22 @@ fn stat_columns(study: &Study, spec: &RunSpec) -> Vec<(usize, String)> {
         .collect()
 }
 
-fn rule_mask(n: usize) -> u32 {
-    if n >= 32 { u32::MAX } else { (1u32 << n) - 1 }
-}
-
-/// Samples per statistics sub-block: sub-blocks are scanned in parallel and merged in index
-/// order, so the results depend on this fixed split only, never on the threads.
-const SUB_BLOCK: usize = 2048;
-
-/// The counts, moments and kept values of one sub-block.
-struct Part {
-    n: u64,
-    valid: u64,
-    limit: Vec<u64>,
-    parts: Vec<u64>,
-    counters: Vec<u64>,
-    invalid: Vec<u64>,
-    flagged: Vec<u64>,
-    flagged_any: u64,
-    moments: Vec<Moments>,
-    /// The valid samples' values per column, only while the quantile store has room.
-    xs: Vec<Vec<f32>>,
-}
-
-/// [`scan`] as a task compiled for the CPU's vector width (the counting and moments loops
-/// vectorize).
-struct Scan<'a> {
-    spec: &'a RunSpec,
-    start: u64,
-    cols: &'a [u32],
-    words: usize,
-    stat_cols: &'a [(usize, String)],
-    keep: bool,
-}
-
-impl crate::lanes::SimdTask for Scan<'_> {
-    type Output = Part;
-    #[inline(always)]
-    fn run(self) -> Part {
-        scan(
-            self.spec,
-            self.start,
-            self.cols,
-            self.words,
-            self.stat_cols,
-            self.keep,
-        )
-    }
-}
-
-/// Counts and moments of one sub-block, from its records in columns (`cols[w * n + j]` is word
-/// `w` of sample `start + j`); `keep` also returns its values for the quantiles. Each count is
-/// its own pass over the flag words.
-#[inline(always)]
-fn scan(
-    spec: &RunSpec,
-    start: u64,
-    cols: &[u32],
-    words: usize,
-    stat_cols: &[(usize, String)],
-    keep: bool,
-) -> Part {
-    let n = cols.len() / words;
-    let flags = &cols[(words - 1) * n..];
-    let (inv_shift, inv_mask) = (spec.invalid_shift, rule_mask(spec.invalid_rules.len()));
-    let (flag_shift, flag_mask) = (spec.flagged_shift, rule_mask(spec.flagged_rules.len()));
-    let valid = |f: u32| (f >> inv_shift) & inv_mask == 0;
-    let n_valid = count_where(flags, valid) as usize;
-    let per_rule = |shift: u32, mask: u32, rules: usize| -> Vec<u64> {
-        (0..rules)
-            .map(|r| count_where(flags, |f| (((f >> shift) & mask) >> r) & 1 != 0))
-            .collect()
-    };
-    let flagged_any = count_where(flags, |f| (f >> flag_shift) & flag_mask != 0);
-    let limit_count = |bit: u32| count_where(flags, |f| valid(f) && f & bit != 0);
-    let mut p = Part {
-        n: n as u64,
-        valid: n_valid as u64,
-        limit: spec
-            .limit_states
-            .iter()
-            .map(|l| limit_count(l.bit))
-            .collect(),
-        parts: spec
-            .limit_states
-            .iter()
-            .flat_map(|l| {
-                (0..l.parts.len()).map(move |i| {
-                    let (all, none) = l.part_masks(i);
-                    count_where(flags, |f| valid(f) && f & all == all && f & none == 0)
-                })
-            })
-            .collect(),
-        counters: spec.counters.iter().map(|c| limit_count(c.1)).collect(),
-        invalid: if n_valid < n {
-            per_rule(inv_shift, inv_mask, spec.invalid_rules.len())
-        } else {
-            vec![0; spec.invalid_rules.len()]
-        },
-        flagged: if flagged_any > 0 {
-            per_rule(flag_shift, flag_mask, spec.flagged_rules.len())
-        } else {
-            vec![0; spec.flagged_rules.len()]
-        },
-        flagged_any,
-        moments: Vec::with_capacity(stat_cols.len()),
-        xs: Vec::new(),
-    };
-    // Positions of the valid samples, when some are not: every column's values are gathered
-    // from them.
-    let all_valid = n_valid == n;
-    let at: Vec<usize> = if all_valid {
-        Vec::new()
-    } else {
-        (0..n).filter(|&j| valid(flags[j])).collect()
-    };
-    let index_of = |j: usize| start + (if all_valid { j } else { at[j] }) as u64;
-    let mut gathered: Vec<f32> = Vec::with_capacity(if all_valid { 0 } else { n_valid });
-    for (w, _) in stat_cols {
-        let column: &[f32] = bytemuck::cast_slice(&cols[w * n..(w + 1) * n]);
-        let x = if all_valid {
-            column
-        } else {
-            gathered.clear();
-            gathered.extend(at.iter().map(|&j| column[j]));
-            &gathered[..]
-        };
-        p.moments.push(Moments::from_block(x, index_of));
-        if keep {
-            p.xs.push(x.to_vec());
-        }
-    }
-    p
-}
-
-/// How many flag words satisfy `pred` (a loop that vectorizes).
-#[inline(always)]
-fn count_where(flags: &[u32], pred: impl Fn(u32) -> bool) -> u64 {
-    flags.iter().filter(|&&f| pred(f)).count() as u64
-}
-
-fn add(into: &mut [u64], from: &[u64]) {
-    for (a, b) in into.iter_mut().zip(from) {
-        *a += b;
-    }
-}
-
-/// Fold the records of the block from `start` into `acc` and the replicate's `tally`. With `fused`, each sub-block is first
-/// computed by that kernel in the same task, in columns, and written to `recs` only when
-/// `records` (a sink needs them); otherwise `recs` holds the records.
-fn accumulate(
-    (acc, tally): (&mut Accum, &mut Tally),
-    spec: &RunSpec,
-    start: u64,
-    recs: &mut [u32],
-    fused: Option<&dyn Kernel>,
-    records: bool,
-    stat_cols: &[(usize, String)],
-) {
-    use crate::lanes::{Scratch, columns_to_records, records_to_columns, simd};
-    use rayon::prelude::*;
-    let words = spec.eval.record_words();
-    // Every column keeps the same number of values; a sub-block's values are needed only if
-    // the store may still have room when its turn comes.
-    let room = QUANTILE_CAP.saturating_sub(acc.values.first().map_or(0, |v| v.len()));
-    let parts: Vec<Part> = recs
-        .par_chunks_mut(SUB_BLOCK * words)
-        .enumerate()
-        .map(|(c, r)| {
-            let first = start + (c * SUB_BLOCK) as u64;
-            let mut cols = Scratch::take(r.len());
-            match fused {
-                Some(k) => {
-                    k.eval_cpu_columns(first, &mut cols);
-                    spec.eval.finish_columns(&mut cols);
-                    if records {
-                        columns_to_records(&cols, words, r);
-                    }
-                }
-                None => records_to_columns(r, words, &mut cols),
-            }
-            simd(Scan {
-                spec,
-                start: first,
-                cols: &cols,
-                words,
-                stat_cols,
-                keep: c * SUB_BLOCK < room,
-            })
-        })
-        .collect();
-    for p in parts {
-        tally.n += p.n;
-        tally.valid += p.valid;
-        add(&mut tally.limit, &p.limit);
-        for (m, pm) in tally.moments.iter_mut().zip(&p.moments) {
-            m.merge(pm);
-        }
-        acc.n += p.n;
-        acc.valid += p.valid;
-        add(&mut acc.limit, &p.limit);
-        add(&mut acc.parts, &p.parts);
-        add(&mut acc.counters, &p.counters);
-        add(&mut acc.invalid, &p.invalid);
-        add(&mut acc.flagged, &p.flagged);
-        acc.flagged_any += p.flagged_any;
-        for (m, pm) in acc.moments.iter_mut().zip(&p.moments) {
-            m.merge(pm);
-        }
-        for (vals, x) in acc.values.iter_mut().zip(p.xs) {
-            vals.push(x, QUANTILE_CAP);
-        }
-    }
-}
-
-fn summarize(
+/// The summary of `state`: its totals, and the intervals over its finished replicates.
+/// `interrupted`: it stopped on a signal, with blocks to go.
+pub fn summarize(
     study: &Study,
     spec: &RunSpec,
-    backend: &Backend,
-    acc: &Accum,
-    tallies: &[Tally],
-    cols: &[(usize, String)],
-    reason: StopReason,
+    state: &RunState,
+    backend: &BackendInfo,
+    interrupted: bool,
 ) -> Summary {
+    let cols = &stat_columns(study, spec);
+    let acc = state.total();
+    let reason = match state.stopped {
+        _ if interrupted => StopReason::Interrupted,
+        Some(r) => r,
+        None => StopReason::Interrupted,
+    };
     let binomial = study.design() == Design::Mc;
     let mut part_counts = acc.parts.iter().copied();
     let limit_states = spec
@@ -652,7 +478,7 @@ fn summarize(
     let outputs = cols
         .par_iter()
         .zip(&acc.moments)
-        .zip(&acc.values)
+        .zip(state.values())
         .map(|(((_, name), m), v)| {
             let heavy = spec.heavy_tailed.iter().find(|h| h.0 == name).map(|h| h.1);
             OutputStats::new(name, m, v, heavy)
@@ -672,13 +498,14 @@ fn summarize(
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
         run: None,
         rng: RNG_CONTRACT.to_string(),
-        design: design_report(study, spec, tallies, cols, binomial),
+        design: design_report(study, spec, state.replicates(), cols, binomial),
         model: study.model().name().to_string(),
         form: (study.model() != ModelKind::Penetration).then_some(study.form()),
         seed: study.seed(),
         samples: study.samples(),
         samples_done: acc.n,
         interrupted: reason == StopReason::Interrupted,
+        range: shard_range(&state.plan, &state.range),
         stopping: StoppingReport {
             reason,
             samples_done: acc.n,
@@ -696,8 +523,8 @@ fn summarize(
                 }
             }),
         },
-        backend: backend.kind().to_string(),
-        adapter: backend.description(),
+        backend: backend.kind.clone(),
+        adapter: backend.adapter.clone(),
         slots: study.inputs().iter().map(|i| i.name.to_string()).collect(),
         valid: acc.valid,
         invalid: acc.n - acc.valid,
@@ -718,6 +545,19 @@ fn summarize(
     }
 }
 
+/// The global sample range of a run over `blocks`, unless it is the whole study.
+fn shard_range(plan: &Plan, blocks: &Range<u64>) -> Option<SampleRange> {
+    let whole = 0..plan.blocks();
+    (*blocks != whole).then(|| {
+        let r = plan.samples_of(blocks);
+        SampleRange {
+            start: r.start,
+            end: r.end,
+            of: plan.sample_at(plan.blocks()),
+        }
+    })
+}
+
 /// The note of an estimate whose replicates all agree.
 const SAME_IN_EVERY_REPLICATE: &str =
     "the same value in every replicate: the t interval has zero width and bounds nothing";
@@ -728,11 +568,15 @@ const SAME_IN_EVERY_REPLICATE: &str =
 fn design_report(
     study: &Study,
     spec: &RunSpec,
-    tallies: &[Tally],
+    replicates: &[(u32, Counts)],
     cols: &[(usize, String)],
     binomial: bool,
 ) -> DesignReport {
-    let done: Vec<&Tally> = tallies.iter().filter(|t| t.n == study.samples()).collect();
+    let done: Vec<&Counts> = replicates
+        .iter()
+        .map(|(_, c)| c)
+        .filter(|c| c.n == study.samples())
+        .collect();
     let mut estimates = Vec::new();
     if done.len() >= 2 {
         let mut push = |estimate: String, values: Vec<f64>, note: Option<&str>| {
@@ -777,4 +621,6 @@ pub enum RunError {
     Gpu(#[from] GpuError),
     #[error("writing samples: {0}")]
     Write(std::io::Error),
+    #[error("writing the checkpoint: {0}")]
+    Checkpoint(std::io::Error),
 }

@@ -15,6 +15,8 @@ pub struct PendingOutput {
     tmp: PathBuf,
     dest: Option<PathBuf>,
     renamed: bool,
+    /// Left in place when dropped uncommitted: a run's samples.csv, which a resume continues.
+    keep: bool,
 }
 
 impl PendingOutput {
@@ -26,7 +28,7 @@ impl PendingOutput {
                     std::fs::create_dir_all(dir)
                         .with_context(|| format!("creating folder '{}'", dir.display()))?;
                 }
-                let tmp = path.with_extension("partial");
+                let tmp = Self::partial_path(path);
                 let file = std::fs::File::create(&tmp);
                 (tmp, file)
             }
@@ -51,7 +53,57 @@ impl PendingOutput {
             tmp,
             dest: dest.map(Path::to_path_buf),
             renamed: false,
+            keep: false,
         })
+    }
+
+    /// The temporary file of `dest`: where its bytes are until [`Self::commit`].
+    pub fn partial_path(dest: &Path) -> PathBuf {
+        dest.with_extension("partial")
+    }
+
+    /// Continue the output for `dest` from its first `len` bytes, taken from its temporary file
+    /// or, if there is none, from `dest` itself (moved back to the temporary name): what a
+    /// resumed run does with the samples.csv it was writing. Kept when dropped.
+    pub fn resume(dest: &Path, len: u64) -> anyhow::Result<Self> {
+        let tmp = Self::partial_path(dest);
+        if !tmp.exists() {
+            std::fs::rename(dest, &tmp).with_context(|| {
+                format!("moving '{}' back to '{}'", dest.display(), tmp.display())
+            })?;
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&tmp)
+            .with_context(|| format!("opening '{}'", tmp.display()))?;
+        let have = file.metadata()?.len();
+        anyhow::ensure!(
+            have >= len,
+            "'{}' holds {have} bytes, fewer than the {len} of the checkpoint",
+            tmp.display()
+        );
+        file.set_len(len)
+            .and_then(|()| file.seek(std::io::SeekFrom::End(0)).map(drop))
+            .with_context(|| format!("cutting '{}' to {len} bytes", tmp.display()))?;
+        Ok(Self {
+            file: std::io::BufWriter::with_capacity(1 << 16, file),
+            tmp,
+            dest: Some(dest.to_path_buf()),
+            renamed: false,
+            keep: true,
+        })
+    }
+
+    /// Keep the temporary file when dropped uncommitted (a run's samples.csv).
+    pub fn kept(mut self) -> Self {
+        self.keep = true;
+        self
+    }
+
+    /// Flush everything written to the disk (a checkpoint's point of no loss).
+    pub fn sync(&mut self) -> std::io::Result<()> {
+        self.file.flush()?;
+        self.file.get_ref().sync_data()
     }
 
     /// Append `bytes`.
@@ -68,6 +120,11 @@ impl PendingOutput {
             .with_context(|| format!("writing '{}'", self.tmp.display()))?;
         match &self.dest {
             Some(path) => {
+                // On the disk before its name: a crash never leaves a named, empty file.
+                self.file
+                    .get_ref()
+                    .sync_data()
+                    .with_context(|| format!("writing '{}'", self.tmp.display()))?;
                 std::fs::rename(&self.tmp, path)
                     .with_context(|| format!("renaming to '{}'", path.display()))?;
                 self.renamed = true;
@@ -95,9 +152,15 @@ impl Write for PendingOutput {
     }
 }
 
+impl crate::report::samples_csv::SyncWrite for PendingOutput {
+    fn sync(&mut self) -> std::io::Result<()> {
+        PendingOutput::sync(self)
+    }
+}
+
 impl Drop for PendingOutput {
     fn drop(&mut self) {
-        if !self.renamed {
+        if !self.renamed && !self.keep {
             // Best effort: the error that matters is the one returned.
             let _ = std::fs::remove_file(&self.tmp);
         }

@@ -1,0 +1,87 @@
+//! The bench's run-store table: what the run store (lock, run.json, values.bin, checkpoints,
+//! the last state and the outputs) adds to a run of the default study, as the ratio of
+//! `dispersion run` to the bare pipeline of the same samples on the same backend.
+
+use crate::cli::RunArgs;
+use crate::engine::BackendChoice;
+use crate::run::{RunRequest, run, spec_of};
+use crate::study::{DEFAULT_STUDY, Overrides, parse};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+/// The table for `samples` samples on `choice` (`threads`), best of `repeat`.
+pub fn store_table(
+    samples: u64,
+    choice: BackendChoice,
+    threads: Option<usize>,
+    repeat: u32,
+) -> anyhow::Result<String> {
+    let ov = Overrides {
+        samples: Some(samples),
+        seed: None,
+        backend: Some(choice),
+        samples_csv: Some(false),
+    };
+    let study = parse(DEFAULT_STUDY, "bench study", &ov)?;
+    let spec = spec_of(&study)?;
+    let stop = AtomicBool::new(false);
+    let bare = || -> anyhow::Result<f64> {
+        let t = Instant::now();
+        run(
+            &study,
+            &spec,
+            RunRequest {
+                threads,
+                ..RunRequest::whole(&study, &spec, choice, &stop)
+            },
+        )?;
+        Ok(t.elapsed().as_secs_f64())
+    };
+    let dir = tempfile_dir()?;
+    let stored = |every: f64| -> anyhow::Result<f64> {
+        let mut args = RunArgs::defaults();
+        args.out = dir.clone();
+        args.samples = Some(samples);
+        args.backend = Some(choice);
+        args.threads = threads;
+        args.samples_csv = Some(false);
+        args.force = true;
+        args.checkpoint_every = every;
+        let t = Instant::now();
+        super::run::execute(&args)?;
+        Ok(t.elapsed().as_secs_f64())
+    };
+    bare()?; // warm-up: pipelines, page faults
+    let (mut b, mut s, mut e) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    for _ in 0..repeat.max(1) {
+        b = b.min(bare()?);
+        s = s.min(stored(30.0)?);
+        e = e.min(stored(0.0)?);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    let row = |what: &str, secs: f64| {
+        format!(
+            "| {what} | {secs:.3} | {:.3} | {:+.1}% |",
+            secs / b,
+            100.0 * (secs / b - 1.0)
+        )
+    };
+    Ok([
+        format!(
+            "run store, default study, {samples} samples, backend {choice:?}, best of {repeat}:"
+        ),
+        "| run | seconds | of the bare pipeline | cost |".into(),
+        "|---|---|---|---|".into(),
+        row("bare pipeline (no run store)", b),
+        row("`dispersion run`, checkpoint every 30 s (default)", s),
+        row("`dispersion run`, checkpoint after every block", e),
+    ]
+    .join("\n"))
+}
+
+/// A new empty folder under the system's temporary folder.
+fn tempfile_dir() -> anyhow::Result<std::path::PathBuf> {
+    let dir = std::env::temp_dir().join(format!("dispersion-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    Ok(dir)
+}

@@ -1,0 +1,193 @@
+//! The statistics of one block of records: its sub-blocks are scanned in parallel (counts,
+//! moments, and the values the quantile store still has room for) and folded in order.
+
+use super::RunSpec;
+use super::state::Counts;
+use crate::kernels::Kernel;
+use crate::stats::Moments;
+
+/// Samples per statistics sub-block: sub-blocks are scanned in parallel and merged in index
+/// order, so the results depend on this fixed split only, never on the threads.
+const SUB_BLOCK: usize = 2048;
+
+/// The counts and moments of one sub-block, and its valid values per column (only while the
+/// quantile store has room).
+struct Part {
+    counts: Counts,
+    xs: Vec<Vec<f32>>,
+}
+
+/// [`scan`] as a task compiled for the CPU's vector width (the counting and moments loops
+/// vectorize).
+struct Scan<'a> {
+    spec: &'a RunSpec,
+    start: u64,
+    cols: &'a [u32],
+    words: usize,
+    stat_cols: &'a [(usize, String)],
+    keep: bool,
+}
+
+impl crate::lanes::SimdTask for Scan<'_> {
+    type Output = Part;
+    #[inline(always)]
+    fn run(self) -> Part {
+        scan(
+            self.spec,
+            self.start,
+            self.cols,
+            self.words,
+            self.stat_cols,
+            self.keep,
+        )
+    }
+}
+
+/// Counts and moments of one sub-block, from its records in columns (`cols[w * n + j]` is word
+/// `w` of sample `start + j`); `keep` also returns its values for the quantiles. Each count is
+/// its own pass over the flag words.
+#[inline(always)]
+fn scan(
+    spec: &RunSpec,
+    start: u64,
+    cols: &[u32],
+    words: usize,
+    stat_cols: &[(usize, String)],
+    keep: bool,
+) -> Part {
+    let n = cols.len() / words;
+    let flags = &cols[(words - 1) * n..];
+    let (inv_shift, inv_mask) = (spec.invalid_shift, rule_mask(spec.invalid_rules.len()));
+    let (flag_shift, flag_mask) = (spec.flagged_shift, rule_mask(spec.flagged_rules.len()));
+    let valid = |f: u32| (f >> inv_shift) & inv_mask == 0;
+    let n_valid = count_where(flags, valid) as usize;
+    let per_rule = |shift: u32, mask: u32, rules: usize| -> Vec<u64> {
+        (0..rules)
+            .map(|r| count_where(flags, |f| (((f >> shift) & mask) >> r) & 1 != 0))
+            .collect()
+    };
+    let flagged_any = count_where(flags, |f| (f >> flag_shift) & flag_mask != 0);
+    let limit_count = |bit: u32| count_where(flags, |f| valid(f) && f & bit != 0);
+    let counts = Counts {
+        n: n as u64,
+        valid: n_valid as u64,
+        limit: spec
+            .limit_states
+            .iter()
+            .map(|l| limit_count(l.bit))
+            .collect(),
+        parts: spec
+            .limit_states
+            .iter()
+            .flat_map(|l| {
+                (0..l.parts.len()).map(move |i| {
+                    let (all, none) = l.part_masks(i);
+                    count_where(flags, |f| valid(f) && f & all == all && f & none == 0)
+                })
+            })
+            .collect(),
+        counters: spec.counters.iter().map(|c| limit_count(c.1)).collect(),
+        invalid: if n_valid < n {
+            per_rule(inv_shift, inv_mask, spec.invalid_rules.len())
+        } else {
+            vec![0; spec.invalid_rules.len()]
+        },
+        flagged: if flagged_any > 0 {
+            per_rule(flag_shift, flag_mask, spec.flagged_rules.len())
+        } else {
+            vec![0; spec.flagged_rules.len()]
+        },
+        flagged_any,
+        moments: Vec::with_capacity(stat_cols.len()),
+    };
+    let mut p = Part {
+        counts,
+        xs: Vec::new(),
+    };
+    // Positions of the valid samples, when some are not: every column's values are gathered
+    // from them.
+    let all_valid = n_valid == n;
+    let at: Vec<usize> = if all_valid {
+        Vec::new()
+    } else {
+        (0..n).filter(|&j| valid(flags[j])).collect()
+    };
+    let index_of = |j: usize| start + (if all_valid { j } else { at[j] }) as u64;
+    let mut gathered: Vec<f32> = Vec::with_capacity(if all_valid { 0 } else { n_valid });
+    for (w, _) in stat_cols {
+        let column: &[f32] = bytemuck::cast_slice(&cols[w * n..(w + 1) * n]);
+        let x = if all_valid {
+            column
+        } else {
+            gathered.clear();
+            gathered.extend(at.iter().map(|&j| column[j]));
+            &gathered[..]
+        };
+        p.counts.moments.push(Moments::from_block(x, index_of));
+        if keep {
+            p.xs.push(x.to_vec());
+        }
+    }
+    p
+}
+
+fn rule_mask(n: usize) -> u32 {
+    if n >= 32 { u32::MAX } else { (1u32 << n) - 1 }
+}
+
+/// How many flag words satisfy `pred` (a loop that vectorizes).
+#[inline(always)]
+fn count_where(flags: &[u32], pred: impl Fn(u32) -> bool) -> u64 {
+    flags.iter().filter(|&&f| pred(f)).count() as u64
+}
+
+/// The counts of the block of records from `start` and, per sub-block, each column's valid
+/// values when `keep`. With `fused`, each sub-block is first computed by that kernel in the
+/// same task, in columns, and written to `recs` only when `records` (a sink needs them);
+/// otherwise `recs` holds the records. The block's counts are the fold of its sub-blocks in
+/// order, from zero.
+pub(super) fn accumulate(
+    spec: &RunSpec,
+    start: u64,
+    recs: &mut [u32],
+    (fused, records): (Option<&dyn Kernel>, bool),
+    stat_cols: &[(usize, String)],
+    (zeros, keep): (Counts, bool),
+) -> (Counts, Vec<Vec<Vec<f32>>>) {
+    use crate::lanes::{Scratch, columns_to_records, records_to_columns, simd};
+    use rayon::prelude::*;
+    let words = spec.eval.record_words();
+    let parts: Vec<Part> = recs
+        .par_chunks_mut(SUB_BLOCK * words)
+        .enumerate()
+        .map(|(c, r)| {
+            let first = start + (c * SUB_BLOCK) as u64;
+            let mut cols = Scratch::take(r.len());
+            match fused {
+                Some(k) => {
+                    k.eval_cpu_columns(first, &mut cols);
+                    spec.eval.finish_columns(&mut cols);
+                    if records {
+                        columns_to_records(&cols, words, r);
+                    }
+                }
+                None => records_to_columns(r, words, &mut cols),
+            }
+            simd(Scan {
+                spec,
+                start: first,
+                cols: &cols,
+                words,
+                stat_cols,
+                keep,
+            })
+        })
+        .collect();
+    let mut block = zeros;
+    let mut values = Vec::with_capacity(parts.len());
+    for p in parts {
+        block.merge(&p.counts);
+        values.push(p.xs);
+    }
+    (block, values)
+}
