@@ -524,7 +524,7 @@ fn reruns_counts_ranges_and_units() {
     assert!(o.status.success(), "--samples 2e3: {}", stderr(&o));
     assert_eq!(summary_of(&out)["samples"], 2000, "2e3 samples");
     assert!(out.join("samples.csv").exists(), "samples.csv written");
-    let o = run(&[
+    let second = [
         "run",
         &study,
         "--backend",
@@ -535,8 +535,12 @@ fn reruns_counts_ranges_and_units() {
         "1000",
         "--samples-csv",
         "false",
-    ]);
-    assert!(o.status.success(), "second run: {}", stderr(&o));
+    ];
+    let o = run(&second);
+    assert_eq!(o.status.code(), Some(2), "another run's folder: {}", stderr(&o));
+    assert!(out.join("samples.csv").exists(), "the refused run leaves the folder");
+    let o = run(&[&second[..], &["--force"]].concat());
+    assert!(o.status.success(), "second run, forced: {}", stderr(&o));
     assert!(
         !out.join("samples.csv").exists(),
         "the first run's samples.csv does not stay beside the second summary"
@@ -551,7 +555,7 @@ fn reruns_counts_ranges_and_units() {
         "w.toml",
         &SMALL.replace("eta = 3.75", "eta = 3.75\nomega = 6.28"),
     );
-    let o = run(&["run", &with_omega, "--backend", "cpu", "--out", o_str]);
+    let o = run(&["run", &with_omega, "--backend", "cpu", "--out", o_str, "--force"]);
     assert!(o.status.success(), "omega set: {}", stderr(&o));
     assert!(
         stdout(&o).contains("T < 100 s"),

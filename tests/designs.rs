@@ -7,7 +7,7 @@ mod common;
 
 use dispersion::kernels::common::{sample_inputs, sample_inputs_lanes};
 use dispersion::lanes::LANES;
-use dispersion::run::{dualspin_kernel, run, spec_of};
+use dispersion::run::{RunRequest, dualspin_kernel, run, spec_of};
 use dispersion::study::{Overrides, Study, parse};
 use std::sync::atomic::AtomicBool;
 
@@ -150,7 +150,7 @@ fn cpu_summary(s: &Study) -> dispersion::report::summary::Summary {
     let spec = spec_of(s).expect("a spec");
     let stop = AtomicBool::new(false);
     let cpu = dispersion::engine::BackendChoice::Cpu;
-    run(s, &spec, cpu, None, None, &stop, &mut |_, _| {})
+    run(s, &spec, RunRequest::whole(s, &spec, cpu, &stop))
         .expect("a run")
         .summary
 }

@@ -214,3 +214,20 @@ pub fn groups_cases(n: usize) -> String {
     }
     s
 }
+
+/// summary.json of the run folder `dir` without the fields that record when, how long and by
+/// which command line it ran: what must match byte for byte between a run and its resumption or
+/// merge.
+pub fn summary_without_time(dir: &std::path::Path) -> String {
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("summary.json parses");
+    let o = v.as_object_mut().expect("an object");
+    for time_field in ["started_utc", "wall_time_s", "command_line"] {
+        assert!(
+            o.remove(time_field).is_some(),
+            "summary.json has {time_field}"
+        );
+    }
+    serde_json::to_string_pretty(&v).expect("serializes")
+}
