@@ -9,7 +9,11 @@
 #     1. CPU/GPU byte identity of every kernel at GPU scale, through the binary users run:
 #        energy_sink (dualspin, 1e7 samples), cubic (dualspin-linear, 1e6), penetration (1e7),
 #        coning (dualspin-sim, 1e4 trajectories): samples.csv of both backends, by SHA-256;
-#     2. the bench table with the GPU rows (RK4 row as a fraction of the GPU's f32 peak).
+#     2. the run store on the GPU: 2 shards of the default study (the second killed after its
+#        first checkpoint and resumed), merged, against one GPU run: summary.json (but for its
+#        time fields) and samples.csv identical;
+#     3. the bench table with the GPU rows (RK4 row as a fraction of the GPU's f32 peak) and
+#        the run store's cost on the GPU.
 #
 # A rehearsal on a software GPU: SAMPLES=1e5 LINEAR=1e4 TRAJ=64 BENCH_SAMPLES=1e5
 # BENCH_FLAGS=--software-gpu tools/device-check.sh
@@ -105,6 +109,29 @@ identity energy_sink "$work/default.toml" --samples "$SAMPLES"
 identity cubic studies/dualspin_linear.toml --samples "$LINEAR"
 identity penetration studies/penetration_steel_2024.toml --samples "$SAMPLES"
 identity coning studies/dualspin_sim.toml --samples "$TRAJ"
+
+# The run store on the GPU: shards, a kill and resume, a merge, against one run.
+"$B" run "$work/default.toml" --backend gpu --samples "$SAMPLES" --samples-csv true \
+    --out "$work/whole" >/dev/null 2>&1 || { echo "store: the whole run failed"; fail=1; }
+"$B" run "$work/default.toml" --backend gpu --adapter 0 --samples "$SAMPLES" --samples-csv true \
+    --shard 0/2 --out "$work/s0" >/dev/null 2>&1 || { echo "store: shard 0 failed"; fail=1; }
+"$B" run "$work/default.toml" --backend gpu --samples "$SAMPLES" --samples-csv true \
+    --shard 1/2 --checkpoint-every 0 --out "$work/s1" >/dev/null 2>&1 &
+killed=$!
+while [ ! -e "$work/s1/state.bin" ] && kill -0 $killed 2>/dev/null; do sleep 0.05; done
+kill -9 $killed 2>/dev/null || true
+wait $killed 2>/dev/null || true
+"$B" resume "$work/s1" >/dev/null 2>&1 || { echo "store: resume failed"; fail=1; }
+"$B" merge "$work/s1" "$work/s0" --out "$work/merged" >/dev/null 2>&1 || { echo "store: merge failed"; fail=1; }
+strip_time() { grep -v -e '"started_utc"' -e '"wall_time_s"' "$1" | sed '/"command_line"/,/\]/d'; }
+if cmp -s "$work/merged/samples.csv" "$work/whole/samples.csv" \
+    && [ "$(strip_time "$work/merged/summary.json")" = "$(strip_time "$work/whole/summary.json")" ]; then
+    echo "store: 2 GPU shards (one killed and resumed) merge to the bytes of one GPU run"
+else
+    echo "store: the merged run DIFFERS from the whole run"
+    fail=1
+fi
+rm -rf "$work/whole" "$work/s0" "$work/s1" "$work/merged"
 
 echo
 # shellcheck disable=SC2086
