@@ -537,8 +537,16 @@ fn reruns_counts_ranges_and_units() {
         "false",
     ];
     let o = run(&second);
-    assert_eq!(o.status.code(), Some(2), "another run's folder: {}", stderr(&o));
-    assert!(out.join("samples.csv").exists(), "the refused run leaves the folder");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "another run's folder: {}",
+        stderr(&o)
+    );
+    assert!(
+        out.join("samples.csv").exists(),
+        "the refused run leaves the folder"
+    );
     let o = run(&[&second[..], &["--force"]].concat());
     assert!(o.status.success(), "second run, forced: {}", stderr(&o));
     assert!(
@@ -555,7 +563,15 @@ fn reruns_counts_ranges_and_units() {
         "w.toml",
         &SMALL.replace("eta = 3.75", "eta = 3.75\nomega = 6.28"),
     );
-    let o = run(&["run", &with_omega, "--backend", "cpu", "--out", o_str, "--force"]);
+    let o = run(&[
+        "run",
+        &with_omega,
+        "--backend",
+        "cpu",
+        "--out",
+        o_str,
+        "--force",
+    ]);
     assert!(o.status.success(), "omega set: {}", stderr(&o));
     assert!(
         stdout(&o).contains("T < 100 s"),

@@ -53,6 +53,14 @@ fn the_job_array_script_has_one_resuming_task_per_shard_and_a_dependent_merge() 
     ] {
         assert!(array.contains(line), "array.sh has {line}:\n{array}");
     }
+    let name = array
+        .lines()
+        .find_map(|l| l.strip_prefix("#SBATCH --job-name="))
+        .expect("a job name");
+    assert!(
+        name.starts_with("dispersion-Dual-spin-bearing") && !name.contains(' ') && name.len() <= 40,
+        "the study's name as a job name, without spaces: {name}"
+    );
     let merge = std::fs::read_to_string(out.join("merge.sh")).expect("merge.sh");
     assert!(
         merge.contains(" merge ") && merge.contains("shard-7") && merge.contains("merged"),
@@ -179,7 +187,7 @@ fn submit(cluster: &Cluster, study: &Path, job: &Path) -> (String, String) {
             .iter()
             .position(|x| *x == w)
             .and_then(|i| words.get(i + 2))
-            .map(|s| s.to_string())
+            .map(|s| s.trim_end_matches(',').to_string())
             .unwrap_or_else(|| panic!("'{w} job N' in: {stdout}"))
     };
     (after("array"), after("merge"))

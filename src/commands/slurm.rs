@@ -98,7 +98,7 @@ fn common_options(args: &SlurmArgs, out: &mut String) {
 fn array_script(args: &SlurmArgs, name: &str, dir: &Path, exe: &Path) -> String {
     let n = args.shards;
     let mut s = String::from("#!/bin/bash\n");
-    let _ = writeln!(s, "#SBATCH --job-name=dispersion-{name}");
+    let _ = writeln!(s, "#SBATCH --job-name={}", job_name(name));
     let _ = writeln!(s, "#SBATCH --array=0-{}", n - 1);
     // A requeued task (node failure, preemption, `scontrol requeue`) resumes its checkpoint.
     s.push_str("#SBATCH --requeue\n#SBATCH --open-mode=append\n");
@@ -128,7 +128,7 @@ fn array_script(args: &SlurmArgs, name: &str, dir: &Path, exe: &Path) -> String 
 
 fn merge_script(args: &SlurmArgs, name: &str, dir: &Path, exe: &Path) -> String {
     let mut s = String::from("#!/bin/bash\n");
-    let _ = writeln!(s, "#SBATCH --job-name=dispersion-{name}-merge");
+    let _ = writeln!(s, "#SBATCH --job-name={}-merge", job_name(name));
     let _ = writeln!(s, "#SBATCH --output={}/logs/merge.log", dir.display());
     common_options(args, &mut s);
     s.push_str("set -euo pipefail\n");
@@ -156,6 +156,23 @@ fn submit_script(dir: &Path) -> String {
         q(&dir.join("array.sh")),
         q(&dir.join("merge.sh"))
     )
+}
+
+/// `dispersion-` and the study's name as a job name: letters, digits, `.`, `_` and `-` (a
+/// space would end the `#SBATCH` line), at most 40 characters.
+fn job_name(study: &str) -> String {
+    let name: String = format!("dispersion-{study}")
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "._-".contains(c) {
+                c
+            } else {
+                '-'
+            }
+        })
+        .take(40)
+        .collect();
+    name.trim_end_matches('-').to_string()
 }
 
 /// `path` quoted for the shell.

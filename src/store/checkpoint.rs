@@ -193,10 +193,12 @@ fn all_values(state: &RunState, out: &mut impl Write) -> std::io::Result<u64> {
     for b in state.blocks() {
         let kept = b.kept as usize;
         for c in &columns {
-            for x in &c[at..at + kept] {
-                out.write_all(&x.to_le_bytes())?;
-            }
-            bytes += 4 * kept as u64;
+            let b: Vec<u8> = c[at..at + kept]
+                .iter()
+                .flat_map(|x| x.to_le_bytes())
+                .collect();
+            out.write_all(&b)?;
+            bytes += b.len() as u64;
         }
         at += kept;
     }
@@ -251,10 +253,10 @@ impl ValuesFile {
     }
 
     fn put(&mut self, values: impl Iterator<Item = f32>) -> std::io::Result<()> {
-        for x in values {
-            self.file.write_all(&x.to_le_bytes())?;
-            self.bytes += 4;
-        }
+        // Gathered first: one write of a column's block, not one per value.
+        let bytes: Vec<u8> = values.flat_map(f32::to_le_bytes).collect();
+        self.file.write_all(&bytes)?;
+        self.bytes += bytes.len() as u64;
         Ok(())
     }
 

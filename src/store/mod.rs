@@ -237,7 +237,15 @@ impl RunStore {
         let values_bytes = self.values.flush(durable)?;
         let bytes = checkpoint::encode(state, (csv_bytes, values_bytes), backend);
         let io = |e: anyhow::Error| std::io::Error::other(format!("{e:#}"));
-        self.write(STATE_FILE, &bytes).map_err(io)?;
+        let mut out =
+            output::PendingOutput::create(Some(&self.dir.join(STATE_FILE))).map_err(io)?;
+        out.append(&bytes).map_err(io)?;
+        if durable {
+            out.commit_durable()
+        } else {
+            out.commit()
+        }
+        .map_err(io)?;
         self.manifest.checkpoint_samples = state.samples_done();
         let phase = self.manifest.phase;
         self.mark(phase, state).map_err(io)

@@ -114,17 +114,28 @@ impl PendingOutput {
     }
 
     /// Put the output in place: rename it to its destination or copy it to standard output.
-    pub fn commit(mut self) -> anyhow::Result<()> {
+    pub fn commit(self) -> anyhow::Result<()> {
+        self.commit_with(false)
+    }
+
+    /// [`Self::commit`], the bytes put on the disk before the rename: a crash of the machine
+    /// never leaves a named, empty file (a checkpoint's state).
+    pub fn commit_durable(self) -> anyhow::Result<()> {
+        self.commit_with(true)
+    }
+
+    fn commit_with(mut self, durable: bool) -> anyhow::Result<()> {
         self.file
             .flush()
             .with_context(|| format!("writing '{}'", self.tmp.display()))?;
         match &self.dest {
             Some(path) => {
-                // On the disk before its name: a crash never leaves a named, empty file.
-                self.file
-                    .get_ref()
-                    .sync_data()
-                    .with_context(|| format!("writing '{}'", self.tmp.display()))?;
+                if durable {
+                    self.file
+                        .get_ref()
+                        .sync_data()
+                        .with_context(|| format!("writing '{}'", self.tmp.display()))?;
+                }
                 std::fs::rename(&self.tmp, path)
                     .with_context(|| format!("renaming to '{}'", path.display()))?;
                 self.renamed = true;
