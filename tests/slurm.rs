@@ -151,7 +151,8 @@ impl Cluster {
         {
             assert!(
                 t.elapsed() < limit,
-                "jobs {jobs} still queued after {limit:?}"
+                "jobs {jobs} still queued after {limit:?}: {}",
+                self.client(&["squeue", "-h", "-t", "all", "-j", jobs, "-o", "%i %T %r"])
             );
             std::thread::sleep(Duration::from_millis(500));
         }
@@ -289,13 +290,23 @@ fn a_job_array_merges_to_one_run_even_with_a_task_cancelled_and_requeued() {
     );
     // A cancelled task fails `afterok` for good (DependencyNeverSatisfied) even once requeued
     // and done: the README's recipe releases the merge job.
-    if cluster.state(&merge).contains("DependencyNeverSatisfied") {
-        cluster.client(&[
-            "scontrol",
-            "update",
-            &format!("JobId={merge}"),
-            "Dependency=",
-        ]);
+    let t = Instant::now();
+    loop {
+        let state = cluster.state(&merge);
+        if state.contains("DependencyNeverSatisfied") {
+            cluster.client(&[
+                "scontrol",
+                "update",
+                &format!("JobId={merge}"),
+                "Dependency=",
+            ]);
+            break;
+        }
+        if !state.starts_with("PENDING") {
+            break;
+        }
+        assert!(t.elapsed() < limit, "merge job still waiting: {state}");
+        std::thread::sleep(Duration::from_millis(500));
     }
     cluster.wait_idle(&merge, limit);
     assert!(
