@@ -1,6 +1,7 @@
 //! The bench's run-store table: what the run store (lock, run.json, values.bin, checkpoints,
 //! the last state and the outputs) adds to a run of the default study, as the ratio of
-//! `dispersion run` to the bare pipeline of the same samples on the same backend.
+//! `dispersion run` to the bare pipeline of the same samples on the same backend; and the
+//! time `dispersion report` takes to build that run's report.
 
 use crate::cli::RunArgs;
 use crate::engine::BackendChoice;
@@ -47,16 +48,25 @@ pub fn store_table(
         args.samples_csv = Some(false);
         args.force = true;
         args.checkpoint_every = every;
+        args.no_report = true; // timed apart
+        // The last run's files are cleared untimed: a run into a new folder has none.
+        let _ = std::fs::remove_dir_all(&dir);
         let t = Instant::now();
         super::run::execute(&args)?;
         Ok(t.elapsed().as_secs_f64())
     };
+    let report = || -> anyhow::Result<f64> {
+        let t = Instant::now();
+        super::report::rebuild(&dir, &dir.join("report.html"))?;
+        Ok(t.elapsed().as_secs_f64())
+    };
     bare()?; // warm-up: pipelines, page faults
-    let (mut b, mut s, mut e) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let (mut b, mut s, mut e, mut r) = (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
     for _ in 0..repeat.max(1) {
         b = b.min(bare()?);
         s = s.min(stored(30.0)?);
         e = e.min(stored(0.0)?);
+        r = r.min(report()?);
     }
     let _ = std::fs::remove_dir_all(&dir);
     let row = |what: &str, secs: f64| {
@@ -75,6 +85,10 @@ pub fn store_table(
         row("bare pipeline (no run store)", b),
         row("`dispersion run`, checkpoint every 30 s (default)", s),
         row("`dispersion run`, checkpoint after every block", e),
+        format!(
+            "| `dispersion report` of that run (from its {} kept values a column) | {r:.3} | - | - |",
+            crate::run::QUANTILE_CAP.min(samples as usize)
+        ),
     ]
     .join("\n"))
 }

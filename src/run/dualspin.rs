@@ -85,6 +85,7 @@ pub fn spec(study: &Study) -> RunSpec {
                 format!("coning does not decay with T < {t} {unit}"),
                 flags::FAIL_T_MAX,
             )
+            .at("T", t)
             .with_parts(&[
                 ("eq6_unstable", eq6.to_string(), flags::FAIL_UNSTABLE),
                 ("t_ge_t_max", format!("stable, but T >= {t} {unit}"), 0),

@@ -112,6 +112,10 @@ pub struct LimitState {
     /// simple one. A failing sample counts under the first part whose bit it has, and a last
     /// part with bit 0 takes the rest, so the parts' counts add up to the limit state's.
     pub parts: Vec<LimitPart>,
+    /// The output and value at which a sample crosses into failure, where one output decides
+    /// it (`T` at `t_max`; the report draws it as the limit line); `None` for a criterion of
+    /// several outputs (Eq. 6).
+    pub boundary: Option<(&'static str, f64)>,
 }
 
 /// One failure mode of a compound [`LimitState`].
@@ -131,7 +135,14 @@ impl LimitState {
             prose: prose.into(),
             bit,
             parts: Vec::new(),
+            boundary: None,
         }
+    }
+
+    /// The limit state with failure on the far side of `at` in output `column`.
+    pub fn at(mut self, column: &'static str, at: f64) -> Self {
+        self.boundary = Some((column, at));
+        self
     }
 
     /// The limit state with these failure modes (see [`LimitState::parts`]).

@@ -45,31 +45,36 @@ pub fn kernel(study: &Study) -> Result<PenetrationKernel, InputError> {
 /// The spec of a penetration study.
 pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
     let limits = study.penetration().map(|p| p.limits).unwrap_or_default();
-    let mut limit_states = Vec::new();
-    if limits.h > 0.0 {
-        limit_states.push(LimitState::simple(
+    let l = &limits;
+    // (on, id, what fails, flag, the depth q_t must exceed)
+    let all = [
+        (
+            l.h > 0.0,
             "depth",
-            format!(
-                "q_t > h = {} m (penetration deeper than the plate)",
-                limits.h
-            ),
+            format!("q_t > h = {} m (penetration deeper than the plate)", l.h),
             flags::DEPTH_EXCEEDS_H,
-        ));
-    }
-    if limits.perforation_factor > 0.0 {
-        limit_states.push(LimitState::simple(
+            l.h,
+        ),
+        (
+            l.perforation_factor > 0.0,
             "perforation",
-            format!("q_t > {} h (perforation proxy)", limits.perforation_factor),
+            format!("q_t > {} h (perforation proxy)", l.perforation_factor),
             flags::PERFORATION,
-        ));
-    }
-    if limits.spall_factor > 0.0 {
-        limit_states.push(LimitState::simple(
+            l.perforation_factor * l.h,
+        ),
+        (
+            l.spall_factor > 0.0,
             "spall",
-            format!("q_t > {} h (spall proxy)", limits.spall_factor),
+            format!("q_t > {} h (spall proxy)", l.spall_factor),
             flags::SPALL,
-        ));
-    }
+            l.spall_factor * l.h,
+        ),
+    ];
+    let limit_states = all
+        .into_iter()
+        .filter(|c| c.0)
+        .map(|(_, id, prose, bit, depth)| LimitState::simple(id, prose, bit).at("q_t", depth))
+        .collect();
     Ok(RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)?))),
         columns: SampleColumns {

@@ -229,6 +229,7 @@ pub fn spec(study: &Study) -> RunSpec {
                 format!("simulated coning does not decay with T* < {t} {unit}"),
                 flags::FAIL_T_STAR,
             )
+            .at("T_fit", t)
             .with_parts(&[
                 ("sim_grows", grows.to_string(), flags::SIM_GROWS),
                 (

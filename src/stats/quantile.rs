@@ -91,8 +91,8 @@ impl QuantileStore {
         self.chunks.iter().flatten().copied()
     }
 
-    /// The last `n` values kept, in order.
-    pub fn tail(&self, n: usize) -> impl Iterator<Item = f32> + '_ {
+    /// The last `n` values kept, in order, as slices of the store.
+    pub fn tail(&self, n: usize) -> impl Iterator<Item = &[f32]> + '_ {
         let mut from = self.chunks.len();
         let mut skip = 0;
         let mut have = 0;
@@ -103,7 +103,10 @@ impl QuantileStore {
         if have > n {
             skip = have - n;
         }
-        self.chunks[from..].iter().flatten().skip(skip).copied()
+        self.chunks[from..]
+            .iter()
+            .enumerate()
+            .map(move |(i, c)| if i == 0 { &c[skip..] } else { &c[..] })
     }
 
     /// A store holding `values` (as a checkpoint saved them).
@@ -269,7 +272,7 @@ mod tests {
         q.push(vec![1.0, 2.0, 3.0], 100);
         q.push(vec![4.0], 100);
         q.push(vec![5.0, 6.0], 100);
-        let tail = |n| q.tail(n).collect::<Vec<f32>>();
+        let tail = |n| q.tail(n).flatten().copied().collect::<Vec<f32>>();
         assert_eq!(tail(3), vec![4.0, 5.0, 6.0], "across two chunks");
         assert_eq!(tail(4), vec![3.0, 4.0, 5.0, 6.0], "into the first");
         assert_eq!(tail(0), Vec::<f32>::new(), "nothing");

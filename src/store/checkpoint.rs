@@ -182,33 +182,69 @@ fn read_values(
     Ok(values)
 }
 
-/// Every value `state` kept, in values.bin's layout, into `out`; the bytes written.
-fn all_values(state: &RunState, out: &mut impl Write) -> std::io::Result<u64> {
+/// Every value `state` kept, in values.bin's layout.
+fn all_values(state: &RunState) -> Vec<u8> {
     let columns: Vec<Vec<f32>> = state
         .values()
         .iter()
         .map(|v| v.values().collect())
         .collect();
-    let (mut at, mut bytes) = (0, 0);
+    let mut out = Vec::new();
+    let mut at = 0;
     for b in state.blocks() {
         let kept = b.kept as usize;
         for c in &columns {
-            let b: Vec<u8> = c[at..at + kept]
-                .iter()
-                .flat_map(|x| x.to_le_bytes())
-                .collect();
-            out.write_all(&b)?;
-            bytes += b.len() as u64;
+            out.extend_from_slice(&le_bytes(&c[at..at + kept]));
         }
         at += kept;
     }
-    Ok(bytes)
+    out
 }
 
-/// values.bin as a run writes it: the values each block kept, appended as it finishes.
+/// `values` as little-endian bytes: the floats' own memory on a little-endian machine (a
+/// conversion a byte at a time cost more than the writes of values.bin).
+fn le_bytes(values: &[f32]) -> std::borrow::Cow<'_, [u8]> {
+    if cfg!(target_endian = "little") {
+        std::borrow::Cow::Borrowed(bytemuck::cast_slice(values))
+    } else {
+        values.iter().flat_map(|x| x.to_le_bytes()).collect()
+    }
+}
+
+/// values.bin as a run writes it: the values each block kept, appended as it finishes by a
+/// thread of its own, so that the writes overlap the next blocks (its first blocks write 4 MiB
+/// a column).
 pub struct ValuesFile {
-    file: std::io::BufWriter<std::fs::File>,
+    appender: Option<Appender>,
     bytes: u64,
+}
+
+/// The thread that appends to values.bin, and the bytes on their way to it.
+struct Appender {
+    to: std::sync::mpsc::SyncSender<Vec<u8>>,
+    thread: std::thread::JoinHandle<std::io::Result<std::fs::File>>,
+}
+
+impl Appender {
+    fn start(mut file: std::fs::File) -> Self {
+        // A block's columns at most in flight: what a slow disk can hold back.
+        let (to, from) = std::sync::mpsc::sync_channel::<Vec<u8>>(64);
+        let thread = std::thread::spawn(move || {
+            for bytes in from {
+                file.write_all(&bytes)?;
+            }
+            Ok(file)
+        });
+        Self { to, thread }
+    }
+
+    /// Wait until everything sent is written; the file back, or the write's error.
+    fn finish(self) -> std::io::Result<std::fs::File> {
+        drop(self.to);
+        self.thread
+            .join()
+            .map_err(|_| std::io::Error::other("the values.bin writer panicked"))?
+    }
 }
 
 impl ValuesFile {
@@ -230,7 +266,7 @@ impl ValuesFile {
 
     fn from(file: std::fs::File, bytes: u64) -> Self {
         Self {
-            file: std::io::BufWriter::with_capacity(1 << 20, file),
+            appender: Some(Appender::start(file)),
             bytes,
         }
     }
@@ -241,34 +277,48 @@ impl ValuesFile {
             return Ok(());
         };
         for v in state.values() {
-            self.put(v.tail(b.kept as usize))?;
+            // One write a column: its values sit in sub-block chunks of a few kB.
+            let mut bytes = Vec::with_capacity(4 * b.kept as usize);
+            for values in v.tail(b.kept as usize) {
+                bytes.extend_from_slice(&le_bytes(values));
+            }
+            self.send(bytes)?;
         }
         Ok(())
     }
 
     /// Append what every block of `state` kept (a merged run's).
     pub fn append_all(&mut self, state: &RunState) -> std::io::Result<()> {
-        self.bytes += all_values(state, &mut self.file)?;
-        Ok(())
+        self.send(all_values(state))
     }
 
-    fn put(&mut self, values: impl Iterator<Item = f32>) -> std::io::Result<()> {
-        // Gathered first: one write of a column's block, not one per value.
-        let bytes: Vec<u8> = values.flat_map(f32::to_le_bytes).collect();
-        self.file.write_all(&bytes)?;
-        self.bytes += bytes.len() as u64;
-        Ok(())
-    }
-
-    /// Hand everything appended to the system, and with `durable` wait until it is on the
-    /// disk; the bytes so far.
-    pub fn flush(&mut self, durable: bool) -> std::io::Result<u64> {
-        self.file.flush()?;
-        if durable {
-            self.file.get_ref().sync_data()?;
+    fn send(&mut self, bytes: Vec<u8>) -> std::io::Result<()> {
+        let n = bytes.len() as u64;
+        let appender = self.appender.as_ref().ok_or_else(gone)?;
+        if appender.to.send(bytes).is_err() {
+            // The thread stopped at a write error: that error is the one to report.
+            self.appender.take().ok_or_else(gone)?.finish()?;
+            return Err(gone());
         }
+        self.bytes += n;
+        Ok(())
+    }
+
+    /// Wait until everything appended is handed to the system, and with `durable` until it is
+    /// on the disk; the bytes so far.
+    pub fn flush(&mut self, durable: bool) -> std::io::Result<u64> {
+        let file = self.appender.take().ok_or_else(gone)?.finish()?;
+        if durable {
+            file.sync_data()?;
+        }
+        self.appender = Some(Appender::start(file));
         Ok(self.bytes)
     }
+}
+
+/// The error of a values.bin whose writer stopped at an earlier error.
+fn gone() -> std::io::Error {
+    std::io::Error::other("values.bin stopped at an earlier write error")
 }
 
 /// FNV-1a, 64 bits, eight bytes at a time folded in order.
@@ -394,8 +444,7 @@ mod tests {
         )
         .expect("a run");
         let state = &done.state;
-        let mut values = Vec::new();
-        all_values(state, &mut values).expect("into memory");
+        let values = all_values(state);
         let bytes = encode(state, (1234, values.len() as u64), &done.backend);
         let fresh = || new_state(&study, &spec, state.range.clone());
         let back = decode(&bytes, &values, fresh()).unwrap_or_else(|e| panic!("decodes: {e}"));

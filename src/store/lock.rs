@@ -52,10 +52,10 @@ impl FolderLock {
         }
         let stale = Some(holder(&mut file)).filter(|h| !h.is_empty());
         let me = format!("pid {} on host {}", std::process::id(), host_name());
+        // Not synced: the line is read by processes on this machine, and a crash frees the lock.
         file.set_len(0)
             .and_then(|()| file.rewind())
             .and_then(|()| writeln!(file, "{me}"))
-            .and_then(|()| file.sync_data())
             .map_err(LockError::Io)?;
         Ok((Self { file }, stale))
     }

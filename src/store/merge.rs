@@ -104,6 +104,47 @@ pub fn shards_study(shards: &[Shard]) -> anyhow::Result<(Study, String)> {
     Ok((study, text))
 }
 
+/// One run folder, read whole: its manifest, study and saved state.
+pub struct SavedRun {
+    pub manifest: Manifest,
+    pub study: Study,
+    /// study.resolved.toml, verbatim.
+    pub study_text: String,
+    pub spec: RunSpec,
+    pub state: RunState,
+    pub backend: BackendInfo,
+}
+
+/// Read the run in `dir` (finished, interrupted, killed or merged) as its last checkpoint
+/// left it.
+pub fn read_run(dir: &Path) -> anyhow::Result<SavedRun> {
+    let mut shards = read_shards(&[dir.to_path_buf()])?;
+    let (study, study_text) = shards_study(&shards)?;
+    let spec = crate::run::spec_of(&study)?;
+    let shard = shards.remove(0);
+    let Saved { state, backend, .. } = saved(&study, &spec, &shard)?;
+    Ok(SavedRun {
+        manifest: shard.manifest,
+        study,
+        study_text,
+        spec,
+        state,
+        backend,
+    })
+}
+
+/// The last checkpoint of `shard`'s folder (state.bin and values.bin).
+fn saved(study: &Study, spec: &RunSpec, shard: &Shard) -> anyhow::Result<Saved> {
+    let read = |name: &str| {
+        std::fs::read(shard.dir.join(name))
+            .map_err(|e| bad(&shard.dir, format!("has no readable {name} ({e})")))
+    };
+    let (bytes, values) = (read(STATE_FILE)?, read(VALUES_FILE)?);
+    let fresh = new_state(study, spec, shard.manifest.identity.block_range());
+    checkpoint::decode(&bytes, &values, fresh)
+        .map_err(|why| bad(&shard.dir, format!("its {STATE_FILE} {why}")))
+}
+
 /// The blocks of `[0, blocks)` that `shards` leave out, as sample ranges of `plan`.
 pub fn missing(plan: &Plan, covered: &[Range<u64>]) -> Vec<Range<u64>> {
     let mut gaps = Vec::new();
@@ -137,14 +178,7 @@ pub fn fold(study: &Study, spec: &RunSpec, shards: &[Shard]) -> anyhow::Result<M
     let mut gaps: Vec<String> = Vec::new();
     'shards: for shard in shards {
         let blocks = shard.manifest.identity.block_range();
-        let read = |name: &str| {
-            std::fs::read(shard.dir.join(name))
-                .map_err(|e| bad(&shard.dir, format!("has no readable {name} ({e})")))
-        };
-        let (bytes, values) = (read(STATE_FILE)?, read(VALUES_FILE)?);
-        let Saved { state, backend, .. } =
-            checkpoint::decode(&bytes, &values, new_state(study, spec, blocks.clone()))
-                .map_err(|why| bad(&shard.dir, format!("its {STATE_FILE} {why}")))?;
+        let Saved { state, backend, .. } = saved(study, spec, shard)?;
         if !backends.contains(&backend) {
             backends.push(backend);
         }

@@ -23,14 +23,19 @@ use std::time::{Duration, Instant};
 
 /// The files of a run, which `--force` clears (with their temporary names), run.json first:
 /// every other file is written after it; other files in the folder are left alone.
-pub const RUN_FILES: [&str; 6] = [
+pub const RUN_FILES: [&str; 8] = [
     MANIFEST_FILE,
     STATE_FILE,
     VALUES_FILE,
     "summary.json",
     "samples.csv",
     "study.resolved.toml",
+    "report.html",
+    "report.md",
 ];
+
+/// The folder of report.md's figures, beside it; cleared with the run files.
+pub const FIGURES_DIR: &str = "report_figures";
 
 /// What to do with a folder that already holds a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -315,6 +320,12 @@ fn run_files_in(dir: &Path) -> Vec<String> {
 /// Remove the run files of `dir`, run.json last: a folder with files of a run always names it,
 /// so a kill while clearing leaves a run that `--resume` restarts, never unnamed files.
 fn clear(dir: &Path) -> anyhow::Result<()> {
+    let figures = dir.join(FIGURES_DIR);
+    match std::fs::remove_dir_all(&figures) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => anyhow::bail!("removing '{}': {e}", figures.display()),
+    }
     for f in RUN_FILES.iter().rev() {
         let path = dir.join(f);
         for p in [output::PendingOutput::partial_path(&path), path] {
