@@ -56,6 +56,28 @@ pub enum Command {
     Slurm(SlurmArgs),
     /// List the GPU adapters `--adapter` can pick.
     Adapters,
+    /// Rebuild the reliability report (report.html, report.md) of a run folder.
+    Report(ReportArgs),
+    /// Print sample I of a run folder, recomputed: samples.csv's header and row, byte for byte.
+    Sample(SampleArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct SampleArgs {
+    /// The run folder.
+    pub dir: PathBuf,
+    /// The sample's index (samples.csv's `index` column).
+    #[arg(long, value_parser = parse_count)]
+    pub index: u64,
+}
+
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// The run folder (finished, interrupted, resumed or merged).
+    pub dir: PathBuf,
+    /// The HTML file to write (default DIR/report.html); report.md and its figures go beside it.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -182,6 +204,9 @@ pub struct RunArgs {
     /// GPU adapter, by index in `dispersion adapters` or by a part of its name.
     #[arg(long, value_name = "INDEX|NAME")]
     pub adapter: Option<String>,
+    /// Write no reliability report (report.html, report.md and its figures).
+    #[arg(long)]
+    pub no_report: bool,
 }
 
 impl RunArgs {

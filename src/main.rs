@@ -43,6 +43,8 @@ fn main() {
         Some(Command::Status(a)) => commands::merge::status_command(&a),
         Some(Command::Slurm(a)) => commands::slurm::slurm_command(&a),
         Some(Command::Adapters) => commands::adapters::adapters_command(),
+        Some(Command::Report(a)) => commands::report::report_command(&a),
+        Some(Command::Sample(a)) => commands::sample::sample_command(&a),
     };
     match result {
         Ok(code) => std::process::exit(code),

@@ -56,18 +56,22 @@ fn refused(o: &Output, what: &str, says: &[&str]) -> String {
     err
 }
 
-/// Every file of `dir` with its bytes, sorted by name.
+/// Every file of `dir` and its subfolders (as `sub/name`) with its bytes, sorted by name.
 fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<_> = std::fs::read_dir(dir)
-        .expect("read the folder")
-        .map(|e| {
-            let e = e.expect("an entry");
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).expect("read a file"),
-            )
-        })
-        .collect();
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(dir).expect("read the folder") {
+        let e = e.expect("an entry");
+        let name = e.file_name().to_string_lossy().into_owned();
+        if e.path().is_dir() {
+            v.extend(
+                files(&e.path())
+                    .into_iter()
+                    .map(|(n, b)| (format!("{name}/{n}"), b)),
+            );
+        } else {
+            v.push((name, std::fs::read(e.path()).expect("read a file")));
+        }
+    }
     v.sort();
     v
 }

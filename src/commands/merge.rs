@@ -55,6 +55,16 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<i32> {
     let mut summary = summarize(&study, &spec, &merged.state, &merged.backend, false);
     summary.run = Some(clock.record());
     store.write("summary.json", summary.to_json().as_bytes())?;
+    super::report::write_report(
+        &store.dir().join("report.html"),
+        &super::report::Content {
+            summary: &summary,
+            study_toml: &resolved,
+            spec: &spec,
+            state: &merged.state,
+            phase: Phase::Complete.name(),
+        },
+    )?;
     store.mark(Phase::Complete, &merged.state)?;
     let mut stdout = std::io::stdout().lock();
     writeln!(

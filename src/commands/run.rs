@@ -154,6 +154,18 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<Executed> {
     } else {
         Phase::Complete
     };
+    if !args.no_report {
+        super::report::write_report(
+            &store.dir().join("report.html"),
+            &super::report::Content {
+                summary: &outcome.summary,
+                study_toml: &study.resolved_toml(),
+                spec: &spec,
+                state: &outcome.state,
+                phase: phase.name(),
+            },
+        )?;
+    }
     store.mark(phase, &outcome.state)?;
     Ok(Executed {
         exit_code: if outcome.interrupted {

@@ -4,6 +4,7 @@ pub mod cases;
 pub mod chart;
 pub mod curves;
 pub mod history;
+pub mod reliability;
 pub mod samples_csv;
 pub mod summary;
 pub mod svg;

@@ -195,6 +195,21 @@ pub fn samples_csv_on_both_backends(text: &str, samples: u64) -> [Vec<u8>; 2] {
     })
 }
 
+/// `dispersion run studies/<study>.toml --backend cpu --out OUT` with `extra` arguments, which
+/// must succeed.
+pub fn run_shipped(study: &str, out: &std::path::Path, extra: &[&str]) {
+    let path = format!("{}/studies/{study}.toml", env!("CARGO_MANIFEST_DIR"));
+    let out = out.to_str().expect("utf8");
+    let mut args = vec!["run", &path, "--backend", "cpu", "--out", out];
+    args.extend(extra);
+    let o = dispersion(&args);
+    assert!(
+        o.status.success(),
+        "{study}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 /// The shipped study `studies/<name>.toml`.
 pub fn shipped_study(name: &str) -> String {
     let path = format!("{}/studies/{name}.toml", env!("CARGO_MANIFEST_DIR"));

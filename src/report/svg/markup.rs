@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 /// Escapes text for XML content and attribute values, and drops the control characters that
 /// XML 1.0 does not allow at all.
-pub(super) fn escape(s: &str) -> String {
+pub fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {

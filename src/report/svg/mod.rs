@@ -23,6 +23,7 @@ mod style;
 mod text;
 
 pub use axis::{Axis, PlotError};
+pub use markup::escape;
 pub use plot::{HEIGHT, Plot, WIDTH};
 pub use style::{Anchor, Color, Dash, LegendPlace, Marker, Stroke, Swatch, TextStyle};
 pub use text::{BOLD_WIDTH, text_width};

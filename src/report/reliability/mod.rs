@@ -1,0 +1,94 @@
+//! The reliability report of a run: its verdict, convergence, outputs and provenance as one
+//! self-contained HTML page (inline SVG and CSS, no script, print CSS) and as Markdown with the
+//! figures as SVG files beside it. Built from plain data that the command layer reads from a
+//! run folder (or holds at the end of a run); the numbers are the summary's.
+
+mod convergence;
+mod doc;
+mod markdown;
+mod outputs;
+mod page;
+mod provenance;
+mod verdict;
+
+use crate::report::summary::Summary;
+
+/// Everything a report shows.
+pub struct ReportInput<'a> {
+    pub summary: &'a Summary,
+    /// study.resolved.toml, verbatim.
+    pub study_toml: &'a str,
+    /// The running counts after each block, in block order.
+    pub history: &'a [HistoryPoint],
+    /// The values kept of each of `summary.outputs`, in its order (the first valid ones).
+    pub values: &'a [Vec<f32>],
+    /// Limit lines: (limit state id, output, value at the boundary).
+    pub boundaries: &'a [(String, String, f64)],
+    /// The run folder's phase (`complete`, `interrupted`, ...).
+    pub phase: &'a str,
+    /// The build's commit (`unknown` outside a git checkout).
+    pub build_commit: &'a str,
+}
+
+/// The counts of a run after one more block.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HistoryPoint {
+    pub samples: u64,
+    pub valid: u64,
+    /// Failures of each limit state, in the summary's order.
+    pub failures: Vec<u64>,
+}
+
+/// A built report.
+pub struct Report {
+    pub html: String,
+    pub markdown: String,
+    /// The figures of report.md: (file name, SVG document).
+    pub figures: Vec<(String, String)>,
+}
+
+/// Build the report.
+pub fn build(input: &ReportInput) -> Report {
+    let sections = vec![
+        verdict::section(input),
+        convergence::section(input),
+        outputs::section(input),
+        provenance::section(input),
+    ];
+    let title = format!("Reliability report: {}", input.summary.study);
+    let banner = banner(input);
+    Report {
+        html: page::html(&title, banner.as_deref(), &sections),
+        markdown: markdown::markdown(&title, banner.as_deref(), &sections),
+        figures: markdown::figure_files(&sections),
+    }
+}
+
+/// The banner of a run that is not whole: interrupted, unfinished or one shard.
+fn banner(input: &ReportInput) -> Option<String> {
+    let s = input.summary;
+    let mut why = Vec::new();
+    if s.interrupted || input.phase != "complete" {
+        why.push(format!(
+            "this run is {} after {} of {} samples: the figures cover the samples done",
+            if s.interrupted {
+                "interrupted"
+            } else {
+                input.phase
+            },
+            s.samples_done,
+            s.range.as_ref().map_or(s.samples, |r| r.end - r.start)
+        ));
+    }
+    if let Some(r) = &s.range {
+        why.push(format!(
+            "this folder holds samples {}..{} of the study's {}, one part of it: merge the \
+             shards (`dispersion merge`) for the study's verdict",
+            r.start, r.end, r.of
+        ));
+    }
+    (!why.is_empty()).then(|| format!("Partial run: {}.", why.join("; ")))
+}
+
+#[cfg(test)]
+mod tests;
