@@ -69,6 +69,12 @@ fn assert_same(resumed: &Path, reference: &Path, what: &str) {
         a.len(),
         b.len()
     );
+    // The kept values and records, which the report reads.
+    assert!(
+        std::fs::read(resumed.join("values.bin")).ok()
+            == std::fs::read(reference.join("values.bin")).ok(),
+        "{what}: values.bin differs"
+    );
 }
 
 /// A small deterministic generator for the kill times (xorshift64*).

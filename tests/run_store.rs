@@ -211,14 +211,15 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Output {
 }
 
 /// The merged folder's outputs are those of the single run: summary.json but for its time
-/// fields, samples.csv and study.resolved.toml byte for byte.
+/// fields, samples.csv, study.resolved.toml and the kept values and records (values.bin) byte
+/// for byte.
 fn assert_same_run(merged: &Path, single: &Path, what: &str) {
     assert_eq!(
         summary_without_time(merged),
         summary_without_time(single),
         "{what}: summary.json"
     );
-    for f in ["samples.csv", "study.resolved.toml"] {
+    for f in ["samples.csv", "study.resolved.toml", "values.bin"] {
         assert!(
             read(&merged.join(f)) == read(&single.join(f)),
             "{what}: {f} differs"

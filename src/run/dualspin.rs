@@ -1,6 +1,6 @@
 //! The run spec of the dual-spin energy-sink model.
 
-use super::{LimitState, RunSpec};
+use super::{LimitState, Margin, RunSpec};
 use crate::kernels::common::KernelParams;
 use crate::kernels::energy_sink::{
     EnergySinkConsts, EnergySinkKernel, INVALID_RULES, UNREALIZABLE_RULES, flags,
@@ -71,11 +71,9 @@ pub fn spec(study: &Study) -> RunSpec {
     };
     // FAIL_UNSTABLE includes the neutral samples (Eq. 6 exactly 0, counted apart).
     let eq6 = "unstable (Eq. 6 not satisfied)";
-    let mut limit_states = vec![LimitState::simple(
-        "eq6_unstable",
-        eq6,
-        flags::FAIL_UNSTABLE,
-    )];
+    let mut limit_states = vec![
+        LimitState::simple("eq6_unstable", eq6, flags::FAIL_UNSTABLE).with_margin(Margin::Eq6),
+    ];
     if let Some(t) = study.limit_state().t_max {
         // FAIL_T_MAX is not (0 < T < t_max): Eq. 6 fails (T <= 0 or infinite), or the coning
         // decays too slowly.
@@ -85,7 +83,7 @@ pub fn spec(study: &Study) -> RunSpec {
                 format!("coning does not decay with T < {t} {unit}"),
                 flags::FAIL_T_MAX,
             )
-            .at("T", t)
+            .with_margin(Margin::Rate("T", t))
             .with_parts(&[
                 ("eq6_unstable", eq6.to_string(), flags::FAIL_UNSTABLE),
                 ("t_ge_t_max", format!("stable, but T >= {t} {unit}"), 0),

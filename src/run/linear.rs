@@ -2,7 +2,7 @@
 //! dualspin.md section 3b per sample (kernel `cubic`), the exact small-coning stability, with
 //! the energy-sink results alongside. Cheap enough for very large studies.
 
-use super::{Evaluator, LimitState, RunSpec};
+use super::{Evaluator, LimitState, Margin, RunSpec};
 use crate::engine::Backend;
 use crate::error::GpuError;
 use crate::kernels::Kernel;
@@ -102,11 +102,10 @@ pub fn spec(study: &Study) -> RunSpec {
         },
     ];
     let lin_unstable = "unstable by the linear cubic (Re s >= 0)";
-    base.limit_states = vec![LimitState::simple(
-        "cubic_unstable",
-        lin_unstable,
-        flags::LIN_UNSTABLE,
-    )];
+    base.limit_states = vec![
+        LimitState::simple("cubic_unstable", lin_unstable, flags::LIN_UNSTABLE)
+            .with_margin(Margin::Below("Re_s", 0.0)),
+    ];
     if let Some(t) = study.limit_state().t_max {
         // FAIL_T_LIN is not (0 < T_lin < t_max): T_lin <= 0 or infinite (unstable), NaN
         // (degenerate cubic), or too slow a decay.
@@ -116,6 +115,7 @@ pub fn spec(study: &Study) -> RunSpec {
                 format!("linear coning does not decay with T_lin < {t} {unit}"),
                 flags::FAIL_T_LIN,
             )
+            .with_margin(Margin::Rate("T_lin", t))
             .with_parts(&[
                 (
                     "cubic_unstable",
@@ -135,11 +135,14 @@ pub fn spec(study: &Study) -> RunSpec {
             ]),
         );
     }
-    base.limit_states.push(LimitState::simple(
-        "eq6_unstable",
-        "unstable by Eq. 6 (energy sink)",
-        flags::EQ6_UNSTABLE,
-    ));
+    base.limit_states.push(
+        LimitState::simple(
+            "eq6_unstable",
+            "unstable by Eq. 6 (energy sink)",
+            flags::EQ6_UNSTABLE,
+        )
+        .with_margin(Margin::Eq6),
+    );
     base.counters = vec![
         ("stable (cubic)", flags::STABLE),
         ("degenerate cubic", flags::DEGENERATE),

@@ -9,12 +9,15 @@
 
 mod dualspin;
 mod linear;
+pub mod margin;
 mod penetration;
+pub mod records;
 mod scan;
 pub mod sim;
 pub mod state;
 
 pub use dualspin::kernel as dualspin_kernel;
+pub use margin::Margin;
 
 use crate::engine::{AdapterDescription, Backend, BackendChoice};
 use crate::error::{GpuError, InputError};
@@ -112,10 +115,8 @@ pub struct LimitState {
     /// simple one. A failing sample counts under the first part whose bit it has, and a last
     /// part with bit 0 takes the rest, so the parts' counts add up to the limit state's.
     pub parts: Vec<LimitPart>,
-    /// The output and value at which a sample crosses into failure, where one output decides
-    /// it (`T` at `t_max`; the report draws it as the limit line); `None` for a criterion of
-    /// several outputs (Eq. 6).
-    pub boundary: Option<(&'static str, f64)>,
+    /// Its margin, where the record holds what it needs.
+    pub margin: Option<Margin>,
 }
 
 /// One failure mode of a compound [`LimitState`].
@@ -135,13 +136,13 @@ impl LimitState {
             prose: prose.into(),
             bit,
             parts: Vec::new(),
-            boundary: None,
+            margin: None,
         }
     }
 
-    /// The limit state with failure on the far side of `at` in output `column`.
-    pub fn at(mut self, column: &'static str, at: f64) -> Self {
-        self.boundary = Some((column, at));
+    /// The limit state with this margin.
+    pub fn with_margin(mut self, margin: Margin) -> Self {
+        self.margin = Some(margin);
         self
     }
 
@@ -286,7 +287,8 @@ impl<'a> RunRequest<'a> {
 /// A state of nothing done over `blocks`, shaped for `study`'s statistics.
 pub fn new_state(study: &Study, spec: &RunSpec, blocks: Range<u64>) -> RunState {
     let zeros = Counts::zeros(spec, stat_columns(study, spec).len());
-    RunState::new(Plan::of(study, spec), blocks, zeros)
+    let words = spec.eval.record_words();
+    RunState::new(Plan::of(study, spec), blocks, zeros, words)
 }
 
 /// Run the blocks of `req` in order: replicate 0's rows to the sink, each block's statistics
@@ -363,21 +365,25 @@ pub fn run(study: &Study, spec: &RunSpec, req: RunRequest<'_>) -> Result<RunOutc
         };
         let with_rows = rows.is_some();
         // Host statistics run on the backend's threads too (`--threads` bounds the whole run).
-        let (counts, values) = in_pool(&backend, || {
+        let keep = scan::Keep {
+            values: state.room() > 0,
+            records_from: (state.record_room() > 0).then(|| plan.sample_at(g)),
+        };
+        let (counts, values, kept) = in_pool(&backend, || {
             scan::accumulate(
                 spec_g,
                 at.start,
                 recs,
                 (fused, with_rows),
                 &stat_cols,
-                (zeros.clone(), state.room() > 0),
+                (zeros.clone(), keep),
             )
         });
         if let Some(s) = rows {
             let recs = &*recs;
             in_pool(&backend, || s.block(at.start, recs, words)).map_err(RunError::Write)?;
         }
-        state.push(counts, values);
+        state.push(counts, values, kept.as_ref());
         if let Some(p) = progress.as_deref_mut() {
             p(plan.sample_at(g + 1) - first, total);
         }

@@ -1,6 +1,6 @@
 //! The run spec of the penetration model.
 
-use super::{LimitState, RunSpec};
+use super::{LimitState, Margin, RunSpec};
 use crate::error::{InputError, InputProblem};
 use crate::kernels::common::KernelParams;
 use crate::kernels::penetration::layout::{INVALID_RULES, flags};
@@ -73,7 +73,9 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
     let limit_states = all
         .into_iter()
         .filter(|c| c.0)
-        .map(|(_, id, prose, bit, depth)| LimitState::simple(id, prose, bit).at("q_t", depth))
+        .map(|(_, id, prose, bit, depth)| {
+            LimitState::simple(id, prose, bit).with_margin(Margin::Below("q_t", depth))
+        })
         .collect();
     Ok(RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)?))),

@@ -1,7 +1,8 @@
 //! The statistics of one block of records: its sub-blocks are scanned in parallel (counts,
-//! moments, and the values the quantile store still has room for) and folded in order.
+//! moments, and the values and records the run still has room for) and folded in order.
 
 use super::RunSpec;
+use super::records::Records;
 use super::state::Counts;
 use crate::kernels::Kernel;
 use crate::stats::Moments;
@@ -10,11 +11,21 @@ use crate::stats::Moments;
 /// order, so the results depend on this fixed split only, never on the threads.
 const SUB_BLOCK: usize = 2048;
 
-/// The counts and moments of one sub-block, and its valid values per column (only while the
-/// quantile store has room).
+/// The counts and moments of one sub-block, its valid values per column (only while the
+/// quantile store has room) and its valid records (only while the kept records have room).
 struct Part {
     counts: Counts,
     xs: Vec<Vec<f32>>,
+    records: Option<Records>,
+}
+
+/// What a block's scan keeps beside its counts.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Keep {
+    /// Each statistics column's valid values.
+    pub values: bool,
+    /// The valid samples' records, given the global index of the block's first sample.
+    pub records_from: Option<u64>,
 }
 
 /// [`scan`] as a task compiled for the CPU's vector width (the counting and moments loops
@@ -25,7 +36,7 @@ struct Scan<'a> {
     cols: &'a [u32],
     words: usize,
     stat_cols: &'a [(usize, String)],
-    keep: bool,
+    keep: Keep,
 }
 
 impl crate::lanes::SimdTask for Scan<'_> {
@@ -44,8 +55,8 @@ impl crate::lanes::SimdTask for Scan<'_> {
 }
 
 /// Counts and moments of one sub-block, from its records in columns (`cols[w * n + j]` is word
-/// `w` of sample `start + j`); `keep` also returns its values for the quantiles. Each count is
-/// its own pass over the flag words.
+/// `w` of sample `start + j`); `keep` says what it also returns. Each count is its own pass over
+/// the flag words.
 #[inline(always)]
 fn scan(
     spec: &RunSpec,
@@ -53,7 +64,7 @@ fn scan(
     cols: &[u32],
     words: usize,
     stat_cols: &[(usize, String)],
-    keep: bool,
+    keep: Keep,
 ) -> Part {
     let n = cols.len() / words;
     let flags = &cols[(words - 1) * n..];
@@ -103,6 +114,7 @@ fn scan(
     let mut p = Part {
         counts,
         xs: Vec::new(),
+        records: None,
     };
     // Positions of the valid samples, when some are not: every column's values are gathered
     // from them.
@@ -124,9 +136,23 @@ fn scan(
             &gathered[..]
         };
         p.counts.moments.push(Moments::from_block(x, index_of));
-        if keep {
+        if keep.values {
             p.xs.push(x.to_vec());
         }
+    }
+    if let Some(from) = keep.records_from {
+        let pick = |w: usize| -> Vec<u32> {
+            let column = &cols[w * n..(w + 1) * n];
+            if all_valid {
+                column.to_vec()
+            } else {
+                at.iter().map(|&j| column[j]).collect()
+            }
+        };
+        p.records = Some(Records {
+            index: (0..n_valid).map(|j| index_of(j) - start + from).collect(),
+            words: (0..words).map(pick).collect(),
+        });
     }
     p
 }
@@ -141,8 +167,8 @@ fn count_where(flags: &[u32], pred: impl Fn(u32) -> bool) -> u64 {
     flags.iter().filter(|&&f| pred(f)).count() as u64
 }
 
-/// The counts of the block of records from `start` and, per sub-block, each column's valid
-/// values when `keep`. With `fused`, each sub-block is first computed by that kernel in the
+/// The counts of the block of records from `start` and, as `keep` asks, per sub-block each
+/// column's valid values, and the block's valid records. With `fused`, each sub-block is first computed by that kernel in the
 /// same task, in columns, and written to `recs` only when `records` (a sink needs them);
 /// otherwise `recs` holds the records. The block's counts are the fold of its sub-blocks in
 /// order, from zero.
@@ -152,8 +178,8 @@ pub(super) fn accumulate(
     recs: &mut [u32],
     (fused, records): (Option<&dyn Kernel>, bool),
     stat_cols: &[(usize, String)],
-    (zeros, keep): (Counts, bool),
-) -> (Counts, Vec<Vec<Vec<f32>>>) {
+    (zeros, keep): (Counts, Keep),
+) -> (Counts, Vec<Vec<Vec<f32>>>, Option<Records>) {
     use crate::lanes::{Scratch, columns_to_records, records_to_columns, simd};
     use rayon::prelude::*;
     let words = spec.eval.record_words();
@@ -162,6 +188,10 @@ pub(super) fn accumulate(
         .enumerate()
         .map(|(c, r)| {
             let first = start + (c * SUB_BLOCK) as u64;
+            let keep = Keep {
+                records_from: keep.records_from.map(|g| g + (c * SUB_BLOCK) as u64),
+                ..keep
+            };
             let mut cols = Scratch::take(r.len());
             match fused {
                 Some(k) => {
@@ -185,9 +215,13 @@ pub(super) fn accumulate(
         .collect();
     let mut block = zeros;
     let mut values = Vec::with_capacity(parts.len());
+    let mut records = keep.records_from.map(|_| Records::empty(words));
     for p in parts {
         block.merge(&p.counts);
         values.push(p.xs);
+        if let (Some(all), Some(r)) = (&mut records, &p.records) {
+            all.extend_from(r, r.len());
+        }
     }
-    (block, values)
+    (block, values, records)
 }

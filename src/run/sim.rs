@@ -8,7 +8,7 @@
 //! energy-sink record followed by the columns and flag bits of
 //! `kernels::coning::sim_record`.
 
-use super::{Evaluator, LimitState, RunSpec};
+use super::{Evaluator, LimitState, Margin, RunSpec};
 use crate::engine::Backend;
 use crate::engine::trajectory::{GpuRunOptions, run_cpu, run_gpu};
 use crate::error::GpuError;
@@ -219,7 +219,10 @@ pub fn spec(study: &Study) -> RunSpec {
         ],
     );
     let grows = "coning grows (simulated T* < 0 or diverged)";
-    base.limit_states = vec![LimitState::simple("sim_grows", grows, flags::SIM_GROWS)];
+    base.limit_states = vec![
+        LimitState::simple("sim_grows", grows, flags::SIM_GROWS)
+            .with_margin(Margin::Rate("T_fit", f64::INFINITY)),
+    ];
     if let Some(t) = study.limit_state().t_max {
         // FAIL_T_STAR is not (0 < T*_fit < t_max): the coning grows, T* could not be measured
         // (NaN), or the decay is too slow.
@@ -229,7 +232,7 @@ pub fn spec(study: &Study) -> RunSpec {
                 format!("simulated coning does not decay with T* < {t} {unit}"),
                 flags::FAIL_T_STAR,
             )
-            .at("T_fit", t)
+            .with_margin(Margin::Rate("T_fit", t))
             .with_parts(&[
                 ("sim_grows", grows.to_string(), flags::SIM_GROWS),
                 (
@@ -245,16 +248,22 @@ pub fn spec(study: &Study) -> RunSpec {
             ]),
         );
     }
-    base.limit_states.push(LimitState::simple(
-        "eq6_unstable",
-        "unstable by Eq. 6 (energy sink)",
-        es::flags::FAIL_UNSTABLE,
-    ));
-    base.limit_states.push(LimitState::simple(
-        "cubic_unstable",
-        "unstable by the linear cubic",
-        flags::LIN_UNSTABLE,
-    ));
+    base.limit_states.push(
+        LimitState::simple(
+            "eq6_unstable",
+            "unstable by Eq. 6 (energy sink)",
+            es::flags::FAIL_UNSTABLE,
+        )
+        .with_margin(Margin::Eq6),
+    );
+    base.limit_states.push(
+        LimitState::simple(
+            "cubic_unstable",
+            "unstable by the linear cubic",
+            flags::LIN_UNSTABLE,
+        )
+        .with_margin(Margin::Below("Re_s", 0.0)),
+    );
     base.counters = vec![
         ("stable (Eq. 6)", es::flags::STABLE),
         ("neutral (Eq. 6)", es::flags::NEUTRAL),

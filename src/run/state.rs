@@ -3,6 +3,7 @@
 //! run's totals are the fold of its blocks in index order, so they depend on the blocks only,
 //! never on where a run was stopped, resumed or split.
 
+use super::records::{RECORD_CAP, Records};
 use super::{QUANTILE_CAP, RunSpec};
 use crate::report::summary::StopReason;
 use crate::stats::{Moments, QuantileStore};
@@ -159,23 +160,25 @@ impl Counts {
 }
 
 /// One finished block: its counts (the per-block history) and how many values it gave the
-/// quantile store.
+/// quantile store and records the kept records.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BlockRecord {
     /// Its global index in the [`Plan`].
     pub block: u64,
     pub counts: Counts,
     pub kept: u64,
+    pub records: u64,
 }
 
 /// The state of a run over a range of blocks: its finished blocks in order, the values kept for
-/// the quantiles (the first [`QUANTILE_CAP`] valid samples of the range), and the folds of the
-/// blocks (the whole range and each replicate).
+/// the quantiles (the first [`QUANTILE_CAP`] valid samples of the range), the records of the
+/// first [`RECORD_CAP`], and the folds of the blocks (the whole range and each replicate).
 pub struct RunState {
     pub plan: Plan,
     pub range: Range<u64>,
     blocks: Vec<BlockRecord>,
     values: Vec<QuantileStore>,
+    records: Records,
     total: Counts,
     replicates: Vec<(u32, Counts)>,
     zeros: Counts,
@@ -184,8 +187,8 @@ pub struct RunState {
 }
 
 impl RunState {
-    /// Nothing done yet over `range`.
-    pub fn new(plan: Plan, range: Range<u64>, zeros: Counts) -> Self {
+    /// Nothing done yet over `range`, with records of `words` words.
+    pub fn new(plan: Plan, range: Range<u64>, zeros: Counts, words: usize) -> Self {
         Self {
             plan,
             range,
@@ -193,6 +196,7 @@ impl RunState {
             values: (0..zeros.moments.len())
                 .map(|_| QuantileStore::default())
                 .collect(),
+            records: Records::empty(words),
             total: zeros.clone(),
             replicates: Vec::new(),
             zeros,
@@ -215,8 +219,14 @@ impl RunState {
         QUANTILE_CAP.saturating_sub(self.values.first().map_or(0, QuantileStore::len))
     }
 
-    /// Add the next block: its counts and, per sub-block, each column's valid values.
-    pub fn push(&mut self, counts: Counts, values: Vec<Vec<Vec<f32>>>) {
+    /// Room left in the kept records.
+    pub fn record_room(&self) -> usize {
+        RECORD_CAP.saturating_sub(self.records.len())
+    }
+
+    /// Add the next block: its counts, per sub-block each column's valid values, and its valid
+    /// records (if there is room for them).
+    pub fn push(&mut self, counts: Counts, values: Vec<Vec<Vec<f32>>>, records: Option<&Records>) {
         let before = self.values.first().map_or(0, QuantileStore::len);
         for part in values {
             for (store, x) in self.values.iter_mut().zip(part) {
@@ -224,21 +234,25 @@ impl RunState {
             }
         }
         let kept = self.values.first().map_or(0, QuantileStore::len) - before;
+        let room = self.record_room();
+        let taken = records.map_or(0, |r| self.records.extend_from(r, room));
         let block = self.next_block();
         self.fold(block, &counts);
         self.blocks.push(BlockRecord {
             block,
             counts,
             kept: kept as u64,
+            records: taken as u64,
         });
     }
 
-    /// This new state with `blocks` (in order from `range.start`) and each column's kept
-    /// values read back.
+    /// This new state with `blocks` (in order from `range.start`), each column's kept values
+    /// and the kept records read back.
     pub fn restore(
         mut self,
         blocks: Vec<BlockRecord>,
         values: Vec<Vec<f32>>,
+        records: Records,
         stopped: Option<StopReason>,
     ) -> Self {
         for b in &blocks {
@@ -246,6 +260,7 @@ impl RunState {
         }
         self.blocks = blocks;
         self.values = values.into_iter().map(QuantileStore::from_values).collect();
+        self.records = records;
         self.stopped = stopped;
         self
     }
@@ -275,6 +290,11 @@ impl RunState {
     /// Each column's kept values.
     pub fn values(&self) -> &[QuantileStore] {
         &self.values
+    }
+
+    /// The kept records, in sample order.
+    pub fn records(&self) -> &Records {
+        &self.records
     }
 
     /// The fold of every finished block.

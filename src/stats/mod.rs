@@ -9,6 +9,7 @@
 //! * [`moments`]: mergeable count / mean / standard deviation / extremes,
 //!   with NaN and infinities counted apart;
 //! * [`quantile`]: exact type-7 sample quantiles;
+//! * [`rank`]: rank correlation (Spearman, PRCC) with Fisher-z intervals;
 //! * [`replicates`]: the Student t interval over the replicates of a
 //!   randomized design;
 //! * [`proportion`]: Wilson and Clopper-Pearson intervals and the exact
@@ -18,6 +19,7 @@
 pub mod moments;
 pub mod proportion;
 pub mod quantile;
+pub mod rank;
 pub mod replicates;
 
 pub use moments::Moments;

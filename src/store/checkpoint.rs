@@ -3,13 +3,15 @@
 //! the end; own code rather than a serialization crate because every float must come back with
 //! its bits. A run writes it at its checkpoints and when it ends; a resume and a merge read it.
 //!
-//! values.bin holds the values kept for the quantiles, appended block by block as the blocks
-//! finish (each block's kept values, column after column, f32): up to 4 MiB a column that
-//! would otherwise be rewritten at every checkpoint. Only its first bytes up to the length a
-//! checkpoint records count.
+//! values.bin holds the values kept for the quantiles and the kept records, appended block by
+//! block as the blocks finish (each block's kept values, column after column, f32; then its
+//! kept records' indexes, u64, and their words, word after word, u32): up to 4 MiB a column
+//! that would otherwise be rewritten at every checkpoint. Only its first bytes up to the
+//! length a checkpoint records count.
 
 use crate::engine::AdapterDescription;
 use crate::report::summary::StopReason;
+use crate::run::records::Records;
 use crate::run::state::BlockRecord;
 use crate::run::{BackendInfo, Counts, RunState};
 use crate::stats::Moments;
@@ -22,7 +24,7 @@ pub const STATE_FILE: &str = "state.bin";
 /// The kept values' file name in a run folder.
 pub const VALUES_FILE: &str = "values.bin";
 
-const MAGIC: &[u8; 8] = b"DSPSTAT1";
+const MAGIC: &[u8; 8] = b"DSPSTAT2";
 
 /// A state read back.
 pub struct Saved {
@@ -73,6 +75,7 @@ pub fn encode(
     for b in state.blocks() {
         w.u64(b.block);
         w.u64(b.kept);
+        w.u64(b.records);
         w.counts(&b.counts);
     }
     w.u64(state.values().len() as u64);
@@ -130,6 +133,7 @@ pub fn decode(bytes: &[u8], values: &[u8], fresh: RunState) -> Result<Saved, Str
     for i in 0..n {
         let block = r.u64()?;
         let kept = r.u64()?;
+        let records = r.u64()?;
         let counts = r.counts()?;
         if block != fresh.range.start + i || !counts.same_shape(fresh.zeros()) {
             return Err(format!("block {block} does not fit the study"));
@@ -138,32 +142,38 @@ pub fn decode(bytes: &[u8], values: &[u8], fresh: RunState) -> Result<Saved, Str
             block,
             counts,
             kept,
+            records,
         });
     }
     if r.u64()? != fresh.values().len() as u64 {
         return Err("its columns are not the study's".into());
     }
-    let values = read_values(values, values_bytes, &blocks, fresh.values().len())?;
+    let columns = (fresh.values().len(), fresh.records().words.len());
+    let (values, records) = read_values(values, values_bytes, &blocks, columns)?;
     if !r.bytes.is_empty() {
         return Err("it has bytes past its end".into());
     }
     Ok(Saved {
-        state: fresh.restore(blocks, values, stopped),
+        state: fresh.restore(blocks, values, records, stopped),
         csv_bytes,
         values_bytes,
         backend: BackendInfo { kind, adapter },
     })
 }
 
-/// Each column's kept values from the first `len` bytes of values.bin, block by block.
+/// Each column's kept values and the kept records from the first `len` bytes of values.bin,
+/// block by block; `columns`: (statistics columns, record words).
 fn read_values(
     bytes: &[u8],
     len: u64,
     blocks: &[BlockRecord],
-    columns: usize,
-) -> Result<Vec<Vec<f32>>, String> {
+    (columns, words): (usize, usize),
+) -> Result<(Vec<Vec<f32>>, Records), String> {
     let len = usize::try_from(len).map_err(|_| "a bad length")?;
-    let want: usize = blocks.iter().map(|b| b.kept as usize * 4 * columns).sum();
+    let want: usize = blocks
+        .iter()
+        .map(|b| 4 * (b.kept as usize * columns + b.records as usize * (2 + words)))
+        .sum();
     if bytes.len() < len || want != len {
         return Err(format!(
             "needs {want} bytes of {VALUES_FILE}, which has {} ({len} checkpointed)",
@@ -171,18 +181,35 @@ fn read_values(
         ));
     }
     let mut values = vec![Vec::new(); columns];
-    let mut floats = bytes[..len]
-        .chunks_exact(4)
-        .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")));
+    let mut records = Records::empty(words);
+    let mut rest = &bytes[..len];
+    let mut take = |n: usize| {
+        let (head, tail) = rest.split_at(n);
+        rest = tail;
+        head
+    };
+    let word = |c: &[u8]| u32::from_le_bytes(c.try_into().expect("4 bytes"));
     for b in blocks {
+        let (kept, n) = (b.kept as usize, b.records as usize);
         for v in &mut values {
-            v.extend(floats.by_ref().take(b.kept as usize));
+            v.extend(
+                take(4 * kept)
+                    .chunks_exact(4)
+                    .map(|c| f32::from_bits(word(c))),
+            );
+        }
+        let index = take(8 * n).chunks_exact(8);
+        records
+            .index
+            .extend(index.map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes"))));
+        for w in &mut records.words {
+            w.extend(take(4 * n).chunks_exact(4).map(word));
         }
     }
-    Ok(values)
+    Ok((values, records))
 }
 
-/// Every value `state` kept, in values.bin's layout.
+/// Every value and record `state` kept, in values.bin's layout.
 fn all_values(state: &RunState) -> Vec<u8> {
     let columns: Vec<Vec<f32>> = state
         .values()
@@ -190,13 +217,28 @@ fn all_values(state: &RunState) -> Vec<u8> {
         .map(|v| v.values().collect())
         .collect();
     let mut out = Vec::new();
-    let mut at = 0;
+    let (mut at, mut record) = (0, 0);
     for b in state.blocks() {
         let kept = b.kept as usize;
         for c in &columns {
             out.extend_from_slice(&le_bytes(&c[at..at + kept]));
         }
         at += kept;
+        let n = b.records as usize;
+        out.extend_from_slice(&records_bytes(&state.records().slice(record, n)));
+        record += n;
+    }
+    out
+}
+
+/// Records in values.bin's layout: indexes, then word after word.
+fn records_bytes(r: &Records) -> Vec<u8> {
+    let mut out = Vec::with_capacity(8 * r.len() + 4 * r.len() * r.words.len());
+    for i in &r.index {
+        out.extend_from_slice(&i.to_le_bytes());
+    }
+    for w in &r.words {
+        out.extend_from_slice(&le_bytes(bytemuck::cast_slice(w)));
     }
     out
 }
@@ -283,6 +325,11 @@ impl ValuesFile {
                 bytes.extend_from_slice(&le_bytes(values));
             }
             self.send(bytes)?;
+        }
+        let records = state.records();
+        let n = b.records as usize;
+        if n > 0 {
+            self.send(records_bytes(&records.slice(records.len() - n, n)))?;
         }
         Ok(())
     }
@@ -466,6 +513,12 @@ mod tests {
                 .collect()
         };
         assert_eq!(kept(&back.state), kept(state), "the kept values");
+        assert_eq!(back.state.records(), state.records(), "the kept records");
+        assert!(
+            state.records().len() == crate::run::records::RECORD_CAP,
+            "the records of {} valid samples",
+            state.records().len()
+        );
         assert_eq!(
             back.state.stopped,
             Some(StopReason::SampleCeiling),

@@ -192,15 +192,17 @@ pub fn fold(study: &Study, spec: &RunSpec, shards: &[Shard]) -> anyhow::Result<M
             .iter()
             .map(|v| v.values().collect())
             .collect();
-        let mut offset = 0usize;
+        let (mut offset, mut record) = (0usize, 0usize);
         for b in state.blocks() {
-            let kept = b.kept as usize;
+            let (kept, records) = (b.kept as usize, b.records as usize);
             let part = values
                 .iter()
                 .map(|v| v[offset..offset + kept].to_vec())
                 .collect();
             offset += kept;
-            merged.push(b.counts.clone(), vec![part]);
+            let block_records = state.records().slice(record, records);
+            record += records;
+            merged.push(b.counts.clone(), vec![part], Some(&block_records));
             if plan.block(b.block).replicate == 0 {
                 taken += b.counts.n;
             }

@@ -35,6 +35,16 @@ pub struct Correlation {
 }
 
 impl Correlation {
+    /// The pairs as `(slot a, slot b, coefficient)`, `a < b`, in slot order.
+    pub fn pairs(&self) -> &[(usize, usize, f64)] {
+        &self.pairs
+    }
+
+    /// Whether the coefficients are Spearman's (else Pearson's of the normal scores).
+    pub fn is_spearman(&self) -> bool {
+        self.method == Method::Spearman
+    }
+
     /// The copula that draws the correlated inputs.
     pub fn copula(&self) -> &Copula {
         &self.copula
