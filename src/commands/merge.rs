@@ -59,7 +59,9 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<i32> {
         &store.dir().join("report.html"),
         &super::report::Content {
             summary: &summary,
+            study: &study,
             study_toml: &resolved,
+            dir: store.dir(),
             spec: &spec,
             state: &merged.state,
             phase: Phase::Complete.name(),

@@ -2,12 +2,13 @@
 //! merge writes as it ends (report.html, report.md and report.md's figures).
 
 use crate::cli::ReportArgs;
-use crate::report::reliability::{HistoryPoint, ReportInput, build};
+use crate::report::reliability::{HistoryPoint, Kept, KeptLimit, ReportInput, build};
 use crate::report::summary::{RunRecord, Summary};
 use crate::run::{RunSpec, RunState, summarize};
 use crate::store::FIGURES_DIR;
 use crate::store::merge::read_run;
 use crate::store::output::write_atomic;
+use crate::study::Study;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -36,7 +37,9 @@ pub fn rebuild(dir: &Path, html: &Path) -> anyhow::Result<Vec<PathBuf>> {
         html,
         &Content {
             summary: &summary,
+            study: &run.study,
             study_toml: &run.study_text,
+            dir,
             spec: &run.spec,
             state: &run.state,
             phase: phase.name(),
@@ -63,7 +66,10 @@ fn recorded_run(dir: &Path) -> Option<RunRecord> {
 /// What a report is built from.
 pub struct Content<'a> {
     pub summary: &'a Summary,
+    pub study: &'a Study,
     pub study_toml: &'a str,
+    /// The run folder.
+    pub dir: &'a Path,
     pub spec: &'a RunSpec,
     pub state: &'a RunState,
     pub phase: &'a str,
@@ -83,14 +89,21 @@ pub fn write_report(html: &Path, c: &Content) -> anyhow::Result<Vec<PathBuf>> {
         .spec
         .limit_states
         .iter()
-        .filter_map(|l| l.boundary.map(|(col, at)| (l.id.into(), col.into(), at)))
+        .filter_map(|l| {
+            let (col, at) = l.margin?.boundary()?;
+            Some((l.id.into(), col.into(), at))
+        })
         .collect();
+    let kept = kept(c.spec, c.state);
     let report = build(&ReportInput {
         summary: c.summary,
         study_toml: c.study_toml,
         history: &history,
         values: &values,
         boundaries: &boundaries,
+        kept: &kept,
+        study: c.study,
+        run_dir: &c.dir.display().to_string(),
         phase: c.phase,
         // Set by whoever builds (`DISPERSION_BUILD_COMMIT=$(git rev-parse HEAD) cargo build`):
         // a build script reading git would rebuild the crate at every commit.
@@ -107,6 +120,40 @@ pub fn write_report(html: &Path, c: &Content) -> anyhow::Result<Vec<PathBuf>> {
     write_atomic(&md, report.markdown.as_bytes())?;
     write_atomic(html, report.html.as_bytes())?;
     Ok(vec![html.to_path_buf(), md])
+}
+
+/// The records `state` kept, with each limit state's failures and margin over them.
+fn kept<'a>(spec: &'a RunSpec, state: &'a RunState) -> Kept<'a> {
+    let r = state.records();
+    let columns: Vec<(&str, &[f32])> = spec
+        .columns
+        .floats
+        .iter()
+        .map(|&(w, name)| (name, r.floats(w)))
+        .collect();
+    let flags = r.words.last().map_or(&[][..], Vec::as_slice);
+    let value = |j: usize, name: &str| {
+        columns
+            .iter()
+            .find(|c| c.0 == name)
+            .map(|c| f64::from(c.1[j]))
+    };
+    let limits = spec
+        .limit_states
+        .iter()
+        .map(|l| KeptLimit {
+            failed: flags.iter().map(|&f| f & l.bit != 0).collect(),
+            margin: l.margin.and_then(|m| {
+                let v: Option<Vec<f64>> = (0..r.len()).map(|j| m.of(|n| value(j, n))).collect();
+                Some((m.describe(), v?))
+            }),
+        })
+        .collect();
+    Kept {
+        index: &r.index,
+        columns,
+        limits,
+    }
 }
 
 /// The running counts after each block.

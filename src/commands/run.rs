@@ -159,7 +159,9 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<Executed> {
             &store.dir().join("report.html"),
             &super::report::Content {
                 summary: &outcome.summary,
+                study: &study,
                 study_toml: &study.resolved_toml(),
+                dir: store.dir(),
                 spec: &spec,
                 state: &outcome.state,
                 phase: phase.name(),

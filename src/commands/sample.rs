@@ -54,15 +54,7 @@ pub fn sample_command(args: &SampleArgs) -> anyhow::Result<i32> {
                 .find(|c| c.1 == name)
                 .map(|c| f32::from_bits(record[c.0]))
         };
-        let mut line = String::from("dispersion simulate dualspin");
-        for name in [
-            "alpha", "beta1", "beta2", "rho", "r", "sigma", "eta", "gamma",
-        ] {
-            if let Some(v) = value(name) {
-                line.push_str(&format!(" --{name} "));
-                crate::report::push_f32(&mut line, v);
-            }
-        }
+        let line = crate::report::simulate_line(value);
         writeln!(stdout, "# trajectory: {line}")?;
     }
     Ok(0)

@@ -200,6 +200,14 @@ fn fmt_beta1(beta1: f64) -> String {
 /// [`PlotError`] if an axis rejects the grid's ranges (which [`ChartGrid::new`] has already
 /// checked the same way).
 pub fn chart_svg(grid: &ChartGrid) -> Result<String, PlotError> {
+    Ok(chart_plot(grid)?.render())
+}
+
+/// The stability chart as a plot, for more layers on top (the report's sample cloud).
+///
+/// # Errors
+/// As [`chart_svg`].
+pub fn chart_plot(grid: &ChartGrid) -> Result<Plot, PlotError> {
     let (alpha, rho) = (grid.alpha_range(), grid.rho_range());
     let title = format!(
         "Stability chart, β₁ = {} (Eq. 6, r = 0 and r = 1)",
@@ -241,7 +249,7 @@ pub fn chart_svg(grid: &ChartGrid) -> Result<String, PlotError> {
         };
         plot.text(site.alpha, site.rho, region_label(site.region), style);
     }
-    Ok(plot.render())
+    Ok(plot)
 }
 
 /// The grid as CSV with header `alpha,rho,type` (type as its integer code 0-4); floats in Rust's

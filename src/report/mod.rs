@@ -18,6 +18,21 @@ pub fn push_f32(line: &mut String, v: f32) {
     line.push_str(ryu::Buffer::new().format(v));
 }
 
+/// The `dispersion simulate dualspin` line of a dual-spin sample whose record `value` reads by
+/// column name: the groups it draws its trajectory from, each as its f32 prints.
+pub fn simulate_line(value: impl Fn(&str) -> Option<f32>) -> String {
+    let mut line = String::from("dispersion simulate dualspin");
+    for name in [
+        "alpha", "beta1", "beta2", "rho", "r", "sigma", "eta", "gamma",
+    ] {
+        if let Some(v) = value(name) {
+            line.push_str(&format!(" --{name} "));
+            push_f32(&mut line, v);
+        }
+    }
+    line
+}
+
 /// The word for a status in outputs.
 pub fn status_name(s: Status) -> &'static str {
     match s {

@@ -15,10 +15,13 @@ pub enum Block {
     /// A paragraph set apart: the verdict's sentences and the banner of a partial run.
     Callout(String),
     Table(Table),
+    /// Small tables side by side, each under its heading.
+    Tables(Vec<(String, Table)>),
     /// Several figures side by side (one per row on paper).
     Figures(Vec<Figure>),
-    /// Text shown verbatim (the study file).
-    Verbatim(String),
+    /// Text shown verbatim, in a language Markdown names (`toml` for the study file, `sh` for
+    /// commands).
+    Verbatim(&'static str, String),
 }
 
 /// A table; each cell has its text and, for a number, the value it prints (the HTML keeps it

@@ -22,6 +22,12 @@ pub fn markdown(title: &str, banner: Option<&str>, sections: &[Section]) -> Stri
                     let _ = writeln!(s, "> {t}\n");
                 }
                 Block::Table(t) => table(&mut s, t),
+                Block::Tables(ts) => {
+                    for (head, t) in ts {
+                        let _ = writeln!(s, "{head}\n");
+                        table(&mut s, t);
+                    }
+                }
                 Block::Figures(figs) => {
                     for f in figs {
                         figure_no += 1;
@@ -32,8 +38,8 @@ pub fn markdown(title: &str, banner: Option<&str>, sections: &[Section]) -> Stri
                         );
                     }
                 }
-                Block::Verbatim(t) => {
-                    let _ = writeln!(s, "```toml\n{}\n```\n", t.trim_end());
+                Block::Verbatim(lang, t) => {
+                    let _ = writeln!(s, "```{lang}\n{}\n```\n", t.trim_end());
                 }
             }
         }

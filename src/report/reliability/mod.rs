@@ -1,17 +1,23 @@
-//! The reliability report of a run: its verdict, convergence, outputs and provenance as one
-//! self-contained HTML page (inline SVG and CSS, no script, print CSS) and as Markdown with the
-//! figures as SVG files beside it. Built from plain data that the command layer reads from a
-//! run folder (or holds at the end of a run); the numbers are the summary's.
+//! The reliability report of a run: its verdict, convergence, inputs, outputs, sensitivity,
+//! worst and boundary cases, model views and provenance as one self-contained HTML page (inline
+//! SVG and CSS, no script, print CSS) and as Markdown with the figures as SVG files beside it.
+//! Built from plain data that the command layer reads from a run folder (or holds at the end of
+//! a run); the numbers are the summary's.
 
+mod cases;
 mod convergence;
 mod doc;
+mod inputs;
 mod markdown;
 mod outputs;
 mod page;
 mod provenance;
+mod sensitivity;
 mod verdict;
+mod views;
 
 use crate::report::summary::Summary;
+use crate::study::Study;
 
 /// Everything a report shows.
 pub struct ReportInput<'a> {
@@ -24,10 +30,50 @@ pub struct ReportInput<'a> {
     pub values: &'a [Vec<f32>],
     /// Limit lines: (limit state id, output, value at the boundary).
     pub boundaries: &'a [(String, String, f64)],
+    /// The records kept of the first valid samples.
+    pub kept: &'a Kept<'a>,
+    /// The study, for its inputs as specified and its model.
+    pub study: &'a Study,
+    /// The run folder, as `dispersion sample` takes it.
+    pub run_dir: &'a str,
     /// The run folder's phase (`complete`, `interrupted`, ...).
     pub phase: &'a str,
     /// The build's commit (`unknown` outside a git checkout).
     pub build_commit: &'a str,
+}
+
+/// The records a run kept of its first valid samples, in columns.
+pub struct Kept<'a> {
+    /// Global sample indexes (below `summary.samples`: samples.csv's index).
+    pub index: &'a [u64],
+    /// Every float column of the records, inputs first: name and values.
+    pub columns: Vec<(&'a str, &'a [f32])>,
+    /// Each limit state's failures and margin, in the summary's order.
+    pub limits: Vec<KeptLimit>,
+}
+
+/// One limit state over the kept records.
+pub struct KeptLimit {
+    pub failed: Vec<bool>,
+    /// The margin's formula and values (negative in failure), where the limit state has one.
+    pub margin: Option<(String, Vec<f64>)>,
+}
+
+impl Kept<'_> {
+    /// The values of column `name`.
+    pub fn column(&self, name: &str) -> Option<&[f32]> {
+        self.columns.iter().find(|c| c.0 == name).map(|c| c.1)
+    }
+
+    /// The inputs of `study` that vary, with their kept values.
+    pub fn dispersed<'s>(&self, study: &'s Study) -> Vec<(&'s crate::study::Input, &[f32])> {
+        study
+            .inputs()
+            .iter()
+            .filter(|i| !i.dist.is_fixed())
+            .filter_map(|i| self.column(i.name).map(|v| (i, v)))
+            .collect()
+    }
 }
 
 /// The counts of a run after one more block.
@@ -52,7 +98,11 @@ pub fn build(input: &ReportInput) -> Report {
     let sections = vec![
         verdict::section(input),
         convergence::section(input),
+        inputs::section(input),
         outputs::section(input),
+        sensitivity::section(input),
+        cases::section(input),
+        views::section(input),
         provenance::section(input),
     ];
     let title = format!("Reliability report: {}", input.summary.study);

@@ -17,7 +17,11 @@ table { border-collapse: collapse; margin: 1em 0; font-size: .9em; }
 th, td { border: 1px solid #bbb; padding: .25em .5em; text-align: left; vertical-align: top; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 th { background: #f0f0f0; }
-.figures { display: grid; grid-template-columns: repeat(auto-fit, minmax(420px, 1fr)); gap: 1em; }
+.table { overflow-x: auto; }
+.tables { display: grid; grid-template-columns: repeat(auto-fill, minmax(520px, 1fr)); gap: 0 1.5em; }
+.tables table { font-size: .8em; }
+.tables p { margin: .6em 0 0; font-weight: bold; font-size: .9em; }
+.figures { display: grid; grid-template-columns: repeat(auto-fill, minmax(420px, 1fr)); gap: 1em; }
 figure { margin: 0; break-inside: avoid; }
 figure svg { width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: .9em; color: #333; }
@@ -27,7 +31,8 @@ pre { background: #f7f7f7; border: 1px solid #ddd; padding: .8em; overflow-x: au
   nav { display: none; }
   section { break-before: page; }
   section:first-of-type { break-before: auto; }
-  .figures { display: block; }
+  .figures, .tables { display: block; }
+  .table { overflow: visible; }
   figure { margin-bottom: 1em; }
   pre { white-space: pre-wrap; }
 }
@@ -74,6 +79,15 @@ pub fn html(title: &str, banner: Option<&str>, sections: &[Section]) -> String {
                     let _ = writeln!(s, "<p class=\"callout\">{}</p>", escape(t));
                 }
                 Block::Table(t) => table(&mut s, t),
+                Block::Tables(ts) => {
+                    s.push_str("<div class=\"tables\">\n");
+                    for (head, t) in ts {
+                        let _ = writeln!(s, "<div><p>{}</p>", escape(head));
+                        table(&mut s, t);
+                        s.push_str("</div>\n");
+                    }
+                    s.push_str("</div>\n");
+                }
                 Block::Figures(figs) => {
                     s.push_str("<div class=\"figures\">\n");
                     for f in figs {
@@ -82,7 +96,7 @@ pub fn html(title: &str, banner: Option<&str>, sections: &[Section]) -> String {
                     }
                     s.push_str("</div>\n");
                 }
-                Block::Verbatim(t) => {
+                Block::Verbatim(_, t) => {
                     let _ = writeln!(s, "<pre>{}</pre>", escape(t));
                 }
             }
@@ -94,7 +108,7 @@ pub fn html(title: &str, banner: Option<&str>, sections: &[Section]) -> String {
 }
 
 fn table(s: &mut String, t: &Table) {
-    s.push_str("<table>\n");
+    s.push_str("<div class=\"table\"><table>\n");
     if t.head.iter().any(|h| !h.is_empty()) {
         s.push_str("<thead><tr>");
         for h in &t.head {
@@ -121,7 +135,7 @@ fn table(s: &mut String, t: &Table) {
         }
         s.push_str("</tr>\n");
     }
-    s.push_str("</tbody>\n</table>\n");
+    s.push_str("</tbody>\n</table></div>\n");
 }
 
 /// A figure with its SVG inline: the XML declaration dropped, the clip path's id made unique

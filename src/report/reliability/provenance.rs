@@ -86,7 +86,7 @@ pub fn section(input: &ReportInput) -> Section {
          it that decides the results):"
             .into(),
     ));
-    blocks.push(Block::Verbatim(input.study_toml.to_string()));
+    blocks.push(Block::Verbatim("toml", input.study_toml.to_string()));
     Section {
         id: "provenance",
         title: "Provenance".into(),

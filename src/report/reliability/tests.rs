@@ -1,4 +1,4 @@
-use super::{HistoryPoint, ReportInput, build};
+use super::{HistoryPoint, Kept, KeptLimit, ReportInput, build};
 use crate::engine::AdapterDescription;
 use crate::report::summary::*;
 use crate::stats::{Moments, QuantileStore};
@@ -59,6 +59,20 @@ fn summary(interrupted: bool) -> (Summary, Vec<f32>) {
 }
 
 fn report_of(summary: &Summary, values: &[f32], phase: &str) -> super::Report {
+    let kept = Kept {
+        index: &[],
+        columns: Vec::new(),
+        limits: Vec::new(),
+    };
+    report_with(summary, values, phase, &kept)
+}
+
+fn default_study() -> crate::study::Study {
+    use crate::study::{DEFAULT_STUDY, Overrides, parse};
+    parse(DEFAULT_STUDY, "default", &Overrides::default()).expect("the default study")
+}
+
+fn report_with(summary: &Summary, values: &[f32], phase: &str, kept: &Kept) -> super::Report {
     let history: Vec<HistoryPoint> = (1..=4)
         .map(|b| HistoryPoint {
             samples: 250 * b,
@@ -72,6 +86,9 @@ fn report_of(summary: &Summary, values: &[f32], phase: &str) -> super::Report {
         history: &history,
         values: &[values.to_vec()],
         boundaries: &[("x_max".into(), "x".into(), 900.0)],
+        kept,
+        study: &default_study(),
+        run_dir: "out dir",
         phase,
         build_commit: "abc123",
     })
@@ -162,4 +179,64 @@ fn the_markdown_holds_the_pages_tables() {
         .count();
     // The HTML's key-value table of provenance has no header row; Markdown needs one.
     assert_eq!(md_rows, html_rows + 1, "one Markdown row per HTML row");
+}
+
+/// Kept records of the 1000 samples: input `k` rises with `x`, input `c` is noise; limit state
+/// `x > 900` with margin `900 - x`.
+#[test]
+fn sensitivity_and_cases_come_from_the_kept_records() {
+    let (s, values) = summary(false);
+    let index: Vec<u64> = (0..1000).collect();
+    let k: Vec<f32> = values.iter().map(|x| 1e5 + x).collect();
+    let c: Vec<f32> = (0..1000u32)
+        .map(|i| (i.wrapping_mul(2_654_435_761) >> 8) as f32)
+        .collect();
+    let kept = Kept {
+        index: &index,
+        columns: vec![("k", &k), ("c", &c), ("x", &values)],
+        limits: vec![KeptLimit {
+            failed: values.iter().map(|&x| x > 900.0).collect(),
+            margin: Some((
+                "900 - x".into(),
+                values.iter().map(|&x| 900.0 - f64::from(x)).collect(),
+            )),
+        }],
+    };
+    let r = report_with(&s, &values, "complete", &kept);
+    let section = |id: &str, next: &str| {
+        let from = r.html.find(&format!("id=\"{id}\"")).expect("the section");
+        &r.html[from..from
+            + r.html[from..]
+                .find(&format!("id=\"{next}\""))
+                .expect("next")]
+    };
+    let sens = section("sensitivity", "cases");
+    // k is a monotone function of x: Spearman 1 exactly, -1 with the margin; the inputs' ranks
+    // determine the output's, so there is no PRCC.
+    assert!(
+        sens.contains("data-value=\"-1.0\"") && sens.contains("data-value=\"1.0\""),
+        "rank correlation of k with the margin and with x"
+    );
+    assert!(
+        sens.contains("undefined (the inputs determine it)"),
+        "no PRCC of a quantity the inputs determine"
+    );
+    let md = &r.markdown;
+    let at = |needle: &str| md.find(needle).unwrap_or_else(|| panic!("{needle}"));
+    // Nearest: x = 900 (margin 0) first; most extreme: x = 1000 (margin -100) first.
+    assert!(
+        at("dispersion sample 'out dir' --index 899")
+            < at("dispersion sample 'out dir' --index 999"),
+        "nearest the boundary before most extreme"
+    );
+    assert!(
+        r.figures
+            .iter()
+            .any(|f| f.0 == "sensitivity_margin_of_x_max.svg"),
+        "a bar chart of the margin's sensitivity"
+    );
+    assert!(
+        r.figures.iter().any(|f| f.0 == "input_k.svg"),
+        "the input's histogram"
+    );
 }

@@ -44,6 +44,8 @@ pub struct Axis {
     pub(super) lo: f64,
     hi: f64,
     scale: Scale,
+    /// Category names at 0, 1, ... in place of numeric ticks (a bar chart's axis).
+    labels: Vec<String>,
 }
 
 impl Axis {
@@ -64,7 +66,18 @@ impl Axis {
             lo,
             hi,
             scale: Scale::Linear,
+            labels: Vec::new(),
         })
+    }
+
+    /// An axis of categories, `names[i]` at `i`, each with room of 1.
+    ///
+    /// # Errors
+    /// [`PlotError::Range`] without a name.
+    pub fn categories(label: &str, names: &[String]) -> Result<Self, PlotError> {
+        let mut axis = Self::linear(label, -0.5, names.len() as f64 - 0.5)?;
+        axis.labels = names.to_vec();
+        Ok(axis)
     }
 
     /// A base-10 logarithmic axis over `[lo, hi]`.
@@ -84,6 +97,7 @@ impl Axis {
             lo,
             hi,
             scale: Scale::Log10,
+            labels: Vec::new(),
         })
     }
 
@@ -97,6 +111,11 @@ impl Axis {
     }
 
     pub(super) fn ticks(&self) -> Vec<(f64, String)> {
+        if !self.labels.is_empty() {
+            return (0..self.labels.len())
+                .map(|i| (i as f64, self.labels[i].clone()))
+                .collect();
+        }
         match self.scale {
             Scale::Linear => linear_ticks(self.lo, self.hi),
             Scale::Log10 => log_ticks(self.lo, self.hi),

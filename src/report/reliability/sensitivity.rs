@@ -1,0 +1,238 @@
+//! Section 5, sensitivity: the Spearman rank correlation and the partial rank correlation
+//! (PRCC) of each dispersed input with each limit state's margin and each output, with 95%
+//! Fisher-z intervals, from the kept records; a sorted bar chart and a table each.
+
+use super::ReportInput;
+use super::doc::{Block, Cell, Figure, Section, Table, grouped, sci};
+use crate::report::svg::{Axis, Color, Dash, LegendPlace, Plot, Stroke, Swatch};
+use crate::stats::rank::{fisher_interval, partial_correlations, pearson, ranks};
+use rayon::prelude::*;
+
+/// One coefficient with its interval.
+#[derive(Debug, Clone, Copy)]
+struct Coefficient {
+    r: f64,
+    ci: Option<(f64, f64)>,
+}
+
+/// The sensitivity of one quantity to each input.
+struct Target {
+    name: String,
+    what: String,
+    n: usize,
+    /// (input, Spearman, PRCC), sorted by |PRCC|, largest first. No PRCC where the inputs'
+    /// ranks determine the quantity's (their correlation matrix is singular): sorted by
+    /// |Spearman| then.
+    rows: Vec<(String, Coefficient, Option<Coefficient>)>,
+}
+
+pub fn section(input: &ReportInput) -> Section {
+    let kept = input.kept;
+    let dispersed = kept.dispersed(input.study);
+    let names: Vec<String> = dispersed.iter().map(|(i, _)| i.name.to_string()).collect();
+    let xs: Vec<Vec<f64>> = dispersed
+        .iter()
+        .map(|(_, v)| v.iter().map(|&x| f64::from(x)).collect())
+        .collect();
+    let mut wanted: Vec<(String, String, Vec<f64>)> = Vec::new();
+    for (l, k) in input.summary.limit_states.iter().zip(&kept.limits) {
+        if let Some((formula, m)) = &k.margin {
+            wanted.push((
+                format!("margin of {}", l.id),
+                format!("margin {formula} (negative: {})", l.limit_state),
+                m.clone(),
+            ));
+        }
+    }
+    for o in &input.summary.outputs {
+        if let Some(v) = kept.column(&o.name) {
+            let y = v.iter().map(|&x| f64::from(x)).collect();
+            wanted.push((o.name.clone(), format!("output {}", o.name), y));
+        }
+    }
+    let ranked: Vec<Vec<f64>> = xs.par_iter().map(|x| ranks(x)).collect();
+    let targets: Vec<Target> = wanted
+        .into_par_iter()
+        .filter_map(|(name, what, y)| target(&names, &xs, &ranked, name, what, &y))
+        .collect();
+    let mut blocks = vec![Block::Para(format!(
+        "Rank correlations of each dispersed input with each limit state's margin and each \
+         output, over the first {} valid samples the run kept (samples with a NaN value of the \
+         quantity left out). Spearman's coefficient measures the monotone association alone; \
+         the PRCC removes the linear effect of the other inputs' ranks first. 95% intervals from \
+         Fisher's z, with n − 3 degrees of freedom (Spearman) and n − 3 − (inputs − 1) (PRCC). \
+         Sorted by |PRCC|.",
+        grouped(kept.index.len() as u64)
+    ))];
+    if names.is_empty() || targets.is_empty() {
+        blocks.push(Block::Para(
+            "No dispersed input or no quantity to correlate.".into(),
+        ));
+    }
+    blocks.push(Block::Tables(
+        targets
+            .iter()
+            .map(|t| (format!("{}, n = {}", t.what, grouped(t.n as u64)), table(t)))
+            .collect(),
+    ));
+    let mut figures = Vec::new();
+    for t in &targets {
+        if let Some(svg) = chart(t) {
+            let top: Vec<String> = t
+                .rows
+                .iter()
+                .take(3)
+                .map(|(i, s, p)| format!("{i} {}", sci(p.unwrap_or(*s).r, 2)))
+                .collect();
+            figures.push(Figure {
+                name: format!("sensitivity_{}", t.name.replace(' ', "_")),
+                svg,
+                alt: format!(
+                    "Bar chart of the PRCC and Spearman coefficients of each input with {}; the \
+                     largest (PRCC, or Spearman where no PRCC): {}.",
+                    t.what,
+                    top.join(", ")
+                ),
+                caption: format!("Sensitivity of {}", t.name),
+            });
+        }
+    }
+    blocks.push(Block::Figures(figures));
+    Section {
+        id: "sensitivity",
+        title: "Sensitivity".into(),
+        blocks,
+    }
+}
+
+/// The coefficients of `y` (NaN left out) with each input.
+fn target(
+    names: &[String],
+    xs: &[Vec<f64>],
+    ranked: &[Vec<f64>],
+    name: String,
+    what: String,
+    y: &[f64],
+) -> Option<Target> {
+    let keep: Vec<usize> = (0..y.len()).filter(|&j| !y[j].is_nan()).collect();
+    let all = keep.len() == y.len();
+    let pick = |v: &[f64]| keep.iter().map(|&j| v[j]).collect::<Vec<f64>>();
+    let rx: Vec<Vec<f64>> = if all {
+        ranked.to_vec()
+    } else {
+        xs.iter().map(|x| ranks(&pick(x))).collect()
+    };
+    let ry = ranks(&pick(y));
+    let n = ry.len();
+    if n < 10 || rx.is_empty() {
+        return None;
+    }
+    let prcc = partial_correlations(&rx, &ry);
+    let controlled = rx.len() - 1;
+    let mut rows: Vec<(String, Coefficient, Option<Coefficient>)> = names
+        .iter()
+        .zip(&rx)
+        .enumerate()
+        .map(|(i, (name, x))| {
+            let s = pearson(x, &ry);
+            (
+                name.clone(),
+                Coefficient {
+                    r: s,
+                    ci: fisher_interval(s, n, 0),
+                },
+                prcc.as_ref().map(|p| Coefficient {
+                    r: p[i],
+                    ci: fisher_interval(p[i], n, controlled),
+                }),
+            )
+        })
+        .collect();
+    let key = |row: &(String, Coefficient, Option<Coefficient>)| row.2.unwrap_or(row.1).r.abs();
+    rows.sort_by(|a, b| key(b).total_cmp(&key(a)));
+    Some(Target {
+        name,
+        what,
+        n,
+        rows,
+    })
+}
+
+fn with_ci(c: &Coefficient) -> String {
+    match c.ci {
+        Some((lo, hi)) => format!("{} [{}, {}]", sci(c.r, 3), sci(lo, 3), sci(hi, 3)),
+        None => sci(c.r, 3),
+    }
+}
+
+fn table(t: &Target) -> Table {
+    Table {
+        head: ["input", "Spearman [95%]", "PRCC [95%]"]
+            .map(String::from)
+            .to_vec(),
+        rows: t
+            .rows
+            .iter()
+            .map(|(i, s, p)| {
+                vec![
+                    Cell::text(i.as_str()),
+                    Cell {
+                        text: with_ci(s),
+                        value: Some(s.r),
+                    },
+                    match p {
+                        Some(p) => Cell {
+                            text: with_ci(p),
+                            value: Some(p.r),
+                        },
+                        None => Cell::text("undefined (the inputs determine it)"),
+                    },
+                ]
+            })
+            .collect(),
+    }
+}
+
+/// Horizontal bars, the largest |PRCC| on top: PRCC and Spearman side by side, each with its
+/// interval as a whisker.
+fn chart(t: &Target) -> Option<String> {
+    let k = t.rows.len();
+    // Category 0 is at the bottom: the sorted rows run downwards.
+    let names: Vec<String> = t.rows.iter().rev().map(|r| r.0.clone()).collect();
+    let x = Axis::linear("rank correlation coefficient", -1.0, 1.0).ok()?;
+    let y = Axis::categories("input", &names).ok()?;
+    let mut p = Plot::new(&format!("Sensitivity of {}", t.name), x, y);
+    p.set_legend_place(LegendPlace::Outside);
+    let (prcc, spearman) = (Color::rgb(40, 80, 160), Color::rgb(150, 180, 215));
+    let whisker = Stroke {
+        color: Color::BLACK,
+        width: 1.2,
+        dash: Dash::Solid,
+    };
+    for (row, (_, s, pr)) in t.rows.iter().enumerate() {
+        let at = (k - 1 - row) as f64;
+        let bars = [
+            (pr.as_ref(), prcc, (at + 0.02, at + 0.38)),
+            (Some(s), spearman, (at - 0.38, at - 0.02)),
+        ];
+        for (c, color, (y0, y1)) in bars.into_iter().filter_map(|(c, k, y)| Some((c?, k, y))) {
+            p.polygon(&[(0.0, y0), (c.r, y0), (c.r, y1), (0.0, y1)], color, 1.0);
+            if let Some((lo, hi)) = c.ci {
+                let mid = 0.5 * (y0 + y1);
+                p.polyline(&[(lo, mid), (hi, mid)], whisker);
+            }
+        }
+    }
+    p.polyline(
+        &[(0.0, -0.5), (0.0, k as f64 - 0.5)],
+        Stroke {
+            color: Color::BLACK,
+            width: 1.0,
+            dash: Dash::Solid,
+        },
+    );
+    p.legend_entry("PRCC", Swatch::Fill(prcc));
+    p.legend_entry("Spearman", Swatch::Fill(spearman));
+    p.legend_entry("95% interval", Swatch::Line(whisker));
+    Some(p.render())
+}
