@@ -30,6 +30,8 @@ pub struct Executed {
     pub summary: crate::report::summary::Summary,
     /// 0, or 128 + the signal number that interrupted it.
     pub exit_code: i32,
+    /// Seconds the run spent in the run store's work ([`RunStore::busy`]).
+    pub store_seconds: f64,
 }
 
 /// Everything `dispersion run` does but print the summary.
@@ -170,6 +172,7 @@ pub fn execute(args: &RunArgs) -> anyhow::Result<Executed> {
     }
     store.mark(phase, &outcome.state)?;
     Ok(Executed {
+        store_seconds: store.busy().as_secs_f64(),
         exit_code: if outcome.interrupted {
             interrupt.exit_code()
         } else {

@@ -4,6 +4,8 @@
 //! order statistics, the default of numpy, R and Excel), so reported
 //! quantiles can be checked against those tools directly.
 
+use std::sync::Arc;
+
 /// Quantile levels printed in reports: the median, the central 95 % range,
 /// and the two-sided 3-sigma range of a normal distribution.
 pub const REPORT_QUANTILES: [f64; 5] = [0.00135, 0.025, 0.5, 0.975, 0.99865];
@@ -59,12 +61,16 @@ fn type7(
 
 /// The values of one output kept for its quantiles, up to a capacity, in the chunks they
 /// arrived in: the run's statistics tasks hand over their sub-blocks' values, and joining
-/// them into one column would be a serial copy of the whole store.
+/// them into one column would be a serial copy of the whole store. Chunks are shared, so the
+/// run store's writer thread can write them without a copy.
 #[derive(Default)]
 pub struct QuantileStore {
-    chunks: Vec<Vec<f32>>,
+    chunks: Vec<Arc<Vec<f32>>>,
     len: usize,
 }
+
+/// A chunk of a [`QuantileStore`] from its value `.1` on.
+pub type ChunkTail = (Arc<Vec<f32>>, usize);
 
 impl QuantileStore {
     /// Values kept (NaN included).
@@ -82,17 +88,17 @@ impl QuantileStore {
         chunk.truncate(cap.saturating_sub(self.len));
         if !chunk.is_empty() {
             self.len += chunk.len();
-            self.chunks.push(chunk);
+            self.chunks.push(Arc::new(chunk));
         }
     }
 
     /// The values kept, in the order they came.
     pub fn values(&self) -> impl Iterator<Item = f32> + '_ {
-        self.chunks.iter().flatten().copied()
+        self.chunks.iter().flat_map(|c| c.iter()).copied()
     }
 
-    /// The last `n` values kept, in order, as slices of the store.
-    pub fn tail(&self, n: usize) -> impl Iterator<Item = &[f32]> + '_ {
+    /// The last `n` values kept, in order, as the chunks that hold them.
+    pub fn tail(&self, n: usize) -> Vec<ChunkTail> {
         let mut from = self.chunks.len();
         let mut skip = 0;
         let mut have = 0;
@@ -106,7 +112,8 @@ impl QuantileStore {
         self.chunks[from..]
             .iter()
             .enumerate()
-            .map(move |(i, c)| if i == 0 { &c[skip..] } else { &c[..] })
+            .map(|(i, c)| (Arc::clone(c), if i == 0 { skip } else { 0 }))
+            .collect()
     }
 
     /// A store holding `values` (as a checkpoint saved them).
@@ -120,7 +127,7 @@ impl QuantileStore {
     /// of the chunks' keys and a second pass that gathers the few buckets the wanted ranks
     /// fall in ([`radix_order_stats`]).
     pub fn quantiles(&self, probs: &[f64]) -> Vec<f64> {
-        let chunks: Vec<&[f32]> = self.chunks.iter().map(Vec::as_slice).collect();
+        let chunks: Vec<&[f32]> = self.chunks.iter().map(|c| c.as_slice()).collect();
         let hist = key_histogram(&chunks);
         let len = hist.iter().map(|&c| c as usize).sum();
         type7(len, probs, |ranks, out| {
@@ -272,7 +279,12 @@ mod tests {
         q.push(vec![1.0, 2.0, 3.0], 100);
         q.push(vec![4.0], 100);
         q.push(vec![5.0, 6.0], 100);
-        let tail = |n| q.tail(n).flatten().copied().collect::<Vec<f32>>();
+        let tail = |n| {
+            q.tail(n)
+                .iter()
+                .flat_map(|(c, from)| c[*from..].to_vec())
+                .collect::<Vec<f32>>()
+        };
         assert_eq!(tail(3), vec![4.0, 5.0, 6.0], "across two chunks");
         assert_eq!(tail(4), vec![3.0, 4.0, 5.0, 6.0], "into the first");
         assert_eq!(tail(0), Vec::<f32>::new(), "nothing");
@@ -426,7 +438,7 @@ mod tests {
                 bits.push(nans[(i + 2) % nans.len()]);
                 store.push(bytemuck::cast_vec(bits), usize::MAX);
             }
-            let chunks: Vec<&[f32]> = store.chunks.iter().map(Vec::as_slice).collect();
+            let chunks: Vec<&[f32]> = store.chunks.iter().map(|c| c.as_slice()).collect();
             let hist = key_histogram(&chunks);
             let mut got = vec![(f64::NAN, None); ranks.len()];
             radix_order_stats(&chunks, &hist, v.len(), &ranks, &mut got);

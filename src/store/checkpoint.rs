@@ -15,6 +15,7 @@ use crate::run::records::Records;
 use crate::run::state::BlockRecord;
 use crate::run::{BackendInfo, Counts, RunState};
 use crate::stats::Moments;
+use crate::stats::quantile::ChunkTail;
 use std::io::{Seek, Write};
 use std::path::Path;
 
@@ -225,20 +226,21 @@ fn all_values(state: &RunState) -> Vec<u8> {
         }
         at += kept;
         let n = b.records as usize;
-        out.extend_from_slice(&records_bytes(&state.records().slice(record, n)));
+        out.extend_from_slice(&records_bytes(state.records(), record, n));
         record += n;
     }
     out
 }
 
-/// Records in values.bin's layout: indexes, then word after word.
-fn records_bytes(r: &Records) -> Vec<u8> {
-    let mut out = Vec::with_capacity(8 * r.len() + 4 * r.len() * r.words.len());
-    for i in &r.index {
+/// Records `from..from + n` of `r` in values.bin's layout: indexes, then word after word.
+fn records_bytes(r: &Records, from: usize, n: usize) -> Vec<u8> {
+    let at = from..from + n;
+    let mut out = Vec::with_capacity(8 * n + 4 * n * r.words.len());
+    for i in &r.index[at.clone()] {
         out.extend_from_slice(&i.to_le_bytes());
     }
     for w in &r.words {
-        out.extend_from_slice(&le_bytes(bytemuck::cast_slice(w)));
+        out.extend_from_slice(&le_bytes(bytemuck::cast_slice(&w[at.clone()])));
     }
     out
 }
@@ -261,21 +263,46 @@ pub struct ValuesFile {
     bytes: u64,
 }
 
-/// The thread that appends to values.bin, and the bytes on their way to it.
+/// What goes to values.bin: bytes, or a column's kept values as the quantile store's shared
+/// chunks, which the writer thread turns into bytes (no copy on the run's thread).
+enum Piece {
+    Bytes(Vec<u8>),
+    Chunks(Vec<ChunkTail>),
+}
+
+impl Piece {
+    fn len(&self) -> u64 {
+        match self {
+            Piece::Bytes(b) => b.len() as u64,
+            Piece::Chunks(c) => c.iter().map(|(c, from)| 4 * (c.len() - from) as u64).sum(),
+        }
+    }
+}
+
+/// The thread that appends to values.bin, and the pieces on their way to it.
 struct Appender {
-    to: std::sync::mpsc::SyncSender<Vec<u8>>,
+    to: std::sync::mpsc::SyncSender<Piece>,
     thread: std::thread::JoinHandle<std::io::Result<std::fs::File>>,
 }
 
 impl Appender {
-    fn start(mut file: std::fs::File) -> Self {
-        // A block's columns at most in flight: what a slow disk can hold back.
-        let (to, from) = std::sync::mpsc::sync_channel::<Vec<u8>>(64);
+    fn start(file: std::fs::File) -> Self {
+        // A few blocks' columns at most in flight: what a slow disk can hold back.
+        let (to, from) = std::sync::mpsc::sync_channel::<Piece>(64);
         let thread = std::thread::spawn(move || {
-            for bytes in from {
-                file.write_all(&bytes)?;
+            let mut out = std::io::BufWriter::with_capacity(1 << 20, file);
+            for piece in from {
+                match piece {
+                    Piece::Bytes(b) => out.write_all(&b)?,
+                    Piece::Chunks(chunks) => {
+                        for (c, from) in chunks {
+                            out.write_all(&le_bytes(&c[from..]))?;
+                        }
+                    }
+                }
             }
-            Ok(file)
+            out.into_inner()
+                .map_err(std::io::IntoInnerError::into_error)
         });
         Self { to, thread }
     }
@@ -318,31 +345,28 @@ impl ValuesFile {
         let Some(b) = state.blocks().last() else {
             return Ok(());
         };
-        for v in state.values() {
-            // One write a column: its values sit in sub-block chunks of a few kB.
-            let mut bytes = Vec::with_capacity(4 * b.kept as usize);
-            for values in v.tail(b.kept as usize) {
-                bytes.extend_from_slice(&le_bytes(values));
+        if b.kept > 0 {
+            for v in state.values() {
+                self.send(Piece::Chunks(v.tail(b.kept as usize)))?;
             }
-            self.send(bytes)?;
         }
         let records = state.records();
         let n = b.records as usize;
         if n > 0 {
-            self.send(records_bytes(&records.slice(records.len() - n, n)))?;
+            self.send(Piece::Bytes(records_bytes(records, records.len() - n, n)))?;
         }
         Ok(())
     }
 
     /// Append what every block of `state` kept (a merged run's).
     pub fn append_all(&mut self, state: &RunState) -> std::io::Result<()> {
-        self.send(all_values(state))
+        self.send(Piece::Bytes(all_values(state)))
     }
 
-    fn send(&mut self, bytes: Vec<u8>) -> std::io::Result<()> {
-        let n = bytes.len() as u64;
+    fn send(&mut self, piece: Piece) -> std::io::Result<()> {
+        let n = piece.len();
         let appender = self.appender.as_ref().ok_or_else(gone)?;
-        if appender.to.send(bytes).is_err() {
+        if appender.to.send(piece).is_err() {
             // The thread stopped at a write error: that error is the one to report.
             self.appender.take().ok_or_else(gone)?.finish()?;
             return Err(gone());

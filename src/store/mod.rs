@@ -55,6 +55,8 @@ pub struct RunStore {
     manifest: Manifest,
     values: ValuesFile,
     _lock: FolderLock,
+    /// Time the run has spent in the store's work so far (what checkpointing costs it).
+    busy: std::cell::Cell<Duration>,
 }
 
 impl RunStore {
@@ -67,6 +69,7 @@ impl RunStore {
         mode: Mode,
         fresh: RunState,
     ) -> anyhow::Result<(Self, Option<Saved>, Vec<String>)> {
+        let started = Instant::now();
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("creating output folder '{}': {e}", dir.display()))?;
         let refuse = |allowed: String| {
@@ -191,6 +194,7 @@ impl RunStore {
             manifest,
             values,
             _lock: lock,
+            busy: std::cell::Cell::new(started.elapsed()),
         };
         Ok((store, saved, notes))
     }
@@ -207,7 +211,21 @@ impl RunStore {
 
     /// Write `name` in the folder, whole.
     pub fn write(&self, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
-        output::write_atomic(&self.dir.join(name), bytes)
+        let t = Instant::now();
+        let r = output::write_atomic(&self.dir.join(name), bytes);
+        self.add_busy(t);
+        r
+    }
+
+    /// The time spent in the store's work since it opened: the lock, run.json, values.bin,
+    /// the checkpoints and the files written through it (not the work of values.bin's writer
+    /// thread, which overlaps the blocks).
+    pub fn busy(&self) -> Duration {
+        self.busy.get()
+    }
+
+    fn add_busy(&self, since: Instant) {
+        self.busy.set(self.busy.get() + since.elapsed());
     }
 
     /// Record the run's phase in run.json.
@@ -239,6 +257,7 @@ impl RunStore {
         csv_bytes: u64,
         durable: bool,
     ) -> std::io::Result<()> {
+        let t = Instant::now();
         let values_bytes = self.values.flush(durable)?;
         let bytes = checkpoint::encode(state, (csv_bytes, values_bytes), backend);
         let io = |e: anyhow::Error| std::io::Error::other(format!("{e:#}"));
@@ -251,6 +270,7 @@ impl RunStore {
             out.commit()
         }
         .map_err(io)?;
+        self.add_busy(t);
         self.manifest.checkpoint_samples = state.samples_done();
         let phase = self.manifest.phase;
         self.mark(phase, state).map_err(io)
@@ -258,7 +278,10 @@ impl RunStore {
 
     /// Write every value `state` kept (a merged run, which has no blocks of its own to append).
     pub fn write_values(&mut self, state: &RunState) -> std::io::Result<()> {
-        self.values.append_all(state)
+        let t = Instant::now();
+        let r = self.values.append_all(state);
+        self.add_busy(t);
+        r
     }
 
     /// The checkpoints of a run into this store, at most `every` apart (zero: after every
@@ -281,7 +304,10 @@ pub struct Checkpoints<'a> {
 
 impl Checkpoint for Checkpoints<'_> {
     fn block_done(&mut self, state: &RunState) -> std::io::Result<()> {
-        self.store.values.append_last(state)
+        let t = Instant::now();
+        let r = self.store.values.append_last(state);
+        self.store.add_busy(t);
+        r
     }
 
     fn due(&mut self) -> bool {
@@ -294,10 +320,12 @@ impl Checkpoint for Checkpoints<'_> {
         backend: &BackendInfo,
         sink: Option<&mut dyn SampleSink>,
     ) -> std::io::Result<()> {
+        let t = Instant::now();
         let csv_bytes = match sink {
             Some(s) => s.sync()?,
             None => 0,
         };
+        self.store.add_busy(t);
         self.store.save(state, backend, csv_bytes, true)?;
         self.last = Instant::now();
         Ok(())
