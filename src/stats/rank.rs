@@ -41,21 +41,32 @@ pub fn pearson(x: &[f64], y: &[f64]) -> f64 {
     }
 }
 
-/// The partial correlations of each of `ranked` (the inputs' ranks) with `y` (the output's
-/// ranks), each controlling for all the others: from the inverse `P` of their correlation
-/// matrix, `-P[i][y] / sqrt(P[i][i] P[y][y])`. `None` where the matrix is singular (an input
-/// that is a function of the others).
-pub fn partial_correlations(ranked: &[Vec<f64>], y: &[f64]) -> Option<Vec<f64>> {
-    let all: Vec<&[f64]> = ranked.iter().map(Vec::as_slice).chain([y]).collect();
-    let k = all.len();
+/// Pearson's correlation matrix of `cols` (the inputs' ranks, shared by every output).
+pub fn correlation_matrix(cols: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let k = cols.len();
     let mut c = vec![vec![0.0; k]; k];
     for i in 0..k {
         c[i][i] = 1.0;
         for j in 0..i {
-            c[i][j] = pearson(all[i], all[j]);
+            c[i][j] = pearson(&cols[i], &cols[j]);
             c[j][i] = c[i][j];
         }
     }
+    c
+}
+
+/// The partial correlations of each input with an output, each controlling for all the other
+/// inputs, from the inputs' correlation matrix `cxx` and their correlations `cxy` with the
+/// output: with `P` the inverse of the whole matrix, `-P[i][y] / sqrt(P[i][i] P[y][y])`.
+/// `None` where the matrix is singular (a variable that is a function of the others).
+pub fn partial_correlations(cxx: &[Vec<f64>], cxy: &[f64]) -> Option<Vec<f64>> {
+    let k = cxx.len() + 1;
+    let mut c: Vec<Vec<f64>> = cxx
+        .iter()
+        .zip(cxy)
+        .map(|(row, &r)| row.iter().copied().chain([r]).collect())
+        .collect();
+    c.push(cxy.iter().copied().chain([1.0]).collect());
     let p = inverse(c)?;
     let last = k - 1;
     Some(
@@ -137,18 +148,19 @@ mod tests {
         let y: Vec<f64> = (0..n)
             .map(|i| x1[i] + 0.3 * x2[i] + 0.5 * u(i, 3))
             .collect();
-        let p = partial_correlations(&[x1.clone(), x2.clone()], &y).expect("regular");
+        let xs = [x1.clone(), x2.clone()];
+        let of = |xs: &[Vec<f64>]| {
+            let cxy: Vec<f64> = xs.iter().map(|x| pearson(x, &y)).collect();
+            partial_correlations(&correlation_matrix(xs), &cxy)
+        };
+        let p = of(&xs).expect("regular");
         // r_1y.2 = (r_1y - r_12 r_2y) / sqrt((1 - r_12^2)(1 - r_2y^2)), and the same for x2.
         let (r12, r1y, r2y) = (pearson(&x1, &x2), pearson(&x1, &y), pearson(&x2, &y));
         let part = |a: f64, b: f64, c: f64| (a - b * c) / ((1.0 - b * b) * (1.0 - c * c)).sqrt();
         assert!((p[0] - part(r1y, r12, r2y)).abs() < 1e-12, "x1: {p:?}");
         assert!((p[1] - part(r2y, r12, r1y)).abs() < 1e-12, "x2: {p:?}");
         assert!(p[0] > p[1] && p[1] > 0.0, "x1 dominates: {p:?}");
-        assert_eq!(
-            partial_correlations(&[x1.clone(), x1], &y),
-            None,
-            "an input twice is singular"
-        );
+        assert_eq!(of(&[x1.clone(), x1]), None, "an input twice is singular");
     }
 
     #[test]

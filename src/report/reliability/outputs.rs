@@ -20,15 +20,7 @@ const CURVE_POINTS: usize = 400;
 
 pub fn section(input: &ReportInput) -> Section {
     let s = input.summary;
-    let sorted: Vec<Vec<f32>> = input
-        .values
-        .par_iter()
-        .map(|v| {
-            let mut v: Vec<f32> = v.iter().copied().filter(|x| x.is_finite()).collect();
-            v.sort_unstable_by(f32::total_cmp);
-            v
-        })
-        .collect();
+    let sorted: Vec<Vec<f32>> = input.values.par_iter().map(|v| sorted_finite(v)).collect();
     let mut blocks = vec![Block::Para(format!(
         "Histograms and exceedance curves are of the first {} valid samples' values that the run \
          kept (non-finite values left out); the moments and extremes below are over all {} \
@@ -110,6 +102,24 @@ pub fn section(input: &ReportInput) -> Section {
         title: "Outputs".into(),
         blocks,
     }
+}
+
+/// The finite values of `v` in order, sorted as integer keys whose order is the floats'
+/// (`f32::total_cmp`'s): about twice as fast as a sort with a float comparison.
+fn sorted_finite(v: &[f32]) -> Vec<f32> {
+    const SIGN: u32 = 0x8000_0000;
+    let mut keys: Vec<u32> = v
+        .iter()
+        .filter(|x| x.is_finite())
+        .map(|x| {
+            let b = x.to_bits();
+            if b & SIGN != 0 { !b } else { b | SIGN }
+        })
+        .collect();
+    keys.sort_unstable();
+    keys.into_iter()
+        .map(|k| f32::from_bits(if k & SIGN != 0 { k & !SIGN } else { !k }))
+        .collect()
 }
 
 /// The unit of an output, for axis labels ("" for a dimensionless group).
@@ -326,4 +336,32 @@ fn quantile_table(input: &ReportInput) -> Table {
         })
         .collect();
     Table { head, rows }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_integer_sort_orders_as_total_cmp() {
+        let v = [
+            3.5f32,
+            -0.0,
+            0.0,
+            -2.0,
+            f32::NAN,
+            1e-40,
+            -1e-40,
+            f32::INFINITY,
+            -7.25,
+            3.5,
+        ];
+        let mut want: Vec<f32> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        want.sort_unstable_by(f32::total_cmp);
+        let got = super::sorted_finite(&v);
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>();
+        assert_eq!(
+            bits(&got),
+            bits(&want),
+            "same values, same order, -0 before +0"
+        );
+    }
 }

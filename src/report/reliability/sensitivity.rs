@@ -5,7 +5,9 @@
 use super::ReportInput;
 use super::doc::{Block, Cell, Figure, Section, Table, grouped, sci};
 use crate::report::svg::{Axis, Color, Dash, LegendPlace, Plot, Stroke, Swatch};
-use crate::stats::rank::{fisher_interval, partial_correlations, pearson, ranks};
+use crate::stats::rank::{
+    correlation_matrix, fisher_interval, partial_correlations, pearson, ranks,
+};
 use rayon::prelude::*;
 
 /// One coefficient with its interval.
@@ -51,9 +53,15 @@ pub fn section(input: &ReportInput) -> Section {
         }
     }
     let ranked: Vec<Vec<f64>> = xs.par_iter().map(|x| ranks(x)).collect();
+    let all = Inputs {
+        names: &names,
+        xs: &xs,
+        ranked: &ranked,
+        cxx: correlation_matrix(&ranked),
+    };
     let targets: Vec<Target> = wanted
         .into_par_iter()
-        .filter_map(|(name, what, y)| target(&names, &xs, &ranked, name, what, &y))
+        .filter_map(|(name, what, y)| target(&all, name, what, &y))
         .collect();
     let mut blocks = vec![Block::Para(format!(
         "Rank correlations of each dispersed input with each limit state's margin and each \
@@ -105,36 +113,40 @@ pub fn section(input: &ReportInput) -> Section {
     }
 }
 
+/// The dispersed inputs over every kept sample: values, ranks and the ranks' correlations.
+struct Inputs<'a> {
+    names: &'a [String],
+    xs: &'a [Vec<f64>],
+    ranked: &'a [Vec<f64>],
+    cxx: Vec<Vec<f64>>,
+}
+
 /// The coefficients of `y` (NaN left out) with each input.
-fn target(
-    names: &[String],
-    xs: &[Vec<f64>],
-    ranked: &[Vec<f64>],
-    name: String,
-    what: String,
-    y: &[f64],
-) -> Option<Target> {
+fn target(inputs: &Inputs, name: String, what: String, y: &[f64]) -> Option<Target> {
     let keep: Vec<usize> = (0..y.len()).filter(|&j| !y[j].is_nan()).collect();
-    let all = keep.len() == y.len();
     let pick = |v: &[f64]| keep.iter().map(|&j| v[j]).collect::<Vec<f64>>();
-    let rx: Vec<Vec<f64>> = if all {
-        ranked.to_vec()
-    } else {
-        xs.iter().map(|x| ranks(&pick(x))).collect()
-    };
+    // Ranked anew over the samples left, where some are left out.
+    let subset: Option<Vec<Vec<f64>>> =
+        (keep.len() < y.len()).then(|| inputs.xs.iter().map(|x| ranks(&pick(x))).collect());
+    let rx = subset.as_deref().unwrap_or(inputs.ranked);
     let ry = ranks(&pick(y));
     let n = ry.len();
     if n < 10 || rx.is_empty() {
         return None;
     }
-    let prcc = partial_correlations(&rx, &ry);
+    let cxy: Vec<f64> = rx.iter().map(|x| pearson(x, &ry)).collect();
+    let cxx = match &subset {
+        Some(s) => &correlation_matrix(s),
+        None => &inputs.cxx,
+    };
+    let prcc = partial_correlations(cxx, &cxy);
     let controlled = rx.len() - 1;
-    let mut rows: Vec<(String, Coefficient, Option<Coefficient>)> = names
+    let mut rows: Vec<(String, Coefficient, Option<Coefficient>)> = inputs
+        .names
         .iter()
-        .zip(&rx)
         .enumerate()
-        .map(|(i, (name, x))| {
-            let s = pearson(x, &ry);
+        .map(|(i, name)| {
+            let s = cxy[i];
             (
                 name.clone(),
                 Coefficient {
