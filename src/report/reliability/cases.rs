@@ -2,8 +2,8 @@
 //! (smallest |margin|) and the most extreme (smallest margin: deepest in failure), with their
 //! inputs and the commands that reproduce each.
 
+use super::ReportInput;
 use super::doc::{Block, Cell, Section, Table, grouped, sci};
-use super::{Kept, ReportInput};
 use crate::study::ModelKind;
 
 /// Samples listed per kind.
@@ -72,7 +72,7 @@ fn table(input: &ReportInput, picked: &[usize], margin: &[f64], failed: &[bool])
 
 /// The lines that reproduce each picked sample.
 fn commands(input: &ReportInput, picked: &[usize], margin: &[f64]) -> String {
-    let kept: &Kept = input.kept;
+    let kept = input.kept;
     let samples = input.summary.samples;
     let dualspin = input.study.model() != ModelKind::Penetration;
     let mut out = String::new();

@@ -7,6 +7,7 @@ use super::doc::{Block, Cell, Figure, Section, Table, grouped, sci};
 use crate::report::svg::{Axis, Color, Dash, Plot, Stroke, Swatch};
 use crate::sampling::copula::spearman_of_pearson;
 use crate::sampling::dist::Distribution;
+use crate::stats::Moments;
 use crate::stats::rank::{pearson, ranks};
 
 /// Histogram bins of an input.
@@ -23,21 +24,18 @@ pub fn section(input: &ReportInput) -> Section {
     let rows = dispersed
         .iter()
         .map(|(i, v)| {
-            let (m, sd) = mean_sd(v);
-            let (lo, hi) = v
-                .iter()
-                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
-                    (a.min(x), b.max(x))
-                });
+            let m = Moments::from_block(v, |j| j as u64);
+            let extreme =
+                |e: Option<(f64, u64)>| e.map_or(Cell::text("-"), |(x, _)| Cell::num(x, 5));
             vec![
                 Cell::text(i.name),
                 Cell::text(i.unit),
                 Cell::text(describe(&i.dist)),
                 Cell::num(i.dist.mean(), 5),
-                Cell::num(m, 5),
-                Cell::num(sd, 4),
-                Cell::num(f64::from(lo), 5),
-                Cell::num(f64::from(hi), 5),
+                Cell::num(m.mean(), 5),
+                Cell::num(m.sd(), 4),
+                extreme(m.min()),
+                extreme(m.max()),
             ]
         })
         .collect();
@@ -89,13 +87,6 @@ pub fn section(input: &ReportInput) -> Section {
         title: "Inputs".into(),
         blocks,
     }
-}
-
-fn mean_sd(v: &[f32]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let m = v.iter().map(|&x| f64::from(x)).sum::<f64>() / n;
-    let ss = v.iter().map(|&x| (f64::from(x) - m).powi(2)).sum::<f64>();
-    (m, (ss / (n - 1.0).max(1.0)).sqrt())
 }
 
 /// A distribution as a study writes it, in short.
