@@ -140,6 +140,11 @@ impl Copula {
         &self.inputs
     }
 
+    /// Entry `(j, k)` of the lower Cholesky factor (f64; zero above the diagonal).
+    pub fn factor(&self, j: usize, k: usize) -> f64 {
+        self.chol[j * self.inputs.len() + k]
+    }
+
     /// Mark the correlated inputs' descriptors with their score rows (`Descriptor::row`).
     pub fn mark(&self, dists: &mut [Descriptor]) {
         for (j, &slot) in self.inputs.iter().enumerate() {

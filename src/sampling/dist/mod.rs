@@ -6,6 +6,7 @@
 //! `shaders/dist.wgsl`. Every distribution consumes exactly one 32-bit word of its parameter's
 //! slot, so adding a parameter never changes the draws of the others.
 
+use super::special::normal_quantile as quantile_f64;
 use crate::exact::consts::TWO_M65;
 use crate::exact::{LaneMask, Lanes, Real, exp, horner, ln, mad, mul, rcp, select, sqrt};
 use bytemuck::{Pod, Zeroable};
@@ -361,6 +362,81 @@ impl Distribution {
                 } else {
                     1.0 - (max - x).powi(2) / ((max - min) * (max - mode))
                 }
+            }
+        }
+    }
+
+    /// The value at standard normal score `y`, `F^-1(Phi(y))` (f64): the marginal half of the
+    /// Nataf transform (`super::nataf`). Each side is reached through its own small tail mass
+    /// `Q(|y|)`, so a score of 8 keeps its digits instead of rounding `Phi(8)` to 1.
+    pub fn at_score(&self, y: f64) -> f64 {
+        let (t, upper) = (normal_cdf(-y.abs()), y > 0.0);
+        match *self {
+            Distribution::Fixed(v) => v,
+            Distribution::Uniform { min, max } if upper => max - t * (max - min),
+            Distribution::Uniform { min, max } => min + t * (max - min),
+            Distribution::Normal { mean, sd } => mean + sd * y,
+            Distribution::LogNormal { mu, sigma } => (mu + sigma * y).exp(),
+            Distribution::TruncatedNormal { mean, sd, min, max } => {
+                let (a, b) = ((min - mean) / sd, (max - mean) / sd);
+                let width = normal_cdf(b) - normal_cdf(a);
+                let z = if upper {
+                    -quantile_f64(normal_cdf(-b) + t * width)
+                } else {
+                    quantile_f64(normal_cdf(a) + t * width)
+                };
+                (mean + sd * z).clamp(min, max)
+            }
+            Distribution::Triangular { min, mode, max } => {
+                let fm = (mode - min) / (max - min);
+                let (u, v) = if upper { (1.0 - t, t) } else { (t, 1.0 - t) };
+                if u < fm {
+                    min + (u * (max - min) * (mode - min)).sqrt()
+                } else {
+                    max - (v * (max - min) * (max - mode)).sqrt()
+                }
+            }
+        }
+    }
+
+    /// The standard normal score of the value `x`, `Phi^-1(F(x))` (f64): the inverse of
+    /// [`Distribution::at_score`], through the smaller of `F(x)` and `1 - F(x)`. A fixed input
+    /// has score 0.
+    pub fn score_of(&self, x: f64) -> f64 {
+        let from_tails = |lower: f64, upper: f64| {
+            if lower < upper {
+                quantile_f64(lower)
+            } else {
+                -quantile_f64(upper)
+            }
+        };
+        match *self {
+            Distribution::Fixed(_) => 0.0,
+            Distribution::Uniform { min, max } => {
+                from_tails((x - min) / (max - min), (max - x) / (max - min))
+            }
+            Distribution::Normal { mean, sd } => (x - mean) / sd,
+            Distribution::LogNormal { mu, sigma } => (x.ln() - mu) / sigma,
+            Distribution::TruncatedNormal { mean, sd, min, max } => {
+                let (a, b, z) = ((min - mean) / sd, (max - mean) / sd, (x - mean) / sd);
+                let width = normal_cdf(b) - normal_cdf(a);
+                from_tails(
+                    (normal_cdf(z) - normal_cdf(a)) / width,
+                    (normal_cdf(-z) - normal_cdf(-b)) / width,
+                )
+            }
+            Distribution::Triangular { min, mode, max } => {
+                let left = if x <= mode {
+                    (x - min).powi(2) / ((max - min) * (mode - min))
+                } else {
+                    1.0 - (max - x).powi(2) / ((max - min) * (max - mode))
+                };
+                let right = if x >= mode {
+                    (max - x).powi(2) / ((max - min) * (max - mode))
+                } else {
+                    1.0 - left
+                };
+                from_tails(left, right)
             }
         }
     }
