@@ -9,6 +9,7 @@ pub mod error;
 pub mod exact;
 pub mod kernels;
 pub mod lanes;
+pub mod methods;
 pub mod model;
 pub mod report;
 pub mod run;

@@ -6,9 +6,9 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The top-level rooms of `src/`, lowest first.
-const ORDER: [&str; 15] = [
-    "error", "exact", "sampling", "stats", "model", "shaders", "lanes", "kernels", "engine",
-    "study", "report", "run", "store", "cli", "commands",
+const ORDER: [&str; 16] = [
+    "error", "exact", "sampling", "stats", "methods", "model", "shaders", "lanes", "kernels",
+    "engine", "study", "report", "run", "store", "cli", "commands",
 ];
 
 /// Upward references still to be moved (from, to): each must still occur, so the list only
