@@ -28,6 +28,7 @@ struct Params {
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var<storage, read> dists: array<Dist>;
 @group(0) @binding(2) var<storage, read_write> records: array<u32>;
+@group(0) @binding(3) var<storage, read> given: array<f32>;
 
 // ---- Functions the exact op set lacks ----
 
@@ -451,6 +452,11 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     let n = min(P.n_inputs, 12u);
     for (var i = 0u; i < n; i++) {
         let d = dists[i];
+        if d.kind == 6u {
+            // Batch runs have fewer than 2^32 rows: the low index word is the row.
+            x[i] = given[lo * P.n_inputs + d.slot];
+            continue;
+        }
         let b = d.slot >> 2u;
         if b != block {
             words = philox_words(P.key, lo, hi, b, P.stream);

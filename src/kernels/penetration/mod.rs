@@ -584,12 +584,13 @@ pub fn eval(
     pc: &PenetrationConsts,
     dists: &[Descriptor],
     copula: &[Descriptor],
+    given: &[f32],
     index: u64,
     out: &mut [u32],
 ) {
     let mut x = [0.0f32; MAX_INPUTS];
     let n = dists.len().min(MAX_INPUTS);
-    sample_inputs(kp, &dists[..n], copula, &[], index, &mut x[..n]);
+    sample_inputs(kp, &dists[..n], copula, given, index, &mut x[..n]);
     let o = model(pc, &x, n);
     for (w, xi) in out.iter_mut().zip(x[..n].iter()) {
         *w = xi.to_bits();
@@ -608,13 +609,14 @@ pub fn eval_lanes(
     pc: &PenetrationConsts,
     dists: &[Descriptor],
     copula: &[Descriptor],
+    given: &[f32],
     base: u64,
     mut cols: crate::lanes::LaneColumns<'_>,
 ) {
     use crate::kernels::common::sample_inputs_lanes;
     let n = dists.len().min(MAX_INPUTS);
     let xs = cols.inputs::<MAX_INPUTS>();
-    sample_inputs_lanes(kp, &dists[..n], copula, &[], base, &mut xs[..n]);
+    sample_inputs_lanes(kp, &dists[..n], copula, given, base, &mut xs[..n]);
     let xs = *xs;
     let o = model(pc, &xs.map(Lanes), n);
     for (w, x) in xs[..n].iter().enumerate() {

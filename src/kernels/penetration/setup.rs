@@ -156,6 +156,8 @@ pub struct PenetrationKernel {
     pub dists: Vec<Descriptor>,
     /// The copula's records (`sampling::copula::Copula::records`); empty without one.
     pub copula: Vec<Descriptor>,
+    /// Given cases (row-major, `dists.len()` values a row) for batch evaluation.
+    pub given: Vec<f32>,
     bytes: Vec<u8>,
 }
 
@@ -181,8 +183,27 @@ impl PenetrationKernel {
             pc,
             dists,
             copula: Vec::new(),
+            given: Vec::new(),
             bytes,
         })
+    }
+
+    /// The kernel with every input of row `i` of `given` (`dists.len()` values a row) used as
+    /// is, in place of the draws (batch evaluation at chosen points).
+    pub fn with_given(mut self, given: Vec<f32>) -> Self {
+        for (slot, d) in self.dists.iter_mut().enumerate() {
+            *d = Descriptor {
+                kind: crate::sampling::dist::KIND_GIVEN,
+                slot: slot as u32,
+                row: 0,
+                pad: 0,
+                p: [0.0; 8],
+            };
+        }
+        self.copula.clear();
+        self.bytes = bytemuck::cast_slice(&self.dists).to_vec();
+        self.given = given;
+        self
     }
 
     /// The kernel with its inputs correlated by `copula`: the storage binding carries the
@@ -239,8 +260,26 @@ impl crate::kernels::Kernel for PenetrationKernel {
     fn design(&self) -> &[u32] {
         &self.kp.design
     }
+    fn given(&self) -> &[f32] {
+        &self.given
+    }
+    fn samples(&self) -> u64 {
+        if self.given.is_empty() {
+            u64::MAX
+        } else {
+            (self.given.len() / self.dists.len()) as u64
+        }
+    }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        eval(&self.kp, &self.pc, &self.dists, &self.copula, index, out);
+        eval(
+            &self.kp,
+            &self.pc,
+            &self.dists,
+            &self.copula,
+            &self.given,
+            index,
+            out,
+        );
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
         crate::lanes::with_simd(self, first, cols);
@@ -254,10 +293,26 @@ impl crate::lanes::LaneBlock for PenetrationKernel {
     }
     #[inline(always)]
     fn one(&self, index: u64, rec: &mut [u32]) {
-        eval(&self.kp, &self.pc, &self.dists, &self.copula, index, rec);
+        eval(
+            &self.kp,
+            &self.pc,
+            &self.dists,
+            &self.copula,
+            &self.given,
+            index,
+            rec,
+        );
     }
     #[inline(always)]
     fn lanes(&self, base: u64, cols: crate::lanes::LaneColumns<'_>) {
-        eval_lanes(&self.kp, &self.pc, &self.dists, &self.copula, base, cols);
+        eval_lanes(
+            &self.kp,
+            &self.pc,
+            &self.dists,
+            &self.copula,
+            &self.given,
+            base,
+            cols,
+        );
     }
 }
