@@ -260,6 +260,7 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
             "{}\n",
             super::store_bench::store_table(a.samples, choice, threads, a.repeat)?
         );
+        println!("{}\n", super::rare_bench::rare_table(choice, threads)?);
     }
     if a.trajectories > 0 {
         trajectory_table(a)

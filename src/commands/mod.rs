@@ -9,6 +9,7 @@ pub mod draw_bench;
 pub mod eval;
 pub mod merge;
 pub mod penetration;
+pub mod rare_bench;
 pub mod report;
 pub mod run;
 pub mod sample;

@@ -2,7 +2,10 @@
 //! merge writes as it ends (report.html, report.md and report.md's figures).
 
 use crate::cli::ReportArgs;
-use crate::report::reliability::{HistoryPoint, Kept, KeptLimit, ReportInput, build};
+use crate::report::method_summary::MethodSummary;
+use crate::report::reliability::{
+    HistoryPoint, Kept, KeptLimit, Report, ReportInput, build, method,
+};
 use crate::report::summary::{RunRecord, Summary};
 use crate::run::{RunSpec, RunState, summarize};
 use crate::store::FIGURES_DIR;
@@ -28,6 +31,15 @@ pub fn report_command(args: &ReportArgs) -> anyhow::Result<i32> {
 
 /// The report of the run in `dir`, written to `html` (see [`write_report`]).
 pub fn rebuild(dir: &Path, html: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    if let Some(summary) = method_summary(dir) {
+        let toml = std::fs::read_to_string(dir.join("study.resolved.toml")).map_err(|e| {
+            anyhow::anyhow!(
+                "reading '{}': {e}",
+                dir.join("study.resolved.toml").display()
+            )
+        })?;
+        return write_method_report(html, &summary, &toml);
+    }
     let run = read_run(dir)?;
     let phase = run.manifest.phase;
     let interrupted = phase != crate::store::manifest::Phase::Complete;
@@ -45,6 +57,12 @@ pub fn rebuild(dir: &Path, html: &Path) -> anyhow::Result<Vec<PathBuf>> {
             phase: phase.name(),
         },
     )
+}
+
+/// The summary of a method run in `dir` (a summary.json with a `method`), if it holds one.
+fn method_summary(dir: &Path) -> Option<MethodSummary> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    serde_json::from_str(&text).ok()
 }
 
 /// The run record (start, wall time, command line) the run wrote into its summary.json.
@@ -105,10 +123,30 @@ pub fn write_report(html: &Path, c: &Content) -> anyhow::Result<Vec<PathBuf>> {
         study: c.study,
         run_dir: &c.dir.display().to_string(),
         phase: c.phase,
-        // Set by whoever builds (`DISPERSION_BUILD_COMMIT=$(git rev-parse HEAD) cargo build`):
-        // a build script reading git would rebuild the crate at every commit.
-        build_commit: option_env!("DISPERSION_BUILD_COMMIT").unwrap_or("unknown"),
+        build_commit: BUILD_COMMIT,
     });
+    write_files(html, &report)
+}
+
+/// Set by whoever builds (`DISPERSION_BUILD_COMMIT=$(git rev-parse HEAD) cargo build`): a build
+/// script reading git would rebuild the crate at every commit.
+const BUILD_COMMIT: &str = match option_env!("DISPERSION_BUILD_COMMIT") {
+    Some(c) => c,
+    None => "unknown",
+};
+
+/// The report of a method run (its summary and resolved study), written as [`write_report`]
+/// writes one.
+pub fn write_method_report(
+    html: &Path,
+    summary: &MethodSummary,
+    study_toml: &str,
+) -> anyhow::Result<Vec<PathBuf>> {
+    write_files(html, &method::build(summary, study_toml, BUILD_COMMIT))
+}
+
+/// Write `report` to `html`, report.md beside it and its figures into [`FIGURES_DIR`] there.
+fn write_files(html: &Path, report: &Report) -> anyhow::Result<Vec<PathBuf>> {
     let dir = html.parent().unwrap_or(Path::new("."));
     let figures = dir.join(FIGURES_DIR);
     std::fs::create_dir_all(&figures)

@@ -3,11 +3,12 @@
 use crate::cli::{ResumeArgs, RunArgs, parse_count};
 use crate::error::{InputError, InputProblem};
 use crate::report::samples_csv::{CsvSink, SampleSink, SyncWrite};
+use crate::run::method::MethodRequest;
 use crate::run::{Plan, RunRequest, RunSpec, new_state, run, spec_of};
 use crate::store::manifest::{Identity, MANIFEST_FILE, Manifest, Phase};
 use crate::store::output::PendingOutput;
 use crate::store::{Mode, RunStore};
-use crate::study::{DEFAULT_STUDY, Overrides, Study, parse};
+use crate::study::{DEFAULT_STUDY, Method, Overrides, Study, parse};
 use anyhow::Context;
 use std::io::{IsTerminal, Write};
 use std::ops::Range;
@@ -18,7 +19,11 @@ use std::time::{Duration, Instant};
 /// Run a study into its run folder; returns the process exit code (0, or 128 + the signal
 /// number after an interrupt: 130 SIGINT, 143 SIGTERM, 129 SIGHUP).
 pub fn run_command(args: &RunArgs) -> anyhow::Result<i32> {
-    let done = execute(args)?;
+    let (study, spec) = checked_study(args)?;
+    if study.method().method != Method::Mc {
+        return run_method(args, &study, &spec);
+    }
+    let done = execute_checked(args, study, spec)?;
     let mut stdout = std::io::stdout().lock();
     write!(stdout, "{}", done.summary.human())?;
     writeln!(stdout, "  outputs in {}", args.out.display())?;
@@ -36,10 +41,15 @@ pub struct Executed {
 
 /// Everything `dispersion run` does but print the summary.
 pub fn execute(args: &RunArgs) -> anyhow::Result<Executed> {
-    let clock = crate::report::summary::RunClock::start();
-    // Every check first: a bad study leaves the output folder (and an earlier run's outputs in
-    // it) as it was.
     let (study, spec) = checked_study(args)?;
+    execute_checked(args, study, spec)
+}
+
+/// [`execute`] of a checked study.
+fn execute_checked(args: &RunArgs, study: Study, spec: RunSpec) -> anyhow::Result<Executed> {
+    let clock = crate::report::summary::RunClock::start();
+    // Every check first (`checked_study`): a bad study leaves the output folder (and an
+    // earlier run's outputs in it) as it was.
     let plan = Plan::of(&study, &spec);
     let (blocks, shard) = run_blocks(args, &plan)?;
     let every = checkpoint_interval(args.checkpoint_every)?;
@@ -277,6 +287,70 @@ pub(super) fn checkpoint_interval(seconds: f64) -> Result<Duration, InputError> 
 
 /// The study of `args` with the command line's overrides, and its run spec: every input check
 /// of a run, and nothing written.
+/// A study whose method is not plain Monte Carlo: the same run folder (locked, named by
+/// run.json, never mixed with another run's files), the method's summary.json. A method run
+/// has no checkpoints: `--resume` runs it again from the start, to the same bits.
+fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i32> {
+    let plan = Plan::of(study, spec);
+    let (blocks, shard) = run_blocks(args, &plan)?;
+    if let Some(s) = shard.or(args.range.clone()) {
+        return Err(InputError::one(
+            "command line",
+            InputProblem::new(
+                if args.shard.is_some() {
+                    "--shard"
+                } else {
+                    "--range"
+                },
+                s,
+                format!(
+                    "method = \"{}\" runs whole: shards are for method = \"mc\"",
+                    study.method().method.name()
+                ),
+            ),
+        )
+        .into());
+    }
+    let mode = match (args.resume, args.force) {
+        (true, _) => Mode::Resume,
+        (_, true) => Mode::Force,
+        _ => Mode::Fresh,
+    };
+    let manifest = Manifest::new(study, Identity::of(study, &plan, &blocks), None);
+    let state = new_state(study, spec, blocks.clone());
+    let (mut store, _, notes) =
+        RunStore::open(&args.out, manifest, mode, new_state(study, spec, blocks))?;
+    for n in notes {
+        eprintln!("note: {n}");
+    }
+    store.write("study.resolved.toml", study.resolved_toml().as_bytes())?;
+    let request = MethodRequest {
+        choice: study.backend(),
+        threads: args.threads,
+        adapter: args.adapter.as_deref(),
+    };
+    let (summary, note) = match crate::run::method::run_method(study, spec, &request) {
+        Ok(done) => done,
+        Err(e) => {
+            let _ = store.mark(Phase::Failed, &state);
+            return Err(e);
+        }
+    };
+    if let Some(note) = note {
+        eprintln!("note: {note}");
+    }
+    store.write("summary.json", summary.to_json().as_bytes())?;
+    if !args.no_report {
+        let html = args.out.join("report.html");
+        super::report::write_method_report(&html, &summary, &study.resolved_toml())?;
+    }
+    store.mark(Phase::Complete, &state)?;
+    let mut stdout = std::io::stdout().lock();
+    write!(stdout, "{}", summary.human())?;
+    writeln!(stdout, "  outputs in {}", args.out.display())?;
+    Ok(0)
+}
+
 fn checked_study(args: &RunArgs) -> anyhow::Result<(Study, RunSpec)> {
     let (text, source) = match &args.study {
         Some(p) => (super::read_input(p)?, p.display().to_string()),

@@ -23,7 +23,7 @@ pub enum AdapterPolicy {
 }
 
 /// Adapter name, type and driver, recorded in every output.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct AdapterDescription {
     pub name: String,
     pub device_type: String,

@@ -4,6 +4,7 @@ pub mod cases;
 pub mod chart;
 pub mod curves;
 pub mod history;
+pub mod method_summary;
 pub mod reliability;
 pub mod samples_csv;
 pub mod summary;

@@ -10,6 +10,7 @@
 mod dualspin;
 mod linear;
 pub mod margin;
+pub mod method;
 mod penetration;
 pub mod records;
 mod scan;

@@ -10,6 +10,7 @@ mod design;
 mod distributions;
 pub mod inputs;
 mod limit_state;
+mod method;
 mod nominal;
 mod outputs;
 mod parse;
@@ -23,6 +24,7 @@ pub use correlation::Correlation;
 pub use design::MAX_REPLICATES;
 pub use distributions::parse_distribution_value;
 pub use limit_state::LimitState;
+pub use method::{Method, MethodSetup};
 pub use nominal::check_dualspin_nominal;
 pub use outputs::{DEFAULT_PENETRATION_STATISTICS, DEFAULT_SIM_STATISTICS, DEFAULT_STATISTICS};
 pub use parse::parse;
@@ -101,6 +103,7 @@ pub struct Study {
     penetration: Option<PenetrationSetup>,
     sim_options: Option<SimOptions>,
     stopping: Option<Stopping>,
+    method: MethodSetup,
     samples_csv: bool,
     statistics: Vec<String>,
 }
@@ -179,6 +182,11 @@ impl Study {
     /// When the run may stop before `samples` (`[stopping]`); `samples` is then the ceiling.
     pub fn stopping(&self) -> Option<&Stopping> {
         self.stopping.as_ref()
+    }
+    /// How the study estimates (`method`, `[method_options]`): Monte Carlo unless another
+    /// method is named.
+    pub fn method(&self) -> &MethodSetup {
+        &self.method
     }
     /// The ids of the limit states the summary reports, in its order.
     pub fn limit_state_ids(&self) -> Vec<&'static str> {

@@ -4,7 +4,7 @@
 use super::problems::{Ctx, int_field, type_name};
 use super::{
     LimitState, MAX_SAMPLES, ModelKind, Overrides, Study, check_dualspin_nominal, correlation,
-    design, inputs, limit_state, nominal, outputs, penetration, sim_options, stopping,
+    design, inputs, limit_state, method, nominal, outputs, penetration, sim_options, stopping,
 };
 use crate::engine::BackendChoice;
 use crate::error::{InputError, InputProblem};
@@ -35,6 +35,8 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         "outputs",
         "options",
         "stopping",
+        "method",
+        "method_options",
     ];
     for k in table.keys() {
         if !known.contains(&k.as_str()) {
@@ -165,6 +167,20 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         &inputs,
         table.contains_key("stopping"),
     );
+    let limit_ids = stopping::limit_state_ids(model, &limit_state, penetration.as_ref());
+    let method = method::parse_method(
+        &mut cx,
+        &table,
+        &method::MethodContext {
+            model,
+            samples,
+            limit_states: &limit_ids,
+            dims: inputs.iter().filter(|i| !i.dist.is_fixed()).count(),
+            replicates,
+            has_stopping: table.contains_key("stopping"),
+            design,
+        },
+    );
     let sim_options = (model == ModelKind::DualSpinSim)
         .then(|| sim_options::parse_sim_options(&mut cx, table.get("options")));
     let (written_csv, statistics) = outputs::parse_outputs(&mut cx, table.get("outputs"));
@@ -197,6 +213,7 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
             penetration,
             sim_options,
             stopping,
+            method,
             samples_csv,
             statistics,
         })

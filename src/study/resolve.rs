@@ -77,6 +77,12 @@ impl Study {
         if let Some(s) = &self.stopping {
             root.insert("stopping".into(), s.to_toml().into());
         }
+        // Written only when not the default, so that a Monte Carlo study keeps its hash.
+        if self.method.method != super::Method::Mc {
+            let (name, options) = self.method.to_toml();
+            root.insert("method".into(), name.into());
+            root.insert("method_options".into(), options.into());
+        }
         let mut out = toml::Table::new();
         out.insert("samples_csv".into(), self.samples_csv.into());
         let stats: Vec<toml::Value> = self.statistics.iter().map(|s| s.clone().into()).collect();

@@ -4,11 +4,13 @@
 //! Built from plain data that the command layer reads from a run folder (or holds at the end of
 //! a run); the numbers are the summary's.
 
+mod bars;
 mod cases;
 mod convergence;
 mod doc;
 mod inputs;
 mod markdown;
+pub mod method;
 mod outputs;
 mod page;
 mod provenance;

@@ -3,8 +3,9 @@
 //! Fisher-z intervals, from the kept records; a sorted bar chart and a table each.
 
 use super::ReportInput;
+use super::bars::{Series, bar_chart};
 use super::doc::{Block, Cell, Figure, Section, Table, grouped, sci};
-use crate::report::svg::{Axis, Color, Dash, LegendPlace, Plot, Stroke, Swatch};
+use crate::report::svg::{Axis, Color};
 use crate::stats::rank::{
     correlation_matrix, fisher_interval, partial_correlations, pearson, ranks,
 };
@@ -208,43 +209,20 @@ fn table(t: &Target) -> Table {
 /// Horizontal bars, the largest |PRCC| on top: PRCC and Spearman side by side, each with its
 /// interval as a whisker.
 fn chart(t: &Target) -> Option<String> {
-    let k = t.rows.len();
-    // Category 0 is at the bottom: the sorted rows run downwards.
-    let names: Vec<String> = t.rows.iter().rev().map(|r| r.0.clone()).collect();
+    let names: Vec<String> = t.rows.iter().map(|r| r.0.clone()).collect();
     let x = Axis::linear("rank correlation coefficient", -1.0, 1.0).ok()?;
-    let y = Axis::categories("input", &names).ok()?;
-    let mut p = Plot::new(&format!("Sensitivity of {}", t.name), x, y);
-    p.set_legend_place(LegendPlace::Outside);
-    let (prcc, spearman) = (Color::rgb(40, 80, 160), Color::rgb(150, 180, 215));
-    let whisker = Stroke {
-        color: Color::BLACK,
-        width: 1.2,
-        dash: Dash::Solid,
-    };
-    for (row, (_, s, pr)) in t.rows.iter().enumerate() {
-        let at = (k - 1 - row) as f64;
-        let bars = [
-            (pr.as_ref(), prcc, (at + 0.02, at + 0.38)),
-            (Some(s), spearman, (at - 0.38, at - 0.02)),
-        ];
-        for (c, color, (y0, y1)) in bars.into_iter().filter_map(|(c, k, y)| Some((c?, k, y))) {
-            p.polygon(&[(0.0, y0), (c.r, y0), (c.r, y1), (0.0, y1)], color, 1.0);
-            if let Some((lo, hi)) = c.ci {
-                let mid = 0.5 * (y0 + y1);
-                p.polyline(&[(lo, mid), (hi, mid)], whisker);
-            }
-        }
-    }
-    p.polyline(
-        &[(0.0, -0.5), (0.0, k as f64 - 0.5)],
-        Stroke {
-            color: Color::BLACK,
-            width: 1.0,
-            dash: Dash::Solid,
+    let bar = |c: &Coefficient| Some((c.r, c.ci));
+    let series = [
+        Series {
+            label: "PRCC".into(),
+            color: Color::rgb(40, 80, 160),
+            values: t.rows.iter().map(|r| r.2.as_ref().and_then(bar)).collect(),
         },
-    );
-    p.legend_entry("PRCC", Swatch::Fill(prcc));
-    p.legend_entry("Spearman", Swatch::Fill(spearman));
-    p.legend_entry("95% interval", Swatch::Line(whisker));
-    Some(p.render())
+        Series {
+            label: "Spearman".into(),
+            color: Color::rgb(150, 180, 215),
+            values: t.rows.iter().map(|r| bar(&r.1)).collect(),
+        },
+    ];
+    bar_chart(&format!("Sensitivity of {}", t.name), x, &names, &series)
 }
