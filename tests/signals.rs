@@ -103,8 +103,8 @@ fn sigterm_and_sighup_stop_after_the_block_and_keep_it() {
             "SIG{signal}: the run says so: {err}"
         );
         assert!(
-            err.contains("note: samples.csv will be about 6."),
-            "SIG{signal}: 2e7 rows of about 330 bytes announced: {err}"
+            err.contains("note: samples.csv will be about 7."),
+            "SIG{signal}: 2e7 rows of about 350 bytes announced: {err}"
         );
         assert_kept_whole_blocks(&out);
     }

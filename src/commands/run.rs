@@ -522,16 +522,16 @@ mod tests {
 
     #[test]
     fn big_samples_csv_is_announced() {
-        // The default study's rows are about 330 bytes.
-        let note = big_csv_note(65_536 * 330, 65_536, 10_000_000).expect("3.3 GB");
+        // The default study's rows are about 350 bytes.
+        let note = big_csv_note(65_536 * 350, 65_536, 10_000_000).expect("3.5 GB");
         assert!(
-            note.contains("about 3.3 GB") && note.contains("--samples-csv false"),
+            note.contains("about 3.5 GB") && note.contains("--samples-csv false"),
             "size and how to turn it off: {note}"
         );
         assert_eq!(
-            big_csv_note(65_536 * 330, 65_536, 1_000_000),
+            big_csv_note(65_536 * 350, 65_536, 1_000_000),
             None,
-            "330 MB"
+            "350 MB"
         );
     }
 }

@@ -1,6 +1,8 @@
-//! samples.csv: one row per sample, the float columns of its record then its flag columns.
+//! samples.csv: one row per sample, the float columns of its record, its limit states' margins,
+//! then its flag columns.
 //! Floats print in the shortest round-trip form (ryu), so identical bits give identical text.
 
+use crate::model::margin::MarginWords;
 use std::io::Write;
 
 /// A group of flag bits printed as one integer column: `(flags >> shift) & mask`.
@@ -28,6 +30,9 @@ impl FlagColumn {
 pub struct SampleColumns {
     /// Float columns: (record word, name).
     pub floats: Vec<(usize, &'static str)>,
+    /// The margins of the limit states, `g_<id>`, after the floats (`run::spec_of` sets them
+    /// from the limit states).
+    pub margins: Vec<(String, MarginWords)>,
     /// Float columns whose values are whole numbers (counts, codes): written without a
     /// fraction (`12004`, not `12004.0`).
     pub integers: Vec<&'static str>,
@@ -65,6 +70,7 @@ pub struct CsvSink<W: Write> {
     written: u64,
     /// Record word of each float column, and whether it is written as an integer.
     words: Vec<(usize, bool)>,
+    margins: Vec<MarginWords>,
     flags: Vec<FlagColumn>,
 }
 
@@ -75,6 +81,7 @@ impl<W: Write> CsvSink<W> {
             .floats
             .iter()
             .map(|c| c.1)
+            .chain(columns.margins.iter().map(|m| m.0.as_str()))
             .chain(columns.flags.iter().map(|f| f.name))
             .collect();
         let mut sink = Self::continuing(out, columns, 0);
@@ -95,6 +102,7 @@ impl<W: Write> CsvSink<W> {
                 .iter()
                 .map(|c| (c.0, columns.integers.contains(&c.1)))
                 .collect(),
+            margins: columns.margins.iter().map(|m| m.1).collect(),
             flags: columns.flags.clone(),
         }
     }
@@ -138,6 +146,10 @@ impl<W: SyncWrite + Send> SampleSink for CsvSink<W> {
                         } else {
                             super::push_f32(&mut text, v);
                         }
+                    }
+                    for m in &self.margins {
+                        text.push(',');
+                        super::push_f32(&mut text, m.at(|w| f32::from_bits(rec[w])));
                     }
                     let fl = rec[words - 1];
                     for f in &self.flags {

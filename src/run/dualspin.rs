@@ -94,6 +94,7 @@ pub fn spec(study: &Study) -> RunSpec {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)))),
         columns: SampleColumns {
             floats: study.record_columns(),
+            margins: Vec::new(),
             integers: Vec::new(),
             flags: vec![
                 FlagColumn::bit("stable", flags::STABLE),

@@ -80,14 +80,19 @@ impl<'a> Points<'a> {
         Ok((out, words))
     }
 
-    /// A float column of a record by name, or a margin `g_<limit state>`.
+    /// A float column of a record by name, or a margin `g_<limit state>` as samples.csv has it.
     fn value(&self, rec: &[u32], name: &str) -> Option<f64> {
-        if let Some(id) = name.strip_prefix("g_") {
-            let ls = self.spec.limit_states.iter().find(|l| l.id == id)?;
-            return ls.margin.and_then(|m| m.of(|n| self.value(rec, n)));
-        }
-        let (w, _) = self.spec.columns.floats.iter().find(|(_, n)| *n == name)?;
-        Some(f64::from(f32::from_bits(rec[*w])))
+        let c = &self.spec.columns;
+        let v = match c.floats.iter().find(|(_, n)| *n == name) {
+            Some((w, _)) => f32::from_bits(rec[*w]),
+            None => c
+                .margins
+                .iter()
+                .find(|m| m.0 == name)?
+                .1
+                .at(|w| f32::from_bits(rec[w])),
+        };
+        Some(f64::from(v))
     }
 
     fn outcome(&self, rec: &[u32], ls: &LimitState) -> Outcome {
@@ -95,6 +100,8 @@ impl<'a> Points<'a> {
         let rules = self.spec.invalid_rules.len() as u32;
         let invalid = (flags >> self.spec.invalid_shift) & ((1u64 << rules) - 1) as u32;
         let valid = invalid == 0;
+        // The margin in f64 from the record's f32 outputs (not rounded to f32 as samples.csv
+        // prints it): subset simulation's thresholds see the model's resolution.
         let margin = match (valid, ls.margin) {
             (true, Some(m)) => m.of(|n| self.value(rec, n)).unwrap_or(f64::NAN),
             _ => f64::NAN,

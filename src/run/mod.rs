@@ -9,7 +9,6 @@
 
 mod dualspin;
 mod linear;
-pub mod margin;
 pub mod method;
 mod penetration;
 pub mod records;
@@ -17,8 +16,8 @@ mod scan;
 pub mod sim;
 pub mod state;
 
+pub use crate::model::margin::{Margin, MarginWords};
 pub use dualspin::kernel as dualspin_kernel;
-pub use margin::Margin;
 
 use crate::engine::{AdapterDescription, Backend, BackendChoice};
 use crate::error::{GpuError, InputError};
@@ -33,6 +32,7 @@ use crate::sampling::philox::RNG_CONTRACT;
 use crate::stats::replicates::t_interval;
 use crate::stats::summarize as summarize_counts;
 use crate::study::{ModelKind, Stopping, Study};
+pub use scan::Source;
 pub use state::{Counts, Plan, RunState};
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -199,12 +199,23 @@ pub struct RunSpec {
 
 /// The spec of a study's model.
 pub fn spec_of(study: &Study) -> Result<RunSpec, InputError> {
-    match study.model() {
-        ModelKind::DualSpin => Ok(dualspin::spec(study)),
-        ModelKind::DualSpinSim => Ok(sim::spec(study)),
-        ModelKind::DualSpinLinear => Ok(linear::spec(study)),
-        ModelKind::Penetration => penetration::spec(study),
-    }
+    let mut spec = match study.model() {
+        ModelKind::DualSpin => dualspin::spec(study),
+        ModelKind::DualSpinSim => sim::spec(study),
+        ModelKind::DualSpinLinear => linear::spec(study),
+        ModelKind::Penetration => penetration::spec(study)?,
+    };
+    let floats = &spec.columns.floats;
+    let margins = spec
+        .limit_states
+        .iter()
+        .filter_map(|l| {
+            let word_of = |name: &str| floats.iter().find(|c| c.1 == name).map(|c| c.0);
+            Some((format!("g_{}", l.id), l.margin?.words(word_of)?))
+        })
+        .collect();
+    spec.columns.margins = margins;
+    Ok(spec)
 }
 
 /// How a run went.
@@ -445,16 +456,24 @@ fn in_pool<R: Send>(backend: &Backend, f: impl FnOnce() -> R + Send) -> R {
 }
 
 /// Record word and name of each output with statistics (`outputs.statistics`).
-fn stat_columns(study: &Study, spec: &RunSpec) -> Vec<(usize, String)> {
+fn stat_columns(study: &Study, spec: &RunSpec) -> Vec<(Source, String)> {
+    let c = &spec.columns;
     study
         .statistics()
         .iter()
         .filter_map(|s| {
-            spec.columns
+            let word = c
                 .floats
                 .iter()
-                .find(|c| c.1 == s)
-                .map(|c| (c.0, s.clone()))
+                .find(|f| f.1 == s)
+                .map(|f| Source::Word(f.0));
+            let margin = || {
+                c.margins
+                    .iter()
+                    .find(|m| m.0 == *s)
+                    .map(|m| Source::Margin(m.1))
+            };
+            Some((word.or_else(margin)?, s.clone()))
         })
         .collect()
 }
@@ -587,7 +606,7 @@ fn design_report(
     study: &Study,
     spec: &RunSpec,
     replicates: &[(u32, Counts)],
-    cols: &[(usize, String)],
+    cols: &[(Source, String)],
     binomial: bool,
 ) -> DesignReport {
     let done: Vec<&Counts> = replicates

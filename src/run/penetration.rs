@@ -81,6 +81,7 @@ pub fn spec(study: &Study) -> Result<RunSpec, InputError> {
         eval: Box::new(super::KernelEval(Box::new(kernel(study)?))),
         columns: SampleColumns {
             floats: study.record_columns(),
+            margins: Vec::new(),
             integers: vec!["shallow_stop"],
             flags: vec![
                 FlagColumn::bit("fail_depth", flags::DEPTH_EXCEEDS_H),

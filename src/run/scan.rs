@@ -5,7 +5,16 @@ use super::RunSpec;
 use super::records::Records;
 use super::state::Counts;
 use crate::kernels::Kernel;
+use crate::model::margin::MarginWords;
 use crate::stats::Moments;
+
+/// Where a statistics column's values come from: a record word, or a limit state's margin
+/// computed from the record.
+#[derive(Debug, Clone, Copy)]
+pub enum Source {
+    Word(usize),
+    Margin(MarginWords),
+}
 
 /// Samples per statistics sub-block: sub-blocks are scanned in parallel and merged in index
 /// order, so the results depend on this fixed split only, never on the threads.
@@ -35,7 +44,7 @@ struct Scan<'a> {
     start: u64,
     cols: &'a [u32],
     words: usize,
-    stat_cols: &'a [(usize, String)],
+    stat_cols: &'a [(Source, String)],
     keep: Keep,
 }
 
@@ -63,7 +72,7 @@ fn scan(
     start: u64,
     cols: &[u32],
     words: usize,
-    stat_cols: &[(usize, String)],
+    stat_cols: &[(Source, String)],
     keep: Keep,
 ) -> Part {
     let n = cols.len() / words;
@@ -126,8 +135,16 @@ fn scan(
     };
     let index_of = |j: usize| start + (if all_valid { j } else { at[j] }) as u64;
     let mut gathered: Vec<f32> = Vec::with_capacity(if all_valid { 0 } else { n_valid });
-    for (w, _) in stat_cols {
-        let column: &[f32] = bytemuck::cast_slice(&cols[w * n..(w + 1) * n]);
+    let mut margin: Vec<f32> = Vec::new();
+    for (source, _) in stat_cols {
+        let column: &[f32] = match source {
+            Source::Word(w) => bytemuck::cast_slice(&cols[w * n..(w + 1) * n]),
+            Source::Margin(m) => {
+                margin.clear();
+                margin.extend((0..n).map(|j| m.at(|w| f32::from_bits(cols[w * n + j]))));
+                &margin
+            }
+        };
         let x = if all_valid {
             column
         } else {
@@ -177,7 +194,7 @@ pub(super) fn accumulate(
     start: u64,
     recs: &mut [u32],
     (fused, records): (Option<&dyn Kernel>, bool),
-    stat_cols: &[(usize, String)],
+    stat_cols: &[(Source, String)],
     (zeros, keep): (Counts, Keep),
 ) -> (Counts, Vec<Vec<Vec<f32>>>, Option<Records>) {
     use crate::lanes::{Scratch, columns_to_records, records_to_columns, simd};

@@ -36,15 +36,21 @@ pub(super) fn resolve_statistics(
     form: Form,
     inputs: &[Input],
     ls: &LimitState,
+    limit_ids: &[&str],
     asked: Option<Vec<String>>,
 ) -> Vec<String> {
     let t0_set = ls.t0.is_some();
+    let margins = limit_ids.iter().map(|id| format!("g_{id}"));
     let Some(list) = asked else {
-        return default_statistics(model, form, t0_set);
+        let mut names = default_statistics(model, form, t0_set);
+        names.extend(margins);
+        return names;
     };
+    let margins: Vec<String> = margins.collect();
     let names: Vec<&str> = record_columns(model, form, inputs, t0_set)
         .into_iter()
         .map(|(_, name)| name)
+        .chain(margins.iter().map(String::as_str))
         .collect();
     for n in &list {
         if !names.contains(&n.as_str()) {

@@ -185,8 +185,15 @@ pub fn parse(text: &str, source_name: &str, ov: &Overrides) -> Result<Study, Inp
         .then(|| sim_options::parse_sim_options(&mut cx, table.get("options")));
     let (written_csv, statistics) = outputs::parse_outputs(&mut cx, table.get("outputs"));
     let samples_csv = ov.samples_csv.unwrap_or(written_csv);
-    let statistics =
-        outputs::resolve_statistics(&mut cx, model, form, &inputs, &limit_state, statistics);
+    let statistics = outputs::resolve_statistics(
+        &mut cx,
+        model,
+        form,
+        &inputs,
+        &limit_state,
+        &limit_ids,
+        statistics,
+    );
     if cx.problems.is_empty() && !inputs.is_empty() && penetration.is_some() {
         nominal::check_penetration_nominal(&inputs, penetration.as_ref(), &mut cx.problems);
     }

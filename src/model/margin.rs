@@ -1,5 +1,7 @@
 //! The margin of a limit state: one number per sample, negative where it fails, computed from
-//! the sample's record, for the report's sensitivity and its samples nearest the boundary.
+//! the sample's record (f64 from its f32 outputs, on the host, so both backends give the same
+//! bits): an output of samples.csv and the statistics (`g_<limit state>`), the report's
+//! sensitivity and its samples nearest the boundary, and what FORM and subset simulation follow.
 
 /// How a limit state's margin reads from a record's outputs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,6 +36,23 @@ impl Margin {
         }
     }
 
+    /// The margin resolved to the record words `word_of` gives each output it reads (`None`:
+    /// one is not in the record).
+    pub fn words(&self, word_of: impl Fn(&str) -> Option<usize>) -> Option<MarginWords> {
+        let mut words = [0; 4];
+        let names: &[&str] = match self {
+            Margin::Below(x, _) | Margin::Rate(x, _) => &[x],
+            Margin::Eq6 => &["alpha", "rho", "beta1", "lambda"],
+        };
+        for (w, name) in words.iter_mut().zip(names) {
+            *w = word_of(name)?;
+        }
+        Some(MarginWords {
+            margin: *self,
+            words,
+        })
+    }
+
     /// The margin of a record whose outputs `value` reads by name (`None`: a column it needs is
     /// not in the record).
     pub fn of(&self, value: impl Fn(&str) -> Option<f64>) -> Option<f64> {
@@ -45,6 +64,27 @@ impl Margin {
                 (alpha * rho + beta1) * value("lambda")?
             }
         })
+    }
+}
+
+/// A margin with the record words it reads: evaluated per sample without a lookup by name,
+/// in the operations of [`Margin::of`] (f64), rounded once to f32.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MarginWords {
+    margin: Margin,
+    words: [usize; 4],
+}
+
+impl MarginWords {
+    /// The margin of the record whose word `w` holds the f32 `value(w)`.
+    #[inline(always)]
+    pub fn at(&self, value: impl Fn(usize) -> f32) -> f32 {
+        let v = |i: usize| f64::from(value(self.words[i]));
+        (match self.margin {
+            Margin::Below(_, at) => at - v(0),
+            Margin::Rate(_, at) => 1.0 / v(0) - 1.0 / at,
+            Margin::Eq6 => (v(0) * v(1) + v(2)) * v(3),
+        }) as f32
     }
 }
 
@@ -91,5 +131,27 @@ mod tests {
         let m = Margin::Eq6.of(eq6).expect("all four columns");
         assert!((m + 0.15).abs() < 1e-15, "Eq. 6 unstable: {m}");
         assert_eq!(Margin::Eq6.of(one("alpha", 1.0)), None, "a column missing");
+    }
+
+    #[test]
+    fn resolved_margins_compute_what_the_named_ones_do() {
+        let names = ["lambda", "beta1", "T", "rho", "alpha"];
+        let record = [-0.1f32, 0.9, 40.0, 0.5, 1.2];
+        let word_of = |n: &str| names.iter().position(|x| *x == n);
+        let value = |n: &str| word_of(n).map(|w| f64::from(record[w]));
+        for m in [
+            Margin::Eq6,
+            Margin::Rate("T", 60.0),
+            Margin::Below("T", 50.0),
+        ] {
+            let words = m.words(word_of).expect("every column there");
+            let want = m.of(value).expect("a margin") as f32;
+            assert_eq!(words.at(|w| record[w]).to_bits(), want.to_bits(), "{m:?}");
+        }
+        assert_eq!(
+            Margin::Below("q_t", 0.1).words(word_of),
+            None,
+            "q_t missing"
+        );
     }
 }
