@@ -10,8 +10,8 @@
 //! `u` by at most `tol max(1, |u|)`; a line search on the merit function `|u|^2 / 2 + c |g|`
 //! keeps HL-RF from cycling on a curved surface.
 
-use super::jacobi::eigenvalues;
 use super::{dot, norm, phi_minus};
+use crate::sampling::copula::symmetric_eigen;
 
 /// How FORM iterates.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -246,7 +246,8 @@ fn sorm(beta: f64, alpha: &[f64], hess: &[f64], grad_norm: f64) -> SormResult {
             b[i * m + j] = dot(qj, &hq) / grad_norm;
         }
     }
-    let curvatures = eigenvalues(b, m);
+    let mut curvatures = symmetric_eigen(&b, m).0;
+    curvatures.sort_by(f64::total_cmp);
     let p1 = phi_minus(beta);
     let product = |f: &dyn Fn(f64) -> f64| -> Option<f64> {
         curvatures

@@ -9,7 +9,6 @@
 pub mod draws;
 pub mod form;
 pub mod importance;
-mod jacobi;
 pub mod sobol;
 pub mod subset;
 

@@ -44,10 +44,11 @@ pub fn cholesky(a: &[f64], m: usize) -> Option<Vec<f64>> {
     Some(l)
 }
 
-/// The smallest eigenvalue of the symmetric `m x m` matrix `a` (row-major) and its unit
-/// eigenvector, by cyclic Jacobi rotations (f64; the matrices here have at most
-/// [`MAX_SCORES`] rows): what a matrix that is not positive definite is reported by.
-pub fn smallest_eigen(a: &[f64], m: usize) -> (f64, Vec<f64>) {
+/// The eigenvalues of the symmetric `m x m` matrix `a` (row-major) and its eigenvectors
+/// (column `i` of the returned row-major matrix belongs to value `i`), by cyclic Jacobi
+/// rotations (f64, for the small matrices of a copula and of SORM's curvatures, where a
+/// linear-algebra crate would be a large dependency for one call).
+pub fn symmetric_eigen(a: &[f64], m: usize) -> (Vec<f64>, Vec<f64>) {
     let mut a = a.to_vec();
     let mut v = vec![0.0; m * m];
     for i in 0..m {
@@ -90,10 +91,18 @@ pub fn smallest_eigen(a: &[f64], m: usize) -> (f64, Vec<f64>) {
             }
         }
     }
+    ((0..m).map(|i| a[i * m + i]).collect(), v)
+}
+
+/// The smallest eigenvalue of the symmetric `m x m` matrix `a` (row-major) and its unit
+/// eigenvector (the matrices here have at most [`MAX_SCORES`] rows): what a matrix that is
+/// not positive definite is reported by.
+pub fn smallest_eigen(a: &[f64], m: usize) -> (f64, Vec<f64>) {
+    let (values, v) = symmetric_eigen(a, m);
     let i = (0..m)
-        .min_by(|&i, &j| a[i * m + i].total_cmp(&a[j * m + j]))
+        .min_by(|&i, &j| values[i].total_cmp(&values[j]))
         .expect("invariant: a matrix has a row");
-    (a[i * m + i], (0..m).map(|k| v[k * m + i]).collect())
+    (values[i], (0..m).map(|k| v[k * m + i]).collect())
 }
 
 /// The normal-score correlation of some of a study's inputs, ready for the kernels.
@@ -214,6 +223,28 @@ mod tests {
             (l - 1.0).abs() < 1e-15 && (v[0] + v[1]).abs() < 1e-15,
             "{l} {v:?}"
         );
+    }
+
+    #[test]
+    fn eigenvalues_of_known_matrices() {
+        let sorted = |a: Vec<f64>, m| {
+            let mut e = symmetric_eigen(&a, m).0;
+            e.sort_by(f64::total_cmp);
+            e
+        };
+        // [[2, 1], [1, 2]]: 1 and 3.
+        let e = sorted(vec![2.0, 1.0, 1.0, 2.0], 2);
+        assert!(
+            (e[0] - 1.0).abs() < 1e-14 && (e[1] - 3.0).abs() < 1e-14,
+            "{e:?}"
+        );
+        // The second-difference matrix [[2,-1,0],[-1,2,-1],[0,-1,2]]: 2 - sqrt 2, 2, 2 + sqrt 2.
+        let e = sorted(vec![2.0, -1.0, 0.0, -1.0, 2.0, -1.0, 0.0, -1.0, 2.0], 3);
+        let r = 2f64.sqrt();
+        for (x, want) in e.iter().zip([2.0 - r, 2.0, 2.0 + r]) {
+            assert!((x - want).abs() < 1e-13, "{e:?}");
+        }
+        assert!(symmetric_eigen(&[], 0).0.is_empty(), "empty");
     }
 
     #[test]

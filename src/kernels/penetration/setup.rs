@@ -271,15 +271,7 @@ impl crate::kernels::Kernel for PenetrationKernel {
         }
     }
     fn eval_cpu(&self, index: u64, out: &mut [u32]) {
-        eval(
-            &self.kp,
-            &self.pc,
-            &self.dists,
-            &self.copula,
-            &self.given,
-            index,
-            out,
-        );
+        crate::lanes::LaneBlock::one(self, index, out);
     }
     fn eval_cpu_columns(&self, first: u64, cols: &mut [u32]) {
         crate::lanes::with_simd(self, first, cols);
