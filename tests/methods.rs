@@ -302,3 +302,102 @@ fn sobol_indices_of_the_default_study_agree_with_openturns() {
         }
     }
 }
+
+#[test]
+fn a_bad_method_is_named_with_what_is_allowed() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("study.toml");
+    let text = k_sd_study(5.0, "subset", "[method_options]\np0 = 0.3\nsorm = true\n");
+    std::fs::write(
+        &path,
+        text.replace("method = \"subset\"", "method = \"subset\"\nreplicates = 2"),
+    )
+    .expect("write");
+    let o = dispersion(&[
+        "run",
+        path.to_str().expect("utf8"),
+        "--out",
+        dir.path().join("o").to_str().expect("utf8"),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for said in [
+        "method_options.p0 = 0.3: must be in (0, 0.5] with 1/p0 an integer",
+        "method_options.sorm = (key): unknown key for method = \"subset\"",
+        "replicates = 2: must be 1 with method = \"subset\"",
+    ] {
+        assert!(err.contains(said), "{said} in {err}");
+    }
+    std::fs::write(&path, k_sd_study(5.0, "bogus", "")).expect("write");
+    let o = dispersion(&[
+        "run",
+        path.to_str().expect("utf8"),
+        "--out",
+        dir.path().join("o").to_str().expect("utf8"),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(
+            "method = \"bogus\": must be one of mc, form, importance, subset, sobol-indices"
+        ),
+        "{err}"
+    );
+}
+
+#[test]
+fn killed_importance_sampling_resumes_to_the_same_summary() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("study.toml");
+    let text = k_sd_study(5.0, "importance", "").replace("samples = 10000", "samples = 4194304");
+    std::fs::write(&path, text).expect("write study");
+    let (study, whole, cut) = (
+        path.to_str().expect("utf8"),
+        dir.path().join("whole"),
+        dir.path().join("cut"),
+    );
+    let args = |out: &std::path::Path| {
+        [
+            "run",
+            study,
+            "--backend",
+            "cpu",
+            "--no-report",
+            "--checkpoint-every",
+            "0",
+            "--out",
+        ]
+        .map(String::from)
+        .into_iter()
+        .chain([out.to_str().expect("utf8").to_string()])
+        .collect::<Vec<_>>()
+    };
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_dispersion"))
+        .args(args(&cut))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("starts");
+    let state = cut.join("method_state.json");
+    let t0 = std::time::Instant::now();
+    while !state.exists() && t0.elapsed() < std::time::Duration::from_secs(60) {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().expect("SIGKILL");
+    let _ = child.wait();
+    assert!(state.exists(), "a checkpoint was written");
+    assert!(!cut.join("summary.json").exists(), "killed before the end");
+    let mut resume = args(&cut);
+    resume.push("--resume".into());
+    let o = dispersion(&resume.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && err.contains("resuming"), "{err}");
+    let o = dispersion(&args(&whole).iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |d: &std::path::Path| std::fs::read(d.join("summary.json")).expect("summary.json");
+    assert_eq!(
+        read(&cut),
+        read(&whole),
+        "the resumed run's summary.json, byte for byte"
+    );
+}

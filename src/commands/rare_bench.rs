@@ -44,12 +44,14 @@ pub fn rare_table(choice: BackendChoice, threads: Option<usize>) -> anyhow::Resu
         let study = parse(&study_text(method), "bench study", &ov)?;
         let spec = spec_of(&study)?;
         let t = Instant::now();
-        let req = MethodRequest {
+        let mut req = MethodRequest {
             choice,
             threads,
             adapter: None,
+            resume: None,
+            checkpoint: &mut |_| Ok(()),
         };
-        let (s, _) = run_method(&study, &spec, &req)?;
+        let (s, _) = run_method(&study, &spec, &mut req)?;
         let seconds = t.elapsed().as_secs_f64();
         let (p, ci, cov) = match (&s.importance, &s.subset) {
             (Some(i), _) => (i.estimate.probability, i.estimate.ci95, i.estimate.cov),

@@ -3,11 +3,11 @@
 use crate::cli::{ResumeArgs, RunArgs, parse_count};
 use crate::error::{InputError, InputProblem};
 use crate::report::samples_csv::{CsvSink, SampleSink, SyncWrite};
-use crate::run::method::MethodRequest;
+use crate::run::method::{MethodRequest, MethodState};
 use crate::run::{Plan, RunRequest, RunSpec, new_state, run, spec_of};
 use crate::store::manifest::{Identity, MANIFEST_FILE, Manifest, Phase};
 use crate::store::output::PendingOutput;
-use crate::store::{Mode, RunStore};
+use crate::store::{METHOD_STATE_FILE, Mode, RunStore};
 use crate::study::{DEFAULT_STUDY, Method, Overrides, Study, parse};
 use anyhow::Context;
 use std::io::{IsTerminal, Write};
@@ -288,8 +288,9 @@ pub(super) fn checkpoint_interval(seconds: f64) -> Result<Duration, InputError> 
 /// The study of `args` with the command line's overrides, and its run spec: every input check
 /// of a run, and nothing written.
 /// A study whose method is not plain Monte Carlo: the same run folder (locked, named by
-/// run.json, never mixed with another run's files), the method's summary.json. A method run
-/// has no checkpoints: `--resume` runs it again from the start, to the same bits.
+/// run.json, never mixed with another run's files), the method's summary.json. Importance
+/// sampling saves its sums every `--checkpoint-every` seconds and `--resume` continues them;
+/// the other methods, shorter, run again from the start on `--resume`, to the same bits.
 fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i32> {
     let plan = Plan::of(study, spec);
     let (blocks, shard) = run_blocks(args, &plan)?;
@@ -316,6 +317,7 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
         (_, true) => Mode::Force,
         _ => Mode::Fresh,
     };
+    let every = checkpoint_interval(args.checkpoint_every)?;
     let manifest = Manifest::new(study, Identity::of(study, &plan, &blocks), None);
     let state = new_state(study, spec, blocks.clone());
     let (mut store, _, notes) =
@@ -323,13 +325,37 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
     for n in notes {
         eprintln!("note: {n}");
     }
+    // The store kept the checkpoint only for a resumed run of this very study.
+    let saved: Option<MethodState> = std::fs::read_to_string(args.out.join(METHOD_STATE_FILE))
+        .ok()
+        .filter(|_| args.resume)
+        .and_then(|t| serde_json::from_str(&t).ok());
     store.write("study.resolved.toml", study.resolved_toml().as_bytes())?;
-    let request = MethodRequest {
+    if let Some(s) = &saved {
+        eprintln!(
+            "note: resuming '{}' at sample {} of {}",
+            args.out.display(),
+            s.next,
+            study.samples()
+        );
+    }
+    let mut last = Instant::now();
+    let mut checkpoint = |s: &MethodState| -> anyhow::Result<()> {
+        if last.elapsed() >= every {
+            store.write(METHOD_STATE_FILE, serde_json::to_string(s)?.as_bytes())?;
+            last = Instant::now();
+        }
+        Ok(())
+    };
+    let mut request = MethodRequest {
         choice: study.backend(),
         threads: args.threads,
         adapter: args.adapter.as_deref(),
+        resume: saved,
+        checkpoint: &mut checkpoint,
     };
-    let (summary, note) = match crate::run::method::run_method(study, spec, &request) {
+    let result = crate::run::method::run_method(study, spec, &mut request);
+    let (summary, note) = match result {
         Ok(done) => done,
         Err(e) => {
             let _ = store.mark(Phase::Failed, &state);
@@ -345,6 +371,16 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
         super::report::write_method_report(&html, &summary, &study.resolved_toml())?;
     }
     store.mark(Phase::Complete, &state)?;
+    // The summary holds everything the checkpoint did.
+    match std::fs::remove_file(args.out.join(METHOD_STATE_FILE)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            anyhow::bail!(
+                "removing '{}': {e}",
+                args.out.join(METHOD_STATE_FILE).display()
+            )
+        }
+        _ => {}
+    }
     let mut stdout = std::io::stdout().lock();
     write!(stdout, "{}", summary.human())?;
     writeln!(stdout, "  outputs in {}", args.out.display())?;

@@ -23,11 +23,31 @@ use crate::sampling::nataf::Nataf;
 use crate::sampling::philox::key_of_seed;
 use crate::study::{Method, ModelKind, Study};
 
-/// Where a method run evaluates.
+/// Where a method run evaluates, and how it saves and resumes.
 pub struct MethodRequest<'a> {
     pub choice: BackendChoice,
     pub threads: Option<usize>,
     pub adapter: Option<&'a str>,
+    /// The saved state to continue from (importance sampling).
+    pub resume: Option<MethodState>,
+    /// Called after each batch of importance sampling with the state so far; it decides
+    /// whether to save it.
+    pub checkpoint: &'a mut dyn FnMut(&MethodState) -> anyhow::Result<()>,
+}
+
+/// What a method run saves between batches: importance sampling's sums over the samples
+/// before `next`, with the center they were drawn around (points are index-addressable, so
+/// the samples from `next` on are the same whenever they are drawn, and the sums continue in
+/// the same order: a resumed run ends with the same bits).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct MethodState {
+    pub next: u64,
+    pub center: Vec<f64>,
+    pub sums: ImportanceSums,
+    /// The FORM step that found the center, if it did.
+    pub form: Option<FormReport>,
+    /// Model evaluations so far, FORM's included.
+    pub evaluations: u64,
 }
 
 /// The study's model at given points: a batch kernel per call, its records read by name.
@@ -206,7 +226,7 @@ fn groups_f64(form: Form, x: &[f64]) -> (Groups, f64) {
 pub fn run_method(
     study: &Study,
     spec: &RunSpec,
-    req: &MethodRequest<'_>,
+    req: &mut MethodRequest<'_>,
 ) -> anyhow::Result<(MethodSummary, Option<String>)> {
     let setup = study.method();
     let ls = spec
@@ -216,6 +236,7 @@ pub fn run_method(
         .cloned()
         .ok_or_else(|| anyhow::anyhow!("limit state {} not in the model", setup.limit_state))?;
     let mut pts = Points::open(study, spec, req)?;
+    let resume = req.resume.take();
     let key = key_of_seed(study.seed());
     let d = pts.nataf.dims();
     let names: Vec<String> = pts
@@ -284,6 +305,11 @@ pub fn run_method(
             summary.limit_state = Some(ls_ref());
             let (center, from) = match center {
                 Some(c) => (c.clone(), "given"),
+                // FORM's design point, which the run saved with its sums: no FORM again.
+                None if let Some(r) = &resume => {
+                    summary.form = r.form.clone();
+                    (r.center.clone(), "form")
+                }
                 None => {
                     let f = run_form(&pts, opts)?;
                     if !f.result.converged {
@@ -303,9 +329,15 @@ pub fn run_method(
                 key,
                 stream: 0,
             };
-            let mut sums = ImportanceSums::default();
+            let (mut first, mut sums) = match resume {
+                Some(r) if r.center == center => {
+                    // Every evaluation before the checkpoint (a resumed run runs no FORM).
+                    pts.evaluations = r.evaluations;
+                    (r.next, r.sums)
+                }
+                _ => (0, ImportanceSums::default()),
+            };
             let n = study.samples();
-            let mut first = 0;
             while first < n {
                 let count = (n - first).min(BATCH_POINTS as u64);
                 let mut u = vec![0.0; count as usize * d];
@@ -318,6 +350,13 @@ pub fn run_method(
                     sums.add(lw, o.failed, o.valid);
                 }
                 first += count;
+                (req.checkpoint)(&MethodState {
+                    next: first,
+                    center: center.clone(),
+                    sums,
+                    form: summary.form.clone(),
+                    evaluations: pts.evaluations + form_evaluations,
+                })?;
             }
             summary.importance = Some(ImportanceReport {
                 center_from: from.to_string(),

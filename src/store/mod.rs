@@ -23,16 +23,20 @@ use std::time::{Duration, Instant};
 
 /// The files of a run, which `--force` clears (with their temporary names), run.json first:
 /// every other file is written after it; other files in the folder are left alone.
-pub const RUN_FILES: [&str; 8] = [
+pub const RUN_FILES: [&str; 9] = [
     MANIFEST_FILE,
     STATE_FILE,
     VALUES_FILE,
+    METHOD_STATE_FILE,
     "summary.json",
     "samples.csv",
     "study.resolved.toml",
     "report.html",
     "report.md",
 ];
+
+/// The checkpoint of a method run (importance sampling): its sums and the next sample.
+pub const METHOD_STATE_FILE: &str = "method_state.json";
 
 /// The folder of report.md's figures, beside it; cleared with the run files.
 pub const FIGURES_DIR: &str = "report_figures";
@@ -142,6 +146,13 @@ impl RunStore {
                             dir.display()
                         )
                     })?),
+                    // A method run's checkpoint, which the method reads itself.
+                    Err(e)
+                        if e.kind() == std::io::ErrorKind::NotFound
+                            && dir.join(METHOD_STATE_FILE).exists() =>
+                    {
+                        None
+                    }
                     // Killed before its first checkpoint: nothing to continue.
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
                         notes.push(format!(
