@@ -59,6 +59,8 @@ pub struct SubsetResult {
     /// `P (1 -/+ 1.96 CoV)`, the lower end at least 0; not converged, `[0, bound]` with the
     /// bound `P(g <= b)` of the last threshold reached.
     pub ci95: [f64; 2],
+    /// Samples a level, `N`.
+    pub level_samples: u64,
     pub evaluations: u64,
 }
 
@@ -177,6 +179,7 @@ pub fn subset<E>(
         } else {
             [0.0, bound]
         },
+        level_samples: opts.level_samples,
         evaluations,
         levels,
     })

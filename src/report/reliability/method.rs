@@ -61,7 +61,7 @@ fn verdict(s: &MethodSummary) -> Section {
                 interval(r.ci95),
                 sci(r.cov, 3),
                 r.levels.len(),
-                grouped(r.evaluations / r.levels.len().max(1) as u64)
+                grouped(r.level_samples)
             )
         } else {
             format!(
