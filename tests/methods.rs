@@ -307,20 +307,22 @@ fn sobol_indices_of_the_default_study_agree_with_openturns() {
 fn a_bad_method_is_named_with_what_is_allowed() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("study.toml");
+    // The run of study `text`: it must be refused as bad input; its stderr.
+    let refused = |text: String| {
+        std::fs::write(&path, text).expect("write");
+        let out = dir.path().join("o");
+        let o = dispersion(&[
+            "run",
+            path.to_str().expect("utf8"),
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        err
+    };
     let text = k_sd_study(5.0, "subset", "[method_options]\np0 = 0.3\nsorm = true\n");
-    std::fs::write(
-        &path,
-        text.replace("method = \"subset\"", "method = \"subset\"\nreplicates = 2"),
-    )
-    .expect("write");
-    let o = dispersion(&[
-        "run",
-        path.to_str().expect("utf8"),
-        "--out",
-        dir.path().join("o").to_str().expect("utf8"),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let err = refused(text.replace("method = \"subset\"", "method = \"subset\"\nreplicates = 2"));
     for said in [
         "method_options.p0 = 0.3: must be in (0, 0.5] with 1/p0 an integer",
         "method_options.sorm = (key): unknown key for method = \"subset\"",
@@ -328,15 +330,7 @@ fn a_bad_method_is_named_with_what_is_allowed() {
     ] {
         assert!(err.contains(said), "{said} in {err}");
     }
-    std::fs::write(&path, k_sd_study(5.0, "bogus", "")).expect("write");
-    let o = dispersion(&[
-        "run",
-        path.to_str().expect("utf8"),
-        "--out",
-        dir.path().join("o").to_str().expect("utf8"),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let err = refused(k_sd_study(5.0, "bogus", ""));
     assert!(
         err.contains(
             "method = \"bogus\": must be one of mc, form, importance, subset, sobol-indices"

@@ -53,11 +53,7 @@ fn execute_checked(args: &RunArgs, study: Study, spec: RunSpec) -> anyhow::Resul
     let plan = Plan::of(&study, &spec);
     let (blocks, shard) = run_blocks(args, &plan)?;
     let every = checkpoint_interval(args.checkpoint_every)?;
-    let mode = match (args.resume, args.force) {
-        (true, _) => Mode::Resume,
-        (_, true) => Mode::Force,
-        _ => Mode::Fresh,
-    };
+    let mode = mode_of(args);
     let manifest = Manifest::new(&study, Identity::of(&study, &plan, &blocks), shard);
     let fresh = new_state(&study, &spec, blocks.clone());
     let (mut store, saved, notes) = RunStore::open(&args.out, manifest, mode, fresh)?;
@@ -312,11 +308,7 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
         )
         .into());
     }
-    let mode = match (args.resume, args.force) {
-        (true, _) => Mode::Resume,
-        (_, true) => Mode::Force,
-        _ => Mode::Fresh,
-    };
+    let mode = mode_of(args);
     let every = checkpoint_interval(args.checkpoint_every)?;
     let manifest = Manifest::new(study, Identity::of(study, &plan, &blocks), None);
     let state = new_state(study, spec, blocks.clone());
@@ -385,6 +377,15 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
     write!(stdout, "{}", summary.human())?;
     writeln!(stdout, "  outputs in {}", args.out.display())?;
     Ok(0)
+}
+
+/// What `--resume` and `--force` ask of the run folder.
+fn mode_of(args: &RunArgs) -> Mode {
+    match (args.resume, args.force) {
+        (true, _) => Mode::Resume,
+        (_, true) => Mode::Force,
+        _ => Mode::Fresh,
+    }
 }
 
 fn checked_study(args: &RunArgs) -> anyhow::Result<(Study, RunSpec)> {

@@ -147,39 +147,7 @@ fn groups_from_flags(a: &SimulateArgs) -> Result<(Groups, f64), InputError> {
             problems,
         });
     }
-    Ok((groups_of(Form::Groups, &x), x[7]))
-}
-
-/// The model groups of one row of slot-ordered values (Eqs. 1-3, 22 for the physical forms).
-fn groups_of(form: Form, x: &[f64]) -> Groups {
-    if form == Form::Groups {
-        return Groups {
-            alpha: x[0],
-            beta1: x[1],
-            beta2: x[2],
-            gamma: x[8],
-            rho: x[3],
-            r: x[6],
-            sigma: x[4],
-            eta: x[5],
-        };
-    }
-    let d = ds::derive(form, x);
-    Groups {
-        alpha: d.alpha,
-        beta1: d.beta1,
-        beta2: d.beta2,
-        gamma: d.gamma,
-        rho: d.rho,
-        r: x[12],
-        sigma: d.sigma,
-        eta: d.eta,
-    }
-}
-
-/// Omega of one row of slot-ordered values (rad/s).
-fn omega_of(form: Form, x: &[f64]) -> f64 {
-    if form == Form::Groups { x[7] } else { x[11] }
+    Ok((ds::groups(Form::Groups, &x), x[7]))
 }
 
 /// One case from flags: print the results, write the history with `--out`.
@@ -224,9 +192,9 @@ fn simulate_batch(
         Some("must be in [0, 1]"),
     )?;
     let rows = rows_f64(&cases);
-    let groups: Vec<Groups> = rows.iter().map(|x| groups_of(cases.form, x)).collect();
+    let groups: Vec<Groups> = rows.iter().map(|x| ds::groups(cases.form, x)).collect();
     let outcomes = simulate_cases(&groups, opts, a.backend)?;
-    let omegas: Vec<f64> = rows.iter().map(|x| omega_of(cases.form, x)).collect();
+    let omegas: Vec<f64> = rows.iter().map(|x| ds::rate(cases.form, x)).collect();
     let out = report::simulate_rows(&cases.header, &cases.raw, &outcomes, &omegas);
     match &a.output {
         Some(p) => crate::store::output::write_atomic(p, out.as_bytes())?,

@@ -10,8 +10,9 @@
 //! `u` by at most `tol max(1, |u|)`; a line search on the merit function `|u|^2 / 2 + c |g|`
 //! keeps HL-RF from cycling on a curved surface.
 
-use super::{dot, norm, phi_minus};
+use super::{dot, norm};
 use crate::sampling::copula::symmetric_eigen;
+use crate::sampling::dist::{normal_cdf, normal_pdf};
 
 /// How FORM iterates.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -210,7 +211,7 @@ pub fn form<E>(
         g_origin,
         g_design: gu,
         beta,
-        p_form: phi_minus(beta),
+        p_form: normal_cdf(-beta),
         importance: alpha.iter().map(|a| a * a).collect(),
         design_point: u,
         alpha,
@@ -248,14 +249,14 @@ fn sorm(beta: f64, alpha: &[f64], hess: &[f64], grad_norm: f64) -> SormResult {
     }
     let mut curvatures = symmetric_eigen(&b, m).0;
     curvatures.sort_by(f64::total_cmp);
-    let p1 = phi_minus(beta);
+    let p1 = normal_cdf(-beta);
     let product = |f: &dyn Fn(f64) -> f64| -> Option<f64> {
         curvatures
             .iter()
             .map(|&k| f(k))
             .try_fold(1.0, |acc, x| (x > 0.0).then(|| acc / x.sqrt()))
     };
-    let psi = crate::sampling::dist::normal_pdf(beta) / p1;
+    let psi = normal_pdf(beta) / p1;
     SormResult {
         p_breitung: product(&|k| 1.0 + beta * k).map(|f| p1 * f),
         p_hohenbichler: product(&|k| 1.0 + psi * k).map(|f| p1 * f),
@@ -328,11 +329,11 @@ mod tests {
             "{:?}",
             s.curvatures
         );
-        let p1 = phi_minus(beta);
+        let p1 = normal_cdf(-beta);
         let breitung = p1 / ((1.0 + beta * k0) * (1.0 + beta * k1)).sqrt();
         let b = s.p_breitung.expect("factors positive");
         assert!((b / breitung - 1.0).abs() < 1e-5, "{b} against {breitung}");
-        let psi = crate::sampling::dist::normal_pdf(beta) / p1;
+        let psi = normal_pdf(beta) / p1;
         let hr = p1 / ((1.0 + psi * k0) * (1.0 + psi * k1)).sqrt();
         let h = s.p_hohenbichler.expect("factors positive");
         assert!((h / hr - 1.0).abs() < 1e-5, "{h} against {hr}");

@@ -17,8 +17,6 @@ pub struct Importance {
     /// The center `c` of the sampling density (the design point).
     pub center: Vec<f64>,
     pub key: [u32; 2],
-    /// The study's replicate stream (added to the method's stream).
-    pub stream: u32,
 }
 
 /// The running sums of importance sampling over samples in index order.
@@ -49,7 +47,7 @@ pub struct ImportanceEstimate {
 impl Importance {
     /// Point `index` into `u`; returns its log-weight.
     pub fn point(&self, index: u64, u: &mut [f64]) -> f64 {
-        normals(self.key, index, IMPORTANCE_STREAM + self.stream, 0, u);
+        normals(self.key, index, IMPORTANCE_STREAM, 0, u);
         let log_w = -dot(&self.center, u) - 0.5 * dot(&self.center, &self.center);
         u.iter_mut().zip(&self.center).for_each(|(x, c)| *x += c);
         log_w
@@ -113,7 +111,6 @@ mod tests {
         let is = Importance {
             center: vec![5.0, 0.0],
             key: [1, 2],
-            stream: 0,
         };
         let mut sums = ImportanceSums::default();
         let mut u = [0.0; 2];
@@ -143,7 +140,6 @@ mod tests {
         let is = Importance {
             center: vec![1.0],
             key: [3, 4],
-            stream: 2,
         };
         let (mut whole, mut a, mut b) = Default::default();
         let mut u = [0.0];

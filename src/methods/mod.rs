@@ -12,11 +12,6 @@ pub mod importance;
 pub mod sobol;
 pub mod subset;
 
-/// The standard normal CDF at `-beta`, `Phi(-beta)`, without cancellation for large `beta`.
-pub fn phi_minus(beta: f64) -> f64 {
-    crate::sampling::dist::normal_cdf(-beta)
-}
-
 /// Points evaluated together: one backend batch (a few MB of inputs and records).
 pub const BATCH_POINTS: usize = 1 << 16;
 

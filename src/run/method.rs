@@ -13,8 +13,7 @@ use crate::methods::importance::{Importance, ImportanceSums};
 use crate::methods::sobol::SobolPlan;
 use crate::methods::subset::subset;
 use crate::model::dualspin::energy_sink::{lambda, time_constant};
-use crate::model::dualspin::eom::Groups;
-use crate::model::dualspin::inputs::{Form, derive};
+use crate::model::dualspin::inputs::{groups, rate};
 use crate::report::method_summary::{
     FormReport, ImportanceReport, LimitStateRef, MethodSummary, SobolReport,
 };
@@ -176,7 +175,7 @@ fn margin_f64(study: &Study, margin: &Margin, x: &[f64]) -> f64 {
             }
         }
         _ => {
-            let (g, omega) = groups_f64(study.form(), x);
+            let (g, omega) = (groups(study.form(), x), rate(study.form(), x));
             margin
                 .of(|n| match n {
                     "alpha" => Some(g.alpha),
@@ -188,37 +187,6 @@ fn margin_f64(study: &Study, margin: &Margin, x: &[f64]) -> f64 {
                 })
                 .unwrap_or(f64::NAN)
         }
-    }
-}
-
-/// The f64 groups of a dual-spin point and the rate T is divided by (omega of the groups
-/// form, Omega of the physical forms).
-fn groups_f64(form: Form, x: &[f64]) -> (Groups, f64) {
-    if form == Form::Groups {
-        let g = Groups {
-            alpha: x[0],
-            beta1: x[1],
-            beta2: x[2],
-            rho: x[3],
-            sigma: x[4],
-            eta: x[5],
-            r: x[6],
-            gamma: x[8],
-        };
-        (g, x[7])
-    } else {
-        let p = derive(form, x);
-        let g = Groups {
-            alpha: p.alpha,
-            beta1: p.beta1,
-            beta2: p.beta2,
-            rho: p.rho,
-            sigma: p.sigma,
-            eta: p.eta,
-            r: x[12],
-            gamma: p.gamma,
-        };
-        (g, x[11])
     }
 }
 
@@ -327,7 +295,6 @@ pub fn run_method(
             let is = Importance {
                 center: center.clone(),
                 key,
-                stream: 0,
             };
             let (mut first, mut sums) = match resume {
                 Some(r) if r.center == center => {

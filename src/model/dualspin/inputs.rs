@@ -4,6 +4,8 @@
 //! groups of a physical design. The names, units and rules of each form's study inputs are
 //! `study::inputs`.
 
+use super::eom::Groups;
+
 /// Which set of inputs a study or CSV gives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Form {
@@ -77,4 +79,37 @@ pub fn derive(form: Form, x: &[f64]) -> PhysicalDerived {
         // Not the paper's: the hinge-point group the full model needs (docs/dualspin.md §2).
         gamma: m * a * b / j,
     }
+}
+
+/// The model groups of one row of slot-ordered values (Eqs. 1-3, 22 for the physical forms).
+pub fn groups(form: Form, x: &[f64]) -> Groups {
+    if form == Form::Groups {
+        return Groups {
+            alpha: x[0],
+            beta1: x[1],
+            beta2: x[2],
+            gamma: x[8],
+            rho: x[3],
+            r: x[6],
+            sigma: x[4],
+            eta: x[5],
+        };
+    }
+    let d = derive(form, x);
+    Groups {
+        alpha: d.alpha,
+        beta1: d.beta1,
+        beta2: d.beta2,
+        gamma: d.gamma,
+        rho: d.rho,
+        r: x[12],
+        sigma: d.sigma,
+        eta: d.eta,
+    }
+}
+
+/// The rate T and P are divided by in one row of slot-ordered values: omega of the groups
+/// form, Omega (rad/s) of the physical ones.
+pub fn rate(form: Form, x: &[f64]) -> f64 {
+    if form == Form::Groups { x[7] } else { x[11] }
 }
