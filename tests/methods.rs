@@ -395,3 +395,84 @@ fn killed_importance_sampling_resumes_to_the_same_summary() {
         "the resumed run's summary.json, byte for byte"
     );
 }
+
+#[test]
+fn importance_sampling_shards_merge_to_the_whole_run_byte_for_byte() {
+    // 200 000 samples are 4 batches of 65 536 points; 3 shards hold 1, 1 and 2 of them.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("study.toml");
+    let text = k_sd_study(5.0, "importance", "").replace("samples = 10000", "samples = 200000");
+    std::fs::write(&path, text).expect("write study");
+    let study = path.to_str().expect("utf8");
+    let folder = |name: &str| dir.path().join(name).to_str().expect("utf8").to_string();
+    let go = |args: &[&str]| {
+        let o = dispersion(args);
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    go(&[
+        "run",
+        study,
+        "--backend",
+        "cpu",
+        "--no-report",
+        "--out",
+        &folder("whole"),
+    ]);
+    // The middle shard on the GPU where there is one: the backends give the same bits.
+    let middle = if gpu().is_some() { "gpu" } else { "cpu" };
+    for (k, backend) in [(0, "cpu"), (1, middle), (2, "cpu")] {
+        let shard = format!("{k}/3");
+        let out = folder(&format!("shard-{k}"));
+        go(&[
+            "run",
+            study,
+            "--backend",
+            backend,
+            "--shard",
+            &shard,
+            "--out",
+            &out,
+        ]);
+    }
+    let (s0, s1, s2) = (folder("shard-0"), folder("shard-1"), folder("shard-2"));
+    go(&["merge", &s2, &s0, &s1, "--out", &folder("merged")]);
+    let read = |name: &str| {
+        std::fs::read(dir.path().join(name).join("summary.json")).expect("summary.json")
+    };
+    assert_eq!(
+        read("merged"),
+        read("whole"),
+        "merged summary.json, byte for byte"
+    );
+    assert!(
+        dir.path().join("merged/report.html").exists(),
+        "the merge writes the report"
+    );
+    let shard: Value = serde_json::from_slice(&read("shard-2")).expect("parses");
+    assert_eq!(
+        shard["importance"]["batches"].as_array().map(Vec::len),
+        Some(2),
+        "{shard}"
+    );
+    // A missing shard is named, exit code 2.
+    let o = dispersion(&["merge", &s0, &s2, "--out", &folder("partial")]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("65536..131072") && err.contains("in no folder"),
+        "{err}"
+    );
+    // Subset simulation's levels depend on each other: it runs whole.
+    std::fs::write(&path, k_sd_study(5.0, "subset", "")).expect("write study");
+    let o = dispersion(&["run", study, "--shard", "0/2", "--out", &folder("subset")]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--shard = 0/2") && err.contains("runs whole"),
+        "{err}"
+    );
+}

@@ -4,12 +4,15 @@
 use crate::cli::{MergeArgs, StatusArgs};
 use crate::error::{InputError, InputProblem};
 use crate::report::summary::RunClock;
-use crate::run::{Plan, new_state, spec_of, summarize};
+use crate::run::{Plan, RunSpec, new_state, spec_of, summarize};
 use crate::store::lock::held_by;
 use crate::store::manifest::{Manifest, Phase};
-use crate::store::merge::{concat_csv, fold, merged_identity, missing, read_shards, shards_study};
+use crate::store::merge::{
+    Shard, concat_csv, fold, fold_importance, merged_identity, missing, read_shards, shards_study,
+};
 use crate::store::output::PendingOutput;
 use crate::store::{Mode, RunStore};
+use crate::study::{Method, Study};
 use std::io::Write;
 
 /// Merge the shards; returns the exit code.
@@ -28,6 +31,9 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<i32> {
     let shards = read_shards(&args.dirs)?;
     let (study, resolved) = shards_study(&shards)?;
     let spec = spec_of(&study)?;
+    if study.method().method != Method::Mc {
+        return merge_method(args, &study, &spec, &shards, &resolved);
+    }
     let merged = fold(&study, &spec, &shards)?;
     let plan = Plan::of(&study, &spec);
     let manifest = Manifest::new(&study, merged_identity(&study, &spec), None);
@@ -75,6 +81,35 @@ pub fn merge_command(args: &MergeArgs) -> anyhow::Result<i32> {
         shards.len(),
         merged.state.samples_done()
     )?;
+    write!(stdout, "{}", summary.human())?;
+    writeln!(stdout, "  outputs in {}", store.dir().display())?;
+    Ok(0)
+}
+
+/// Merge the shards of importance sampling (the one method that shards): their batches'
+/// sums folded in order into the summary.json of the whole run, and its report.
+fn merge_method(
+    args: &MergeArgs,
+    study: &Study,
+    spec: &RunSpec,
+    shards: &[Shard],
+    resolved: &str,
+) -> anyhow::Result<i32> {
+    let summary = fold_importance(study, spec, shards)?;
+    let plan = Plan::of(study, spec);
+    let manifest = Manifest::new(study, merged_identity(study, spec), None);
+    let mode = if args.force { Mode::Force } else { Mode::Fresh };
+    let state = new_state(study, spec, 0..plan.blocks());
+    let (mut store, _, notes) = RunStore::open(&args.out, manifest, mode, state)?;
+    for n in notes {
+        eprintln!("note: {n}");
+    }
+    store.write("study.resolved.toml", resolved.as_bytes())?;
+    store.write("summary.json", summary.to_json().as_bytes())?;
+    super::report::write_method_report(&store.dir().join("report.html"), &summary, resolved)?;
+    store.mark_at(Phase::Complete, plan.sample_at(plan.blocks()), None)?;
+    let mut stdout = std::io::stdout().lock();
+    writeln!(stdout, "merged {} shards", shards.len())?;
     write!(stdout, "{}", summary.human())?;
     writeln!(stdout, "  outputs in {}", store.dir().display())?;
     Ok(0)

@@ -6,7 +6,7 @@
 
 use crate::engine::BackendChoice;
 use crate::run::method::{MethodRequest, run_method};
-use crate::run::spec_of;
+use crate::run::{Plan, spec_of};
 use crate::study::{Overrides, parse};
 use std::time::Instant;
 
@@ -48,6 +48,7 @@ pub fn rare_table(choice: BackendChoice, threads: Option<usize>) -> anyhow::Resu
             choice,
             threads,
             adapter: None,
+            batches: 0..Plan::of(&study, &spec).blocks(),
             resume: None,
             checkpoint: &mut |_| Ok(()),
         };

@@ -289,8 +289,8 @@ pub(super) fn checkpoint_interval(seconds: f64) -> Result<Duration, InputError> 
 /// the other methods, shorter, run again from the start on `--resume`, to the same bits.
 fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i32> {
     let plan = Plan::of(study, spec);
-    let (blocks, shard) = run_blocks(args, &plan)?;
-    if let Some(s) = shard.or(args.range.clone()) {
+    let shardable = matches!(study.method().method, Method::Importance { .. });
+    if !shardable && let Some(s) = args.shard.clone().or(args.range.clone()) {
         return Err(InputError::one(
             "command line",
             InputProblem::new(
@@ -301,19 +301,24 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
                 },
                 s,
                 format!(
-                    "method = \"{}\" runs whole: shards are for method = \"mc\"",
+                    "method = \"{}\" runs whole: shards are for method = \"mc\" and \"importance\"",
                     study.method().method.name()
                 ),
             ),
         )
         .into());
     }
+    let (blocks, shard) = run_blocks(args, &plan)?;
     let mode = mode_of(args);
     let every = checkpoint_interval(args.checkpoint_every)?;
-    let manifest = Manifest::new(study, Identity::of(study, &plan, &blocks), None);
+    let manifest = Manifest::new(study, Identity::of(study, &plan, &blocks), shard);
     let state = new_state(study, spec, blocks.clone());
-    let (mut store, _, notes) =
-        RunStore::open(&args.out, manifest, mode, new_state(study, spec, blocks))?;
+    let (mut store, _, notes) = RunStore::open(
+        &args.out,
+        manifest,
+        mode,
+        new_state(study, spec, blocks.clone()),
+    )?;
     for n in notes {
         eprintln!("note: {n}");
     }
@@ -343,6 +348,7 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
         choice: study.backend(),
         threads: args.threads,
         adapter: args.adapter.as_deref(),
+        batches: blocks.clone(),
         resume: saved,
         checkpoint: &mut checkpoint,
     };
@@ -362,7 +368,8 @@ fn run_method(args: &RunArgs, study: &Study, spec: &RunSpec) -> anyhow::Result<i
         let html = args.out.join("report.html");
         super::report::write_method_report(&html, &summary, &study.resolved_toml())?;
     }
-    store.mark(Phase::Complete, &state)?;
+    let range = plan.samples_of(&blocks);
+    store.mark_at(Phase::Complete, range.end - range.start, None)?;
     // The summary holds everything the checkpoint did.
     match std::fs::remove_file(args.out.join(METHOD_STATE_FILE)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {

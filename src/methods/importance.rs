@@ -77,6 +77,14 @@ impl ImportanceSums {
         self.sum_w2 += o.sum_w2;
     }
 
+    /// The sums of consecutive parts (batches, in index order), folded from zero in that
+    /// order: a run split anywhere between parts folds to the same bits.
+    pub fn fold<'a>(parts: impl IntoIterator<Item = &'a ImportanceSums>) -> Self {
+        let mut all = Self::default();
+        parts.into_iter().for_each(|p| all.merge(p));
+        all
+    }
+
     /// The estimate, its standard error (sample variance of `1[fail] w` over `n`) and interval.
     pub fn estimate(&self) -> ImportanceEstimate {
         let n = self.samples as f64;

@@ -64,6 +64,9 @@ pub struct ImportanceReport {
     pub sums: ImportanceSums,
     #[serde(flatten)]
     pub estimate: ImportanceEstimate,
+    /// A shard's sums batch by batch (the whole run's batches, folded in order, are `sums`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub batches: Vec<ImportanceSums>,
 }
 
 /// Sobol' indices of each output asked, over the standard inputs.

@@ -21,12 +21,15 @@ use crate::sampling::design::Design;
 use crate::sampling::nataf::Nataf;
 use crate::sampling::philox::key_of_seed;
 use crate::study::{Method, ModelKind, Study};
+use std::ops::Range;
 
 /// Where a method run evaluates, and how it saves and resumes.
 pub struct MethodRequest<'a> {
     pub choice: BackendChoice,
     pub threads: Option<usize>,
     pub adapter: Option<&'a str>,
+    /// The batches of importance sampling to run: all of them, or a shard's.
+    pub batches: Range<u64>,
     /// The saved state to continue from (importance sampling).
     pub resume: Option<MethodState>,
     /// Called after each batch of importance sampling with the state so far; it decides
@@ -34,15 +37,15 @@ pub struct MethodRequest<'a> {
     pub checkpoint: &'a mut dyn FnMut(&MethodState) -> anyhow::Result<()>,
 }
 
-/// What a method run saves between batches: importance sampling's sums over the samples
-/// before `next`, with the center they were drawn around (points are index-addressable, so
-/// the samples from `next` on are the same whenever they are drawn, and the sums continue in
-/// the same order: a resumed run ends with the same bits).
+/// What a method run saves between batches: importance sampling's sums of each batch before
+/// the sample `next`, with the center they were drawn around (points are index-addressable,
+/// so the samples from `next` on are the same whenever they are drawn, and the batches fold
+/// in the same order: a resumed run ends with the same bits).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct MethodState {
     pub next: u64,
     pub center: Vec<f64>,
-    pub sums: ImportanceSums,
+    pub batches: Vec<ImportanceSums>,
     /// The FORM step that found the center, if it did.
     pub form: Option<FormReport>,
     /// Model evaluations so far, FORM's included.
@@ -296,16 +299,17 @@ pub fn run_method(
                 center: center.clone(),
                 key,
             };
-            let (mut first, mut sums) = match resume {
+            let (mut batch, mut batches) = match resume {
                 Some(r) if r.center == center => {
                     // Every evaluation before the checkpoint (a resumed run runs no FORM).
                     pts.evaluations = r.evaluations;
-                    (r.next, r.sums)
+                    (req.batches.start + r.batches.len() as u64, r.batches)
                 }
-                _ => (0, ImportanceSums::default()),
+                _ => (req.batches.start, Vec::new()),
             };
             let n = study.samples();
-            while first < n {
+            while batch < req.batches.end {
+                let first = batch * BATCH_POINTS as u64;
                 let count = (n - first).min(BATCH_POINTS as u64);
                 let mut u = vec![0.0; count as usize * d];
                 let log_w: Vec<f64> = u
@@ -313,23 +317,29 @@ pub fn run_method(
                     .enumerate()
                     .map(|(j, p)| is.point(first + j as u64, p))
                     .collect();
+                let mut sums = ImportanceSums::default();
                 for (o, lw) in pts.outcomes(&u, &ls)?.iter().zip(log_w) {
                     sums.add(lw, o.failed, o.valid);
                 }
-                first += count;
+                batches.push(sums);
+                batch += 1;
                 (req.checkpoint)(&MethodState {
-                    next: first,
+                    next: first + count,
                     center: center.clone(),
-                    sums,
+                    batches: batches.clone(),
                     form: summary.form.clone(),
                     evaluations: pts.evaluations + form_evaluations,
                 })?;
             }
+            let sums = ImportanceSums::fold(&batches);
+            let whole = req.batches == (0..n.div_ceil(BATCH_POINTS as u64));
             summary.importance = Some(ImportanceReport {
                 center_from: from.to_string(),
                 center,
                 estimate: sums.estimate(),
                 sums,
+                // A shard keeps its batches' sums for the merge to fold.
+                batches: if whole { Vec::new() } else { batches },
             });
         }
         Method::Subset(opts) => {

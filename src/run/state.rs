@@ -5,9 +5,10 @@
 
 use super::records::{RECORD_CAP, Records};
 use super::{QUANTILE_CAP, RunSpec};
+use crate::methods::BATCH_POINTS;
 use crate::report::summary::StopReason;
 use crate::stats::{Moments, QuantileStore};
-use crate::study::Study;
+use crate::study::{Method, Study};
 use std::ops::Range;
 
 /// The blocks of a study, replicate after replicate: block `g` is block
@@ -31,12 +32,20 @@ pub struct BlockAt {
 }
 
 impl Plan {
-    /// The plan of `study` run by `spec`.
+    /// The plan of `study` run by `spec`. Importance sampling's blocks are its batches of
+    /// points (one replicate): its shards are runs of batches.
     pub fn of(study: &Study, spec: &RunSpec) -> Self {
-        Self {
-            samples: study.samples(),
-            replicates: study.replicates(),
-            block: spec.eval.block_samples(),
+        match study.method().method {
+            Method::Importance { .. } => Self {
+                samples: study.samples(),
+                replicates: 1,
+                block: BATCH_POINTS as u64,
+            },
+            _ => Self {
+                samples: study.samples(),
+                replicates: study.replicates(),
+                block: spec.eval.block_samples(),
+            },
         }
     }
 

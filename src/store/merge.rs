@@ -5,8 +5,10 @@
 //! block, as the whole run applies it.
 
 use super::checkpoint::{self, STATE_FILE, Saved, VALUES_FILE};
-use super::manifest::{Identity, MANIFEST_FILE, Manifest};
+use super::manifest::{Identity, MANIFEST_FILE, Manifest, Phase};
 use crate::error::{InputError, InputProblem};
+use crate::methods::importance::ImportanceSums;
+use crate::report::method_summary::MethodSummary;
 use crate::report::summary::StopReason;
 use crate::run::{BackendInfo, Plan, RunSpec, RunState, new_state, target_reached};
 use crate::study::{Overrides, Study, parse};
@@ -312,4 +314,108 @@ pub fn concat_csv(shards: &[Shard], rows: &[u64], out: &mut impl Write) -> anyho
 pub fn merged_identity(study: &Study, spec: &RunSpec) -> Identity {
     let plan = Plan::of(study, spec);
     Identity::of(study, &plan, &(0..plan.blocks()))
+}
+
+/// The summary of importance sampling over the shards' batches, each shard's own summary
+/// read from its folder: the batches' sums folded in order, so the bits of one whole run.
+/// Every batch must be in a complete shard, and the shards must share their center.
+pub fn fold_importance(
+    study: &Study,
+    spec: &RunSpec,
+    shards: &[Shard],
+) -> anyhow::Result<MethodSummary> {
+    let plan = Plan::of(study, spec);
+    let ranges: Vec<Range<u64>> = shards
+        .iter()
+        .map(|s| s.manifest.identity.block_range())
+        .collect();
+    let gaps: Vec<String> = missing(&plan, &ranges)
+        .iter()
+        .map(|g| format!("{}..{}", g.start, g.end))
+        .collect();
+    if !gaps.is_empty() {
+        return Err(InputError::one(
+            "merge",
+            InputProblem::new(
+                "shards",
+                format!("samples {} in no folder", gaps.join(", ")),
+                "importance sampling merges every batch of the study: run the missing shards",
+            ),
+        )
+        .into());
+    }
+    let mut merged: Option<MethodSummary> = None;
+    let mut batches = Vec::new();
+    let mut evaluations = 0;
+    for shard in shards {
+        if shard.manifest.phase != Phase::Complete {
+            return Err(bad(
+                &shard.dir,
+                "is not complete: `dispersion run ... --resume` finishes it first",
+            ));
+        }
+        let path = shard.dir.join("summary.json");
+        let summary: MethodSummary = std::fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .ok_or_else(|| bad(&shard.dir, "has no readable summary.json of a method run"))?;
+        let Some(is) = &summary.importance else {
+            return Err(bad(
+                &shard.dir,
+                "its summary.json holds no importance sampling",
+            ));
+        };
+        let expected = shard.manifest.identity.block_range();
+        let whole = expected == (0..plan.blocks());
+        let parts = if whole {
+            vec![is.sums]
+        } else {
+            is.batches.clone()
+        };
+        if parts.len() as u64 != expected.end - expected.start {
+            return Err(bad(
+                &shard.dir,
+                format!(
+                    "its summary.json holds {} batches, not the {} of its range",
+                    parts.len(),
+                    expected.end - expected.start
+                ),
+            ));
+        }
+        evaluations += is.sums.samples;
+        batches.extend(parts);
+        match &merged {
+            None => merged = Some(summary),
+            Some(first) => {
+                let c = first.importance.as_ref().map(|i| &i.center);
+                if c != Some(&is.center) {
+                    return Err(bad(
+                        &shard.dir,
+                        format!(
+                            "samples around the center {:?}, not {:?} as the first shard: shards must share the design point",
+                            is.center,
+                            c.cloned().unwrap_or_default()
+                        ),
+                    ));
+                }
+                if first.backend != summary.backend {
+                    eprintln!(
+                        "note: shard '{}' ran on the {}, the first on the {}: both give the same bits",
+                        shard.dir.display(),
+                        summary.backend,
+                        first.backend
+                    );
+                }
+            }
+        }
+    }
+    let mut summary = merged.ok_or_else(|| anyhow::anyhow!("no shards to merge"))?;
+    let sums = ImportanceSums::fold(&batches);
+    if let Some(is) = summary.importance.as_mut() {
+        is.sums = sums;
+        is.estimate = sums.estimate();
+        is.batches = Vec::new();
+    }
+    summary.evaluations = summary.form.as_ref().map_or(0, |f| f.result.evaluations) + evaluations;
+    Ok(summary)
 }
