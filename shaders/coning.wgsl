@@ -1,10 +1,10 @@
 // coning.wgsl: one coning trajectory per invocation: the exact dual-spin model (design/dualspin.md
-// §3) in f32, fixed-step RK4, and the measurement protocol of §6 at every grid sample. Twin of
+// §3) in f32, fixed-step Lawson RK4 (§7b) or classical RK4, and the measurement protocol of §6 at every grid sample. Twin of
 // src/kernels/coning/mod.rs: the same functions in the same order, the same operations in each.
 // The record layouts (IN_*, R_*) and flag bits (F_*) are generated from
 // src/kernels/coning/layout.rs.
 //
-// Each dispatch takes at most P.budget RK4 steps per trajectory (lavapipe's loop limiter allows
+// Each dispatch takes at most P.budget steps per trajectory (lavapipe's loop limiter allows
 // ~65k loop iterations per invocation; this kernel has one loop, the step loop), keeping the whole
 // progress in the record, so the results do not depend on how the run is cut into dispatches.
 
@@ -390,6 +390,7 @@ struct Input {
     centre: u32,
     y0: f32,
     y_init: array<f32, 7>,
+    integrator: u32,
 }
 
 struct Trajectory {
@@ -447,6 +448,82 @@ fn inf32(i: u32) -> f32 {
     return bitcast<f32>(inputs[i]);
 }
 
+// Lawson's integrating-factor RK4 (design/dualspin.md §7b): the linear part L of the right-hand
+// side at the steady spin is advanced exactly, through the increment matrices
+// A = phi1(hL) L and B = phi1(hL/2) L of the input (e^{hL} = I + h A, e^{hL/2} = I + h/2 B),
+// and RK4 runs on the rest N(y) = f(y) - L y. Matrices are read from the input record, row by
+// row, in straight-line code (no loop the driver's loop limiter would count).
+
+// Row of 7 of the matrix at input word m, times x: a chain of mads from the first column.
+fn row7(m: u32, x: array<f32, 7>) -> f32 {
+    var acc = mul(inf32(m), x[0]);
+    acc = mad(inf32(m + 1u), x[1], acc);
+    acc = mad(inf32(m + 2u), x[2], acc);
+    acc = mad(inf32(m + 3u), x[3], acc);
+    acc = mad(inf32(m + 4u), x[4], acc);
+    acc = mad(inf32(m + 5u), x[5], acc);
+    acc = mad(inf32(m + 6u), x[6], acc);
+    return acc;
+}
+
+fn matvec7(m: u32, x: array<f32, 7>) -> array<f32, 7> {
+    return array<f32, 7>(
+        row7(m, x),
+        row7(m + 7u, x),
+        row7(m + 14u, x),
+        row7(m + 21u, x),
+        row7(m + 28u, x),
+        row7(m + 35u, x),
+        row7(m + 42u, x),
+    );
+}
+
+fn add7(a: array<f32, 7>, b: array<f32, 7>) -> array<f32, 7> {
+    return array<f32, 7>(a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4] + b[4], a[5] + b[5], a[6] + b[6]);
+}
+
+// N(x) = f(x) - L x.
+fn nonlinear(md: Model, lin: u32, x: array<f32, 7>) -> array<f32, 7> {
+    let f = rhs(md, x);
+    let l = matvec7(lin, x);
+    return array<f32, 7>(f[0] - l[0], f[1] - l[1], f[2] - l[2], f[3] - l[3], f[4] - l[4], f[5] - l[5], f[6] - l[6]);
+}
+
+// One component of the update h A y + h/6 (((k1 + h A k1) + 2 (s + h/2 B s)) + k4), s = k2 + k3,
+// added with compensation.
+fn lawson_comb(h2: f32, h: f32, h6: f32, ay: f32, k1: f32, ak1: f32, s: f32, bs: f32, k4: f32, y: f32, c: f32) -> vec2<f32> {
+    let t1 = mad(h, ak1, k1);
+    let t2 = mad(h2, bs, s);
+    let d = mad(h, ay, mul(h6, mad(2.0, t2, t1) + k4));
+    return kahan(y, d, c);
+}
+
+fn lawson_step(md: Model, b: u32, y: array<f32, 7>, c: array<f32, 7>, h2: f32, h: f32, h6: f32) -> Step {
+    let lin = b + IN_LIN;
+    let inc = b + IN_INC;
+    let half = b + IN_HALF;
+    let ay = matvec7(inc, y);
+    let k1 = nonlinear(md, lin, y);
+    let z = axpy7(h2, k1, y);
+    let k2 = nonlinear(md, lin, axpy7(h2, matvec7(half, z), z));
+    let k3 = nonlinear(md, lin, axpy7(h2, add7(matvec7(half, y), k2), y));
+    let k4 = nonlinear(md, lin, axpy7(h, add7(ay, axpy7(h2, matvec7(half, k3), k3)), y));
+    let s = add7(k2, k3);
+    let ak1 = matvec7(inc, k1);
+    let bs = matvec7(half, s);
+    let r0 = lawson_comb(h2, h, h6, ay[0], k1[0], ak1[0], s[0], bs[0], k4[0], y[0], c[0]);
+    let r1 = lawson_comb(h2, h, h6, ay[1], k1[1], ak1[1], s[1], bs[1], k4[1], y[1], c[1]);
+    let r2 = lawson_comb(h2, h, h6, ay[2], k1[2], ak1[2], s[2], bs[2], k4[2], y[2], c[2]);
+    let r3 = lawson_comb(h2, h, h6, ay[3], k1[3], ak1[3], s[3], bs[3], k4[3], y[3], c[3]);
+    let r4 = lawson_comb(h2, h, h6, ay[4], k1[4], ak1[4], s[4], bs[4], k4[4], y[4], c[4]);
+    let r5 = lawson_comb(h2, h, h6, ay[5], k1[5], ak1[5], s[5], bs[5], k4[5], y[5], c[5]);
+    let r6 = lawson_comb(h2, h, h6, ay[6], k1[6], ak1[6], s[6], bs[6], k4[6], y[6], c[6]);
+    var st: Step;
+    st.y = array<f32, 7>(r0.x, r1.x, r2.x, r3.x, r4.x, r5.x, r6.x);
+    st.c = array<f32, 7>(r0.y, r1.y, r2.y, r3.y, r4.y, r5.y, r6.y);
+    return st;
+}
+
 fn load_input(idx: u32) -> Input {
     let b = idx * IN_WORDS;
     var inp: Input;
@@ -475,6 +552,7 @@ fn load_input(idx: u32) -> Input {
         inf32(b + IN_Y_INIT + 5u),
         inf32(b + IN_Y_INIT + 6u),
     );
+    inp.integrator = inputs[b + IN_INTEGRATOR];
     return inp;
 }
 
@@ -700,7 +778,12 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
         if (s.flags & F_DONE) != 0u {
             break;
         }
-        let st = rk4_step(md, s.y, s.c, inp.h2, inp.h, inp.h6);
+        var st: Step;
+        if inp.integrator == LAWSON {
+            st = lawson_step(md, idx * IN_WORDS, s.y, s.c, inp.h2, inp.h, inp.h6);
+        } else {
+            st = rk4_step(md, s.y, s.c, inp.h2, inp.h, inp.h6);
+        }
         s.y = st.y;
         s.c = st.c;
         s.steps = s.steps + 1u;

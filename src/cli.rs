@@ -371,9 +371,13 @@ pub struct SimulateArgs {
     /// Omega (rad/s): times are then printed in seconds instead of units of 1/Omega.
     #[arg(long, allow_negative_numbers = true)]
     pub omega: Option<f64>,
-    /// Most RK4 steps per trajectory (at least 1); a longer run is cut and flagged `capped`.
-    #[arg(long, default_value_t = 200_000, value_parser = parse_count)]
-    pub step_cap: u64,
+    /// Most right-hand sides per trajectory (4 per step); a longer run is cut and flagged
+    /// `capped`.
+    #[arg(long, default_value_t = 800_000, value_parser = parse_count)]
+    pub rhs_budget: u64,
+    /// The integrator: lawson (integrating-factor RK4, stable at any stiffness) or rk4.
+    #[arg(long, default_value = "lawson")]
+    pub integrator: String,
     /// Folder for history.csv and history.svg (one case only).
     #[arg(long)]
     pub out: Option<PathBuf>,

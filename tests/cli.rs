@@ -780,15 +780,12 @@ fn simulated_study_cpu_and_gpu_records_are_byte_identical() {
         assert!(o.status.success(), "{backend}: {}", stderr(&o));
         let text = std::fs::read_to_string(out.join("samples.csv")).expect("samples.csv");
         let header: Vec<&str> = text.lines().next().expect("header").split(',').collect();
-        let steps = header
-            .iter()
-            .position(|h| *h == "steps")
-            .expect("steps column");
+        let rhs = header.iter().position(|h| *h == "rhs").expect("rhs column");
         for line in text.lines().skip(1) {
-            let cell = line.split(',').nth(steps).expect("steps cell");
+            let cell = line.split(',').nth(rhs).expect("rhs cell");
             assert!(
                 cell == "NaN" || cell.parse::<u64>().is_ok(),
-                "steps is written as an integer: {cell}"
+                "rhs is written as an integer: {cell}"
             );
         }
         files.push(text.into_bytes());
@@ -817,6 +814,122 @@ fn simulated_study_cpu_and_gpu_records_are_byte_identical() {
             "CPU and GPU samples.csv of the simulated study differ"
         );
     }
+}
+
+/// The default simulated study with Lawson's integrator and with RK4: the same failures of
+/// each limit state and the same classifier disagreements on 2048 samples; on every sample both
+/// ran to the end, T*_fit within 1e-5 and P* within 1e-5 (relative) where the coning decays,
+/// within 2e-3 where it grows (docs/dualspin.md §7b); at least 5x fewer right-hand sides.
+#[test]
+fn simulated_study_classifies_alike_with_either_integrator() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/dualspin_sim.toml"
+    ))
+    .expect("study");
+    let mut results = Vec::new();
+    for integrator in ["lawson", "rk4"] {
+        let path = dir.path().join(format!("{integrator}.toml"));
+        std::fs::write(
+            &path,
+            text.replace(
+                "integrator = \"lawson\"",
+                &format!("integrator = \"{integrator}\""),
+            ),
+        )
+        .expect("write study");
+        let out = dir.path().join(integrator);
+        let o = run(&[
+            "run",
+            path.to_str().expect("utf8"),
+            "--samples",
+            "2048",
+            "--backend",
+            "cpu",
+            "--samples-csv",
+            "true",
+            "--no-report",
+            "--out",
+            out.to_str().expect("utf8"),
+        ]);
+        assert!(o.status.success(), "{integrator}: {}", stderr(&o));
+        let summary = summary_of(&out);
+        let csv = std::fs::read_to_string(out.join("samples.csv")).expect("samples.csv");
+        results.push((summary, csv));
+    }
+    let (l, r) = (&results[0], &results[1]);
+    let failures = |v: &serde_json::Value| -> Vec<u64> {
+        let ls = v["limit_states"].as_array().expect("limit states");
+        ls.iter()
+            .map(|x| x["failures"].as_u64().expect("failures"))
+            .collect()
+    };
+    let disagree = |v: &serde_json::Value| -> Vec<String> {
+        let c = v["counts"].as_array().expect("counts");
+        c.iter()
+            .filter(|c| c[0].as_str().is_some_and(|n| n.starts_with("disagree")))
+            .map(|c| c.to_string())
+            .collect()
+    };
+    assert_eq!(
+        failures(&l.0),
+        failures(&r.0),
+        "failures of each limit state"
+    );
+    assert_eq!(disagree(&l.0), disagree(&r.0), "classifier disagreements");
+    assert_eq!(disagree(&l.0).len(), 3, "three pairs of classifiers");
+    let col = |csv: &str, name: &str| -> Vec<f64> {
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().expect("header").split(',').collect();
+        let i = header.iter().position(|h| *h == name).expect(name);
+        lines
+            .map(|line| {
+                line.split(',')
+                    .nth(i)
+                    .expect("cell")
+                    .parse()
+                    .unwrap_or(f64::NAN)
+            })
+            .collect()
+    };
+    let (sl, sr) = (col(&l.1, "status"), col(&r.1, "status"));
+    let t_rk4 = col(&r.1, "T_fit");
+    // Largest relative differences of T*_fit and P*, decaying then growing samples.
+    let mut worst = [[0.0f64; 2]; 2];
+    for (k, name) in ["T_fit", "P_star"].into_iter().enumerate() {
+        let (a, b) = (col(&l.1, name), col(&r.1, name));
+        for i in 0..a.len() {
+            // Both ran to the end of the protocol (RK4 is capped on a few stiff samples).
+            if sl[i] == 0.0 && sr[i] == 0.0 {
+                let g = usize::from(t_rk4[i] < 0.0);
+                worst[g][k] = worst[g][k].max(((a[i] - b[i]) / b[i]).abs());
+            }
+        }
+    }
+    assert!(
+        worst[0][0] < 1e-5 && worst[0][1] < 1e-5,
+        "decaying samples: T*_fit {:e}, P* {:e}",
+        worst[0][0],
+        worst[0][1]
+    );
+    assert!(
+        worst[1][0] < 2e-3 && worst[1][1] < 2e-3,
+        "growing samples: T*_fit {:e}, P* {:e}",
+        worst[1][0],
+        worst[1][1]
+    );
+    let total = |csv: &str| {
+        col(csv, "rhs")
+            .iter()
+            .filter(|v| v.is_finite())
+            .sum::<f64>()
+    };
+    let ratio = total(&r.1) / total(&l.1);
+    eprintln!(
+        "differences (decaying, growing) x (T*_fit, P*) {worst:?}; RK4 / Lawson right-hand sides {ratio:.1}"
+    );
+    assert!(ratio >= 5.0, "at least 5x fewer right-hand sides: {ratio}");
 }
 
 #[test]

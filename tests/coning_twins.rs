@@ -12,7 +12,7 @@ use dispersion::kernels::coning::{
     self, ConingCase, ConingKernel, Groups32, Input, advance_words, flags, rec, result_of,
 };
 use dispersion::model::dualspin::eom::Groups;
-use dispersion::model::dualspin::sim::{self, SimOptions, Status};
+use dispersion::model::dualspin::sim::{self, Integrator, SimOptions, Status};
 
 /// The golden file: `DISPERSION_GOLDEN` or the repository's.
 fn golden() -> Vec<Golden> {
@@ -94,31 +94,43 @@ fn random_cases() -> Vec<ConingCase> {
     let mut rng = Mix(2026);
     let opts = SimOptions {
         xi0: 0.01,
-        step_cap: 12_000,
+        rhs_budget: 48_000,
+        integrator: Integrator::Rk4,
+    };
+    // Every other case by Lawson's integrator (the same budget): a lane set mixes them.
+    let lawson = SimOptions {
+        integrator: Integrator::Lawson,
+        ..opts
     };
     let mut cases: Vec<ConingCase> = (0..200)
-        .map(|_| ConingCase::new(random_groups(&mut rng), &opts))
+        .map(|i| {
+            let o = if i % 2 == 0 { &opts } else { &lawson };
+            ConingCase::new(random_groups(&mut rng), o)
+        })
         .collect();
     let g = Groups32::from_f64(&golden()[1].groups);
     cases.push(ConingCase::new(
         g,
         &SimOptions {
             xi0: 1e3,
-            step_cap: 12_000,
+            rhs_budget: 48_000,
+            integrator: Integrator::Rk4,
         },
     ));
     cases.push(ConingCase::new(
         g,
         &SimOptions {
             xi0: 0.01,
-            step_cap: 1,
+            rhs_budget: 4,
+            integrator: Integrator::Rk4,
         },
     ));
     cases.push(ConingCase::new(
         g,
         &SimOptions {
             xi0: 0.01,
-            step_cap: 7,
+            rhs_budget: 28,
+            integrator: Integrator::Rk4,
         },
     ));
     // The deepest decays found among 2e5 wide random groups (about 33 e-folds over the horizon:
@@ -160,19 +172,32 @@ fn random_cases() -> Vec<ConingCase> {
             sigma,
             eta,
         };
-        cases.push(ConingCase::new(g, &SimOptions::default()));
+        cases.push(ConingCase::new(g, &with(Integrator::Rk4)));
     }
     cases
 }
 
-fn golden_cases() -> Vec<(Golden, ConingCase)> {
+/// The default options with `integrator`.
+fn with(integrator: Integrator) -> SimOptions {
+    SimOptions {
+        integrator,
+        ..SimOptions::default()
+    }
+}
+
+fn golden_cases_by(integrator: Integrator) -> Vec<(Golden, ConingCase)> {
     golden()
         .into_iter()
         .map(|g| {
-            let c = ConingCase::new(Groups32::from_f64(&g.groups), &SimOptions::default());
+            let c = ConingCase::new(Groups32::from_f64(&g.groups), &with(integrator));
             (g, c)
         })
         .collect()
+}
+
+/// The golden cases with RK4, whose steps the reference file counts.
+fn golden_cases() -> Vec<(Golden, ConingCase)> {
+    golden_cases_by(Integrator::Rk4)
 }
 
 #[test]
@@ -249,7 +274,8 @@ fn record_reduces_like_sim_measure_of_its_own_samples() {
     let mut rng = Mix(7);
     let opts = SimOptions {
         xi0: 0.01,
-        step_cap: 30_000,
+        rhs_budget: 120_000,
+        integrator: Integrator::Rk4,
     };
     let mut cases: Vec<ConingCase> = golden_cases().into_iter().map(|(_, c)| c).collect();
     cases.extend((0..40).map(|_| ConingCase::new(random_groups(&mut rng), &opts)));
@@ -334,7 +360,8 @@ fn statuses_match_sim() {
             g08,
             SimOptions {
                 xi0: 0.01,
-                step_cap: 15_000,
+                rhs_budget: 60_000,
+                integrator: Integrator::Rk4,
             },
             Status::Capped,
         ),
@@ -342,7 +369,8 @@ fn statuses_match_sim() {
             g08,
             SimOptions {
                 xi0: 0.01,
-                step_cap: 1,
+                rhs_budget: 4,
+                integrator: Integrator::Rk4,
             },
             Status::Undetermined,
         ),
@@ -350,7 +378,8 @@ fn statuses_match_sim() {
             g02,
             SimOptions {
                 xi0: 1e3,
-                step_cap: 200_000,
+                rhs_budget: 800_000,
+                integrator: Integrator::Rk4,
             },
             Status::Diverged,
         ),
@@ -489,6 +518,84 @@ fn random_trajectories_bit_identical_on_gpu() {
 fn golden_trajectories_bit_identical_on_gpu() {
     let cases: Vec<ConingCase> = golden_cases().into_iter().map(|(_, c)| c).collect();
     gpu_parity(&cases, "golden");
+    let cases: Vec<ConingCase> = golden_cases_by(Integrator::Lawson)
+        .into_iter()
+        .map(|(_, c)| c)
+        .collect();
+    gpu_parity(&cases, "golden, Lawson");
+}
+
+/// Lawson's integrator against RK4 and the f64 references: T*_fit within 1e-4 and P* within
+/// 1e-5 (relative) of the f64 RK4 run and of the DOP853 reference on every golden case, and of
+/// the f32 RK4 twin on every Table 1 row, with the right-hand sides each takes.
+#[test]
+fn lawson_matches_rk4_and_the_references_with_fewer_right_hand_sides() {
+    let gold = golden_cases_by(Integrator::Lawson);
+    let plans: Vec<ConingCase> = gold.iter().map(|(_, c)| *c).collect();
+    let records = run_cases_cpu(&plans, u32::MAX);
+    let mut ratios = Vec::new();
+    for ((g, c), r) in gold.iter().zip(records.chunks_exact(rec::WORDS)) {
+        let res = result_of(c, r);
+        assert_eq!(res.status, Status::Ok, "{}: {res:?}", g.id);
+        let rhs = coning::work_rhs(r) as f64;
+        ratios.push(4.0 * g.rk4_steps as f64 / rhs);
+        for (name, got, rk4, reference, tol) in [
+            ("T*_fit", res.t_fit, g.rk4[1], g.reference[1], 1e-4),
+            ("P*", res.p_star, g.rk4[2], g.reference[2], 1e-5),
+        ] {
+            let (e_rk4, e_ref) = (rel(got, rk4), rel(got, reference));
+            eprintln!(
+                "{:32} {name} {got:.9}: f64 RK4 {e_rk4:.1e}, reference {e_ref:.1e}",
+                g.id
+            );
+            assert!(
+                e_rk4 < tol && e_ref < tol,
+                "{}: {name} {got} vs f64 RK4 {rk4}, reference {reference}",
+                g.id
+            );
+        }
+    }
+    eprintln!("golden: RK4 / Lawson right-hand sides {ratios:.1?}");
+    let rows = dispersion::model::dualspin::table1::ROWS;
+    let budget = dispersion::model::dualspin::table1::RHS_BUDGET;
+    let by = |integrator| -> Vec<ConingCase> {
+        rows.iter()
+            .map(|row| {
+                let o = SimOptions {
+                    rhs_budget: budget,
+                    integrator,
+                    ..SimOptions::default()
+                };
+                ConingCase::new(Groups32::from_f64(&row.groups()), &o)
+            })
+            .collect()
+    };
+    let (lc, rc) = (by(Integrator::Lawson), by(Integrator::Rk4));
+    let (lr, rr) = (run_cases_cpu(&lc, u32::MAX), run_cases_cpu(&rc, u32::MAX));
+    for (i, (l, r)) in lr
+        .chunks_exact(rec::WORDS)
+        .zip(rr.chunks_exact(rec::WORDS))
+        .enumerate()
+    {
+        let (a, b) = (result_of(&lc[i], l), result_of(&rc[i], r));
+        eprintln!(
+            "Table 1 row {i}: T*_fit {:.7} vs RK4 {:.7} ({:.1e}), P* {:.1e}, rhs {} vs {}",
+            a.t_fit,
+            b.t_fit,
+            rel(a.t_fit, b.t_fit),
+            rel(a.p_star, b.p_star),
+            coning::work_rhs(l),
+            coning::work_rhs(r)
+        );
+        assert!(
+            rel(a.t_fit, b.t_fit) < 1e-4 && rel(a.p_star, b.p_star) < 1e-5,
+            "Table 1 row {i}: {a:?} vs {b:?}"
+        );
+        assert!(
+            coning::work_rhs(l) < coning::work_rhs(r),
+            "row {i}: fewer right-hand sides"
+        );
+    }
 }
 
 /// Steps per second of the CPU twin on 1 and 2 threads and of the GPU (prints only).
@@ -498,7 +605,8 @@ fn throughput() {
     let mut rng = Mix(99);
     let opts = SimOptions {
         xi0: 0.01,
-        step_cap: 50_000,
+        rhs_budget: 200_000,
+        integrator: Integrator::Rk4,
     };
     let cases: Vec<ConingCase> = (0..256)
         .map(|_| ConingCase::new(random_groups(&mut rng), &opts))
@@ -614,7 +722,8 @@ fn wide_random_scan_bit_identical_on_gpu() {
     let mut rng = Mix(31);
     let opts = SimOptions {
         xi0: 0.01,
-        step_cap: 20_000,
+        rhs_budget: 80_000,
+        integrator: Integrator::Rk4,
     };
     let cases: Vec<ConingCase> = (0..2000)
         .map(|_| ConingCase::new(wide_groups(&mut rng), &opts))
@@ -647,7 +756,8 @@ fn wide_random_twin_agrees_with_f64_reference() {
     let mut rng = Mix(32);
     let opts = SimOptions {
         xi0: 0.01,
-        step_cap: 20_000,
+        rhs_budget: 80_000,
+        integrator: Integrator::Rk4,
     };
     let cases: Vec<ConingCase> = (0..400)
         .map(|_| ConingCase::new(wide_groups(&mut rng), &opts))
@@ -724,4 +834,48 @@ fn wide_random_twin_agrees_with_f64_reference() {
         status_diff <= cases.len() / 100,
         "{status_diff} status differences"
     );
+}
+
+/// Right-hand sides per trajectory over 3000 cases of the charts' ranges (`wide_groups`: sigma
+/// 0.1-31.6, eta about its optimum x/÷ 5, rho ±4), at the default budget: Lawson's counted, and
+/// RK4's over the same span of the same grid (`substeps` RK4 steps per grid point, the grid
+/// points Lawson's samples cover), as an uncapped RK4 run would take them.
+#[test]
+fn wide_population_costs_far_fewer_right_hand_sides() {
+    let mut rng = Mix(33);
+    let groups: Vec<Groups32> = (0..3000).map(|_| wide_groups(&mut rng)).collect();
+    let cases: Vec<ConingCase> = groups
+        .iter()
+        .map(|g| ConingCase::new(*g, &with(Integrator::Lawson)))
+        .collect();
+    let records = run_cases_cpu(&cases, u32::MAX);
+    let (mut lawson, mut rk4, mut capped) = (Vec::new(), Vec::new(), 0);
+    for ((g, c), r) in groups
+        .iter()
+        .zip(&cases)
+        .zip(records.chunks_exact(rec::WORDS))
+    {
+        let plan = ConingCase::new(*g, &with(Integrator::Rk4));
+        lawson.push(coning::work_rhs(r) as f64);
+        rk4.push((4 * plan.substeps * coning::work_steps(r) * sim::LAWSON_STRIDE) as f64);
+        capped += usize::from(result_of(c, r).status == Status::Capped);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (ml, mr) = (mean(&lawson), mean(&rk4));
+    let (dl, dr) = (median(&mut lawson), median(&mut rk4));
+    eprintln!(
+        "right-hand sides per trajectory: Lawson median {dl:.3e} mean {ml:.3e}, RK4 median {dr:.3e} \
+         mean {mr:.3e}: {:.1}x and {:.1}x fewer; 99th percentile Lawson {:.3e}, RK4 {:.3e}; \
+         {capped} of 3000 capped",
+        dr / dl,
+        mr / ml,
+        lawson[lawson.len() * 99 / 100],
+        rk4[rk4.len() * 99 / 100]
+    );
+    assert!(dr / dl >= 20.0 && mr / ml >= 20.0, "at least 20x fewer");
+    assert!(capped * 100 < 3000, "under 1% capped: {capped}");
 }

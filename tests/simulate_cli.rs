@@ -130,7 +130,7 @@ fn single_run_writes_history_csv_and_svg() {
         rel(printed(&text, "T (Eq. 5)"), 7.3242187499999964) < 1e-6,
         "Eq. 5:\n{text}"
     );
-    for name in ["T_lin", "T*_37", "P (Eq. 27)", "P*", "steps"] {
+    for name in ["T_lin", "T*_37", "P (Eq. 27)", "P*", "rhs"] {
         assert!(printed(&text, name).is_finite(), "{name}:\n{text}");
     }
     assert!(text.contains("status      = ok"), "status:\n{text}");
@@ -200,7 +200,7 @@ fn batch_matches_the_golden_t_fit() {
     let header: Vec<&str> = lines.next().expect("header").split(',').collect();
     assert_eq!(
         header.join(","),
-        "alpha,beta1,beta2,gamma,rho,r,sigma,eta,T,T_lin,T_fit,T_37,P,P_star,status,steps",
+        "alpha,beta1,beta2,gamma,rho,r,sigma,eta,T,T_lin,T_fit,T_37,P,P_star,status,rhs",
         "input columns, then the results"
     );
     let col = |name: &str| header.iter().position(|h| *h == name).expect("column");
@@ -210,7 +210,7 @@ fn batch_matches_the_golden_t_fit() {
         let got: f64 = r[col("T_fit")].parse().expect("T_fit");
         assert!(rel(got, t_fit) < tol, "{id}: T_fit {got} vs {t_fit}");
         assert_eq!(r[col("status")], "ok", "{id}: status");
-        assert!(r[col("steps")].parse::<u64>().expect("steps") > 0, "{id}");
+        assert!(r[col("rhs")].parse::<u64>().expect("rhs") > 0, "{id}");
     }
 }
 
@@ -258,13 +258,20 @@ fn bad_flags_exit_2_naming_the_field() {
     args[alpha] = "0.7";
     assert_bad_input(&run(&args), &["--alpha = 0.7", "must exceed beta1"]);
 
-    // As a study's options.step_cap.
+    // As a study's options.rhs_budget and options.integrator.
     let mut args = vec!["simulate", "dualspin"];
     args.extend(CFG1);
-    args.extend(["--step-cap", "0"]);
+    args.extend(["--rhs-budget", "0"]);
     assert_bad_input(
         &run(&args),
-        &["--step-cap = 0", "must be an integer in 1..="],
+        &["--rhs-budget = 0", "must be an integer in 4..="],
+    );
+    let mut args = vec!["simulate", "dualspin"];
+    args.extend(CFG1);
+    args.extend(["--integrator", "euler"]);
+    assert_bad_input(
+        &run(&args),
+        &["--integrator = euler", "must be lawson or rk4"],
     );
 }
 

@@ -57,7 +57,10 @@ fn simulate_dualspin_input_gpu_matches_cpu_at_small_batches() {
     }
     let dir = tempfile::tempdir().expect("tempdir");
     // Short trajectories (capped): the records still cover every word of the kernel.
-    batch_gpu_matches_cpu(dir.path(), &["simulate", "dualspin", "--step-cap", "400"]);
+    batch_gpu_matches_cpu(
+        dir.path(),
+        &["simulate", "dualspin", "--rhs-budget", "1600"],
+    );
 }
 
 #[test]

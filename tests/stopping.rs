@@ -57,7 +57,7 @@ fn studies() -> Vec<(&'static str, String, u64, &'static str)> {
         ),
         (
             "dualspin-sim",
-            format!("model = \"dualspin-sim\"\n{GROUPS}[options]\nstep_cap = 2000\n"),
+            format!("model = \"dualspin-sim\"\n{GROUPS}[options]\nrhs_budget = 8000\n"),
             SIM_BLOCK,
             "sim_grows",
         ),

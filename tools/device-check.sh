@@ -8,12 +8,14 @@
 #                                   uses .device/bin), then
 #     1. CPU/GPU byte identity of every kernel at GPU scale, through the binary users run:
 #        energy_sink (dualspin, 1e7 samples), cubic (dualspin-linear, 1e6), penetration (1e7),
-#        coning (dualspin-sim, 1e4 trajectories): samples.csv of both backends, by SHA-256;
+#        coning (dualspin-sim, 1e4 trajectories, Lawson's integrator and RK4): samples.csv of
+#        both backends, by SHA-256;
 #     2. the run store on the GPU: 2 shards of the default study (the second killed after its
 #        first checkpoint and resumed), merged, against one GPU run: summary.json (but for its
 #        time fields) and samples.csv identical;
-#     3. the bench table with the GPU rows (RK4 row as a fraction of the GPU's f32 peak) and
-#        the run store's cost on the GPU.
+#     3. the bench table with the GPU rows (each integrator's trajectory row as a fraction of
+#        the GPU's f32 peak, and on the host CPU its AVX-512 and AVX2 rows) and the run store's
+#        cost on the GPU.
 #
 # A rehearsal on a software GPU: SAMPLES=1e5 LINEAR=1e4 TRAJ=64 BENCH_SAMPLES=1e5
 # BENCH_FLAGS=--software-gpu tools/device-check.sh
@@ -109,6 +111,8 @@ identity energy_sink "$work/default.toml" --samples "$SAMPLES"
 identity cubic studies/dualspin_linear.toml --samples "$LINEAR"
 identity penetration studies/penetration_steel_2024.toml --samples "$SAMPLES"
 identity coning studies/dualspin_sim.toml --samples "$TRAJ"
+sed 's/^integrator = "lawson"/integrator = "rk4"/' studies/dualspin_sim.toml >"$work/sim_rk4.toml"
+identity coning-rk4 "$work/sim_rk4.toml" --samples "$TRAJ"
 
 # The run store on the GPU: shards, a kill and resume, a merge, against one run.
 "$B" run "$work/default.toml" --backend gpu --samples "$SAMPLES" --samples-csv true \

@@ -3,6 +3,7 @@
 
 use crate::cli::BenchArgs;
 use crate::engine::{AdapterPolicy, BackendChoice, GpuContext};
+use crate::model::dualspin::sim::{Integrator, RHS_PER_STEP, SimOptions};
 use crate::run::{RunRequest, run};
 use crate::study::{DEFAULT_STUDY, Overrides, parse};
 use std::sync::atomic::AtomicBool;
@@ -123,6 +124,10 @@ fn cpu_model() -> String {
 /// about 600 flops (dualspin.md section 7), an estimate, not a count.
 pub const FLOPS_PER_STEP: f64 = 2400.0;
 
+/// A Lawson step: the four right-hand sides, ten 7x7 matrix-vector products (98 flops each) and
+/// the update, an estimate.
+pub const FLOPS_PER_LAWSON_STEP: f64 = 3500.0;
+
 /// Peak f32 throughput of this CPU for the instruction set in use: cores x clock x operations
 /// per cycle (two vector units of 16 lanes with AVX-512, 8 with AVX2, 1 scalar; the kernels
 /// issue no fused multiply-adds), from /proc/cpuinfo.
@@ -144,11 +149,12 @@ fn cpu_peak_flops(threads: usize) -> Option<f64> {
     Some(threads as f64 * mhz * 1e6 * per_cycle)
 }
 
-/// Trajectories of the simulated default study: (seconds, RK4 steps taken).
+/// Trajectories of the simulated default study by `integrator`: (seconds, steps taken, device).
 fn time_trajectories(
     n: u64,
     choice: BackendChoice,
     threads: Option<usize>,
+    integrator: Integrator,
 ) -> anyhow::Result<(f64, u64, String)> {
     use crate::kernels::TrajectoryKernel;
     use crate::kernels::coning::{ConingKernel, work_steps};
@@ -172,7 +178,10 @@ fn time_trajectories(
     let ni = sink.dists.len();
     let mut es = vec![0u32; n as usize * ew];
     backend.eval(&sink, 0, n, &mut es)?;
-    let opts = study.sim_options().unwrap_or_default();
+    let opts = SimOptions {
+        integrator,
+        ..study.sim_options().unwrap_or_default()
+    };
     let (_, cases) = trajectory_cases(&es, ew, ni, &opts);
     let inputs: Vec<u32> = cases.iter().flat_map(|c| c.input.to_words()).collect();
     let rw = ConingKernel.record_words();
@@ -269,44 +278,67 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
     }
 }
 
+/// Trajectories of the simulated default study with each integrator, on the CPU (one thread,
+/// all threads, and all threads at AVX2 when the CPU has AVX-512) and the GPU: the speed-up of
+/// Lawson's integrator over RK4 is a ratio of two rows of one run.
 fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
+    use crate::lanes::{Isa, with_cap};
     let n = a.trajectories;
     let all = rayon::current_num_threads();
     let mut lines = vec![
-        "| trajectories | backend | threads | device | seconds | traj/s | RK4 steps/s | GFLOP/s (est.) | of f32 peak |".to_string(),
-        "|---|---|---|---|---|---|---|---|---|".to_string(),
+        "| trajectories | integrator | backend | threads | device | seconds | traj/s | rhs per trajectory | rhs/s | GFLOP/s (est.) | of f32 peak | lawson / rk4 traj/s |".to_string(),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|".to_string(),
     ];
-    let mut runs: Vec<(BackendChoice, Option<usize>, String)> = vec![
-        (BackendChoice::Cpu, Some(1), "1".into()),
-        (BackendChoice::Cpu, Some(all), all.to_string()),
+    let mut runs: Vec<(BackendChoice, Option<usize>, Isa)> = vec![
+        (BackendChoice::Cpu, Some(1), Isa::active()),
+        (BackendChoice::Cpu, Some(all), Isa::active()),
     ];
+    if Isa::active() > Isa::Avx2 {
+        runs.push((BackendChoice::Cpu, Some(all), Isa::Avx2));
+    }
     let policy = if a.software_gpu {
         AdapterPolicy::Any
     } else {
         AdapterPolicy::HardwareOnly
     };
     if GpuContext::new(policy).is_ok() {
-        runs.push((BackendChoice::Gpu, None, "-".into()));
+        runs.push((BackendChoice::Gpu, None, Isa::active()));
     }
-    for (choice, threads, tname) in runs {
-        let (secs, steps, device) = time_trajectories(n, choice, threads)?;
-        let rate = steps as f64 / secs;
-        let gflops = rate * FLOPS_PER_STEP / 1e9;
-        let peak = match choice {
-            BackendChoice::Cpu => cpu_peak_flops(threads.unwrap_or(all)),
-            _ => a.gpu_peak_tflops.map(|t| t * 1e12),
+    for (choice, threads, isa) in runs {
+        let mut lawson_rate = 0.0;
+        for integrator in [Integrator::Lawson, Integrator::Rk4] {
+            let (secs, steps, device) =
+                with_cap(isa, || time_trajectories(n, choice, threads, integrator))?;
+            let rhs = RHS_PER_STEP * steps;
+            let flops = steps as f64
+                * match integrator {
+                    Integrator::Lawson => FLOPS_PER_LAWSON_STEP,
+                    Integrator::Rk4 => FLOPS_PER_STEP,
+                };
+            let peak = match choice {
+                BackendChoice::Cpu => with_cap(isa, || cpu_peak_flops(threads.unwrap_or(all))),
+                _ => a.gpu_peak_tflops.map(|t| t * 1e12),
+            }
+            .map(|p| format!("{:.1}%", 100.0 * flops / secs / p));
+            let rate = n as f64 / secs;
+            let ratio = match integrator {
+                Integrator::Lawson => {
+                    lawson_rate = rate;
+                    String::new()
+                }
+                Integrator::Rk4 => format!("{:.2}", lawson_rate / rate),
+            };
+            lines.push(format!(
+                "| {n} | {} | {} | {} | {device} | {secs:.2} | {rate:.1} | {:.3e} | {:.3e} | {:.2} | {} | {ratio} |",
+                integrator.name(),
+                if choice == BackendChoice::Gpu { "gpu" } else { "cpu" },
+                threads.map_or("-".to_string(), |t| t.to_string()),
+                rhs as f64 / n as f64,
+                rhs as f64 / secs,
+                flops / secs / 1e9,
+                peak.unwrap_or_else(|| "-".into())
+            ));
         }
-        .map(|p| format!("{:.1}%", 100.0 * rate * FLOPS_PER_STEP / p));
-        lines.push(format!(
-            "| {n} | {} | {tname} | {device} | {secs:.2} | {:.1} | {rate:.3e} | {gflops:.2} | {} |",
-            if choice == BackendChoice::Gpu {
-                "gpu"
-            } else {
-                "cpu"
-            },
-            n as f64 / secs,
-            peak.unwrap_or_else(|| "-".into())
-        ));
     }
     println!("{}", lines.join("\n"));
     Ok(())

@@ -8,7 +8,7 @@
 //!   simulation (`model::dualspin::history`, which follows `sim.rs` step for step), because the
 //!   twin keeps no samples; its measures agree with the twin's to about 1e-5.
 //! * One case per CSV row (`--input`, parsed by `eval::parse_cases`, groups or physical form):
-//!   the input columns followed by `T,T_lin,T_fit,T_37,P,P_star,status,steps`, written in one
+//!   the input columns followed by `T,T_lin,T_fit,T_37,P,P_star,status,rhs`, written in one
 //!   piece. Times are divided by Omega (the `omega` column, 1 by default, or `Omega`), so they
 //!   are in units of 1/Omega for groups input and in seconds for physical input, as in
 //!   `eval dualspin`.
@@ -26,6 +26,7 @@ use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::history;
 use crate::model::dualspin::inputs::{self as ds, Form};
 use crate::model::dualspin::outcome::Outcome;
+use crate::model::dualspin::sim::Integrator;
 use crate::model::dualspin::sim::SimOptions;
 use crate::report::cases as report;
 use crate::report::history::{TimeUnit, history_csv, history_svg};
@@ -69,20 +70,28 @@ pub fn simulate_cases(
 
 /// `simulate dualspin`: one case from flags, or a CSV of cases.
 pub fn simulate_command(a: &SimulateArgs) -> anyhow::Result<()> {
-    // The rule of a study's `options.step_cap`.
-    if !(1..=1_000_000_000).contains(&a.step_cap) {
+    // The rules of a study's `options.rhs_budget` and `options.integrator`.
+    if !(4..=4_000_000_000).contains(&a.rhs_budget) {
         return Err(InputError::one(
             "command line",
             InputProblem::new(
-                "--step-cap",
-                a.step_cap,
-                "must be an integer in 1..=1000000000",
+                "--rhs-budget",
+                a.rhs_budget,
+                "must be an integer in 4..=4000000000",
             ),
         )
         .into());
     }
+    let Some(integrator) = Integrator::parse(&a.integrator) else {
+        return Err(InputError::one(
+            "command line",
+            InputProblem::new("--integrator", &a.integrator, "must be lawson or rk4"),
+        )
+        .into());
+    };
     let opts = SimOptions {
-        step_cap: a.step_cap,
+        rhs_budget: a.rhs_budget,
+        integrator,
         ..SimOptions::default()
     };
     match &a.input {

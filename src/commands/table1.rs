@@ -11,13 +11,13 @@ use crate::cli::Table1Args;
 use crate::engine::BackendChoice;
 use crate::model::dualspin::eom::Groups;
 use crate::model::dualspin::sim::SimOptions;
-use crate::model::dualspin::table1::{ROWS, Row, STEP_CAP};
+use crate::model::dualspin::table1::{RHS_BUDGET, ROWS, Row};
 use crate::report::table1::table1_markdown;
 
 /// `table1`: print the table (and write it with `--markdown`).
 pub fn table1_command(a: &Table1Args) -> anyhow::Result<()> {
     let opts = SimOptions {
-        step_cap: STEP_CAP,
+        rhs_budget: RHS_BUDGET,
         ..SimOptions::default()
     };
     let groups: Vec<Groups> = ROWS.iter().map(Row::groups).collect();

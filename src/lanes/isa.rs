@@ -1,6 +1,8 @@
 //! The instruction-set switch: work compiled for several vector widths, run at the widest
 //! this CPU has (or the cap of [`ISA_VAR`]).
 
+use std::sync::atomic::{AtomicU8, Ordering};
+
 /// Work that is compiled for several vector widths; `run` must be `#[inline(always)]` (and
 /// what it calls, down to the loops that should vectorize) so that it is compiled inside the
 /// target-feature functions below.
@@ -73,11 +75,29 @@ impl Isa {
         }
     }
 
-    /// What [`simd`] runs: [`Isa::from_env`], read once (`main` rejects a bad value first).
+    /// What [`simd`] runs: [`Isa::from_env`], read once (`main` rejects a bad value first),
+    /// capped further while [`with_cap`] runs.
     pub fn active() -> Isa {
-        static ACTIVE: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-        *ACTIVE.get_or_init(|| Isa::from_env().unwrap_or_else(|_| Isa::detected()))
+        static ENV: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        let env = *ENV.get_or_init(|| Isa::from_env().unwrap_or_else(|_| Isa::detected()));
+        match CAP.load(Ordering::Relaxed) {
+            0 => env.min(Isa::Scalar),
+            1 => env.min(Isa::Avx2),
+            _ => env,
+        }
     }
+}
+
+/// The cap [`with_cap`] sets: an [`Isa`] as `u8`, or `u8::MAX` for none.
+static CAP: AtomicU8 = AtomicU8::new(u8::MAX);
+
+/// Run `f` with the lane code capped at `isa`, in every thread: the bench's narrower rows in
+/// the same process as the wider ones (one call at a time; the cap is process-wide).
+pub fn with_cap<T>(isa: Isa, f: impl FnOnce() -> T) -> T {
+    CAP.store(isa as u8, Ordering::Relaxed);
+    let out = f();
+    CAP.store(u8::MAX, Ordering::Relaxed);
+    out
 }
 
 /// Run `t` compiled for [`Isa::active`].

@@ -10,7 +10,7 @@ mod scratch;
 
 pub use block::{LaneBlock, LaneColumns, MAX_LANE_INPUTS, with_simd};
 pub use columns::{columns_to_records, records_to_columns};
-pub use isa::{ISA_VAR, Isa, SimdTask, simd};
+pub use isa::{ISA_VAR, Isa, SimdTask, simd, with_cap};
 pub use scratch::Scratch;
 
 /// Samples evaluated together by the CPU lane kernels (one AVX-512 register of f32).

@@ -3,6 +3,7 @@
 
 use crate::kernels::energy_sink::{N_OUTPUTS, OUTPUT_NAMES, flags};
 use crate::model::dualspin::outcome::Outcome;
+use crate::model::dualspin::sim::RHS_PER_STEP;
 use crate::model::penetration::Outputs;
 use crate::report::{push_f32, status_name};
 use std::fmt::Write as _;
@@ -84,7 +85,7 @@ pub fn push_penetration(row: &mut String, o: &Outputs) {
 }
 
 /// The columns `simulate dualspin --input` appends to the input columns.
-const SIMULATE_OUTPUTS: &str = "T,T_lin,T_fit,T_37,P,P_star,status,steps";
+const SIMULATE_OUTPUTS: &str = "T,T_lin,T_fit,T_37,P,P_star,status,rhs";
 
 /// The batch CSV of `simulate dualspin --input`: the rows as read, then [`SIMULATE_OUTPUTS`],
 /// times divided by each row's Omega.
@@ -108,7 +109,7 @@ pub fn simulate_rows(
             o.p_eq27 / om,
             r.p_star / om,
             status_name(r.status),
-            r.steps
+            RHS_PER_STEP * r.steps
         );
     }
     s
@@ -132,6 +133,6 @@ pub fn simulate_text(o: &Outcome, omega: f64, unit: &str) -> String {
         let _ = writeln!(text, "{name:<11} = {} {unit}", v / omega);
     }
     let _ = writeln!(text, "{:<11} = {}", "status", status_name(s.status));
-    let _ = writeln!(text, "{:<11} = {}", "steps", s.steps);
+    let _ = writeln!(text, "{:<11} = {}", "rhs", RHS_PER_STEP * s.steps);
     text
 }

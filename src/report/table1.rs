@@ -3,7 +3,7 @@
 use super::status_name;
 use crate::model::dualspin::outcome::Outcome;
 use crate::model::dualspin::sim::Status;
-use crate::model::dualspin::table1::{CFG1_ALPHA, ROWS, STEP_CAP};
+use crate::model::dualspin::table1::{CFG1_ALPHA, RHS_BUDGET, ROWS};
 use std::fmt::Write as _;
 
 /// The larger of `m` and `|d|`, NaN if either is: an undetermined run must show, not vanish in
@@ -60,7 +60,7 @@ pub fn table1_markdown(outcomes: &[Outcome]) -> String {
          alpha = {CFG1_ALPHA} is assumed.\n\
          * rho = 0, r = 0 and gamma = 0 on every row. The paper's rows are those of \
          tests/data/table1_paper.csv.\n\
-         * Ours: the f32 twin (kernel `coning`) on the CPU, step cap {STEP_CAP}; T/T* uses \
+         * Ours: the f32 twin (kernel `coning`) on the CPU, step cap {RHS_BUDGET}; T/T* uses \
          T*_fit (least squares over [0.4 tau_stop, tau_stop]), P/P* uses P* over the same window.\n\
          * Largest |ours - paper|: T/T* {worst_t:.3}, P/P* {worst_p:.3}.\n"
     );

@@ -101,7 +101,7 @@ impl Evaluator for SimEval {
                 r.t_37 / omega,
                 r.p_star / omega,
                 t / r.t_fit,
-                crate::kernels::coning::work_steps(tr) as f64,
+                crate::kernels::coning::work_rhs(tr) as f64,
                 f64::from(status_code(r.status)),
             ];
             for (k, v) in vals.iter().enumerate() {
@@ -207,7 +207,7 @@ pub fn spec(study: &Study) -> RunSpec {
         t_max: study.limit_state().t_max.unwrap_or(0.0) as f32,
         omega_slot,
     };
-    base.columns.integers = vec!["steps", "status"];
+    base.columns.integers = vec!["rhs", "status"];
     base.eval = Box::new(eval);
     base.columns.flags.retain(|f| f.name != "fail_t_max");
     base.columns.flags.splice(

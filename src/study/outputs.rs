@@ -26,7 +26,7 @@ pub const DEFAULT_PENETRATION_STATISTICS: [&str; 7] =
 
 /// Outputs with statistics of a simulated study, added to [`DEFAULT_STATISTICS`].
 pub const DEFAULT_SIM_STATISTICS: [&str; 6] =
-    ["T_fit", "T_37", "T_lin", "P_star", "T_over_Tfit", "steps"];
+    ["T_fit", "T_37", "T_lin", "P_star", "T_over_Tfit", "rhs"];
 
 /// `outputs.statistics` as asked, each name checked against the study's record, or the
 /// model's defaults.

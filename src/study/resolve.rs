@@ -70,7 +70,8 @@ impl Study {
         }
         if let Some(o) = &self.sim_options {
             let mut opts = toml::Table::new();
-            opts.insert("step_cap".into(), (o.step_cap as i64).into());
+            opts.insert("integrator".into(), o.integrator.name().into());
+            opts.insert("rhs_budget".into(), (o.rhs_budget as i64).into());
             opts.insert("xi0".into(), o.xi0.into());
             root.insert("options".into(), opts.into());
         }

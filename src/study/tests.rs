@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::error::InputError;
+use crate::model::dualspin::sim::Integrator;
 
 fn parse_str(s: &str) -> Result<Study, InputError> {
     parse(s, "test.toml", &Overrides::default())
@@ -95,11 +96,16 @@ fn results_toml_leaves_out_what_cannot_change_results() {
 
 #[test]
 fn simulated_study_options_round_trip() {
-    let text =
-        format!("model = \"dualspin-sim\"\n{GROUPS}\n[options]\nstep_cap = 500\nxi0 = 0.02\n");
+    let text = format!(
+        "model = \"dualspin-sim\"\n{GROUPS}\n[options]\nrhs_budget = 500\nintegrator = \"rk4\"\nxi0 = 0.02\n"
+    );
     let s = parse_str(&text).expect("valid");
     let o = s.sim_options().expect("simulation options");
-    assert_eq!((o.step_cap, o.xi0), (500, 0.02), "options read");
+    assert_eq!(
+        (o.rhs_budget, o.integrator, o.xi0),
+        (500, Integrator::Rk4, 0.02),
+        "options read"
+    );
     let again = parse_str(&s.resolved_toml()).expect("resolved study parses");
     assert_eq!(again, s, "resolved study keeps the options");
 }

@@ -2,9 +2,12 @@
 //! a trajectory's input ([`ConingCase::new`]) and the reduction of its finished record
 //! ([`result_of`]).
 
-use super::{Groups32, Input, Trajectory, flags, rec, window_start};
+use super::{Groups32, Input, Linear, Mat7, Trajectory, flags, integrator, rec, window_start};
 use crate::model::dualspin::eom::Groups;
-use crate::model::dualspin::sim::{self, SimOptions, SimResult, Status};
+use crate::model::dualspin::propagator::{increment_matrix, steady_jacobian};
+use crate::model::dualspin::sim::{
+    self, Integrator, LAWSON_STRIDE, RHS_PER_STEP, SimOptions, SimResult, Status,
+};
 
 /// The host's side of [`Groups32`]: the rounding of the f64 groups and back.
 impl Groups32 {
@@ -32,9 +35,9 @@ pub struct ConingCase {
     pub xi0: f64,
     /// Sample spacing (tau).
     pub dtau: f64,
-    /// RK4 step (tau).
+    /// Integrator step (tau).
     pub h: f64,
-    /// RK4 steps per sample.
+    /// Integrator steps per sample.
     pub substeps: u64,
     /// Index of the last sample before the horizon, ignoring the step cap.
     pub last_sample: u64,
@@ -44,50 +47,74 @@ pub struct ConingCase {
 }
 
 impl ConingCase {
-    /// The precompute of one sample from its f32 groups: grid, step, horizon and cap
-    /// (`sim::grid`, `opts.step_cap`), the quasi-static initial state (`sim::initial_state`), all
-    /// in f64 from the exact f32 values, then rounded once to f32. Never panics: non-finite
-    /// groups give a degenerate plan (one step per sample, few samples) that the kernel flags.
+    /// The precompute of one sample from its f32 groups: grid, step, horizon and budget
+    /// (`sim::grid`, `opts.rhs_budget`), the quasi-static initial state (`sim::initial_state`),
+    /// Lawson's matrices, all in f64 from the exact f32 values, then rounded once to f32. Never
+    /// panics: non-finite groups give a degenerate plan (few samples) that the kernel flags.
     pub fn new(groups: Groups32, opts: &SimOptions) -> Self {
         let g = groups.to_f64();
         let grid = sim::grid(&g);
-        let substeps = grid.substeps.clamp(1, u64::from(u32::MAX));
-        let reachable = opts.step_cap / substeps;
-        let k_last = grid.last_sample.min(reachable).min(MAX_SAMPLES) as u32;
+        // RK4 samples the grid, `grid.substeps` steps apart; Lawson takes one step per sample,
+        // every `LAWSON_STRIDE` points of the grid.
+        let (substeps, dtau, last_sample) = match opts.integrator {
+            Integrator::Rk4 => (
+                grid.substeps.clamp(1, u64::from(u32::MAX)),
+                grid.dtau,
+                grid.last_sample,
+            ),
+            Integrator::Lawson => (
+                1,
+                grid.dtau * LAWSON_STRIDE as f64,
+                grid.last_sample / LAWSON_STRIDE,
+            ),
+        };
+        let h = dtau / substeps as f64;
+        let reachable = opts.rhs_budget / (RHS_PER_STEP * substeps);
+        let k_last = last_sample.min(reachable).min(MAX_SAMPLES) as u32;
         let k1_pre = window_start(k_last);
         // Eqs. 25-26 at tau = 0: the quasi-static start of §6, with du1 = 0 (§7).
         let mut y = sim::initial_state(&g, opts.xi0);
         y[2] = 0.0;
+        let (h2, h32) = ((0.5 * h) as f32, h as f32);
+        let (code, linear) = match opts.integrator {
+            Integrator::Rk4 => (integrator::RK4, Linear::zero()),
+            Integrator::Lawson => (
+                integrator::LAWSON,
+                Linear::of(&g, f64::from(h32), f64::from(h2)),
+            ),
+        };
         let input = Input {
             groups,
-            h2: (0.5 * grid.h) as f32,
-            h: grid.h as f32,
-            h6: (grid.h / 6.0) as f32,
+            h2,
+            h: h32,
+            h6: (h / 6.0) as f32,
             substeps: substeps as u32,
             k_last,
             k1_pre,
             centre: (k1_pre + k_last) / 2,
             y0: opts.xi0.ln() as f32,
             y_init: y.map(|v| v as f32),
+            integrator: code,
+            linear,
         };
         Self {
             input,
             xi0: opts.xi0,
-            dtau: grid.dtau,
-            h: grid.h,
+            dtau,
+            h,
             substeps,
-            last_sample: grid.last_sample,
+            last_sample,
             t_lin: grid.mode.t_lin,
             p_lin: grid.mode.p_lin,
         }
     }
 
-    /// Whether the step cap (or `MAX_SAMPLES`) cut the run short of the horizon.
+    /// Whether the budget (or `MAX_SAMPLES`) cut the run short of the horizon.
     pub fn capped(&self) -> bool {
         u64::from(self.input.k_last) < self.last_sample
     }
 
-    /// Most RK4 steps the kernel can take on this case: pass A plus the longest pass B.
+    /// Most steps the kernel can take on this case: pass A plus the longest pass B.
     pub fn max_steps(&self) -> u64 {
         Self::max_steps_of(&self.input)
     }
@@ -95,6 +122,31 @@ impl ConingCase {
     /// [`Self::max_steps`] from the input alone.
     pub fn max_steps_of(inp: &Input) -> u64 {
         (u64::from(inp.k_last) + u64::from(inp.k1_pre)) * u64::from(inp.substeps.max(1))
+    }
+}
+
+impl Linear<f32> {
+    /// RK4's: nothing.
+    fn zero() -> Self {
+        Self {
+            lin: [[0.0; 7]; 7],
+            inc: [[0.0; 7]; 7],
+            half: [[0.0; 7]; 7],
+        }
+    }
+
+    /// Lawson's matrices for steps `h` and `h2 = h/2` (the f32 values the kernel multiplies
+    /// by): `L` rounded to f32 first, and the increments computed from that very `L`, so that
+    /// the exact flow and the rest `N = f - L y` split the same right-hand side.
+    fn of(g: &crate::model::dualspin::eom::Groups, h: f64, h2: f64) -> Self {
+        let round = |m: &[[f64; 7]; 7]| -> Mat7<f32> { m.map(|r| r.map(|v| v as f32)) };
+        let lin = round(&steady_jacobian(g));
+        let l64 = lin.map(|r| r.map(f64::from));
+        Self {
+            lin,
+            inc: round(&increment_matrix(&l64, h)),
+            half: round(&increment_matrix(&l64, h2)),
+        }
     }
 }
 
@@ -135,9 +187,14 @@ pub fn result_of(case: &ConingCase, record: &[u32]) -> SimResult {
     }
 }
 
-/// RK4 steps the kernel actually took on this record (both passes).
+/// Steps the kernel actually took on this record (both passes).
 pub fn work_steps(record: &[u32]) -> u64 {
     u64::from(record[rec::STEPS])
+}
+
+/// Right-hand sides the kernel evaluated on this record (both passes).
+pub fn work_rhs(record: &[u32]) -> u64 {
+    RHS_PER_STEP * work_steps(record)
 }
 
 /// `sim.rs`'s fit window starts at the first sample with `k dtau >= FIT_FROM tau_stop` (f64).

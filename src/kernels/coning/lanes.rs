@@ -1,8 +1,8 @@
 //! The CPU runner of the coning kernel: [`WIDTH`] trajectories advance in lockstep, one per SIMD
-//! lane, so that the RK4 step (nearly all of the work) runs on the vector units.
+//! lane, so that the integrator's step (nearly all of the work) runs on the vector units.
 //!
-//! The step and the observation of a sample (ln|w| and the phase) are vectorized: [`rk4_step`]
-//! and [`observe`] over [`Lanes`] are, lane by lane, the scalar operations, so each lane has the
+//! The step and the observation of a sample (ln|w| and the phase) are vectorized: [`lawson_step`],
+//! [`rk4_step`] and [`observe`] over [`Lanes`] are, lane by lane, the scalar operations, so each lane has the
 //! bits of a scalar run. The rest of a trajectory's work (initialization, the bookkeeping of a
 //! sample, the stop, the restart of pass B) is the scalar code of [`super::advance`], run for
 //! one lane at a time on its own [`Trajectory`] whenever that lane reaches a grid sample; the lane's
@@ -15,7 +15,10 @@
 //! trajectory its record is stored to words and loaded back, as between two calls, so that runs
 //! with any budget can be compared with the GPU's chunked dispatches.
 
-use super::{Input, Trajectory, advance, flags, init, model, observe, rec, rk4_step, sample};
+use super::{
+    Input, Linear, Trajectory, advance, flags, init, integrator, lawson_step, model, observe, rec,
+    rk4_step, sample,
+};
 use crate::exact::{LaneMask, Lanes, Real};
 use crate::lanes::{SimdTask, simd};
 
@@ -42,9 +45,11 @@ struct Lane {
     bound: u64,
 }
 
-/// The vector state of the lane set: the model, the step sizes and the RK4 state per lane.
+/// The vector state of the lane set: the model, the step sizes, Lawson's matrices and the
+/// integrator state per lane.
 struct Vectors {
     groups: [V; 8],
+    linear: Linear<V>,
     h2: V,
     h: V,
     h6: V,
@@ -80,6 +85,45 @@ impl Vectors {
         self.h.0[i] = inp.h;
         self.h6.0[i] = inp.h6;
         self.y0.0[i] = inp.y0;
+        let (l, m) = (&mut self.linear, &inp.linear);
+        for (to, from) in [
+            (&mut l.lin, &m.lin),
+            (&mut l.inc, &m.inc),
+            (&mut l.half, &m.half),
+        ] {
+            for (tr, fr) in to.iter_mut().zip(from) {
+                for (t, f) in tr.iter_mut().zip(fr) {
+                    t.0[i] = *f;
+                }
+            }
+        }
+    }
+
+    /// One step of every lane by its own integrator: one vector step when the lanes agree
+    /// (a study has one integrator), both and a choice per lane when they do not.
+    #[inline(always)]
+    fn step(&mut self, md: &super::Model<V>, lanes: &[Option<Lane>; WIDTH]) {
+        let is_lawson = |l: &Lane| l.inp.integrator == integrator::LAWSON;
+        let lawson = lanes.iter().flatten().any(is_lawson);
+        let rk4 = lanes.iter().flatten().any(|l| !is_lawson(l));
+        let rk = |v: &Self| rk4_step(md, &v.y, &v.c, v.h2, v.h, v.h6);
+        let la = |v: &Self| lawson_step(md, &v.linear, &v.y, &v.c, v.h2, v.h, v.h6);
+        (self.y, self.c) = match (lawson, rk4) {
+            (true, false) => la(self),
+            (false, _) => rk(self),
+            (true, true) => {
+                let ((mut y, mut c), (ly, lc)) = (rk(self), la(self));
+                for (i, lane) in lanes.iter().enumerate() {
+                    if lane.as_ref().is_some_and(is_lawson) {
+                        for j in 0..7 {
+                            y[j].0[i] = ly[j].0[i];
+                            c[j].0[i] = lc[j].0[i];
+                        }
+                    }
+                }
+                (y, c)
+            }
+        };
     }
 }
 
@@ -157,6 +201,11 @@ fn run_lanes(
     let zero = V::splat(0.0);
     let mut v = Vectors {
         groups: [zero; 8],
+        linear: Linear {
+            lin: [[zero; 7]; 7],
+            inc: [[zero; 7]; 7],
+            half: [[zero; 7]; 7],
+        },
         h2: zero,
         h: zero,
         h6: zero,
@@ -215,7 +264,7 @@ fn run_lanes(
         if refilled {
             md = model(v.groups);
         }
-        (v.y, v.c) = rk4_step(&md, &v.y, &v.c, v.h2, v.h, v.h6);
+        v.step(&md, &lanes);
         // Every lane's observation of its new state, when some lane reaches a grid sample.
         let sampling = lanes
             .iter()

@@ -20,7 +20,7 @@ pub mod sim_record {
         "T_37",
         "P_star",
         "T_over_Tfit",
-        "steps",
+        "rhs",
         "status",
     ];
 
@@ -75,8 +75,22 @@ pub mod input {
     pub const Y0: usize = 15;
     /// Initial state `(th2, th3, du1, u2, u3, u4, u5)` (7 f32).
     pub const Y_INIT: usize = 16;
-    /// Words per input record (one pad word).
-    pub const WORDS: usize = 24;
+    /// The integrator, [`super::integrator`] (u32).
+    pub const INTEGRATOR: usize = 23;
+    /// Lawson's matrices, row-major 7x7 (f32; zero for RK4): the steady-spin Jacobian `L`, and
+    /// the increments `A = phi1(hL) L`, `B = phi1(hL/2) L` of `e^{hL} = I + h A`,
+    /// `e^{hL/2} = I + h/2 B`.
+    pub const LIN: usize = 24;
+    pub const INC: usize = 73;
+    pub const HALF: usize = 122;
+    /// Words per input record.
+    pub const WORDS: usize = 171;
+}
+
+/// The codes of the input's `INTEGRATOR` word.
+pub mod integrator {
+    pub const RK4: u32 = 0;
+    pub const LAWSON: u32 = 1;
 }
 
 /// Word offsets of the record (working state and result) of one trajectory.
@@ -124,7 +138,10 @@ pub mod rec {
     pub const WORDS: usize = 45;
 }
 
-const _: () = assert!(input::Y_INIT + 7 <= input::WORDS, "input layout overflows");
+const _: () = assert!(
+    input::Y_INIT + 7 <= input::INTEGRATOR && input::HALF + 49 == input::WORDS,
+    "input layout overflows"
+);
 const _: () = assert!(
     rec::Y_STOP + 7 <= rec::STEPS && rec::STEPS < rec::WORDS,
     "record layout overflows"
@@ -165,6 +182,11 @@ pub fn wgsl_layout() -> String {
         ("IN_CENTRE", input::CENTRE),
         ("IN_Y0", input::Y0),
         ("IN_Y_INIT", input::Y_INIT),
+        ("IN_INTEGRATOR", input::INTEGRATOR),
+        ("IN_LIN", input::LIN),
+        ("IN_INC", input::INC),
+        ("IN_HALF", input::HALF),
+        ("LAWSON", integrator::LAWSON as usize),
         ("IN_WORDS", input::WORDS),
         ("R_FLAGS", rec::FLAGS),
         ("R_K", rec::K),

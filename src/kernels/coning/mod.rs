@@ -1,5 +1,6 @@
 //! Kernel `coning`: one coning trajectory of the dual-spin spacecraft with a flexible bushing,
-//! integrated in f32 with fixed-step RK4 and measured by the protocol of `docs/dualspin.md` §6.
+//! integrated in f32 by Lawson's integrating-factor RK4 (or classical RK4, `integrator = "rk4"`)
+//! and measured by the protocol of `docs/dualspin.md` §6.
 //! This file is the twin of `shaders/coning.wgsl`: the same functions in the same order, each
 //! evaluated with the same operations (`crate::exact`), so CPU and GPU records are
 //! bit-identical. The kernel ([`advance`]) keeps a trajectory's whole progress in its record, so
@@ -11,9 +12,9 @@ mod host;
 mod lanes;
 mod layout;
 
-pub use host::{ConingCase, result_of, work_steps};
+pub use host::{ConingCase, result_of, work_rhs, work_steps};
 pub use lanes::WIDTH as LANE_WIDTH;
-pub use layout::{flags, input, rec, sim_record};
+pub use layout::{flags, input, integrator, rec, sim_record};
 
 use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};
 use crate::exact::{Real, atan2, finite, ln, mad, mul, rcp, select, sincos};
@@ -38,6 +39,21 @@ pub struct Input {
     /// `ln xi0`.
     pub y0: f32,
     pub y_init: [f32; 7],
+    /// [`integrator`] code.
+    pub integrator: u32,
+    pub linear: Linear<f32>,
+}
+
+/// A 7x7 matrix, row-major.
+pub type Mat7<R> = [[R; 7]; 7];
+
+/// The linear part of a Lawson step (input words `LIN`, `INC`, `HALF`): the steady-spin Jacobian
+/// `L` and the increments `A = phi1(hL) L`, `B = phi1(hL/2) L` (`model::dualspin::propagator`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linear<R> {
+    pub lin: Mat7<R>,
+    pub inc: Mat7<R>,
+    pub half: Mat7<R>,
 }
 
 impl Input {
@@ -55,6 +71,12 @@ impl Input {
             centre: w[input::CENTRE],
             y0: f(input::Y0),
             y_init: std::array::from_fn(|i| f(input::Y_INIT + i)),
+            integrator: w[input::INTEGRATOR],
+            linear: Linear {
+                lin: std::array::from_fn(|r| std::array::from_fn(|c| f(input::LIN + 7 * r + c))),
+                inc: std::array::from_fn(|r| std::array::from_fn(|c| f(input::INC + 7 * r + c))),
+                half: std::array::from_fn(|r| std::array::from_fn(|c| f(input::HALF + 7 * r + c))),
+            },
         }
     }
 
@@ -74,6 +96,17 @@ impl Input {
         w[input::Y0] = self.y0.to_bits();
         for (i, v) in self.y_init.iter().enumerate() {
             w[input::Y_INIT + i] = v.to_bits();
+        }
+        w[input::INTEGRATOR] = self.integrator;
+        let l = &self.linear;
+        for (base, m) in [
+            (input::LIN, &l.lin),
+            (input::INC, &l.inc),
+            (input::HALF, &l.half),
+        ] {
+            for (k, v) in m.iter().flatten().enumerate() {
+                w[base + k] = v.to_bits();
+            }
         }
         w
     }
@@ -362,6 +395,83 @@ pub fn rk4_step<R: Real>(
     (yn, cn)
 }
 
+/// `m x`, each row a chain of mads from its first column (WGSL `matvec7`).
+#[inline(always)]
+fn matvec7<R: Real>(m: &Mat7<R>, x: &[R; 7]) -> [R; 7] {
+    std::array::from_fn(|i| {
+        let r = &m[i];
+        let mut acc = mul(r[0], x[0]);
+        for j in 1..7 {
+            acc = mad(r[j], x[j], acc);
+        }
+        acc
+    })
+}
+
+#[inline(always)]
+fn add7<R: Real>(a: &[R; 7], b: &[R; 7]) -> [R; 7] {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+
+/// The nonlinear rest `N(x) = f(x) - L x`.
+#[inline(always)]
+fn nonlinear<R: Real>(md: &Model<R>, lin: &Mat7<R>, x: &[R; 7]) -> [R; 7] {
+    let f = rhs(md, x);
+    let l = matvec7(lin, x);
+    std::array::from_fn(|i| f[i] - l[i])
+}
+
+/// One step of Lawson's integrating-factor RK4 (`docs/dualspin.md` §7b): RK4 on
+/// `v = e^{-tL} y`, written back in `y` with the exact increments of [`Linear`],
+/// `y + h A y + h/6 (((k1 + h A k1) + 2 (s + h/2 B s)) + k4)`, `s = k2 + k3`, the stages at
+/// `e^{hL/2}(y + h/2 k1)`, `e^{hL/2} y + h/2 k2` and `e^{hL} y + h e^{hL/2} k3`, each `k` the
+/// rest `N` there. The stiff bending root is in `L`, so the step is stable at any `h`; the update
+/// is compensated as in [`rk4_step`], and the stages are one loop for the same reason.
+#[inline(always)]
+pub fn lawson_step<R: Real>(
+    md: &Model<R>,
+    m: &Linear<R>,
+    y: &[R; 7],
+    c: &[R; 7],
+    h2: R,
+    h: R,
+    h6: R,
+) -> ([R; 7], [R; 7]) {
+    let ay = matvec7(&m.inc, y);
+    let mut k = [[R::splat(0.0); 7]; 4];
+    let mut at = *y;
+    for s in 0..4 {
+        k[s] = nonlinear(md, &m.lin, &at);
+        at = match s {
+            0 => {
+                let z = axpy7(h2, &k[0], y);
+                axpy7(h2, &matvec7(&m.half, &z), &z)
+            }
+            1 => axpy7(h2, &add7(&matvec7(&m.half, y), &k[1]), y),
+            2 => axpy7(
+                h,
+                &add7(&ay, &axpy7(h2, &matvec7(&m.half, &k[2]), &k[2])),
+                y,
+            ),
+            _ => at,
+        };
+    }
+    let [k1, k2, k3, k4] = k;
+    let s = add7(&k2, &k3);
+    let ak1 = matvec7(&m.inc, &k1);
+    let bs = matvec7(&m.half, &s);
+    let two = R::splat(2.0);
+    let mut yn = *y;
+    let mut cn = *c;
+    for i in 0..7 {
+        let t1 = mad(h, ak1[i], k1[i]);
+        let t2 = mad(h2, bs[i], s[i]);
+        let d = mad(h, ay[i], mul(h6, mad(two, t2, t1) + k4[i]));
+        (yn[i], cn[i]) = kahan(y[i], d, c[i]);
+    }
+    (yn, cn)
+}
+
 /// What one sample shows: `lw = ln(|w|/xi0)`, the raw phase `atan2(u3, u2)` and whether |w| is
 /// tiny. `w` is first scaled by the power of two that brings its larger component to [1, 2), so
 /// neither the squares nor the quotient in `atan2` leave the normal range while `w` is normal.
@@ -633,7 +743,7 @@ fn sample(inp: &Input, s: &mut Trajectory, obs: (f32, f32, bool)) {
     }
 }
 
-/// Advance one trajectory by at most `budget` RK4 steps, initializing the record on the first
+/// Advance one trajectory by at most `budget` steps, initializing the record on the first
 /// call. Twin of the WGSL `main` for one invocation.
 #[inline(always)]
 pub fn advance(inp: &Input, s: &mut Trajectory, budget: u32) {
@@ -643,7 +753,11 @@ pub fn advance(inp: &Input, s: &mut Trajectory, budget: u32) {
     }
     let mut i = 0u32;
     while i < budget && (s.flags & flags::DONE) == 0 {
-        (s.y, s.c) = rk4_step(&md, &s.y, &s.c, inp.h2, inp.h, inp.h6);
+        (s.y, s.c) = if inp.integrator == integrator::LAWSON {
+            lawson_step(&md, &inp.linear, &s.y, &s.c, inp.h2, inp.h, inp.h6)
+        } else {
+            rk4_step(&md, &s.y, &s.c, inp.h2, inp.h, inp.h6)
+        };
         s.steps += 1;
         s.sub += 1;
         if s.sub >= inp.substeps {
@@ -685,7 +799,7 @@ impl crate::kernels::TrajectoryKernel for ConingKernel {
         // Golden cases G01 (decays), G07 (grows, stops and restarts), G10 (counter-rotating
         // platform), capped at 3000 steps so the test takes milliseconds.
         let opts = SimOptions {
-            step_cap: 3000,
+            rhs_budget: 12_000,
             ..SimOptions::default()
         };
         [

@@ -74,7 +74,9 @@ pub fn record(g: &Groups, opts: &SimOptions) -> History {
     };
     let mut y = sim::initial_state(g, opts.xi0);
     y[2] = 0.0;
-    let last = grid.last_sample.min(opts.step_cap / grid.substeps);
+    let last = grid
+        .last_sample
+        .min(opts.rhs_budget / (sim::RHS_PER_STEP * grid.substeps));
     let grow_limit = E * E * opts.xi0;
     let sample = |k: usize, y: &State| Sample {
         tau: k as f64 * grid.dtau,
@@ -126,10 +128,10 @@ mod tests {
     }
 
     #[test]
-    fn step_cap_shortens_the_history() {
+    fn rhs_budget_shortens_the_history() {
         let c = &CASES[1];
         let opts = SimOptions {
-            step_cap: 1000,
+            rhs_budget: 4000,
             ..SimOptions::default()
         };
         let h = record(&c.groups, &opts);

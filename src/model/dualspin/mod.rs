@@ -7,6 +7,7 @@ pub mod history;
 pub mod inputs;
 pub mod linear;
 pub mod outcome;
+pub mod propagator;
 pub mod sim;
 pub mod table1;
 

@@ -25,20 +25,61 @@ const TAU_MAX: f64 = 20_000.0;
 /// The fit window starts at this fraction of `tau_stop` (§6): it excludes the transients.
 const FIT_FROM: f64 = 0.4;
 
+/// Right-hand sides per step of either integrator (four stages).
+pub const RHS_PER_STEP: u64 = 4;
+
+/// How the f32 kernel integrates a trajectory (§7, §7b). The f64 reference of this module is
+/// always RK4 at the stiff step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Lawson's integrating-factor RK4: the steady-spin linearization advanced exactly, RK4 on
+    /// the rest, one step per sample every [`LAWSON_STRIDE`] points of the grid, whatever the
+    /// stiffness.
+    #[default]
+    Lawson,
+    /// Classical RK4 at `h <= 1/s_bound` (the stiff bending root sets the step).
+    Rk4,
+}
+
+/// Points of the grid (64 per shortest period) per Lawson step and sample: the nonlinear rest,
+/// of the order of the amplitude squared, is integrated at this step to within the protocol's
+/// resolution of a decaying run (docs/dualspin.md §7b, which gives the growing runs' error).
+pub const LAWSON_STRIDE: u64 = 4;
+
+impl Integrator {
+    /// The name studies and the command line use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Lawson => "lawson",
+            Integrator::Rk4 => "rk4",
+        }
+    }
+
+    /// The integrator named `s`.
+    pub fn parse(s: &str) -> Option<Self> {
+        [Integrator::Lawson, Integrator::Rk4]
+            .into_iter()
+            .find(|i| i.name() == s)
+    }
+}
+
 /// Options of one simulated case.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimOptions {
     /// Initial transverse rate `xi0 = omega_t / Omega` (§6; 0.01 by default).
     pub xi0: f64,
-    /// Most RK4 steps per case (§7; 2e5 by default). A case that would need more is `Capped`.
-    pub step_cap: u64,
+    /// Most right-hand-side evaluations per case (8e5 by default). A case that would need more
+    /// is `Capped`.
+    pub rhs_budget: u64,
+    pub integrator: Integrator,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
         Self {
             xi0: 0.01,
-            step_cap: 200_000,
+            rhs_budget: 800_000,
+            integrator: Integrator::Lawson,
         }
     }
 }
@@ -170,7 +211,7 @@ pub fn simulate_with<D: Dynamics>(model: &D, g: &Groups, opts: &SimOptions) -> S
     };
     let mut y = initial_state(g, opts.xi0);
     y[2] = 0.0;
-    let reachable = opts.step_cap / grid.substeps;
+    let reachable = opts.rhs_budget / (RHS_PER_STEP * grid.substeps);
     let last = grid.last_sample.min(reachable);
     let grow_limit = E * E * opts.xi0;
     let mut samples = vec![[y[3], y[4]]];
@@ -397,7 +438,7 @@ mod tests {
     #[test]
     fn table1_ratios_match_the_paper() {
         let opts = SimOptions {
-            step_cap: 1_000_000,
+            rhs_budget: 4000000,
             ..SimOptions::default()
         };
         let cfg1 = TABLE1_CFG1
@@ -443,7 +484,7 @@ mod tests {
             ..CASES[1].groups
         };
         let opts = SimOptions {
-            step_cap: 50_000,
+            rhs_budget: 200000,
             ..SimOptions::default()
         };
         let r = simulate(&g, &opts);
@@ -470,12 +511,16 @@ mod tests {
     fn capped_case_still_fits_t_lin() {
         let c = &CASES[7];
         let opts = SimOptions {
-            step_cap: 15_000,
+            rhs_budget: 60000,
             ..SimOptions::default()
         };
         let r = simulate(&c.groups, &opts);
         assert_eq!(r.status, Status::Capped, "{}", c.id);
-        assert!(r.steps <= opts.step_cap, "{} steps over the cap", r.steps);
+        assert!(
+            4 * r.steps <= opts.rhs_budget,
+            "{} steps over the cap",
+            r.steps
+        );
         assert!(
             rel(r.t_fit, c.t_lin) < 1.5e-3,
             "Tfit {} vs T_lin {}",
@@ -487,7 +532,7 @@ mod tests {
     #[test]
     fn cap_below_one_sample_is_undetermined() {
         let opts = SimOptions {
-            step_cap: 1,
+            rhs_budget: 4,
             ..SimOptions::default()
         };
         let r = simulate(&CASES[1].groups, &opts);

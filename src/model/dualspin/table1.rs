@@ -66,8 +66,9 @@ const fn cfg2(sigma: f64, eta: f64, t_ratio: f64, p_ratio: f64) -> Row {
     }
 }
 
-/// The stiffest row (sigma = 30, eta = 37.5) needs 3.3e5 RK4 steps, above the default cap.
-pub const STEP_CAP: u64 = 1_000_000;
+/// The stiffest row (sigma = 30, eta = 37.5) needs 1.3e6 right-hand sides with RK4, above the
+/// default budget.
+pub const RHS_BUDGET: u64 = 4_000_000;
 
 impl Row {
     /// The row's groups: rho = r = gamma = 0.
