@@ -20,10 +20,10 @@ pub(super) fn parse_sim_options(cx: &mut Ctx, v: Option<&toml::Value>) -> SimOpt
                 o.rhs_budget = *i as u64
             }
             ("rhs_budget", v) => cx.push(field, v, "must be an integer in 4..=4000000000"),
-            ("integrator", toml::Value::String(s)) if Integrator::parse(s).is_some() => {
-                o.integrator = Integrator::parse(s).unwrap_or_default()
-            }
-            ("integrator", v) => cx.push(field, v, "must be \"lawson\" or \"rk4\""),
+            ("integrator", v) => match v.as_str().and_then(Integrator::parse) {
+                Some(i) => o.integrator = i,
+                None => cx.push(field, v, "must be \"lawson\" or \"rk4\""),
+            },
             ("step_cap", v) => cx.push(
                 field,
                 v,

@@ -71,6 +71,7 @@ pub struct SimOptions {
     /// Most right-hand-side evaluations per case (8e5 by default). A case that would need more
     /// is `Capped`.
     pub rhs_budget: u64,
+    /// How the f32 kernel integrates (the f64 reference here is RK4 whatever it says).
     pub integrator: Integrator,
 }
 
