@@ -1006,7 +1006,8 @@ fn summary_statistics_do_not_depend_on_the_thread_count() {
     );
 }
 
-/// `bench --study` times only the studies named, each on every thread count.
+/// `bench --study` times only the studies named, each on every thread count, and prints their
+/// scaling from one thread to all.
 #[test]
 fn bench_times_only_the_chosen_study() {
     let o = run(&[
@@ -1024,12 +1025,16 @@ fn bench_times_only_the_chosen_study() {
     let table = stdout(&o);
     let rows: Vec<&str> = table
         .lines()
-        .filter(|l| l.starts_with("| "))
-        .skip(1)
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| study |"))
         .collect();
     assert!(
         !rows.is_empty() && rows.iter().all(|r| r.starts_with("| penetration |")),
         "only penetration rows: {table}"
+    );
+    assert!(
+        table.contains("CPU scaling and instruction sets (")
+            && table.contains("| penetration | pipeline | "),
+        "the scaling table: {table}"
     );
     let o = run(&["bench", "--study", "nonesuch"]);
     assert_eq!(o.status.code(), Some(2), "unknown study: {}", stderr(&o));

@@ -440,12 +440,14 @@ fn records_do_not_depend_on_the_step_chunking() {
 }
 
 /// The CPU runner (trajectories in SIMD lanes, refilled from a queue) gives every trajectory the
-/// record of the scalar twin `advance` run alone: more cases than lanes, of very different
-/// lengths, growth stops with restarts, and call boundaries every 7 steps.
+/// record of the scalar twin `advance` run alone, on every lane path of this CPU: more cases
+/// than lanes, of very different lengths, growth stops with restarts, and call boundaries every
+/// 7 steps.
 #[test]
 fn lane_runner_matches_the_scalar_twin() {
     let mut cases = random_cases();
-    cases.truncate(3 * coning::LANE_WIDTH + 5);
+    // More cases than the widest lane set holds.
+    cases.truncate(3 * dispersion::lanes::Isa::Avx512.shape().1 + 5);
     cases.extend(
         golden_cases()
             .into_iter()
@@ -453,17 +455,22 @@ fn lane_runner_matches_the_scalar_twin() {
             .filter(|c| c.max_steps() < 30_000),
     );
     for budget in [u32::MAX, 7] {
-        let lanes = run_cases_cpu(&cases, budget);
-        for (i, c) in cases.iter().enumerate() {
-            let mut want = vec![0u32; rec::WORDS];
-            while want[rec::FLAGS] & flags::DONE == 0 {
-                advance_words(&c.input.to_words(), &mut want, budget);
+        let want: Vec<u32> = cases
+            .iter()
+            .flat_map(|c| {
+                let mut want = vec![0u32; rec::WORDS];
+                while want[rec::FLAGS] & flags::DONE == 0 {
+                    advance_words(&c.input.to_words(), &mut want, budget);
+                }
+                want
+            })
+            .collect();
+        common::on_every_isa(|isa| {
+            let lanes = run_cases_cpu(&cases, budget);
+            if let Some(d) = common::first_difference(&lanes, &want, rec::WORDS) {
+                panic!("{}, budget {budget}: {d}", isa.name());
             }
-            let got = &lanes[i * rec::WORDS..(i + 1) * rec::WORDS];
-            if let Some(d) = common::first_difference(got, &want, rec::WORDS) {
-                panic!("case {i}, budget {budget}: {d}");
-            }
-        }
+        });
     }
 }
 

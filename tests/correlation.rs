@@ -8,7 +8,6 @@ mod common;
 
 use dispersion::kernels::Kernel;
 use dispersion::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
-use dispersion::lanes::LANES;
 use dispersion::run::{dualspin_kernel, spec_of};
 use dispersion::sampling::copula::spearman_of_pearson;
 use dispersion::sampling::dist::{Descriptor, Distribution, normal_tail, sample, sample_score};
@@ -67,6 +66,9 @@ fn correlated_groups(method: &str) -> Study {
         pairs.join(", ")
     ))
 }
+
+/// Samples per block of the lane sampler here.
+const LANES: usize = 64;
 
 /// The inputs of samples `0..n` (the kernels' lane sampler), input-major.
 fn draws(kp: &KernelParams, dists: &[Descriptor], copula: &[Descriptor], n: u64) -> Vec<Vec<f32>> {

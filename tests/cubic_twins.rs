@@ -441,9 +441,11 @@ fn sink_words_and_fast_path_match() {
         for (i, r) in scalar.chunks_exact_mut(w).enumerate() {
             k.eval_cpu(i as u64, r);
         }
-        if let Some(d) = common::first_difference(&cubic, &scalar, w) {
-            panic!("fast path vs eval_cpu: {d}");
-        }
+        common::on_every_isa(|isa| {
+            if let Some(d) = common::first_difference(&eval_cpu(&k, n), &scalar, w) {
+                panic!("fast path ({}) vs eval_cpu: {d}", isa.name());
+            }
+        });
     }
 }
 

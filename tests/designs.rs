@@ -6,7 +6,6 @@
 mod common;
 
 use dispersion::kernels::common::{sample_inputs, sample_inputs_lanes};
-use dispersion::lanes::LANES;
 use dispersion::run::{RunRequest, dualspin_kernel, run, spec_of};
 use dispersion::study::{Overrides, Study, parse};
 use std::sync::atomic::AtomicBool;
@@ -41,6 +40,9 @@ fn study(text: &str, samples: u64) -> Study {
 fn designed(text: &str, design: &str, replicates: u32) -> String {
     format!("design = \"{design}\"\nreplicates = {replicates}\n{text}")
 }
+
+/// Samples per block of the lane sampler in [`unit_values`].
+const LANES: usize = 64;
 
 /// The exact marginal CDF values of the first `n` samples of `s`, input-major.
 fn unit_values(s: &Study, n: u64) -> Vec<Vec<f64>> {
@@ -91,30 +93,39 @@ fn a_latin_hypercube_visits_every_stratum_once_in_every_input() {
 }
 
 /// The scalar sampler (the GPU's order of operations, sample by sample) and the lanes give the
-/// same bits, padding lanes past the design included.
+/// same bits, padding lanes past the design included, at every block size an instruction set
+/// uses.
 #[test]
 fn scalar_and_lane_draws_agree_for_every_design() {
     for design in ["mc", "lhs", "sobol"] {
         let s = study(&designed(GROUPS, design, 1), 1000);
-        let k = dualspin_kernel(&s);
-        for first in (0..1024u64).step_by(LANES) {
-            let mut lanes = vec![[0.0f32; LANES]; k.dists.len()];
-            sample_inputs_lanes(&k.kp, &k.dists, &[], &[], first, &mut lanes);
-            #[allow(
-                clippy::needless_range_loop,
-                reason = "the lane also numbers the sample"
-            )]
-            for l in 0..LANES {
-                let mut x = vec![0.0f32; k.dists.len()];
-                sample_inputs(&k.kp, &k.dists, &[], &[], first + l as u64, &mut x);
-                for (p, xp) in x.iter().enumerate() {
-                    assert_eq!(
-                        xp.to_bits(),
-                        lanes[p][l].to_bits(),
-                        "{design}: sample {} input {p}",
-                        first + l as u64
-                    );
-                }
+        lanes_agree::<8>(&s, design);
+        lanes_agree::<16>(&s, design);
+        lanes_agree::<32>(&s, design);
+        lanes_agree::<64>(&s, design);
+    }
+}
+
+/// The first 1024 samples of `s` drawn in blocks of `L` lanes and one by one.
+fn lanes_agree<const L: usize>(s: &Study, design: &str) {
+    let k = dualspin_kernel(s);
+    for first in (0..1024u64).step_by(L) {
+        let mut lanes = vec![[0.0f32; L]; k.dists.len()];
+        sample_inputs_lanes(&k.kp, &k.dists, &[], &[], first, &mut lanes);
+        #[allow(
+            clippy::needless_range_loop,
+            reason = "the lane also numbers the sample"
+        )]
+        for l in 0..L {
+            let mut x = vec![0.0f32; k.dists.len()];
+            sample_inputs(&k.kp, &k.dists, &[], &[], first + l as u64, &mut x);
+            for (p, xp) in x.iter().enumerate() {
+                assert_eq!(
+                    xp.to_bits(),
+                    lanes[p][l].to_bits(),
+                    "{design}, {L} lanes: sample {} input {p}",
+                    first + l as u64
+                );
             }
         }
     }

@@ -803,16 +803,18 @@ fn lanes_equal_the_scalar_twin_for_every_option() {
             let wide = name.starts_with("wide");
             let k = study_kernel(o, dists);
             let w = k.record_words();
-            // 1000 samples: 15 full lane blocks and a partial one.
-            let lanes = cpu_records(&k, 77, 1000, Some(1));
-            let mut scalar = vec![0u32; lanes.len()];
+            let mut scalar = vec![0u32; 1000 * w];
             for (i, r) in scalar.chunks_mut(w).enumerate() {
                 k.eval_cpu(77 + i as u64, r);
             }
-            if let Some(d) = common::first_difference(&lanes, &scalar, w) {
-                panic!("{o:?} {name}: lanes vs scalar: {d}");
-            }
-            let c = flag_counts(&lanes, w);
+            // 1000 samples: full lane blocks and a partial one at every block size.
+            common::on_every_isa(|isa| {
+                let lanes = cpu_records(&k, 77, 1000, Some(1));
+                if let Some(d) = common::first_difference(&lanes, &scalar, w) {
+                    panic!("{o:?} {name}, {}: lanes vs scalar: {d}", isa.name());
+                }
+            });
+            let c = flag_counts(&scalar, w);
             assert!(
                 !wide || (c[3] > 0 && c[4] > 0),
                 "{o:?}: the wide study exercises shallow stops and invalid samples"

@@ -7,7 +7,6 @@ mod common;
 
 use dispersion::kernels::Kernel;
 use dispersion::kernels::common::{KernelParams, sample_inputs_lanes};
-use dispersion::lanes::LANES;
 use dispersion::sampling::dist::{Descriptor, Distribution, normal_cdf, sample};
 use dispersion::sampling::philox::{draw, is_upper, key_of_seed, needs_refine, tail_mass};
 use rayon::prelude::*;
@@ -18,6 +17,7 @@ use rayon::prelude::*;
 fn tail_counts_of_2_28_draws_match_the_exact_normal_tail() {
     const N: u64 = 1 << 28;
     const THRESHOLDS: [f32; 5] = [4.0, 5.0, 5.4, 5.8, 6.2];
+    const LANES: usize = 64;
     let dists = [Distribution::Normal { mean: 0.0, sd: 1.0 }.descriptor(0)];
     let kp = KernelParams::new(key_of_seed(2026), 0);
     let (counts, largest) = (0..N / LANES as u64)

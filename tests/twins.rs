@@ -57,6 +57,26 @@ fn groups_kernel() -> EnergySinkKernel {
     )
 }
 
+/// The lane fast path equals the per-sample twin on every lane path of this CPU, with a partial
+/// last block.
+#[test]
+fn energy_sink_lanes_equal_the_scalar_twin_on_every_lane_path() {
+    for k in [groups_kernel(), common::physical_sink()] {
+        let (n, w) = (3000, k.record_words());
+        let mut scalar = vec![0u32; n * w];
+        for (i, r) in scalar.chunks_exact_mut(w).enumerate() {
+            k.eval_cpu(5 + i as u64, r);
+        }
+        common::on_every_isa(|isa| {
+            let mut lanes = vec![0u32; n * w];
+            CpuBackend::new(Some(1)).eval(&k, 5, n as u64, &mut lanes);
+            if let Some(d) = common::first_difference(&lanes, &scalar, w) {
+                panic!("{}: lanes vs scalar: {d}", isa.name());
+            }
+        });
+    }
+}
+
 #[test]
 fn energy_sink_groups_bit_identical() {
     common::twin_parity(&groups_kernel(), 3, 20_000, &[]);

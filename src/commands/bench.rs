@@ -3,6 +3,7 @@
 
 use crate::cli::BenchArgs;
 use crate::engine::{AdapterPolicy, BackendChoice, GpuContext};
+use crate::lanes::{Isa, with_cap};
 use crate::model::dualspin::sim::{Integrator, RHS_PER_STEP, SimOptions};
 use crate::run::{RunRequest, run};
 use crate::study::{DEFAULT_STUDY, Overrides, parse};
@@ -30,6 +31,8 @@ pub struct BenchRow {
     pub stage: &'static str,
     pub backend: String,
     pub threads: String,
+    /// The CPU rows' instruction set (none for the GPU).
+    pub isa: Option<Isa>,
     pub device: String,
     pub samples: u64,
     pub seconds: f64,
@@ -105,6 +108,44 @@ fn time_kernel(
         start += n;
     }
     Ok(t.elapsed().as_secs_f64())
+}
+
+/// The instruction sets the CPU rows are timed at: the active one and, on an AVX-512 CPU, AVX2
+/// too (the path of the machines without AVX-512), so that their ratio is one run's.
+fn isa_rows() -> Vec<Isa> {
+    let active = Isa::active();
+    let mut isas = vec![active];
+    if active > Isa::Avx2 {
+        isas.push(Isa::Avx2);
+    }
+    isas
+}
+
+/// What the threads run on, as the OS reports it: logical CPUs, cores and threads per core
+/// (a virtual machine's cores may themselves be one host core's SMT threads).
+fn topology() -> String {
+    let siblings = |cpu: usize| {
+        std::fs::read_to_string(format!(
+            "/sys/devices/system/cpu/cpu{cpu}/topology/thread_siblings_list"
+        ))
+        .ok()
+        .map(|s| s.trim().to_string())
+    };
+    let cpus = std::thread::available_parallelism().map_or(1, usize::from);
+    let cores: std::collections::BTreeSet<String> = (0..cpus).filter_map(siblings).collect();
+    if cores.is_empty() {
+        return format!("{cpus} logical CPUs (cores unknown)");
+    }
+    let per_core = cpus as f64 / cores.len() as f64;
+    format!(
+        "{cpus} logical CPUs on {} cores ({per_core} per core: {})",
+        cores.len(),
+        if per_core > 1.0 {
+            "the threads beyond one per core are SMT siblings"
+        } else {
+            "no SMT"
+        }
+    )
 }
 
 /// The CPU's model name and the instruction set its lane code runs.
@@ -216,19 +257,28 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         .iter()
         .filter(|(name, _)| a.studies.is_empty() || a.studies.iter().any(|s| s == name));
     for &(study, text) in chosen {
-        let mut runs: Vec<(BackendChoice, Option<usize>, String, String)> =
-            vec![(BackendChoice::Cpu, Some(1), "1".into(), cpu_model())];
-        if all > 1 {
-            runs.push((BackendChoice::Cpu, Some(all), all.to_string(), cpu_model()));
+        let mut runs: Vec<(BackendChoice, Option<usize>, String, Isa)> = Vec::new();
+        for isa in isa_rows() {
+            runs.push((BackendChoice::Cpu, Some(1), "1".into(), isa));
+            if all > 1 {
+                runs.push((BackendChoice::Cpu, Some(all), all.to_string(), isa));
+            }
         }
-        if let Some(name) = &gpu {
-            runs.push((BackendChoice::Gpu, None, "-".into(), name.clone()));
+        if gpu.is_some() {
+            runs.push((BackendChoice::Gpu, None, "-".into(), Isa::active()));
         }
-        for (choice, threads, tname, device) in runs {
+        for (choice, threads, tname, isa) in runs {
+            let device = match (choice, &gpu) {
+                (BackendChoice::Gpu, Some(name)) => name.clone(),
+                _ => with_cap(isa, cpu_model),
+            };
             let (mut k, mut s) = (f64::INFINITY, f64::INFINITY);
             for _ in 0..a.repeat {
-                k = k.min(time_kernel(text, a.samples, choice, threads)?);
-                s = s.min(time_run(text, a.samples, choice, threads)?.0);
+                with_cap(isa, || -> anyhow::Result<()> {
+                    k = k.min(time_kernel(text, a.samples, choice, threads)?);
+                    s = s.min(time_run(text, a.samples, choice, threads)?.0);
+                    Ok(())
+                })?;
             }
             for (stage, seconds) in [("kernel", k), ("pipeline", s)] {
                 rows.push(BenchRow {
@@ -241,6 +291,7 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
                     }
                     .into(),
                     threads: tname.clone(),
+                    isa: (choice == BackendChoice::Cpu).then_some(isa),
                     device: device.clone(),
                     samples: a.samples,
                     seconds,
@@ -249,6 +300,7 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         }
     }
     println!("{}", table(&rows));
+    println!("\n{}\n", scaling_table(&rows, all));
     // The sampling table draws the default study's inputs: only when that study is timed.
     if let Some(k) = rows
         .iter()
@@ -282,19 +334,16 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
 /// all threads, and all threads at AVX2 when the CPU has AVX-512) and the GPU: the speed-up of
 /// Lawson's integrator over RK4 is a ratio of two rows of one run.
 fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
-    use crate::lanes::{Isa, with_cap};
     let n = a.trajectories;
     let all = rayon::current_num_threads();
     let mut lines = vec![
-        "| trajectories | integrator | backend | threads | device | seconds | traj/s | rhs per trajectory | rhs/s | GFLOP/s (est.) | of f32 peak | lawson / rk4 traj/s |".to_string(),
-        "|---|---|---|---|---|---|---|---|---|---|---|---|".to_string(),
+        "| trajectories | integrator | backend | threads | device | seconds | traj/s | rhs per trajectory | rhs/s | GFLOP/s (est.) | of f32 peak | of 1 thread | of avx512 | lawson / rk4 traj/s |".to_string(),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|".to_string(),
     ];
-    let mut runs: Vec<(BackendChoice, Option<usize>, Isa)> = vec![
-        (BackendChoice::Cpu, Some(1), Isa::active()),
-        (BackendChoice::Cpu, Some(all), Isa::active()),
-    ];
-    if Isa::active() > Isa::Avx2 {
-        runs.push((BackendChoice::Cpu, Some(all), Isa::Avx2));
+    let mut runs: Vec<(BackendChoice, Option<usize>, Isa)> = Vec::new();
+    for isa in isa_rows() {
+        runs.push((BackendChoice::Cpu, Some(1), isa));
+        runs.push((BackendChoice::Cpu, Some(all), isa));
     }
     let policy = if a.software_gpu {
         AdapterPolicy::Any
@@ -304,6 +353,8 @@ fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
     if GpuContext::new(policy).is_ok() {
         runs.push((BackendChoice::Gpu, None, Isa::active()));
     }
+    // The CPU rates by instruction set, threads and integrator, for the ratio columns.
+    let mut cpu_rates = std::collections::BTreeMap::new();
     for (choice, threads, isa) in runs {
         let mut lawson_rate = 0.0;
         for integrator in [Integrator::Lawson, Integrator::Rk4] {
@@ -321,6 +372,20 @@ fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
             }
             .map(|p| format!("{:.1}%", 100.0 * flops / secs / p));
             let rate = n as f64 / secs;
+            let (mut scaling, mut of_wide) = (String::new(), String::new());
+            if choice == BackendChoice::Cpu {
+                let key = |isa, t| (isa, t, integrator.name());
+                let t = threads.unwrap_or(all);
+                cpu_rates.insert(key(isa, t), rate);
+                let ratio =
+                    |o: Option<&f64>| o.map_or(String::new(), |o| format!("{:.2}", rate / o));
+                if t > 1 {
+                    scaling = ratio(cpu_rates.get(&key(isa, 1)));
+                }
+                if isa < Isa::Avx512 {
+                    of_wide = ratio(cpu_rates.get(&key(Isa::Avx512, t)));
+                }
+            }
             let ratio = match integrator {
                 Integrator::Lawson => {
                     lawson_rate = rate;
@@ -329,7 +394,7 @@ fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
                 Integrator::Rk4 => format!("{:.2}", lawson_rate / rate),
             };
             lines.push(format!(
-                "| {n} | {} | {} | {} | {device} | {secs:.2} | {rate:.1} | {:.3e} | {:.3e} | {:.2} | {} | {ratio} |",
+                "| {n} | {} | {} | {} | {device} | {secs:.2} | {rate:.1} | {:.3e} | {:.3e} | {:.2} | {} | {scaling} | {of_wide} | {ratio} |",
                 integrator.name(),
                 if choice == BackendChoice::Gpu { "gpu" } else { "cpu" },
                 threads.map_or("-".to_string(), |t| t.to_string()),
@@ -340,8 +405,48 @@ fn trajectory_table(a: &BenchArgs) -> anyhow::Result<()> {
             ));
         }
     }
-    println!("{}", lines.join("\n"));
+    println!("{}\n\n{}", lines.join("\n"), topology());
     Ok(())
+}
+
+/// Per study, stage and instruction set of the CPU rows: the all-threads rate over the one-thread
+/// rate, and the AVX2 rate over the AVX-512 rate when both were timed; with the topology that
+/// explains the first.
+fn scaling_table(rows: &[BenchRow], all: usize) -> String {
+    let mut s = format!(
+        "CPU scaling and instruction sets ({}):\n\n| study | stage | instruction set | 1 thread samples/s | {all} threads samples/s | {all} threads / 1 | of avx512 ({all} threads) |\n|---|---|---|---|---|---|---|\n",
+        topology()
+    );
+    let rate = |r: &BenchRow, isa: Isa, threads: &str| {
+        rows.iter()
+            .find(|o| {
+                (o.study, o.stage, o.isa, o.threads.as_str())
+                    == (r.study, r.stage, Some(isa), threads)
+            })
+            .map(BenchRow::rate)
+    };
+    for r in rows.iter().filter(|r| r.threads == "1") {
+        let Some(isa) = r.isa else { continue };
+        let many = rate(r, isa, &all.to_string());
+        let wide = (isa != Isa::Avx512)
+            .then(|| rate(r, Isa::Avx512, &all.to_string()))
+            .flatten();
+        let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => format!("{:.2}", a / b),
+            _ => "-".into(),
+        };
+        s.push_str(&format!(
+            "| {} | {} | {} | {:.3e} | {} | {} | {} |\n",
+            r.study,
+            r.stage,
+            isa.name(),
+            r.rate(),
+            many.map_or("-".into(), |m| format!("{m:.3e}")),
+            ratio(many, Some(r.rate())),
+            ratio(many, wide)
+        ));
+    }
+    s
 }
 
 /// The Markdown table, with each rate as a ratio to the first row (same run).

@@ -10,7 +10,6 @@
 use crate::exact::consts::TWO_M24;
 use crate::kernels::common::{KernelParams, sample_inputs_lanes};
 use crate::kernels::energy_sink::MAX_INPUTS;
-use crate::lanes::LANES;
 use crate::sampling::dist::{Descriptor, sample_lanes};
 use crate::sampling::philox::draw;
 use crate::study::{DEFAULT_STUDY, Overrides, parse};
@@ -25,11 +24,16 @@ const VARIANTS: [(&str, &str); 4] = [
     ("v3", "sobol"),
 ];
 
-/// The v2 draws of `LANES` samples from `first` (see the module comment), inlined into the
+/// The v2 draws of `L` samples from `first` (see the module comment), inlined into the
 /// vector-width task as `sample_inputs_lanes` is.
 #[inline(always)]
-fn v2_inputs_lanes(kp: &KernelParams, dists: &[Descriptor], first: u64, x: &mut [[f32; LANES]]) {
-    let mut words = [[0u32; LANES]; 4];
+fn v2_inputs_lanes<const L: usize>(
+    kp: &KernelParams,
+    dists: &[Descriptor],
+    first: u64,
+    x: &mut [[f32; L]],
+) {
+    let mut words = [[0u32; L]; 4];
     let mut block = u32::MAX;
     for (xp, d) in x.iter_mut().zip(dists) {
         let b = d.slot / 4;
@@ -66,11 +70,11 @@ struct Draws<'a> {
 impl crate::lanes::SimdTask for Draws<'_> {
     type Output = u64;
     #[inline(always)]
-    fn run(self) -> u64 {
-        let mut buf = [[0.0f32; LANES]; MAX_INPUTS];
+    fn run<const BLOCK: usize, const SET: usize>(self) -> u64 {
+        let mut buf = [[0.0f32; BLOCK]; MAX_INPUTS];
         let x = &mut buf[..self.dists.len()];
         let mut sum = 0u64;
-        for b in (self.first..self.first + CHUNK).step_by(LANES) {
+        for b in (self.first..self.first + CHUNK).step_by(BLOCK) {
             if self.v2 {
                 v2_inputs_lanes(self.kp, self.dists, b, x);
             } else {

@@ -4,7 +4,6 @@
 //! kernels' shaders.
 
 use crate::exact::{LaneMask, Lanes, Real, mad, mul};
-use crate::lanes::LANES;
 use crate::sampling::copula::MAX_SCORES;
 use crate::sampling::design::{
     HEADER, design_tail, design_tails_lanes, design_word, design_words_lanes,
@@ -113,24 +112,24 @@ pub fn sample_inputs(
     }
 }
 
-/// [`sample_inputs`] for `LANES` consecutive samples from `first`, input-major: `x[p][l]` is
+/// [`sample_inputs`] for `L` consecutive samples from `first`, input-major: `x[p][l]` is
 /// input `p` of sample `first + l`. The same scalar transforms in the same order, arranged so
 /// the compiler can vectorize across samples; the rare refinements are drawn lane by lane.
 #[inline(always)]
-pub fn sample_inputs_lanes(
+pub fn sample_inputs_lanes<const L: usize>(
     kp: &KernelParams,
     dists: &[Descriptor],
     copula: &[Descriptor],
     given: &[f32],
     first: u64,
-    x: &mut [[f32; LANES]],
+    x: &mut [[f32; L]],
 ) {
     let n = dists.len();
     // Word-major (one array per Philox output word), so that the vectorized draws store and
     // the transforms load whole vectors.
-    let mut words = [[0u32; LANES]; 4];
+    let mut words = [[0u32; L]; 4];
     let mut block = u32::MAX;
-    let mut z = [Lanes([0.0f32; LANES]); MAX_SCORES];
+    let mut z = [Lanes([0.0f32; L]); MAX_SCORES];
     for (xp, d) in x.iter_mut().zip(dists) {
         if d.kind == KIND_GIVEN {
             for (l, v) in xp.iter_mut().enumerate() {
@@ -144,7 +143,7 @@ pub fn sample_inputs_lanes(
                 clippy::needless_range_loop,
                 reason = "the lane also numbers the sample, and one draw fills four arrays"
             )]
-            for l in 0..LANES {
+            for l in 0..L {
                 let w = draw(kp.key, first + l as u64, b, kp.stream);
                 for (k, wk) in w.into_iter().enumerate() {
                     words[k][l] = wk;

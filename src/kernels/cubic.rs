@@ -11,7 +11,7 @@ use crate::exact::{bit, canonical, div, exp, finite, hex_f32, ln, mad, mul, rcp,
 use crate::kernels::common::{KernelParams, sample_inputs, sample_inputs_lanes};
 use crate::kernels::energy_sink::EnergySinkKernel;
 use crate::kernels::energy_sink::{self as es, EnergySinkConsts, Groups, MAX_INPUTS, SinkResult};
-use crate::lanes::{LANES, LaneColumns};
+use crate::lanes::LaneColumns;
 use crate::sampling::dist::Descriptor;
 
 /// Aberth sweeps (all three roots each).
@@ -483,26 +483,26 @@ pub fn eval(
     out[n..n + N_OUTPUTS].copy_from_slice(&r);
 }
 
-/// Evaluate the `LANES` samples from `base` into columns (CPU fast path): inputs drawn together,
+/// Evaluate the `L` samples from `base` into columns (CPU fast path): inputs drawn together,
 /// the groups and sink words per lane, then the Aberth sweeps with the lanes innermost
 /// (structure of arrays), so the compiler vectorizes across samples. The same operations as
 /// [`eval`] for every sample.
 #[inline(always)]
-pub fn eval_lanes(
+pub fn eval_lanes<const L: usize>(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
     copula: &[Descriptor],
     given: &[f32],
     base: u64,
-    mut cols: LaneColumns<'_>,
+    mut cols: LaneColumns<'_, L>,
 ) {
     let n = dists.len();
     let xs = cols.inputs::<MAX_INPUTS>();
     sample_inputs_lanes(kp, dists, copula, given, base, &mut xs[..n]);
     let xs = *xs;
-    let mut sw = [[0u32; es::N_OUTPUTS]; LANES];
-    let mut lam = [0.0f32; LANES];
+    let mut sw = [[0u32; es::N_OUTPUTS]; L];
+    let mut lam = [0.0f32; L];
     let none = Cubic {
         ib: 0.0,
         ib2: 0.0,
@@ -512,10 +512,10 @@ pub fn eval_lanes(
         le: 0.0,
         c0: 0.0,
     };
-    let (mut ks, mut kss) = ([none; LANES], [none; LANES]);
-    let mut rws = [0.0f32; LANES];
-    let mut z = [[cx(0.0, 0.0); 3]; LANES];
-    for l in 0..LANES {
+    let (mut ks, mut kss) = ([none; L], [none; L]);
+    let mut rws = [0.0f32; L];
+    let mut z = [[cx(0.0, 0.0); 3]; L];
+    for l in 0..L {
         let mut x = [0.0f32; MAX_INPUTS];
         for (xp, col) in x.iter_mut().zip(&xs) {
             *xp = col[l];
@@ -533,7 +533,7 @@ pub fn eval_lanes(
     for (w, x) in xs[..n].iter().enumerate() {
         *cols.column(w) = x.map(f32::to_bits);
     }
-    let cw: [[u32; 7]; LANES] = std::array::from_fn(|l| {
+    let cw: [[u32; 7]; L] = std::array::from_fn(|l| {
         let m = dominant(&ks[l], &kss[l], &z[l], lam[l]);
         cubic_words(&m, rws[l], sw[l][es::N_OUTPUTS - 1])
     });
@@ -541,9 +541,9 @@ pub fn eval_lanes(
     cols.put_lanes(n + es::N_OUTPUTS, &cw);
 }
 
-/// [`roots`]' sweeps for `LANES` samples, lanes innermost.
+/// [`roots`]' sweeps for `L` samples, lanes innermost.
 #[inline(always)]
-fn aberth_lanes(ks: &[Cubic; LANES], z: &mut [[Cx; 3]; LANES]) {
+fn aberth_lanes<const L: usize>(ks: &[Cubic; L], z: &mut [[Cx; 3]; L]) {
     for _ in 0..ABERTH_STEPS {
         for (k, zl) in ks.iter().zip(z.iter_mut()) {
             let [mut z0, mut z1, mut z2] = *zl;
@@ -625,7 +625,7 @@ impl crate::lanes::LaneBlock for CubicKernel {
         eval(&k.kp, &k.ec, &k.dists, &k.copula, &k.given, index, rec);
     }
     #[inline(always)]
-    fn lanes(&self, base: u64, cols: LaneColumns<'_>) {
+    fn lanes<const L: usize>(&self, base: u64, cols: LaneColumns<'_, L>) {
         let k = &self.sink;
         eval_lanes(&k.kp, &k.ec, &k.dists, &k.copula, &k.given, base, cols);
     }

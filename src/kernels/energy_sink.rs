@@ -351,17 +351,17 @@ pub fn eval(
     out[n..n + N_OUTPUTS].copy_from_slice(&r);
 }
 
-/// Evaluate the `LANES` samples from `base` into columns (CPU fast path): the same operations
+/// Evaluate the `L` samples from `base` into columns (CPU fast path): the same operations
 /// as [`eval`], on [`Lanes`].
 #[inline(always)]
-pub fn eval_lanes(
+pub fn eval_lanes<const L: usize>(
     kp: &KernelParams,
     ec: &EnergySinkConsts,
     dists: &[Descriptor],
     copula: &[Descriptor],
     given: &[f32],
     base: u64,
-    mut cols: LaneColumns<'_>,
+    mut cols: LaneColumns<'_, L>,
 ) {
     let n = dists.len();
     let xs = cols.inputs::<MAX_INPUTS>();
@@ -629,7 +629,7 @@ impl crate::lanes::LaneBlock for EnergySinkKernel {
         );
     }
     #[inline(always)]
-    fn lanes(&self, base: u64, cols: LaneColumns<'_>) {
+    fn lanes<const L: usize>(&self, base: u64, cols: LaneColumns<'_, L>) {
         eval_lanes(
             &self.kp,
             &self.ec,

@@ -1,4 +1,4 @@
-//! The CPU lane machinery: blocks of [`LANES`] consecutive samples evaluated together in
+//! The CPU lane machinery: blocks of consecutive samples evaluated together in
 //! columns, compiled for the widest vector unit the CPU has. Below the kernels (whose CPU fast
 //! paths are written over it) and below the engine and the run (which drive it), so that both
 //! call down into it.
@@ -12,6 +12,3 @@ pub use block::{LaneBlock, LaneColumns, MAX_LANE_INPUTS, with_simd};
 pub use columns::{columns_to_records, records_to_columns};
 pub use isa::{ISA_VAR, Isa, SimdTask, simd, with_cap};
 pub use scratch::Scratch;
-
-/// Samples evaluated together by the CPU lane kernels (one AVX-512 register of f32).
-pub const LANES: usize = 64;

@@ -51,7 +51,7 @@ struct Scan<'a> {
 impl crate::lanes::SimdTask for Scan<'_> {
     type Output = Part;
     #[inline(always)]
-    fn run(self) -> Part {
+    fn run<const BLOCK: usize, const SET: usize>(self) -> Part {
         scan(
             self.spec,
             self.start,

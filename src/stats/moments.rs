@@ -57,56 +57,73 @@ impl Moments {
     }
 
     /// The moments of one block in a single call: `values[j]` is the value of sample
-    /// `index_of(j)` (ascending in `j`). One pass over the values shifted by the first finite
-    /// one (so the sum of squares does not cancel), in eight fixed partial accumulators combined
-    /// in a fixed order: deterministic for the block, and the loop vectorizes. Each lane also keeps
-    /// its counts of NaN and infinities and the position of the first occurrence of its
-    /// extremes; the block's extreme is the one at the smallest position among the lanes that
-    /// hold it (the first occurrence, as pushes give).
+    /// `index_of(j)` (ascending in `j`). The sums run over the values shifted by the first
+    /// finite one (so the sum of squares does not cancel), in eight fixed partial accumulators
+    /// combined in a fixed order: deterministic for the block, and the loop vectorizes. The
+    /// counts and extremes are exact whatever the order, so each is its own pass with few
+    /// accumulators (all of them in one loop spilled on 16 AVX2 registers): the extreme is the
+    /// first value equal to the block's smallest (largest) finite value, as pushes give.
     #[inline(always)]
     pub fn from_block<T: Copy + Into<f64>>(values: &[T], index_of: impl Fn(usize) -> u64) -> Self {
         let mut m = Self::new();
         let f = |x: &T| -> f64 { (*x).into() };
-        let shift = values.iter().map(f).find(|x| x.is_finite()).unwrap_or(0.0);
-        let mut a = Lanes8::new();
-        let chunks = values.chunks_exact(L);
-        let tail = chunks.remainder();
-        for (c, chunk) in chunks.enumerate() {
-            a.visit(
-                &std::array::from_fn(|k| f(&chunk[k])),
-                shift,
-                (c * L) as f64,
-            );
-        }
-        // The tail padded with NaN, which the accumulators skip (and count: taken off below).
-        a.visit(
-            &std::array::from_fn(|k| tail.get(k).map_or(f64::NAN, f)),
-            shift,
-            (values.len() - tail.len()) as f64,
-        );
-        let sum = |x: &[f64; L]| x.iter().sum::<f64>() as u64;
-        m.nan_count = sum(&a.nan) - (L - tail.len()) as u64;
-        m.inf_count = sum(&a.inf);
-        let count = values.len() as u64 - m.nan_count - m.inf_count;
-        if count == 0 {
+        let is_finite = |v: f64| v.abs() < f64::INFINITY;
+        m.nan_count = values.iter().filter(|x| f(x).is_nan()).count() as u64;
+        let finite = values.iter().filter(|x| is_finite(f(x))).count() as u64;
+        m.inf_count = values.len() as u64 - m.nan_count - finite;
+        if finite == 0 {
             return m;
         }
-        // Lanes without a finite value keep their infinite start and never hold the extreme.
-        let first = |ext: &[f64; L], at: &[f64; L], v: f64| {
-            let j = (0..L)
-                .filter(|&k| ext[k] == v)
-                .map(|k| at[k] as usize)
-                .min()
-                .expect("invariant: some lane holds the extreme");
+        let shift = values
+            .iter()
+            .map(f)
+            .find(|&v| is_finite(v))
+            .expect("invariant: some value is finite");
+        let (mut s1, mut s2) = ([0.0f64; L], [0.0f64; L]);
+        let (mut lo, mut hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
+        let chunks = values.chunks_exact(L);
+        let tail = chunks.remainder();
+        // The tail padded with NaN, which adds nothing and is never an extreme.
+        let last: [f64; L] = std::array::from_fn(|k| tail.get(k).map_or(f64::NAN, f));
+        let visit = |x: &[f64; L], s1: &mut [f64; L], s2: &mut [f64; L]| {
+            for k in 0..L {
+                let d = if is_finite(x[k]) { x[k] - shift } else { 0.0 };
+                s1[k] += d;
+                s2[k] += d * d;
+            }
+        };
+        let extremes = |x: &[f64; L], lo: &mut [f64; L], hi: &mut [f64; L]| {
+            for k in 0..L {
+                let ok = is_finite(x[k]);
+                let (vlo, vhi) = if ok { (x[k], x[k]) } else { (lo[k], hi[k]) };
+                lo[k] = if vlo < lo[k] { vlo } else { lo[k] };
+                hi[k] = if vhi > hi[k] { vhi } else { hi[k] };
+            }
+        };
+        for chunk in chunks.clone() {
+            visit(&std::array::from_fn(|k| f(&chunk[k])), &mut s1, &mut s2);
+        }
+        visit(&last, &mut s1, &mut s2);
+        for chunk in chunks {
+            extremes(&std::array::from_fn(|k| f(&chunk[k])), &mut lo, &mut hi);
+        }
+        extremes(&last, &mut lo, &mut hi);
+        // The first position holding `v`: a whole chunk compared at once (a loop that
+        // vectorizes), then the position inside the first chunk that holds it.
+        let first = |v: f64| {
+            let j = values
+                .chunks(SEARCH)
+                .enumerate()
+                .find(|(_, c)| c.iter().fold(false, |hit, x| hit | (f(x) == v)))
+                .and_then(|(at, c)| c.iter().position(|x| f(x) == v).map(|k| at * SEARCH + k))
+                .expect("invariant: the extreme is one of the values");
             (f(&values[j]), index_of(j))
         };
-        let lo = a.lo.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = a.hi.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        m.n = count;
-        m.min = Some(first(&a.lo, &a.lo_at, lo));
-        m.max = Some(first(&a.hi, &a.hi_at, hi));
-        let (s1, s2): (f64, f64) = (a.s1.iter().sum(), a.s2.iter().sum());
-        let nf = count as f64;
+        m.n = finite;
+        m.min = Some(first(lo.into_iter().fold(f64::INFINITY, f64::min)));
+        m.max = Some(first(hi.into_iter().fold(f64::NEG_INFINITY, f64::max)));
+        let (s1, s2): (f64, f64) = (s1.iter().sum(), s2.iter().sum());
+        let nf = finite as f64;
         m.mean = shift + s1 / nf;
         m.m2 = (s2 - s1 * (s1 / nf)).max(0.0);
         m
@@ -232,60 +249,8 @@ impl Moments {
 /// Width of the partial accumulators of [`Moments::from_block`].
 const L: usize = 8;
 
-/// The eight partial accumulators of [`Moments::from_block`]: shifted sums, extremes and
-/// their positions, and counts of the non-finite values, all f64 (counts and positions are
-/// exact far beyond any block) so that each statement is one vector operation.
-struct Lanes8 {
-    s1: [f64; L],
-    s2: [f64; L],
-    lo: [f64; L],
-    hi: [f64; L],
-    lo_at: [f64; L],
-    hi_at: [f64; L],
-    nan: [f64; L],
-    inf: [f64; L],
-}
-
-impl Lanes8 {
-    #[inline(always)]
-    fn new() -> Self {
-        Self {
-            s1: [0.0; L],
-            s2: [0.0; L],
-            lo: [f64::INFINITY; L],
-            hi: [f64::NEG_INFINITY; L],
-            lo_at: [0.0; L],
-            hi_at: [0.0; L],
-            nan: [0.0; L],
-            inf: [0.0; L],
-        }
-    }
-
-    /// Eight consecutive values from position `at`, one per lane. Branch-free: a non-finite
-    /// value adds zero to the sums and enters the extremes as the start value, which never
-    /// replaces anything (the comparisons are strict).
-    #[inline(always)]
-    fn visit(&mut self, x: &[f64; L], shift: f64, at: f64) {
-        for (k, &v) in x.iter().enumerate() {
-            let finite = v.abs() < f64::INFINITY;
-            let nan = v.is_nan();
-            self.nan[k] += if nan { 1.0 } else { 0.0 };
-            self.inf[k] += if finite | nan { 0.0 } else { 1.0 };
-            let d = if finite { v - shift } else { 0.0 };
-            self.s1[k] += d;
-            self.s2[k] += d * d;
-            let pos = at + k as f64;
-            let vlo = if finite { v } else { f64::INFINITY };
-            let below = vlo < self.lo[k];
-            self.lo[k] = if below { vlo } else { self.lo[k] };
-            self.lo_at[k] = if below { pos } else { self.lo_at[k] };
-            let vhi = if finite { v } else { f64::NEG_INFINITY };
-            let above = vhi > self.hi[k];
-            self.hi[k] = if above { vhi } else { self.hi[k] };
-            self.hi_at[k] = if above { pos } else { self.hi_at[k] };
-        }
-    }
-}
+/// Values compared at once in [`Moments::from_block`]'s search for an extreme's position.
+const SEARCH: usize = 64;
 
 /// The winner of `current` and `candidate` under the strict order
 /// `better`; on equal values, the smaller sample index wins, so the result

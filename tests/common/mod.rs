@@ -7,6 +7,7 @@ pub mod probe;
 
 use dispersion::engine::{AdapterPolicy, GpuContext, cpu::CpuBackend};
 use dispersion::kernels::Kernel;
+use dispersion::lanes::{Isa, with_cap};
 pub use dispersion::model::dualspin::eom::Groups;
 
 /// The GPU context for twin tests, per `DISPERSION_GPU_TESTS` = require | auto | skip
@@ -33,6 +34,18 @@ pub fn gpu() -> Option<GpuContext> {
         Err(e) => {
             eprintln!("skipped: no adapter ({e})");
             None
+        }
+    }
+}
+
+/// Run `f` on every CPU lane path this machine has, narrowest first: the scalar twin, AVX2 and
+/// AVX-512, up to the CPU's widest (or `DISPERSION_SIMD`'s cap), each forced in turn.
+pub fn on_every_isa(mut f: impl FnMut(Isa)) {
+    let widest = Isa::active();
+    for isa in [Isa::Scalar, Isa::Avx2, Isa::Avx512] {
+        if isa <= widest {
+            eprintln!("lane path {}", isa.name());
+            with_cap(isa, || f(isa));
         }
     }
 }

@@ -1,5 +1,6 @@
-//! The CPU runner of the coning kernel: [`WIDTH`] trajectories advance in lockstep, one per SIMD
-//! lane, so that the integrator's step (nearly all of the work) runs on the vector units.
+//! The CPU runner of the coning kernel: `W` trajectories (the instruction set's `SET`,
+//! [`crate::lanes::Isa::shape`]) advance in lockstep, one per SIMD lane, so that the
+//! integrator's step (nearly all of the work) runs on the vector units.
 //!
 //! The step and the observation of a sample (ln|w| and the phase) are vectorized: [`lawson_step`],
 //! [`rk4_step`] and [`observe`] over [`Lanes`] are, lane by lane, the scalar operations, so each lane has the
@@ -22,14 +23,8 @@ use super::{
 use crate::exact::{LaneMask, Lanes, Real};
 use crate::lanes::{SimdTask, simd};
 
-/// Trajectories per lane set: two AVX-512 registers of f32 (measured: 16 lanes run about 30%
-/// slower, the two independent halves of each operation hide latency).
-pub const WIDTH: usize = 32;
-
-type V = Lanes<WIDTH>;
-
 /// When the queue is empty and at most this many lanes still run, they are finished one at a
-/// time by the scalar twin: a vector step costs the same for one busy lane as for 32, so a long
+/// time by the scalar twin: a vector step costs the same for one busy lane as for all, so a long
 /// last trajectory would otherwise hold the thread for many times its own work.
 const SCALAR_TAIL: usize = 4;
 
@@ -47,19 +42,19 @@ struct Lane {
 
 /// The vector state of the lane set: the model, the step sizes, Lawson's matrices and the
 /// integrator state per lane.
-struct Vectors {
-    groups: [V; 8],
-    linear: Linear<V>,
-    h2: V,
-    h: V,
-    h6: V,
+struct Vectors<const W: usize> {
+    groups: [Lanes<W>; 8],
+    linear: Linear<Lanes<W>>,
+    h2: Lanes<W>,
+    h: Lanes<W>,
+    h6: Lanes<W>,
     /// `ln xi0`.
-    y0: V,
-    y: [V; 7],
-    c: [V; 7],
+    y0: Lanes<W>,
+    y: [Lanes<W>; 7],
+    c: [Lanes<W>; 7],
 }
 
-impl Vectors {
+impl<const W: usize> Vectors<W> {
     #[inline(always)]
     fn put_state(&mut self, i: usize, s: &Trajectory) {
         for j in 0..7 {
@@ -102,7 +97,7 @@ impl Vectors {
     /// One step of every lane by its own integrator: one vector step when the lanes agree
     /// (a study has one integrator), both and a choice per lane when they do not.
     #[inline(always)]
-    fn step(&mut self, md: &super::Model<V>, lanes: &[Option<Lane>; WIDTH]) {
+    fn step(&mut self, md: &super::Model<Lanes<W>>, lanes: &[Option<Lane>; W]) {
         let is_lawson = |l: &Lane| l.inp.integrator == integrator::LAWSON;
         let lawson = lanes.iter().flatten().any(is_lawson);
         let rk4 = lanes.iter().flatten().any(|l| !is_lawson(l));
@@ -182,13 +177,13 @@ struct Queue<'a> {
 impl SimdTask for Queue<'_> {
     type Output = ();
     #[inline(always)]
-    fn run(self) {
-        run_lanes(self);
+    fn run<const BLOCK: usize, const SET: usize>(self) {
+        run_lanes::<SET>(self);
     }
 }
 
 #[inline(always)]
-fn run_lanes(
+fn run_lanes<const W: usize>(
     Queue {
         inputs,
         next,
@@ -198,7 +193,7 @@ fn run_lanes(
 ) {
     let iw = super::input::WORDS;
     let budget = budget.max(1);
-    let zero = V::splat(0.0);
+    let zero = Lanes::<W>::splat(0.0);
     let mut v = Vectors {
         groups: [zero; 8],
         linear: Linear {
@@ -213,7 +208,7 @@ fn run_lanes(
         y: [zero; 7],
         c: [zero; 7],
     };
-    let mut lanes: [Option<Lane>; WIDTH] = [None; WIDTH];
+    let mut lanes: [Option<Lane>; W] = [None; W];
     let mut md = model(v.groups);
     let mut queue_empty = false;
     loop {
@@ -273,7 +268,7 @@ fn run_lanes(
         let (lw, raw, tiny) = if sampling {
             observe(v.y[3], v.y[4], v.y0)
         } else {
-            (zero, zero, LaneMask([0; WIDTH]))
+            (zero, zero, LaneMask([0; W]))
         };
         for (i, lane) in lanes.iter_mut().enumerate() {
             let Some(l) = lane else { continue };

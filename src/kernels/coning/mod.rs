@@ -13,7 +13,6 @@ mod lanes;
 mod layout;
 
 pub use host::{ConingCase, result_of, work_rhs, work_steps};
-pub use lanes::WIDTH as LANE_WIDTH;
 pub use layout::{flags, input, integrator, rec, sim_record};
 
 use crate::exact::consts::{LN2_HI, LN2_LO, PI, TAU};

@@ -601,17 +601,17 @@ pub fn eval(
     out[n + o.values.len()] = o.flags;
 }
 
-/// [`eval`] for the `LANES` samples from `base` (CPU fast path): the same operations on
+/// [`eval`] for the `L` samples from `base` (CPU fast path): the same operations on
 /// [`Lanes`].
 #[inline(always)]
-pub fn eval_lanes(
+pub fn eval_lanes<const L: usize>(
     kp: &KernelParams,
     pc: &PenetrationConsts,
     dists: &[Descriptor],
     copula: &[Descriptor],
     given: &[f32],
     base: u64,
-    mut cols: crate::lanes::LaneColumns<'_>,
+    mut cols: crate::lanes::LaneColumns<'_, L>,
 ) {
     use crate::kernels::common::sample_inputs_lanes;
     let n = dists.len().min(MAX_INPUTS);

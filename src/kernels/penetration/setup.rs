@@ -296,7 +296,7 @@ impl crate::lanes::LaneBlock for PenetrationKernel {
         );
     }
     #[inline(always)]
-    fn lanes(&self, base: u64, cols: crate::lanes::LaneColumns<'_>) {
+    fn lanes<const L: usize>(&self, base: u64, cols: crate::lanes::LaneColumns<'_, L>) {
         eval_lanes(
             &self.kp,
             &self.pc,
