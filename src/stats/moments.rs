@@ -85,11 +85,21 @@ impl Moments {
         let tail = chunks.remainder();
         // The tail padded with NaN, which adds nothing and is never an extreme.
         let last: [f64; L] = std::array::from_fn(|k| tail.get(k).map_or(f64::NAN, f));
+        // A chunk of finite values (nearly all of them) takes a loop without a choice per lane,
+        // which the compiler made a branch per lane.
         let visit = |x: &[f64; L], s1: &mut [f64; L], s2: &mut [f64; L]| {
-            for k in 0..L {
-                let d = if is_finite(x[k]) { x[k] - shift } else { 0.0 };
-                s1[k] += d;
-                s2[k] += d * d;
+            if x.iter().fold(true, |all, &v| all & is_finite(v)) {
+                for k in 0..L {
+                    let d = x[k] - shift;
+                    s1[k] += d;
+                    s2[k] += d * d;
+                }
+            } else {
+                for k in 0..L {
+                    let d = if is_finite(x[k]) { x[k] - shift } else { 0.0 };
+                    s1[k] += d;
+                    s2[k] += d * d;
+                }
             }
         };
         let extremes = |x: &[f64; L], lo: &mut [f64; L], hi: &mut [f64; L]| {
