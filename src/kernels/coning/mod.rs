@@ -840,7 +840,6 @@ impl crate::kernels::TrajectoryKernel for ConingKernel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::dualspin::eom::Groups;
 
     #[test]
     fn window_start_is_ceil_two_fifths() {
@@ -889,16 +888,7 @@ mod tests {
     #[test]
     fn rhs_matches_the_f64_exact_model() {
         use crate::model::dualspin::eom::{Dynamics, ExactModel};
-        let g = Groups {
-            alpha: 1.5,
-            beta1: 1.0,
-            beta2: 0.5,
-            gamma: 0.02,
-            rho: -0.3,
-            r: 0.5,
-            sigma: 2.0,
-            eta: 5.0,
-        };
+        let g = crate::model::dualspin::eom::tests::G;
         let g32 = Groups32::from_f64(&g);
         let x = [0.01, -0.007, 0.003, 0.05, -0.03, 0.008, -0.005];
         let mut x64 = x;

@@ -414,12 +414,12 @@ fn cross(a: V3, b: V3) -> V3 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// A case with every coupling switched on: hinge off the mass centres, half-rate bushing,
-    /// counter-rotating platform (golden case G09).
-    const G: Groups = Groups {
+    /// counter-rotating platform (golden case G09); the other test modules use it too.
+    pub(crate) const G: Groups = Groups {
         alpha: 1.5,
         beta1: 1.0,
         beta2: 0.5,

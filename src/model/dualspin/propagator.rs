@@ -142,16 +142,7 @@ mod tests {
 
     #[test]
     fn the_steady_spin_is_an_equilibrium_and_its_jacobian_has_the_cubic_roots() {
-        let g = Groups {
-            alpha: 1.5,
-            beta1: 1.0,
-            beta2: 0.5,
-            gamma: 0.02,
-            rho: -0.3,
-            r: 0.5,
-            sigma: 2.0,
-            eta: 5.0,
-        };
+        let g = crate::model::dualspin::eom::tests::G;
         let m = ExactModel::new(&g);
         let f0 = m.rhs(&[0.0, 0.0, g.rho, 0.0, 0.0, 0.0, 0.0]);
         assert!(f0.iter().all(|v| v.abs() < 1e-15), "{f0:?}");
