@@ -51,3 +51,17 @@ pub fn module(kernel: &str) -> String {
     s.push_str(kernel);
     s
 }
+
+/// The device reduction's module: the constant table, the op set and `reduce.wgsl` (it samples
+/// nothing, so it takes no more of the prelude).
+pub fn reduction() -> String {
+    use crate::model::margin::{KIND_BELOW, KIND_RATE, RATE_CUTOFF};
+    let mut s = crate::exact::wgsl_constants();
+    s.push_str(&format!(
+        "const KIND_BELOW: u32 = {KIND_BELOW}u;\nconst KIND_RATE: u32 = {KIND_RATE}u;\nconst RATE_CUTOFF_BITS: u32 = 0x{:08x}u;\n",
+        RATE_CUTOFF.to_bits()
+    ));
+    s.push_str(PRELUDE[0]);
+    s.push_str(include_str!("../shaders/reduce.wgsl"));
+    s
+}

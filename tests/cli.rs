@@ -1114,11 +1114,19 @@ fn summary_statistics_are_those_of_the_valid_rows_of_samples_csv() {
                 "{name}: {what} {got} against {e:?}"
             );
         }
-        let mean = finite.iter().map(|v| v.1).sum::<f64>() / finite.len() as f64;
+        // Statistics v2 sums deviations in f32 trees: the mean to a few 1e-6 of the spread.
+        let nf = finite.len() as f64;
+        let mean = finite.iter().map(|v| v.1).sum::<f64>() / nf;
+        let sd = (finite.iter().map(|v| (v.1 - mean).powi(2)).sum::<f64>() / (nf - 1.0)).sqrt();
         let got = stats["mean"].as_f64().expect("mean");
         assert!(
-            (got - mean).abs() <= 1e-12 * mean.abs(),
-            "{name}: mean {got} against {mean}"
+            (got - mean).abs() <= 1e-5 * sd,
+            "{name}: mean {got} against {mean} (sd {sd})"
+        );
+        let got_sd = stats["sd"].as_f64().expect("sd");
+        assert!(
+            (got_sd / sd - 1.0).abs() <= 1e-5,
+            "{name}: sd {got_sd} against {sd}"
         );
         let mut sorted: Vec<f64> = values.iter().map(|v| v.1).filter(|x| !x.is_nan()).collect();
         sorted.sort_by(f64::total_cmp);

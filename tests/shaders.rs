@@ -6,10 +6,11 @@ use dispersion::exact::{CONSTANTS, U32_CONSTANTS};
 
 /// Every kernel module, assembled as the GPU backend assembles it; each shader file is there.
 fn modules() -> Vec<(String, String)> {
-    let v: Vec<(String, String)> = dispersion::kernels::all_modules()
+    let mut v: Vec<(String, String)> = dispersion::kernels::all_modules()
         .into_iter()
         .map(|(n, s)| (format!("{n}.wgsl"), s))
         .collect();
+    v.push(("reduce.wgsl".into(), dispersion::shaders::reduction()));
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
     for e in std::fs::read_dir(dir).expect("shaders folder") {
         let name = e.expect("entry").file_name().to_string_lossy().into_owned();
@@ -27,12 +28,13 @@ fn modules() -> Vec<(String, String)> {
 const PRELUDE_STEMS: [&str; 5] = ["exact", "philox", "design", "dist", "common"];
 
 /// The Rust twin of `shaders/<stem>.wgsl`: `src/kernels/<stem>.rs` (or `<stem>/mod.rs` when it
-/// is a folder), except for the op set and the sampling, whose Rust sits below the kernels in a
-/// module of the same stem.
+/// is a folder), except for the op set, the sampling and the statistics reduction, whose Rust
+/// sits below the kernels in a module of the same stem.
 fn rust_twin(stem: &str) -> String {
     let room = match stem {
         "exact" => "src",
         "philox" | "design" | "dist" => "src/sampling",
+        "reduce" => "src/stats",
         _ => "src/kernels",
     };
     let file = format!("{room}/{stem}.rs");

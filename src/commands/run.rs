@@ -155,6 +155,9 @@ fn execute_checked(args: &RunArgs, study: Study, spec: RunSpec) -> anyhow::Resul
     if let Some(note) = &outcome.backend_note {
         eprintln!("note: {note}");
     }
+    if let Some(t) = &outcome.transfers {
+        eprintln!("gpu: {}", t.describe(outcome.summary.samples_done));
+    }
     outcome.summary.run = Some(clock.record());
     store.write("summary.json", outcome.summary.to_json().as_bytes())?;
     let phase = if outcome.interrupted {

@@ -7,9 +7,17 @@
 use crate::error::GpuError;
 use crate::kernels::Kernel;
 use std::collections::HashMap;
+use std::ops::Range;
 
 /// Samples per dispatch.
 pub const CHUNK_SAMPLES: u32 = 1 << 18;
+/// Chunks encoded into one submission where nothing comes back between them (the device
+/// reduction, the kernel-only bench): 4 Mi samples, a few milliseconds of a large GPU, between
+/// host waits.
+pub const CHUNKS_PER_SUBMISSION: usize = 16;
+/// How long the host waits for one submission before it calls the device lost (a run then goes
+/// on on the CPU): far above any submission's time, even on a software driver.
+pub const SUBMISSION_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(300);
 /// Workgroup size of every kernel (`@workgroup_size(64)` in the shaders).
 pub const WORKGROUP: u32 = 64;
 
@@ -42,6 +50,7 @@ pub struct GpuContext {
     queue: wgpu::Queue,
     description: AdapterDescription,
     pipelines: HashMap<&'static str, Pipeline>,
+    bytes_read_back: u64,
 }
 
 fn rank(t: wgpu::DeviceType) -> u8 {
@@ -166,6 +175,7 @@ impl GpuContext {
             queue,
             description,
             pipelines: HashMap::new(),
+            bytes_read_back: 0,
         })
     }
 
@@ -199,43 +209,19 @@ impl GpuContext {
                     label: Some(name),
                     source: wgpu::ShaderSource::Wgsl(kernel.shader_source().into()),
                 });
-            let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty,
-                count: None,
-            };
-            let storage = |read_only| wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            };
-            let uniform = wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            };
             // One layout for every closed-form kernel: params, distributions, records, given,
             // design.
-            let layout = self
-                .device
-                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some("closed-form kernel"),
-                    entries: &[
-                        entry(0, uniform),
-                        entry(1, storage(true)),
-                        entry(2, storage(false)),
-                        entry(3, storage(true)),
-                        entry(4, storage(true)),
-                    ],
-                });
-            let pl = self
-                .device
-                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some(name),
-                    bind_group_layouts: &[Some(&layout)],
-                    immediate_size: 0,
-                });
+            let (layout, pl) = compute_layout(
+                &self.device,
+                name,
+                &[
+                    Binding::Uniform,
+                    Binding::Storage { read_only: true },
+                    Binding::Storage { read_only: false },
+                    Binding::Storage { read_only: true },
+                    Binding::Storage { read_only: true },
+                ],
+            );
             let pipeline = self
                 .device
                 .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -266,9 +252,88 @@ impl GpuContext {
         out: &mut [u32],
     ) -> Result<(), GpuError> {
         let words = kernel.record_words();
+        let max_chunk = u64::from(CHUNK_SAMPLES).min(count.max(1));
+        let staging = staging_buffer(
+            &self.device,
+            "records.staging",
+            max_chunk * words as u64 * 4,
+        );
+        let mut read = 0u64;
+        self.run_chunks(
+            kernel,
+            (start, count),
+            1,
+            |_, _, _, _, _| {},
+            |gpu, enc, records, done| {
+                let dst = &mut out[(done.start as usize * words)..(done.end as usize * words)];
+                read += (dst.len() * 4) as u64;
+                read_back(&gpu.device, &gpu.queue, enc, records, &staging, dst)
+            },
+        )?;
+        self.bytes_read_back += read;
+        Ok(())
+    }
+
+    /// Evaluate `count` samples from `start` and leave the records on the device (the bench's
+    /// kernel-only rate), [`CHUNKS_PER_SUBMISSION`] chunks to a submission.
+    pub fn eval_in_place(
+        &mut self,
+        kernel: &dyn Kernel,
+        start: u64,
+        count: u64,
+    ) -> Result<(), GpuError> {
+        self.run_chunks(
+            kernel,
+            (start, count),
+            CHUNKS_PER_SUBMISSION,
+            |_, _, _, _, _| {},
+            |gpu, enc, _, _| {
+                let submission = gpu.queue.submit([enc.finish()]);
+                gpu.device
+                    .poll(wgpu::PollType::Wait {
+                        submission_index: Some(submission),
+                        timeout: Some(SUBMISSION_TIMEOUT),
+                    })
+                    .map(drop)
+                    .map_err(|e| GpuError::Device(e.to_string()))
+            },
+        )
+    }
+
+    /// Bytes copied back to the host by this context's closed-form dispatches.
+    pub fn bytes_read_back(&self) -> u64 {
+        self.bytes_read_back
+    }
+
+    /// Counts `bytes` more read back.
+    pub(crate) fn add_read_back(&mut self, bytes: u64) {
+        self.bytes_read_back += bytes;
+    }
+
+    /// Dispatch `kernel` over `count` samples from `start` in chunks of at most
+    /// [`CHUNK_SAMPLES`], `per_submission` chunks to a command buffer: after each chunk's
+    /// dispatch `encode` gets the encoder, the records buffer, the chunk's slot in the
+    /// submission and its offset and size (what it encodes runs before the next chunk
+    /// overwrites the records); after each group `submit` gets the encoder to submit and the
+    /// group's sample offsets.
+    pub(crate) fn run_chunks(
+        &mut self,
+        kernel: &dyn Kernel,
+        (start, count): (u64, u64),
+        per_submission: usize,
+        mut encode: impl FnMut(&mut wgpu::CommandEncoder, &wgpu::Buffer, usize, u64, u64),
+        mut submit: impl FnMut(
+            &Self,
+            wgpu::CommandEncoder,
+            &wgpu::Buffer,
+            Range<u64>,
+        ) -> Result<(), GpuError>,
+    ) -> Result<(), GpuError> {
+        let words = kernel.record_words();
         let storage = kernel.storage();
         let (device, queue) = (self.device.clone(), self.queue.clone());
         let p = self.pipeline(kernel)?;
+        let (pipeline, layout) = (p.pipeline.clone(), p.layout.clone());
         let max_chunk = u64::from(CHUNK_SAMPLES);
         let buf_bytes = max_chunk.min(count.max(1)) * words as u64 * 4;
         let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
@@ -278,92 +343,157 @@ impl GpuContext {
             usage,
             mapped_at_creation: false,
         });
-        let staging = staging_buffer(&device, "records.staging", buf_bytes);
         // A storage binding may not be empty: pad with one zero descriptor.
         let mut storage_bytes = storage.to_vec();
         storage_bytes.resize(storage.len().max(48), 0);
-        let dists = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("dists"),
-            size: storage_bytes.len() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        queue.write_buffer(&dists, 0, &storage_bytes);
+        let dists = input_buffer(&device, &queue, "dists", &storage_bytes);
         let mut given_bytes = bytemuck::cast_slice::<f32, u8>(kernel.given()).to_vec();
         given_bytes.resize(given_bytes.len().max(16), 0);
-        let given = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("given"),
-            size: given_bytes.len() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        queue.write_buffer(&given, 0, &given_bytes);
-        let design_bytes: &[u8] = bytemuck::cast_slice(kernel.design());
-        let design = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("design"),
-            size: design_bytes.len() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        queue.write_buffer(&design, 0, design_bytes);
-        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("params"),
-            size: 64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("bind"),
-            layout: &p.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: dists.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: records.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: given.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: design.as_entire_binding(),
-                },
-            ],
-        });
+        let given = input_buffer(&device, &queue, "given", &given_bytes);
+        let design = input_buffer(
+            &device,
+            &queue,
+            "design",
+            bytemuck::cast_slice(kernel.design()),
+        );
+        // One uniform per chunk of a submission: a queued write lands before the whole
+        // submission runs.
+        let slots = per_submission.clamp(1, count.div_ceil(max_chunk).max(1) as usize);
+        let uniforms: Vec<(wgpu::Buffer, wgpu::BindGroup)> = (0..slots)
+            .map(|_| {
+                let u = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("params"),
+                    size: 64,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                let bind = bind_group(&device, &layout, &[&u, &dists, &records, &given, &design]);
+                (u, bind)
+            })
+            .collect();
         let mut done = 0u64;
         while done < count {
-            let n = (count - done).min(max_chunk);
-            let params = kernel.uniform(start + done, n as u32);
-            queue.write_buffer(&uniform, 0, bytemuck::cast_slice(&params));
-            let groups = (n as u32).div_ceil(WORKGROUP);
-            let gx = groups.min(65_535);
-            let gy = groups.div_ceil(gx);
+            let first = done;
             let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some(kernel.name()),
             });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some(kernel.name()),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&p.pipeline);
-                pass.set_bind_group(0, &bind, &[]);
-                pass.dispatch_workgroups(gx, gy, 1);
+            for (slot, (uniform, bind)) in uniforms.iter().enumerate() {
+                if done == count {
+                    break;
+                }
+                let n = (count - done).min(max_chunk);
+                let params = kernel.uniform(start + done, n as u32);
+                queue.write_buffer(uniform, 0, bytemuck::cast_slice(&params));
+                let groups = (n as u32).div_ceil(WORKGROUP);
+                dispatch(&mut enc, kernel.name(), &pipeline, bind, groups);
+                encode(&mut enc, &records, slot, done, n);
+                done += n;
             }
-            let dst = &mut out[(done as usize * words)..((done + n) as usize * words)];
-            read_back(&device, &queue, enc, &records, &staging, dst)?;
-            done += n;
+            submit(self, enc, &records, first..done)?;
         }
         Ok(())
     }
+}
+
+/// A binding of a compute layout: the uniform, or a storage buffer.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Binding {
+    Uniform,
+    Storage { read_only: bool },
+}
+
+/// The bind group layout of `bindings` (at 0, 1, ...) and the pipeline layout of it alone.
+pub(crate) fn compute_layout(
+    device: &wgpu::Device,
+    label: &str,
+    bindings: &[Binding],
+) -> (wgpu::BindGroupLayout, wgpu::PipelineLayout) {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = bindings
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupLayoutEntry {
+            binding: i as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match *b {
+                    Binding::Uniform => wgpu::BufferBindingType::Uniform,
+                    Binding::Storage { read_only } => {
+                        wgpu::BufferBindingType::Storage { read_only }
+                    }
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    (layout, pl)
+}
+
+/// A read-only storage buffer holding `bytes`.
+pub(crate) fn input_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    bytes: &[u8],
+) -> wgpu::Buffer {
+    let b = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: bytes.len() as u64,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    queue.write_buffer(&b, 0, bytes);
+    b
+}
+
+/// A bind group of `buffers` at bindings 0, 1, ... of `layout`.
+pub(crate) fn bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout,
+        entries: &entries,
+    })
+}
+
+/// Encodes `groups` workgroups of `pipeline` (over a second dimension past 65 535).
+pub(crate) fn dispatch(
+    enc: &mut wgpu::CommandEncoder,
+    label: &str,
+    pipeline: &wgpu::ComputePipeline,
+    bind: &wgpu::BindGroup,
+    groups: u32,
+) {
+    let gx = groups.clamp(1, 65_535);
+    let gy = groups.div_ceil(gx).max(1);
+    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some(label),
+        timestamp_writes: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind, &[]);
+    pass.dispatch_workgroups(gx, gy, 1);
 }
 
 /// A buffer of `bytes` that the GPU copies into and the host maps for reading.
@@ -396,7 +526,7 @@ pub(crate) fn read_back(
     device
         .poll(wgpu::PollType::Wait {
             submission_index: Some(submission),
-            timeout: None,
+            timeout: Some(SUBMISSION_TIMEOUT),
         })
         .map_err(|e| GpuError::Device(e.to_string()))?;
     rx.recv()

@@ -6,12 +6,14 @@
 
 pub mod cpu;
 pub mod gpu;
+pub mod reduce;
 pub mod trajectory;
 
 use crate::error::GpuError;
 use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::lanes::Isa;
 pub use gpu::{AdapterDescription, AdapterPolicy, GpuContext};
+pub use reduce::{REDUCE_BLOCK, ReducePlan};
 
 /// Which backend the user asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -1,7 +1,11 @@
 //! The margin of a limit state: one number per sample, negative where it fails, computed from
-//! the sample's record (f64 from its f32 outputs, on the host, so both backends give the same
-//! bits): an output of samples.csv and the statistics (`g_<limit state>`), the report's
-//! sensitivity and its samples nearest the boundary, and what FORM and subset simulation follow.
+//! the sample's record (in f32 twin operations, so the host and a device reduction give the same
+//! bits; in f64 where a method follows it): an output of samples.csv and the statistics
+//! (`g_<limit state>`), the report's sensitivity and its samples nearest the boundary, and what
+//! FORM and subset simulation follow.
+
+use crate::exact::{div, mad, mul};
+use crate::stats::reduce::flush;
 
 /// How a limit state's margin reads from a record's outputs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,24 +71,64 @@ impl Margin {
     }
 }
 
-/// A margin with the record words it reads: evaluated per sample without a lookup by name,
-/// in the operations of [`Margin::of`] (f64), rounded once to f32.
+/// A margin with the record words it reads: evaluated per sample without a lookup by name, in
+/// f32 operations that the device reduction repeats bit for bit (`shaders/reduce.wgsl`): the
+/// margin column of samples.csv and of the statistics. [`Margin::of`] is the f64 form (FORM,
+/// subset simulation); the two agree to a few f32 ulps.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MarginWords {
     margin: Margin,
     words: [usize; 4],
 }
 
+/// A time constant at least this large has the rate 0 in a [`Margin::Rate`] margin (beyond it
+/// the reciprocal's Newton steps meet subnormals, which a GPU may flush): |1/x| < 5.5e-20.
+pub const RATE_CUTOFF: f32 = 18_446_744_073_709_551_616.0;
+
+/// The kinds of margin a device column descriptor names ([`MarginWords::descriptor`]; 0 is a
+/// record word).
+pub const KIND_BELOW: u32 = 1;
+pub const KIND_RATE: u32 = 2;
+pub const KIND_EQ6: u32 = 3;
+
+/// `1/x` as the margin takes it: +inf at 0, 0 from [`RATE_CUTOFF`] on (infinities included),
+/// NaN for NaN; `x` is flushed.
+#[inline(always)]
+fn rate(x: f32) -> f32 {
+    if x.is_nan() {
+        f32::NAN
+    } else if x == 0.0 {
+        f32::INFINITY
+    } else if x.abs() >= RATE_CUTOFF {
+        0.0
+    } else {
+        div(1.0, x)
+    }
+}
+
 impl MarginWords {
-    /// The margin of the record whose word `w` holds the f32 `value(w)`.
+    /// The margin of the record whose word `w` holds the f32 `value(w)`: every input and
+    /// intermediate flushed (subnormals to +0), products through the contraction barrier.
     #[inline(always)]
     pub fn at(&self, value: impl Fn(usize) -> f32) -> f32 {
-        let v = |i: usize| f64::from(value(self.words[i]));
-        (match self.margin {
-            Margin::Below(_, at) => at - v(0),
-            Margin::Rate(_, at) => 1.0 / v(0) - 1.0 / at,
-            Margin::Eq6 => (v(0) * v(1) + v(2)) * v(3),
-        }) as f32
+        let v = |i: usize| flush(value(self.words[i]));
+        match self.margin {
+            Margin::Below(_, at) => flush(at as f32 - v(0)),
+            Margin::Rate(_, at) => flush(rate(v(0)) - (1.0 / at) as f32),
+            Margin::Eq6 => flush(mul(flush(mad(v(0), v(1), v(2))), v(3))),
+        }
+    }
+
+    /// The device's column descriptor: kind, the four record words, the constant's bits, two
+    /// zero words.
+    pub fn descriptor(&self) -> [u32; 8] {
+        let (kind, c) = match self.margin {
+            Margin::Below(_, at) => (KIND_BELOW, at as f32),
+            Margin::Rate(_, at) => (KIND_RATE, (1.0 / at) as f32),
+            Margin::Eq6 => (KIND_EQ6, 0.0),
+        };
+        let w = self.words.map(|w| w as u32);
+        [kind, w[0], w[1], w[2], w[3], c.to_bits(), 0, 0]
     }
 }
 
@@ -145,13 +189,35 @@ mod tests {
             Margin::Below("T", 50.0),
         ] {
             let words = m.words(word_of).expect("every column there");
-            let want = m.of(value).expect("a margin") as f32;
-            assert_eq!(words.at(|w| record[w]).to_bits(), want.to_bits(), "{m:?}");
+            let want = m.of(value).expect("a margin");
+            let got = f64::from(words.at(|w| record[w]));
+            assert!(
+                (got - want).abs() <= 4.0 * f64::from(f32::EPSILON) * want.abs(),
+                "{m:?}: f32 {got} vs f64 {want}"
+            );
         }
         assert_eq!(
             Margin::Below("q_t", 0.1).words(word_of),
             None,
             "q_t missing"
         );
+    }
+
+    #[test]
+    fn a_rate_margin_is_defined_at_zero_infinity_nan_and_past_the_cutoff() {
+        let t = Margin::Rate("T", 60.0).words(|_| Some(0)).expect("words");
+        let at = |x: f32| t.at(|_| x);
+        let r = (1.0f64 / 60.0) as f32;
+        assert_eq!(at(0.0), f32::INFINITY, "1/0");
+        assert_eq!(at(1e-40), f32::INFINITY, "a subnormal T is flushed to 0");
+        assert_eq!(at(f32::INFINITY), -r, "neutral: rate 0");
+        assert_eq!(at(-1e20), -r, "past the cutoff: rate 0");
+        assert!(at(f32::NAN).is_nan(), "NaN");
+        assert!((at(40.0) - (1.0 / 40.0 - r)).abs() < 1e-8, "decays in 40 s");
+        let d = Margin::Below("q_t", 0.02)
+            .words(|_| Some(0))
+            .expect("words");
+        assert_eq!(d.at(|_| 0.02).to_bits(), 0, "on the boundary: +0");
+        assert_eq!(d.descriptor()[..2], [super::KIND_BELOW, 0], "descriptor");
     }
 }

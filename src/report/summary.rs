@@ -311,6 +311,8 @@ pub struct Summary {
     #[serde(flatten)]
     pub run: Option<RunRecord>,
     pub rng: String,
+    /// How the blocks' moments are reduced (`stats::reduce::STATISTICS_CONTRACT`).
+    pub statistics: String,
     pub design: DesignReport,
     pub model: String,
     /// Input form (dual-spin studies).
@@ -730,6 +732,7 @@ mod tests {
             tool_version: String::new(),
             run: None,
             rng: String::new(),
+            statistics: String::new(),
             design: DesignReport {
                 design: "mc".into(),
                 replicates: 1,

@@ -19,7 +19,9 @@ pub mod state;
 pub use crate::model::margin::{Margin, MarginWords};
 pub use dualspin::kernel as dualspin_kernel;
 
-use crate::engine::{AdapterDescription, Backend, BackendChoice};
+use crate::engine::cpu::CpuBackend;
+use crate::engine::reduce::{DeviceReducer, SUBMISSION_SAMPLES};
+use crate::engine::{AdapterDescription, Backend, BackendChoice, GpuContext, REDUCE_BLOCK};
 use crate::error::{GpuError, InputError};
 use crate::kernels::{Kernel, TrajectoryKernel};
 use crate::report::samples_csv::{SampleColumns, SampleSink};
@@ -29,6 +31,7 @@ use crate::report::summary::{
 };
 use crate::sampling::design::Design;
 use crate::sampling::philox::RNG_CONTRACT;
+use crate::stats::reduce::STATISTICS_CONTRACT;
 use crate::stats::replicates::t_interval;
 use crate::stats::summarize as summarize_counts;
 use crate::study::{ModelKind, Stopping, Study};
@@ -36,6 +39,7 @@ pub use scan::Source;
 pub use state::{Counts, Plan, RunState};
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
 /// Samples per statistics block; blocks are merged in index order.
 pub const BLOCK_SAMPLES: u64 = 1 << 16;
@@ -74,6 +78,11 @@ pub trait Evaluator: Sync {
     fn closed_form(&self) -> Option<&dyn Kernel> {
         None
     }
+    /// The kernel whose records are exactly this evaluator's (no host step after it): a GPU
+    /// may then reduce them where they lie.
+    fn device_kernel(&self) -> Option<&dyn Kernel> {
+        None
+    }
     /// What `eval` does to the kernel's records beyond the kernel, on columns (`cols[w * n + j]`
     /// is word `w` of sample `j`); only with a [`Evaluator::closed_form`].
     fn finish_columns(&self, _cols: &mut [u32]) {}
@@ -99,6 +108,9 @@ impl Evaluator for KernelEval {
         backend.eval(self.0.as_ref(), start, count, out)
     }
     fn closed_form(&self) -> Option<&dyn Kernel> {
+        Some(self.0.as_ref())
+    }
+    fn device_kernel(&self) -> Option<&dyn Kernel> {
         Some(self.0.as_ref())
     }
 }
@@ -229,6 +241,34 @@ pub struct RunOutcome {
     pub state: RunState,
     /// The backend that ran it.
     pub backend: BackendInfo,
+    /// On a GPU: what came back to the host.
+    pub transfers: Option<Transfers>,
+}
+
+/// What a GPU run copied back to the host.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Transfers {
+    /// Blocks run; of them those reduced on the device, and those evaluated by the host twin
+    /// because the run keeps their values or records (the others' records came back for
+    /// samples.csv, or the device does not reduce this study).
+    pub blocks: u64,
+    pub reduced_on_device: u64,
+    pub host_twin: u64,
+    pub bytes: u64,
+}
+
+impl Transfers {
+    /// The line a run prints about them, per sample of `samples`.
+    pub fn describe(&self, samples: u64) -> String {
+        format!(
+            "{} of {} blocks reduced on the device, {} evaluated by the host twin for the kept values; {} bytes read back ({:.4} per sample)",
+            self.reduced_on_device,
+            self.blocks,
+            self.host_twin,
+            self.bytes,
+            self.bytes as f64 / samples.max(1) as f64
+        )
+    }
 }
 
 /// The backend of a run, as the summary names it.
@@ -332,6 +372,16 @@ pub fn run(study: &Study, spec: &RunSpec, req: RunRequest<'_>) -> Result<RunOutc
         adapter: backend.description(),
     };
     let stat_cols = stat_columns(study, spec);
+    let (reducer, reduce_note) = device_reducer(&mut backend, spec, &stat_cols)?;
+    let mut device = reducer.map(OnDevice::new);
+    let started_on_gpu = matches!(backend, Backend::Gpu(_));
+    let fault_at: Option<u64> = std::env::var(FAULT_ENV).ok().and_then(|v| v.parse().ok());
+    // What the GPU had done when it failed, if it did.
+    let (mut bytes_read_back, mut device_blocks) = (0, 0);
+    let mut note = match (note, reduce_note) {
+        (Some(a), Some(b)) => Some(format!("{a}; {b}")),
+        (a, b) => a.or(b),
+    };
     let plan = Plan::of(study, spec);
     let mut state = resume.unwrap_or_else(|| new_state(study, spec, blocks.clone()));
     let zeros = state.zeros().clone();
@@ -342,6 +392,7 @@ pub fn run(study: &Study, spec: &RunSpec, req: RunRequest<'_>) -> Result<RunOutc
     let total = plan.sample_at(blocks.end) - first;
     let mut other: Option<(u32, RunSpec)> = None;
     let mut interrupted = false;
+    let (mut blocks_run, mut on_host_twin) = (0u64, 0u64);
     while state.stopped.is_none() {
         let g = state.next_block();
         if g == blocks.end {
@@ -364,13 +415,6 @@ pub fn run(study: &Study, spec: &RunSpec, req: RunRequest<'_>) -> Result<RunOutc
             &other.as_ref().expect("just built").1
         };
         let recs = &mut records[..at.count as usize * words];
-        let fused = match backend {
-            Backend::Cpu(_) => spec_g.eval.closed_form(),
-            Backend::Gpu(_) => None,
-        };
-        if fused.is_none() {
-            spec_g.eval.eval(&mut backend, at.start, at.count, recs)?;
-        }
         let rows = match &mut sink {
             Some(s) if at.replicate == 0 => Some(&mut **s as &mut dyn SampleSink),
             _ => None,
@@ -381,21 +425,70 @@ pub fn run(study: &Study, spec: &RunSpec, req: RunRequest<'_>) -> Result<RunOutc
             values: state.room() > 0,
             records_from: (state.record_room() > 0).then(|| plan.sample_at(g)),
         };
-        let (counts, values, kept) = in_pool(&backend, || {
-            scan::accumulate(
-                spec_g,
-                at.start,
-                recs,
-                (fused, with_rows),
-                &stat_cols,
-                (zeros.clone(), keep),
-            )
-        });
+        // On a GPU that reduces, a block is reduced where it was computed, unless its rows go to
+        // samples.csv; a block whose values or records the run keeps is evaluated by the host
+        // twin instead (the same bits, without copying its records back).
+        let reduces = device.is_some() && !with_rows;
+        let host_twin = reduces && (keep.values || keep.records_from.is_some());
+        let on_gpu = matches!(backend, Backend::Gpu(_));
+        let evaluated = match (&mut backend, &mut device, spec_g.eval.device_kernel()) {
+            _ if on_gpu && fault_at == Some(g) => Err(GpuError::Device(format!(
+                "a fault injected at block {g} ({FAULT_ENV})"
+            ))),
+            (Backend::Gpu(ctx), Some(d), Some(k)) if reduces && !host_twin => d
+                .take(ctx, k, (spec_g, &plan), (g, blocks.end))
+                .map(|c| (c, Vec::new(), None)),
+            _ => {
+                let fused = match backend {
+                    Backend::Cpu(_) => spec_g.eval.closed_form(),
+                    Backend::Gpu(_) if host_twin => spec_g.eval.closed_form(),
+                    Backend::Gpu(_) => None,
+                };
+                match fused {
+                    Some(_) => Ok(()),
+                    None => spec_g.eval.eval(&mut backend, at.start, at.count, recs),
+                }
+                .map(|()| {
+                    on_host_twin += u64::from(host_twin);
+                    in_pool(&backend, || {
+                        scan::accumulate(
+                            spec_g,
+                            at.start,
+                            recs,
+                            (fused, with_rows),
+                            &stat_cols,
+                            (zeros.clone(), keep),
+                        )
+                    })
+                })
+            }
+        };
+        let (counts, values, kept) = match evaluated {
+            Ok(v) => v,
+            // A failed GPU (lost, timed out) hands the run to the CPU from this block: the
+            // twins give the same bits, so the results do not change.
+            Err(e) if matches!(backend, Backend::Gpu(_)) => {
+                if let Backend::Gpu(ctx) = &backend {
+                    bytes_read_back = ctx.bytes_read_back();
+                }
+                device_blocks = device.as_ref().map_or(0, |d| d.blocks);
+                let why = format!(
+                    "the GPU failed at block {g} of {} ({e}): the run went on on the CPU from there",
+                    blocks.end
+                );
+                note = Some(note.map_or(why.clone(), |n| format!("{n}; {why}")));
+                backend = Backend::Cpu(CpuBackend::new(threads));
+                device = None;
+                continue;
+            }
+            Err(e) => return Err(e.into()),
+        };
         if let Some(s) = rows {
             let recs = &*recs;
             in_pool(&backend, || s.block(at.start, recs, words)).map_err(RunError::Write)?;
         }
         state.push(counts, values, kept.as_ref());
+        blocks_run += 1;
         if let Some(p) = progress.as_deref_mut() {
             p(plan.sample_at(g + 1) - first, total);
         }
@@ -425,7 +518,133 @@ pub fn run(study: &Study, spec: &RunSpec, req: RunRequest<'_>) -> Result<RunOutc
         backend_note: note,
         state,
         backend: info,
+        transfers: (started_on_gpu).then(|| Transfers {
+            blocks: blocks_run,
+            reduced_on_device: device.as_ref().map_or(device_blocks, |d| d.blocks),
+            host_twin: on_host_twin,
+            bytes: match &backend {
+                Backend::Gpu(ctx) => ctx.bytes_read_back(),
+                Backend::Cpu(_) => bytes_read_back,
+            },
+        }),
     })
+}
+
+/// The environment variable that injects a GPU failure at a block (`DISPERSION_GPU_FAULT_AT_BLOCK=7`):
+/// how the tests reach the fallback to the CPU.
+pub const FAULT_ENV: &str = "DISPERSION_GPU_FAULT_AT_BLOCK";
+
+/// A GPU run's device reduction: the blocks it reduced ahead of the one being added, how many
+/// it reduces per submission, and how many it gave the run.
+struct OnDevice {
+    reducer: DeviceReducer,
+    ahead: std::collections::VecDeque<Counts>,
+    batch: u64,
+    blocks: u64,
+}
+
+impl OnDevice {
+    /// A submission taking less doubles the blocks of the next, one taking more halves them
+    /// (an interrupt or a checkpoint then waits for little); at most one submission's worth.
+    const QUICK: Duration = Duration::from_millis(50);
+    const SLOW: Duration = Duration::from_millis(250);
+
+    fn new(reducer: DeviceReducer) -> Self {
+        Self {
+            reducer,
+            ahead: std::collections::VecDeque::new(),
+            batch: 1,
+            blocks: 0,
+        }
+    }
+
+    /// The counts of block `g` (of a run ending before block `end`), reduced by `kernel` with
+    /// the next blocks of its replicate in one submission when none is ahead: every later
+    /// block is reduced on the device too (the kept stores only fill up).
+    fn take(
+        &mut self,
+        ctx: &mut GpuContext,
+        kernel: &dyn Kernel,
+        (spec, plan): (&RunSpec, &Plan),
+        (g, end): (u64, u64),
+    ) -> Result<Counts, GpuError> {
+        if self.ahead.is_empty() {
+            let replicate_end = g - g % plan.per_replicate() + plan.per_replicate();
+            let last = end.min(replicate_end).min(g + self.batch);
+            let (start, count) = (
+                plan.block(g).start,
+                plan.sample_at(last) - plan.sample_at(g),
+            );
+            let t = Instant::now();
+            let sums = self.reducer.eval(ctx, kernel, start, count)?;
+            let took = t.elapsed();
+            let most = SUBMISSION_SAMPLES / REDUCE_BLOCK;
+            if took < Self::QUICK {
+                self.batch = (self.batch * 2).min(most);
+            } else if took > Self::SLOW {
+                self.batch = (self.batch / 2).max(1);
+            }
+            let p = self.reducer.plan();
+            for (b, words) in (g..last).zip(sums.chunks(p.block_words())) {
+                let b = plan.block(b);
+                self.ahead
+                    .push_back(scan::from_device(spec, p, (b.start, b.count), words));
+            }
+        }
+        self.blocks += 1;
+        Ok(self.ahead.pop_front().expect("a block reduced ahead"))
+    }
+}
+
+/// Samples of the device reduction's self-test (two tiles, the second short).
+const REDUCE_SELF_TEST: u64 = 3000;
+
+/// The device reduction of `spec`'s blocks, on a GPU, where its records are a kernel's and its
+/// statistics columns are record words, once it has reduced a few blocks' worth of records to
+/// the host twin's bits; otherwise `None`, with a note when the self-test failed.
+fn device_reducer(
+    backend: &mut Backend,
+    spec: &RunSpec,
+    stat_cols: &[(Source, String)],
+) -> Result<(Option<DeviceReducer>, Option<String>), GpuError> {
+    let Backend::Gpu(ctx) = backend else {
+        return Ok((None, None));
+    };
+    let (Some(kernel), Some(plan)) = (
+        spec.eval.device_kernel(),
+        scan::reduce_plan(spec, stat_cols),
+    ) else {
+        return Ok((None, None));
+    };
+    if spec.eval.block_samples() != REDUCE_BLOCK {
+        return Ok((None, None));
+    }
+    let reducer = DeviceReducer::new(ctx, plan)?;
+    let n = REDUCE_SELF_TEST.min(kernel.samples());
+    let device = scan::from_device(
+        spec,
+        reducer.plan(),
+        (0, n),
+        &reducer.eval(ctx, kernel, 0, n)?,
+    );
+    // The host twin evaluates the records too (the kernels' self-test holds them to the
+    // device's bits), so nothing but the sums comes back.
+    let mut recs = vec![0u32; n as usize * kernel.record_words()];
+    let zeros = Counts::zeros(spec, stat_cols.len());
+    let keep = scan::Keep {
+        values: false,
+        records_from: None,
+    };
+    let fused = (Some(kernel), false);
+    let host = scan::accumulate(spec, 0, &mut recs, fused, stat_cols, (zeros, keep)).0;
+    if device == host {
+        Ok((Some(reducer), None))
+    } else {
+        Ok((
+            None,
+            Some("the statistics are reduced on the host: the device reduction differed from its host twin on the self-test samples".into()),
+        ))
+    }
 }
 
 /// Whether the `[stopping]` targets of `study` hold for `state` (never without `[stopping]`).
@@ -535,6 +754,7 @@ pub fn summarize(
         tool_version: env!("CARGO_PKG_VERSION").to_string(),
         run: None,
         rng: RNG_CONTRACT.to_string(),
+        statistics: STATISTICS_CONTRACT.to_string(),
         design: design_report(study, spec, state.replicates(), cols, binomial),
         model: study.model().name().to_string(),
         form: (study.model() != ModelKind::Penetration).then_some(study.form()),

@@ -1,12 +1,16 @@
-//! The statistics of one block of records: its sub-blocks are scanned in parallel (counts,
-//! moments, and the values and records the run still has room for) and folded in order.
+//! The statistics of one block of records on the host: its sub-blocks (the reduction's tiles)
+//! are scanned in parallel (counts, column sums, and the values and records the run still has
+//! room for) and combined in order, as the device combines them (`stats::reduce`).
 
 use super::RunSpec;
 use super::records::Records;
 use super::state::Counts;
+use crate::engine::ReducePlan;
+use crate::engine::reduce::MAX_PREDICATES;
 use crate::kernels::Kernel;
 use crate::model::margin::MarginWords;
 use crate::stats::Moments;
+use crate::stats::reduce::{self, COLUMN_WORDS, ColumnSums};
 
 /// Where a statistics column's values come from: a record word, or a limit state's margin
 /// computed from the record.
@@ -16,14 +20,17 @@ pub enum Source {
     Margin(MarginWords),
 }
 
-/// Samples per statistics sub-block: sub-blocks are scanned in parallel and merged in index
-/// order, so the results depend on this fixed split only, never on the threads.
-const SUB_BLOCK: usize = 2048;
+/// Samples per statistics sub-block: the reduction's tile. Sub-blocks are scanned in parallel
+/// and combined in index order, so the results depend on this fixed split only, never on the
+/// threads.
+const SUB_BLOCK: usize = reduce::TILE;
 
-/// The counts and moments of one sub-block, its valid values per column (only while the
-/// quantile store has room) and its valid records (only while the kept records have room).
+/// The counts of one sub-block (a tile), the sums of each statistics column, its valid values
+/// per column (only while the quantile store has room) and its valid records (only while the
+/// kept records have room).
 struct Part {
     counts: Counts,
+    sums: Vec<ColumnSums>,
     xs: Vec<Vec<f32>>,
     records: Option<Records>,
 }
@@ -37,11 +44,12 @@ pub(super) struct Keep {
     pub records_from: Option<u64>,
 }
 
-/// [`scan`] as a task compiled for the CPU's vector width (the counting and moments loops
+/// [`scan`] as a task compiled for the CPU's vector width (the counting and sum loops
 /// vectorize).
 struct Scan<'a> {
     spec: &'a RunSpec,
     start: u64,
+    base: u32,
     cols: &'a [u32],
     words: usize,
     stat_cols: &'a [(Source, String)],
@@ -54,7 +62,7 @@ impl crate::lanes::SimdTask for Scan<'_> {
     fn run<const BLOCK: usize, const SET: usize>(self) -> Part {
         scan(
             self.spec,
-            self.start,
+            (self.start, self.base),
             self.cols,
             self.words,
             self.stat_cols,
@@ -63,13 +71,13 @@ impl crate::lanes::SimdTask for Scan<'_> {
     }
 }
 
-/// Counts and moments of one sub-block, from its records in columns (`cols[w * n + j]` is word
-/// `w` of sample `start + j`); `keep` says what it also returns. Each count is its own pass over
-/// the flag words.
+/// Counts and column sums of one sub-block, from its records in columns (`cols[w * n + j]` is
+/// word `w` of sample `start + j`, at position `base + j` of its block); `keep` says what it also
+/// returns. Each count is its own pass over the flag words.
 #[inline(always)]
 fn scan(
     spec: &RunSpec,
-    start: u64,
+    (start, base): (u64, u32),
     cols: &[u32],
     words: usize,
     stat_cols: &[(Source, String)],
@@ -77,56 +85,23 @@ fn scan(
 ) -> Part {
     let n = cols.len() / words;
     let flags = &cols[(words - 1) * n..];
-    let (inv_shift, inv_mask) = (spec.invalid_shift, rule_mask(spec.invalid_rules.len()));
-    let (flag_shift, flag_mask) = (spec.flagged_shift, rule_mask(spec.flagged_rules.len()));
-    let valid = |f: u32| (f >> inv_shift) & inv_mask == 0;
-    let n_valid = count_where(flags, valid) as usize;
-    let per_rule = |shift: u32, mask: u32, rules: usize| -> Vec<u64> {
-        (0..rules)
-            .map(|r| count_where(flags, |f| (((f >> shift) & mask) >> r) & 1 != 0))
-            .collect()
-    };
-    let flagged_any = count_where(flags, |f| (f >> flag_shift) & flag_mask != 0);
-    let limit_count = |bit: u32| count_where(flags, |f| valid(f) && f & bit != 0);
-    let counts = Counts {
-        n: n as u64,
-        valid: n_valid as u64,
-        limit: spec
-            .limit_states
-            .iter()
-            .map(|l| limit_count(l.bit))
-            .collect(),
-        parts: spec
-            .limit_states
-            .iter()
-            .flat_map(|l| {
-                (0..l.parts.len()).map(move |i| {
-                    let (all, none) = l.part_masks(i);
-                    count_where(flags, |f| valid(f) && f & all == all && f & none == 0)
-                })
-            })
-            .collect(),
-        counters: spec.counters.iter().map(|c| limit_count(c.1)).collect(),
-        invalid: if n_valid < n {
-            per_rule(inv_shift, inv_mask, spec.invalid_rules.len())
-        } else {
-            vec![0; spec.invalid_rules.len()]
-        },
-        flagged: if flagged_any > 0 {
-            per_rule(flag_shift, flag_mask, spec.flagged_rules.len())
-        } else {
-            vec![0; spec.flagged_rules.len()]
-        },
-        flagged_any,
-        moments: Vec::with_capacity(stat_cols.len()),
-    };
+    let tests = predicates(spec);
+    let counted: Vec<u64> = tests
+        .iter()
+        .map(|&(all, none)| count_where(flags, |f| f & all == all && f & none == 0))
+        .collect();
+    let counts = counts_of(spec, n as u64, &counted);
+    let n_valid = counts.valid as usize;
+    let invalid = tests[0].1;
+    let valid = |f: u32| f & invalid == 0;
     let mut p = Part {
         counts,
+        sums: Vec::with_capacity(stat_cols.len()),
         xs: Vec::new(),
         records: None,
     };
-    // Positions of the valid samples, when some are not: every column's values are gathered
-    // from them.
+    // Positions of the valid samples, when some are not: the kept values and records are
+    // gathered from them.
     let all_valid = n_valid == n;
     let at: Vec<usize> = if all_valid {
         Vec::new()
@@ -134,7 +109,7 @@ fn scan(
         (0..n).filter(|&j| valid(flags[j])).collect()
     };
     let index_of = |j: usize| start + (if all_valid { j } else { at[j] }) as u64;
-    let mut gathered: Vec<f32> = Vec::with_capacity(if all_valid { 0 } else { n_valid });
+    let is_valid: Vec<bool> = flags.iter().map(|&f| valid(f)).collect();
     let mut margin: Vec<f32> = Vec::new();
     for (source, _) in stat_cols {
         let column: &[f32] = match source {
@@ -145,16 +120,13 @@ fn scan(
                 &margin
             }
         };
-        let x = if all_valid {
-            column
-        } else {
-            gathered.clear();
-            gathered.extend(at.iter().map(|&j| column[j]));
-            &gathered[..]
-        };
-        p.counts.moments.push(Moments::from_block(x, index_of));
+        p.sums.push(reduce::tile(column, &is_valid, base));
         if keep.values {
-            p.xs.push(x.to_vec());
+            p.xs.push(if all_valid {
+                column.to_vec()
+            } else {
+                at.iter().map(|&j| column[j]).collect()
+            });
         }
     }
     if let Some(from) = keep.records_from {
@@ -172,6 +144,92 @@ fn scan(
         });
     }
     p
+}
+
+/// The flag tests a block's counts are made of, in [`counts_of`]'s order: a flag word `f`
+/// passes `(all, none)` when `f & all == all` and `f & none == 0`. The first is validity (no
+/// invalid-input rule's bit), the last the absence of every flag-only rule's bit.
+pub(super) fn predicates(spec: &RunSpec) -> Vec<(u32, u32)> {
+    let invalid = rule_mask(spec.invalid_rules.len()) << spec.invalid_shift;
+    let flagged = rule_mask(spec.flagged_rules.len()) << spec.flagged_shift;
+    let of_valid = |bit: u32| {
+        assert_eq!(bit.count_ones(), 1, "a counted property is one flag bit");
+        (bit, invalid)
+    };
+    let rule = |shift: u32, r: usize| (1u32 << (shift + r as u32), 0);
+    let mut p = vec![(0, invalid)];
+    p.extend(spec.limit_states.iter().map(|l| of_valid(l.bit)));
+    for l in &spec.limit_states {
+        p.extend((0..l.parts.len()).map(|i| {
+            let (all, none) = l.part_masks(i);
+            (all, none | invalid)
+        }));
+    }
+    p.extend(spec.counters.iter().map(|c| of_valid(c.1)));
+    p.extend((0..spec.invalid_rules.len()).map(|r| rule(spec.invalid_shift, r)));
+    p.extend((0..spec.flagged_rules.len()).map(|r| rule(spec.flagged_shift, r)));
+    p.push((0, flagged));
+    p
+}
+
+/// The counts of `n` samples from how many passed each of [`predicates`] (no moments yet).
+pub(super) fn counts_of(spec: &RunSpec, n: u64, counted: &[u64]) -> Counts {
+    let mut c = counted.iter().copied();
+    let mut take = |k: usize| -> Vec<u64> { c.by_ref().take(k).collect() };
+    let valid = take(1)[0];
+    let limit = take(spec.limit_states.len());
+    let parts = take(spec.limit_states.iter().map(|l| l.parts.len()).sum());
+    let counters = take(spec.counters.len());
+    let invalid = take(spec.invalid_rules.len());
+    let flagged = take(spec.flagged_rules.len());
+    let unflagged = take(1)[0];
+    Counts {
+        n,
+        valid,
+        limit,
+        parts,
+        counters,
+        invalid,
+        flagged,
+        flagged_any: n - unflagged,
+        moments: Vec::new(),
+    }
+}
+
+/// What a device reduces of `spec`'s records with these statistics columns (`None` where the
+/// model counts more than the device holds).
+pub(super) fn reduce_plan(spec: &RunSpec, stat_cols: &[(Source, String)]) -> Option<ReducePlan> {
+    let columns = stat_cols
+        .iter()
+        .map(|(s, _)| match s {
+            Source::Word(w) => [0, *w as u32, 0, 0, 0, 0, 0, 0],
+            Source::Margin(m) => m.descriptor(),
+        })
+        .collect();
+    let predicates = predicates(spec);
+    (predicates.len() <= MAX_PREDICATES).then(|| ReducePlan {
+        invalid: predicates[0].1,
+        columns,
+        predicates,
+    })
+}
+
+/// The counts of the block of `count` samples from `start` from the words a device reduction by
+/// `plan` gave it: the same bits as [`accumulate`] on the host.
+pub(super) fn from_device(
+    spec: &RunSpec,
+    plan: &ReducePlan,
+    (start, count): (u64, u64),
+    words: &[u32],
+) -> Counts {
+    let k = plan.predicates.len();
+    let counted: Vec<u64> = words[..k].iter().map(|&c| u64::from(c)).collect();
+    let mut counts = counts_of(spec, count, &counted);
+    counts.moments = words[k..]
+        .chunks(COLUMN_WORDS)
+        .map(|w| Moments::from_sums(&ColumnSums::from_words(w), start))
+        .collect();
+    counts
 }
 
 fn rule_mask(n: usize) -> u32 {
@@ -223,6 +281,7 @@ pub(super) fn accumulate(
             simd(Scan {
                 spec,
                 start: first,
+                base: (c * SUB_BLOCK) as u32,
                 cols: &cols,
                 words,
                 stat_cols,
@@ -233,6 +292,12 @@ pub(super) fn accumulate(
     let mut block = zeros;
     let mut values = Vec::with_capacity(parts.len());
     let mut records = keep.records_from.map(|_| Records::empty(words));
+    block.moments = (0..stat_cols.len())
+        .map(|c| {
+            let tiles: Vec<ColumnSums> = parts.iter().map(|p| p.sums[c]).collect();
+            Moments::from_sums(&reduce::combine(&tiles), start)
+        })
+        .collect();
     for p in parts {
         block.merge(&p.counts);
         values.push(p.xs);

@@ -1,14 +1,15 @@
 //! Statistics of a run: moments, quantiles and failure proportions.
 //!
-//! All reductions are done on the host in `f64`. Per-block partial results
-//! ([`Moments`]) are merged in block-index order, and quantiles are taken
-//! on the full, sorted sample column, so reported statistics never depend
-//! on the thread count, the scheduling, or the backend (CPU or GPU) that
-//! produced the samples.
+//! A run's blocks are reduced by one definition on either backend ([`reduce`]: fixed f32
+//! trees, exact counts and extremes), the blocks' [`Moments`] are merged in f64 in block-index
+//! order, and quantiles are taken on the kept sample column, so reported statistics never
+//! depend on the thread count, the scheduling, or the backend (CPU or GPU) that produced or
+//! reduced the samples.
 //!
 //! * [`moments`]: mergeable count / mean / standard deviation / extremes,
 //!   with NaN and infinities counted apart;
 //! * [`quantile`]: exact type-7 sample quantiles;
+//! * [`reduce`]: the block reduction of a column, twin of the device's;
 //! * [`rank`]: rank correlation (Spearman, PRCC) with Fisher-z intervals;
 //! * [`replicates`]: the Student t interval over the replicates of a
 //!   randomized design;
@@ -20,6 +21,7 @@ pub mod moments;
 pub mod proportion;
 pub mod quantile;
 pub mod rank;
+pub mod reduce;
 pub mod replicates;
 
 pub use moments::Moments;

@@ -11,6 +11,8 @@
 //! [`Moments::inf_count`]) and excluded from the mean, standard deviation,
 //! minimum and maximum, which therefore describe the finite samples only.
 
+use super::reduce::ColumnSums;
+
 /// Running count, mean, sum of squared deviations, and extremes (with the
 /// sample index where each occurred) of the finite values of one output.
 ///
@@ -136,6 +138,27 @@ impl Moments {
         let nf = finite as f64;
         m.mean = shift + s1 / nf;
         m.m2 = (s2 - s1 * (s1 / nf)).max(0.0);
+        m
+    }
+
+    /// The moments of a block from its [`ColumnSums`] (statistics version 2, the same bits on
+    /// both backends), the block's first sample being `start`: the mean is the shift plus the mean
+    /// deviation and the squared deviations are taken about it, in f64 from the f32 sums.
+    pub fn from_sums(s: &ColumnSums, start: u64) -> Self {
+        let mut m = Self {
+            n: u64::from(s.n),
+            nan_count: u64::from(s.nan),
+            inf_count: u64::from(s.inf),
+            ..Self::new()
+        };
+        if let Some((lo, hi)) = s.extremes() {
+            let at = |(v, p): (f32, u32)| (f64::from(v), start + u64::from(p));
+            let (s1, s2, nf) = (f64::from(s.s1), f64::from(s.s2), m.n as f64);
+            m.mean = f64::from(s.shift) + s1 / nf;
+            m.m2 = (s2 - s1 * (s1 / nf)).max(0.0);
+            m.min = Some(at(lo));
+            m.max = Some(at(hi));
+        }
         m
     }
 

@@ -5,6 +5,7 @@
 use crate::report::summary::{StopReason, rfc3339_utc};
 use crate::run::Plan;
 use crate::sampling::philox::RNG_CONTRACT;
+use crate::stats::reduce::STATISTICS_CONTRACT;
 use crate::study::Study;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -21,6 +22,10 @@ pub struct Identity {
     pub study_hash: String,
     pub seed: u64,
     pub rng: String,
+    /// The statistics contract: blocks reduced by another definition do not fold with these
+    /// (empty in a store written before it was recorded).
+    #[serde(default)]
+    pub statistics: String,
     pub tool_version: String,
     /// Samples per replicate, replicates, samples per block.
     pub samples: u64,
@@ -40,6 +45,7 @@ impl Identity {
             study_hash: crate::report::summary::fnv1a_hex(study.results_toml().as_bytes()),
             seed: study.seed(),
             rng: RNG_CONTRACT.to_string(),
+            statistics: STATISTICS_CONTRACT.to_string(),
             tool_version: env!("CARGO_PKG_VERSION").to_string(),
             samples: plan.samples,
             replicates: plan.replicates,

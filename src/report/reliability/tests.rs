@@ -15,6 +15,7 @@ fn summary(interrupted: bool) -> (Summary, Vec<f32>) {
         tool_version: "0.0.0".into(),
         run: None,
         rng: "philox".into(),
+        statistics: "tiles".into(),
         design: DesignReport {
             design: "mc".into(),
             replicates: 1,
