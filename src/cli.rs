@@ -319,6 +319,10 @@ pub struct BenchArgs {
     /// Also time the GPU backend on the software driver (slow; real GPUs always run).
     #[arg(long)]
     pub software_gpu: bool,
+    /// Time only the GPU rows of the closed-form table (the device check's 1e9-sample runs),
+    /// and no other table.
+    #[arg(long)]
+    pub gpu_only: bool,
     /// Trajectories of the simulated default study per measurement (0 = skip).
     #[arg(long, default_value_t = 512, value_parser = parse_count)]
     pub trajectories: u64,

@@ -13,17 +13,23 @@
 #     2. the run store on the GPU: 2 shards of the default study (the second killed after its
 #        first checkpoint and resumed), merged, against one GPU run: summary.json (but for its
 #        time fields) and samples.csv identical;
-#     3. the bench table with the GPU rows (each integrator's trajectory row as a fraction of
+#     3. the device reduction: summary.json of the default and penetration studies at 1e8
+#        samples with samples.csv off, identical on CPU and GPU (but for the backend fields),
+#        with the GPU's transfer line;
+#     4. the bench table with the GPU rows (each integrator's trajectory row as a fraction of
 #        the GPU's f32 peak, and on the host CPU its AVX-512 and AVX2 rows) and the run store's
-#        cost on the GPU.
+#        cost on the GPU; then the closed-form GPU rows alone at 1e9 samples (the pipeline
+#        over its kernel, the bytes read back per sample).
 #
-# A rehearsal on a software GPU: SAMPLES=1e5 LINEAR=1e4 TRAJ=64 BENCH_SAMPLES=1e5
-# BENCH_FLAGS=--software-gpu tools/device-check.sh
+# A rehearsal on a software GPU: SAMPLES=1e5 LINEAR=1e4 TRAJ=64 BENCH_SAMPLES=1e5 REDUCE=2e6
+# HUGE=2e6 BENCH_FLAGS=--software-gpu tools/device-check.sh
 # Everything it prints is also written to $OUT/device-check.log when OUT is set.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 SAMPLES=${SAMPLES:-1e7}
+REDUCE=${REDUCE:-1e8}
+HUGE=${HUGE:-1e9}
 LINEAR=${LINEAR:-1e6}
 TRAJ=${TRAJ:-1e4}
 BENCH_SAMPLES=${BENCH_SAMPLES:-1e7}
@@ -137,10 +143,40 @@ else
 fi
 rm -rf "$work/whole" "$work/s0" "$work/s1" "$work/merged"
 
+# The device reduction: samples.csv off, summaries identical but for the backend fields.
+reduced() {
+    local name=$1 study=$2
+    for backend in cpu gpu; do
+        "$B" run "$study" --backend "$backend" --samples "$REDUCE" --samples-csv false \
+            --no-report --out "$work/r-$name-$backend" 2>"$work/r-$name-$backend.txt" >/dev/null || {
+            echo "$name: the $backend run at $REDUCE failed"
+            tail -5 "$work/r-$name-$backend.txt"
+            fail=1
+            return
+        }
+    done
+    grep '^gpu: ' "$work/r-$name-gpu.txt" || true
+    local fields='"started_utc"|"wall_time_s"|"backend"|"name"|"device_type"|"driver"'
+    if [ "$(strip_time "$work/r-$name-cpu/summary.json" | grep -Ev "$fields")" \
+        = "$(strip_time "$work/r-$name-gpu/summary.json" | grep -Ev "$fields")" ]; then
+        echo "$name: summary.json at $REDUCE identical on CPU and GPU (reduced on the device)"
+    else
+        echo "$name: summary.json at $REDUCE DIFFERS between CPU and GPU"
+        fail=1
+    fi
+    rm -rf "$work/r-$name-cpu" "$work/r-$name-gpu"
+}
+reduced energy_sink "$work/default.toml"
+reduced penetration studies/penetration_steel_2024.toml
+
 echo
 # shellcheck disable=SC2086
 "$B" bench --samples "$BENCH_SAMPLES" --trajectories "$TRAJ" --repeat 1 ${BENCH_FLAGS:-} \
     ${peak:+--gpu-peak-tflops "$peak"}
+echo
+# shellcheck disable=SC2086
+"$B" bench --gpu-only --samples "$HUGE" --study dualspin --study penetration --repeat 1 \
+    --trajectories 0 ${BENCH_FLAGS:-}
 
 echo
 echo "device check: $(($(date +%s) - start)) s, $([ $fail = 0 ] && echo PASSED || echo FAILED)"

@@ -36,6 +36,8 @@ pub struct BenchRow {
     pub device: String,
     pub samples: u64,
     pub seconds: f64,
+    /// A GPU pipeline's bytes copied back to the host per sample.
+    pub read_back: Option<f64>,
 }
 
 impl BenchRow {
@@ -50,7 +52,7 @@ fn time_run(
     samples: u64,
     choice: BackendChoice,
     threads: Option<usize>,
-) -> anyhow::Result<(f64, String)> {
+) -> anyhow::Result<(f64, Option<f64>)> {
     let ov = Overrides {
         samples: Some(samples),
         seed: None,
@@ -76,10 +78,12 @@ fn time_run(
     run(&warm, &spec, whole(&warm))?;
     let t = Instant::now();
     let out = run(&study, &spec, whole(&study))?;
-    Ok((t.elapsed().as_secs_f64(), out.summary.adapter.name))
+    let read_back = out.transfers.map(|t| t.bytes as f64 / samples as f64);
+    Ok((t.elapsed().as_secs_f64(), read_back))
 }
 
-/// Kernel only: sampling + Eq. 5 into records, block by block as a run does.
+/// Kernel only: sampling + Eq. 5 into records, block by block as a run does (on a GPU the
+/// records stay on the device, in submissions of several chunks as the device reduction's).
 fn time_kernel(
     text: &str,
     samples: u64,
@@ -100,6 +104,10 @@ fn time_kernel(
     let block = crate::run::BLOCK_SAMPLES;
     let mut out = vec![0u32; block as usize * words];
     let t = Instant::now();
+    if let (crate::engine::Backend::Gpu(ctx), Some(k)) = (&mut backend, spec.eval.device_kernel()) {
+        ctx.eval_in_place(k, 0, samples)?;
+        return Ok(t.elapsed().as_secs_f64());
+    }
     let mut start = 0;
     while start < samples {
         let n = (samples - start).min(block);
@@ -258,7 +266,7 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
         .filter(|(name, _)| a.studies.is_empty() || a.studies.iter().any(|s| s == name));
     for &(study, text) in chosen {
         let mut runs: Vec<(BackendChoice, Option<usize>, String, Isa)> = Vec::new();
-        for isa in isa_rows() {
+        for isa in isa_rows().into_iter().filter(|_| !a.gpu_only) {
             runs.push((BackendChoice::Cpu, Some(1), "1".into(), isa));
             if all > 1 {
                 runs.push((BackendChoice::Cpu, Some(all), all.to_string(), isa));
@@ -272,15 +280,17 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
                 (BackendChoice::Gpu, Some(name)) => name.clone(),
                 _ => with_cap(isa, cpu_model),
             };
-            let (mut k, mut s) = (f64::INFINITY, f64::INFINITY);
+            let (mut k, mut s, mut read_back) = (f64::INFINITY, f64::INFINITY, None);
             for _ in 0..a.repeat {
                 with_cap(isa, || -> anyhow::Result<()> {
                     k = k.min(time_kernel(text, a.samples, choice, threads)?);
-                    s = s.min(time_run(text, a.samples, choice, threads)?.0);
+                    let (secs, bytes) = time_run(text, a.samples, choice, threads)?;
+                    s = s.min(secs);
+                    read_back = bytes;
                     Ok(())
                 })?;
             }
-            for (stage, seconds) in [("kernel", k), ("pipeline", s)] {
+            for (stage, seconds, read_back) in [("kernel", k, None), ("pipeline", s, read_back)] {
                 rows.push(BenchRow {
                     study,
                     stage,
@@ -295,11 +305,15 @@ pub fn bench_command(a: &BenchArgs) -> anyhow::Result<()> {
                     device: device.clone(),
                     samples: a.samples,
                     seconds,
+                    read_back,
                 });
             }
         }
     }
     println!("{}", table(&rows));
+    if a.gpu_only {
+        return Ok(());
+    }
     println!("\n{}\n", scaling_table(&rows, all));
     // The sampling table draws the default study's inputs: only when that study is timed.
     if let Some(k) = rows
@@ -450,14 +464,21 @@ fn scaling_table(rows: &[BenchRow], all: usize) -> String {
 }
 
 /// The Markdown table, with each rate as a ratio to the first row (same run).
+/// The rows as a table: a pipeline row's rate over its kernel row's (the row before it), and a
+/// GPU pipeline's bytes read back per sample.
 pub fn table(rows: &[BenchRow]) -> String {
     let mut s = String::from(
-        "| study | stage | backend | threads | device | samples | seconds | samples/s | ratio to row 1 |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| study | stage | backend | threads | device | samples | seconds | samples/s | ratio to row 1 | of kernel | read back B/sample |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let base = rows.first().map_or(1.0, BenchRow::rate);
-    for r in rows {
+    for (i, r) in rows.iter().enumerate() {
+        let of_kernel = match (r.stage, i.checked_sub(1).map(|j| &rows[j])) {
+            ("pipeline", Some(k)) if k.stage == "kernel" => format!("{:.2}", r.rate() / k.rate()),
+            _ => String::new(),
+        };
+        let read_back = r.read_back.map_or(String::new(), |b| format!("{b:.4}"));
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {:.3} | {:.3e} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.3} | {:.3e} | {:.2} | {of_kernel} | {read_back} |\n",
             r.study,
             r.stage,
             r.backend,
