@@ -48,6 +48,7 @@ pub(super) struct Keep {
 /// vectorize).
 struct Scan<'a> {
     spec: &'a RunSpec,
+    tests: &'a [(u32, u32)],
     start: u64,
     base: u32,
     cols: &'a [u32],
@@ -61,7 +62,7 @@ impl crate::lanes::SimdTask for Scan<'_> {
     #[inline(always)]
     fn run<const BLOCK: usize, const SET: usize>(self) -> Part {
         scan(
-            self.spec,
+            (self.spec, self.tests),
             (self.start, self.base),
             self.cols,
             self.words,
@@ -73,10 +74,10 @@ impl crate::lanes::SimdTask for Scan<'_> {
 
 /// Counts and column sums of one sub-block, from its records in columns (`cols[w * n + j]` is
 /// word `w` of sample `start + j`, at position `base + j` of its block); `keep` says what it also
-/// returns. Each count is its own pass over the flag words.
+/// returns. Each count is its own pass over the flag words, one per test of [`predicates`].
 #[inline(always)]
 fn scan(
-    spec: &RunSpec,
+    (spec, tests): (&RunSpec, &[(u32, u32)]),
     (start, base): (u64, u32),
     cols: &[u32],
     words: usize,
@@ -85,7 +86,6 @@ fn scan(
 ) -> Part {
     let n = cols.len() / words;
     let flags = &cols[(words - 1) * n..];
-    let tests = predicates(spec);
     let counted: Vec<u64> = tests
         .iter()
         .map(|&(all, none)| count_where(flags, |f| f & all == all && f & none == 0))
@@ -258,6 +258,7 @@ pub(super) fn accumulate(
     use crate::lanes::{Scratch, columns_to_records, records_to_columns, simd};
     use rayon::prelude::*;
     let words = spec.eval.record_words();
+    let tests = predicates(spec);
     let parts: Vec<Part> = recs
         .par_chunks_mut(SUB_BLOCK * words)
         .enumerate()
@@ -280,6 +281,7 @@ pub(super) fn accumulate(
             }
             simd(Scan {
                 spec,
+                tests: &tests,
                 start: first,
                 base: (c * SUB_BLOCK) as u32,
                 cols: &cols,
